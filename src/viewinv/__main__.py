@@ -1,0 +1,3 @@
+from viewinv.cli import main
+
+raise SystemExit(main())

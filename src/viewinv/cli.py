@@ -1,0 +1,58 @@
+"""The ``viewinv`` command line.
+
+Each subcommand is a module in :mod:`viewinv.commands` that defines
+``HELP`` (one line), ``add_arguments(parser)`` and ``run(args) -> int``.
+The modules are found by name, so adding a command means adding a module.
+
+Errors that viewinv raises on purpose (:class:`~viewinv.errors.ViewinvError`)
+and unreadable files become one line on stderr and exit status 2; no
+traceback is shown for them.
+"""
+
+import argparse
+import importlib
+import pkgutil
+import sys
+
+from viewinv import __version__, commands
+from viewinv.errors import ViewinvError
+
+__all__ = ["build_parser", "main"]
+
+EXIT_BAD_INPUT = 2
+
+
+def _command_modules():
+    names = sorted(m.name for m in pkgutil.iter_modules(commands.__path__) if not m.ispkg)
+    return {name.replace("_", "-"): importlib.import_module(f"viewinv.commands.{name}") for name in names}
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="viewinv",
+        description="Machine-checked view invariants for an observer on a line "
+        "(McKee, Derksen, Christian, JGCD 2022).",
+    )
+    parser.add_argument("--version", action="version", version=f"viewinv {__version__}")
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    for name, module in _command_modules().items():
+        p = sub.add_parser(name, help=module.HELP, description=module.HELP)
+        module.add_arguments(p)
+        p.set_defaults(_run=module.run)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return int(args._run(args) or 0)
+    except ViewinvError as exc:
+        print(f"viewinv {args.command}: error: {exc}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except OSError as exc:
+        print(f"viewinv {args.command}: error: {exc}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except KeyboardInterrupt:
+        print(f"viewinv {args.command}: interrupted", file=sys.stderr)
+        return 130

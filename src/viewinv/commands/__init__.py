@@ -1,0 +1,1 @@
+"""Subcommands of ``viewinv``; one module each (see :mod:`viewinv.cli`)."""
