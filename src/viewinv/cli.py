@@ -24,7 +24,10 @@ EXIT_BAD_INPUT = 2
 
 def _command_modules():
     names = sorted(m.name for m in pkgutil.iter_modules(commands.__path__) if not m.ispkg)
-    return {name.replace("_", "-"): importlib.import_module(f"viewinv.commands.{name}") for name in names}
+    return {
+        name.replace("_", "-"): importlib.import_module(f"viewinv.commands.{name}")
+        for name in names
+    }
 
 
 def build_parser() -> argparse.ArgumentParser:

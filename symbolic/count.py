@@ -1,0 +1,232 @@
+"""Count the view invariants of a scenario, with certified bounds.
+
+For ``d`` points, with :math:`N = \\operatorname{trdeg}(L/\\mathbb{Q})` variables:
+
+* **upper bound** :math:`N - R`, with :math:`R` the rank at an explicit point
+  (mod a recorded prime) of the Lie closure of the kernel derivations
+  (Eqs. 16-20): certified whatever the point;
+* **lower bound**: the number of independent copies of the scenario's
+  proven candidate invariants (:mod:`viewinv.symbolic.lower`);
+* **second method**: the first-order Jacobian bound at sampled unknowns
+  (:mod:`viewinv.symbolic.jacobian`), reported as a cross-check.
+
+``count`` is the closure's value.  It is *certified* when the lower bound
+meets it (an upper bound of 0 certifies itself).
+"""
+
+import time
+from dataclasses import dataclass
+
+import sympy
+
+from viewinv.errors import ScenarioError
+
+from .closure import Closure, lie_closure
+from .jacobian import JacobianBound, jacobian_bound
+from .lower import LowerBound, lower_bound
+from .model import GLOBAL, OnePointModel, build_model, point_symbol
+from .rank import PRIME, dense_rank
+from .scenario import LIMITS, Scenario
+
+__all__ = ["METHOD", "InvariantCount", "count_invariants", "recheck_rank"]
+
+METHOD = "lie-closure"
+
+
+@dataclass(frozen=True)
+class InvariantCount:
+    """The number of view invariants of a scenario for ``points`` points, and its evidence."""
+
+    scenario: str
+    points: int
+    n_variables: int
+    count: int
+    upper_bound: int
+    lower_bound: int | None
+    certified: bool
+    method: str
+    closure: Closure
+    lower: LowerBound | None
+    jacobian: JacobianBound | None
+    model: OnePointModel
+    seconds: float
+
+    def summary(self) -> str:
+        """What certifies the count, in one sentence."""
+        c = self.closure
+        up = (
+            f"upper bound {self.upper_bound} = {self.n_variables} variables - rank {c.rank} of the "
+            f"Lie closure at an explicit point mod {c.point.prime} (seed {c.point.seed})"
+        )
+        if self.lower is None or self.lower_bound is None:
+            low = "no candidate invariants given"
+        else:
+            low = (
+                f"lower bound {self.lower_bound} = Jacobian rank of {self.lower.n_instances} copies of "
+                f"{len(self.lower.accepted)} proven invariant(s)"
+            )
+        verdict = "certified" if self.certified else "not certified (bounds differ)"
+        return f"{verdict}: {up}; {low}"
+
+    def to_json(self, *, include_point: bool = False) -> dict:
+        """A JSON-ready dict (the ``--json`` output of ``viewinv count``)."""
+        c = self.closure
+        out = {
+            "scenario": self.scenario,
+            "points": self.points,
+            "count": self.count,
+            "upper_bound": self.upper_bound,
+            "lower_bound": self.lower_bound,
+            "certified": self.certified,
+            "method": self.method,
+            "seconds": round(self.seconds, 4),
+            "variables": self.n_variables,
+            "closure": {
+                "rank": c.rank,
+                "first_order_rank": c.first_order_rank,
+                "rounds": c.rounds,
+                "closed": c.closed,
+                "prime": c.point.prime,
+                "seed": c.point.seed,
+                "basis": [
+                    {"name": t.name, "kind": t.kind, "derivation": str(t.derivation)}
+                    for t in c.basis
+                ],
+                "brackets_needed": list(c.brackets_needed),
+            },
+            "jacobian_bound": None if self.jacobian is None else self.jacobian.value,
+            "invariants": None
+            if self.lower is None
+            else {"proven": list(self.lower.accepted), "rejected": list(self.lower.rejected)},
+        }
+        if include_point:
+            out["closure"]["point"] = {
+                "coordinates": [list(v) for v in c.point.coordinates],
+                "unknowns": list(c.point.unknowns),
+            }
+        return out
+
+
+def count_invariants(
+    scenario: Scenario,
+    points: int | None = None,
+    *,
+    seed: int = 0,
+    prime: int = PRIME,
+    second_method: bool = True,
+) -> InvariantCount:
+    """Count the view invariants of ``scenario`` for ``points`` points.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        From :func:`~viewinv.symbolic.scenario.load_scenario` or a preset.
+    points : int, optional
+        Number of points ``d``; default the scenario's own.
+    seed : int
+        Seed of the explicit evaluation points (recorded in the result).
+    prime : int
+        Modulus of the exact evaluations (recorded in the result).
+    second_method : bool
+        Also compute the first-order Jacobian bound at sampled unknowns.
+
+    Examples
+    --------
+    >>> from viewinv.symbolic.presets import get_preset
+    >>> result = count_invariants(get_preset("line"), points=4)
+    >>> result.count, result.upper_bound, result.lower_bound, result.certified
+    (4, 4, 4, True)
+    """
+    d = scenario.points if points is None else points
+    if isinstance(d, bool) or not isinstance(d, int) or d < 1:
+        raise ScenarioError(f"the number of points must be a positive integer, got {d!r}")
+    if d > LIMITS["points"]:
+        from viewinv.errors import TooLargeError
+
+        raise TooLargeError(f"{d} points is more than the limit {LIMITS['points']}")
+    start = time.perf_counter()
+    model = build_model(scenario)
+    closure = lie_closure(model, d, seed=seed, prime=prime)
+    upper = closure.n_variables - closure.rank
+    lower = lower_bound(model, d, seed=seed + 1, prime=prime) if scenario.candidates else None
+    jac = jacobian_bound(model, d, seed=seed + 2, prime=prime) if second_method else None
+    lower_value = None if lower is None else lower.value
+    certified = upper == 0 or (lower_value is not None and lower_value == upper)
+    return InvariantCount(
+        scenario=scenario.name,
+        points=d,
+        n_variables=closure.n_variables,
+        count=upper,
+        upper_bound=upper,
+        lower_bound=lower_value,
+        certified=certified,
+        method=METHOD,
+        closure=closure,
+        lower=lower,
+        jacobian=jac,
+        model=model,
+        seconds=time.perf_counter() - start,
+    )
+
+
+def instance_derivations(result: InvariantCount):
+    """All copies of the closure's basis for ``result.points`` points, as plain derivations.
+
+    Local templates give one derivation per point; global ones a single
+    derivation summed over the points.  Returns ``(variables, derivations)``.
+    """
+    model, d = result.model, result.points
+    variables = [point_symbol(c, i) for i in range(d) for c in model.coordinates] + list(
+        model.unknowns
+    )
+    ders = []
+    for t in result.closure.basis:
+        if t.kind == GLOBAL:
+            total = {}
+            for i in range(d):
+                sub = {c: point_symbol(c, i) for c in model.coordinates}
+                for var in model.coordinates:
+                    total[sub[var]] = t.derivation.coefficient(var).xreplace(sub)
+            for a in model.unknowns:
+                total[a] = t.derivation.coefficient(a)
+            ders.append((t.name, total))
+        else:
+            for i in range(d):
+                sub = {c: point_symbol(c, i) for c in model.coordinates}
+                ders.append(
+                    (
+                        f"{t.name}_{i + 1}",
+                        {
+                            sub[v]: t.derivation.coefficient(v).xreplace(sub)
+                            for v in model.coordinates
+                        },
+                    )
+                )
+    return variables, ders
+
+
+def _mod(value: sympy.Rational, p: int) -> int:
+    value = sympy.Rational(value)
+    if value.q % p == 0:
+        raise ZeroDivisionError("denominator vanishes mod p")
+    return value.p * pow(value.q, -1, p) % p
+
+
+def recheck_rank(result: InvariantCount) -> int:
+    """Re-derive the closure's rank from the recorded point, independently.
+
+    Substitutes the recorded integers into every copy of every basis
+    derivation with sympy (not the compiled evaluator), reduces modulo the
+    recorded prime, assembles the full dense :math:`N \\times M` matrix and
+    computes its rank with flint.  Meant for moderate sizes (tests, referees).
+    """
+    variables, ders = instance_derivations(result)
+    values = result.closure.point.assignment(result.model)
+    p = result.closure.point.prime
+    subs = {v: sympy.Integer(values[v]) for v in variables}
+    rows = [[0] * len(ders) for _ in variables]
+    index = {v: k for k, v in enumerate(variables)}
+    for j, (_, coeffs) in enumerate(ders):
+        for var, coeff in coeffs.items():
+            rows[index[var]][j] = _mod(sympy.sympify(coeff).xreplace(subs), p)
+    return dense_rank(rows, p)

@@ -1,0 +1,123 @@
+"""Exact rational-function arithmetic in python-flint's multivariate polynomials.
+
+Why.  Proving an identity :math:`f(u(p, c)) = g(p)` needs the composition
+reduced to a canonical form; sympy's expression-level :func:`~sympy.cancel`
+does this but can take minutes on the rotation-parametrised measurement
+models (the unknown-attitude preset).  Here every value is a pair
+``(numerator, denominator)`` of ``fmpq_mpoly`` kept coprime by flint's
+multivariate gcd after each operation, so the representation is canonical
+(up to a unit, fixed by a monic denominator) and the zero test is exact:
+a rational function is zero exactly when its reduced numerator is the zero
+polynomial.  No evaluation at points and no floating point is involved.
+"""
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import flint
+import sympy
+
+__all__ = ["FlintRational", "flint_context", "to_flint"]
+
+
+def flint_context(symbols: Sequence[sympy.Symbol]):
+    """A flint context over Q with one generator per symbol (names kept)."""
+    names = tuple(s.name for s in symbols) or ("_",)
+    return flint.fmpq_mpoly_ctx.get(names, "lex")
+
+
+@dataclass(frozen=True)
+class FlintRational:
+    """A reduced quotient of two ``fmpq_mpoly`` with a monic denominator."""
+
+    num: object
+    den: object
+
+    @classmethod
+    def make(cls, num, den) -> "FlintRational":
+        if den.is_zero():
+            raise ZeroDivisionError("division by the zero rational function")
+        g = num.gcd(den)
+        if not g.is_one():
+            num, den = num / g, den / g
+        lc = den.leading_coefficient()
+        if lc != 1:
+            num, den = num / lc, den / lc
+        return cls(num, den)
+
+    def __add__(self, other: "FlintRational") -> "FlintRational":
+        if self.den == other.den:
+            return FlintRational.make(self.num + other.num, self.den)
+        return FlintRational.make(self.num * other.den + other.num * self.den, self.den * other.den)
+
+    def __neg__(self) -> "FlintRational":
+        return FlintRational(-self.num, self.den)
+
+    def __sub__(self, other: "FlintRational") -> "FlintRational":
+        return self + (-other)
+
+    def __mul__(self, other: "FlintRational") -> "FlintRational":
+        # Cross-cancel first: keeps the operands of the products small.
+        g1, g2 = self.num.gcd(other.den), other.num.gcd(self.den)
+        return FlintRational.make(
+            (self.num / g1) * (other.num / g2), (self.den / g2) * (other.den / g1)
+        )
+
+    def inverse(self) -> "FlintRational":
+        return FlintRational.make(self.den, self.num)
+
+    def __pow__(self, n: int) -> "FlintRational":
+        if n < 0:
+            return self.inverse() ** (-n)
+        return FlintRational(self.num**n, self.den**n)
+
+    def is_zero(self) -> bool:
+        return self.num.is_zero()
+
+    def to_sympy(self, symbols: Sequence[sympy.Symbol]) -> sympy.Expr:
+        def poly(p):
+            return sympy.Add(
+                *(
+                    sympy.Rational(str(c))
+                    * sympy.Mul(*(s**e for s, e in zip(symbols, m, strict=False)))
+                    for m, c in p.to_dict().items()
+                )
+            )
+
+        return poly(self.num) / poly(self.den)
+
+
+def to_flint(
+    expr: sympy.Expr, ctx, symbols: Sequence[sympy.Symbol], cache: dict | None = None
+) -> FlintRational:
+    """Convert a rational sympy expression over ``symbols`` (walking its tree)."""
+    cache = {} if cache is None else cache
+    index = {s: k for k, s in enumerate(symbols)}
+    gens = ctx.gens()
+    one = ctx.constant(1)
+
+    def walk(e) -> FlintRational:
+        if e in cache:
+            return cache[e]
+        if e.is_Symbol:
+            if e not in index:
+                raise ValueError(f"symbol {e} is not among {tuple(symbols)}")
+            out = FlintRational(gens[index[e]], one)
+        elif e.is_Rational:
+            out = FlintRational(ctx.constant(flint.fmpq(int(e.p), int(e.q))), one)
+        elif e.is_Add:
+            out = walk(e.args[0])
+            for a in e.args[1:]:
+                out = out + walk(a)
+        elif e.is_Mul:
+            out = walk(e.args[0])
+            for a in e.args[1:]:
+                out = out * walk(a)
+        elif e.is_Pow and e.exp.is_Integer:
+            out = walk(e.base) ** int(e.exp)
+        else:
+            raise ValueError(f"not a rational function: {e}")
+        cache[e] = out
+        return out
+
+    return walk(sympy.sympify(expr))

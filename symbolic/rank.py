@@ -1,0 +1,183 @@
+"""Exact ranks: at an explicit point modulo a recorded prime, and over the fraction field.
+
+Why evaluation at a point.  The rank of a matrix :math:`M(v)` of rational
+functions at one point :math:`a` (where no denominator vanishes) is at most
+its generic rank: a non-zero minor at :math:`a` is a minor that is not the
+zero rational function.  Reducing modulo a prime :math:`p` can only lose
+rank further (a minor non-zero mod :math:`p` is non-zero over
+:math:`\\mathbb{Z}_{(p)}`).  So the rank of :math:`M(a) \\bmod p`, computed
+exactly with python-flint's ``nmod_mat``, is a *certified lower bound* of the
+generic rank, whatever the point and the prime; a random point makes it equal
+to the generic rank with overwhelming probability (Schwartz-Zippel).  No
+floating point and no zero-testing of symbolic entries is involved (sympy's
+``Matrix.rank`` on symbolic entries can return a wrong rank).
+
+Why a block structure.  The matrices of the engine have one block of rows per
+catalog point plus the rows of the shared unknowns; columns are either
+*local* (non-zero in one point's rows only) or *global*.  With
+:math:`W_i` a basis of the left null space of point :math:`i`'s local block,
+
+.. math:: \\operatorname{rank} = \\sum_i \\operatorname{rank}(L_i)
+          + \\operatorname{rank}\\begin{bmatrix} W_1 G_1 \\\\ \\vdots \\\\ W_d G_d \\\\ G_c \\end{bmatrix},
+
+which is exact (it is column reduction of the globals modulo the span of the
+locals) and costs :math:`O(d)` small products instead of one dense
+:math:`3d \\times 3d` elimination.  :func:`dense_rank` of the assembled
+matrix is kept as the cross-check.
+
+For small sizes :func:`symbolic_rank` computes the rank over the field
+:math:`\\mathbb{Q}(v_1, \\dots, v_N)` itself, with sympy's ``DomainMatrix``
+(exact arithmetic in the fraction field, no heuristic zero tests).
+"""
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import flint
+import sympy
+from sympy.polys.domains import QQ
+from sympy.polys.matrices import DomainMatrix
+
+__all__ = [
+    "PRIME",
+    "CompiledRational",
+    "EvaluationError",
+    "block_rank",
+    "dense_rank",
+    "symbolic_rank",
+]
+
+#: The default prime of every certificate: the Mersenne prime 2**61 - 1.
+PRIME = 2**61 - 1
+
+
+class EvaluationError(ZeroDivisionError):
+    """A denominator vanishes modulo the prime at the chosen point."""
+
+
+@dataclass(frozen=True)
+class CompiledRational:
+    """A rational function compiled for exact evaluation modulo a prime.
+
+    ``num`` and ``den`` are tuples of ``(exponents, coefficient)`` terms over
+    ``gens``, with rational coefficients kept exact until reduced mod ``p``.
+    """
+
+    gens: tuple[sympy.Symbol, ...]
+    num: tuple[tuple[tuple[int, ...], sympy.Rational], ...]
+    den: tuple[tuple[tuple[int, ...], sympy.Rational], ...]
+
+    @classmethod
+    def compile(cls, expr: sympy.Expr, gens: Sequence[sympy.Symbol]) -> "CompiledRational":
+        gens = tuple(gens)
+        expr = sympy.cancel(sympy.sympify(expr))
+        n, d = sympy.fraction(expr)
+        extra = (n.free_symbols | d.free_symbols) - set(gens)
+        if extra:
+            raise ValueError(
+                f"expression {expr} has symbols {sorted(map(str, extra))} outside {gens}"
+            )
+        return cls(gens, _terms(n, gens), _terms(d, gens))
+
+    def at(self, values: Sequence[int], p: int = PRIME) -> int:
+        """Value at ``values`` (one integer per generator) modulo ``p``."""
+        den = _eval_terms(self.den, values, p)
+        if den == 0:
+            raise EvaluationError(f"denominator vanishes mod {p} at the chosen point")
+        return _eval_terms(self.num, values, p) * pow(den, -1, p) % p
+
+
+def _terms(poly_expr, gens):
+    if not gens:
+        return (((), sympy.Rational(poly_expr)),)
+    poly = sympy.Poly(poly_expr, *gens, domain=QQ)
+    return tuple((tuple(m), sympy.Rational(c)) for m, c in poly.terms())
+
+
+def _eval_terms(terms, values, p) -> int:
+    total = 0
+    for exps, coeff in terms:
+        c = coeff.p * pow(coeff.q, -1, p) % p
+        for v, e in zip(values, exps, strict=True):
+            if e:
+                c = c * pow(v, e, p) % p
+        total += c
+    return total % p
+
+
+def dense_rank(rows: Sequence[Sequence[int]], p: int = PRIME) -> int:
+    """Rank modulo ``p`` of a matrix given as rows of integers."""
+    nrows = len(rows)
+    if nrows == 0:
+        return 0
+    ncols = len(rows[0])
+    if ncols == 0:
+        return 0
+    flat = [int(v) % p for row in rows for v in row]
+    return flint.nmod_mat(nrows, ncols, flat, p).rank()
+
+
+def _mat(rows, ncols, p):
+    return flint.nmod_mat(len(rows), ncols, [int(v) % p for row in rows for v in row], p)
+
+
+def block_rank(
+    local_blocks: Sequence[Sequence[Sequence[int]]],
+    global_blocks: Sequence[Sequence[Sequence[int]]],
+    global_shared: Sequence[Sequence[int]],
+    p: int = PRIME,
+) -> int:
+    """Rank modulo ``p`` of a matrix with one row block per point.
+
+    Parameters
+    ----------
+    local_blocks : sequence over points of (n_rows_i x a) integer matrices
+        Point ``i``'s local columns (zero outside its rows); ``a`` may be 0.
+    global_blocks : sequence over points of (n_rows_i x b) integer matrices
+        The global columns restricted to point ``i``'s rows.
+    global_shared : (n_shared x b) integer matrix
+        The global columns restricted to the shared rows (the unknowns).
+    p : int
+        The prime.
+    """
+    if len(local_blocks) != len(global_blocks):
+        raise ValueError("local and global blocks must cover the same points")
+    b = (
+        len(global_shared[0])
+        if global_shared
+        else (len(global_blocks[0][0]) if global_blocks and global_blocks[0] else 0)
+    )
+    total = 0
+    reduced_rows: list[list[int]] = []
+    for loc, glob in zip(local_blocks, global_blocks, strict=True):
+        n = len(loc) if loc else len(glob)
+        a = len(loc[0]) if loc and loc[0] else 0
+        if a == 0:
+            reduced_rows.extend(list(r) for r in glob)
+            continue
+        L = _mat(loc, a, p)
+        X, nullity = L.transpose().nullspace()
+        total += n - nullity
+        if b == 0 or nullity == 0:
+            continue
+        # Columns 0..nullity-1 of X span the left null space of L.
+        W = flint.nmod_mat(nullity, n, [int(X[r, c]) for c in range(nullity) for r in range(n)], p)
+        WG = W * _mat(glob, b, p)
+        reduced_rows.extend([int(WG[r, c]) for c in range(b)] for r in range(nullity))
+    reduced_rows.extend(list(r) for r in global_shared)
+    if b and reduced_rows:
+        total += dense_rank(reduced_rows, p)
+    return total
+
+
+def symbolic_rank(columns: Sequence[Sequence[sympy.Expr]], gens: Sequence[sympy.Symbol]) -> int:
+    """Rank over the fraction field :math:`\\mathbb{Q}(\\text{gens})`, exactly.
+
+    Meant as a cross-check for small matrices; the cost grows quickly.
+    """
+    if not columns:
+        return 0
+    field = QQ.frac_field(*gens) if gens else QQ
+    rows = [list(r) for r in zip(*columns, strict=True)]
+    dm = DomainMatrix.from_list_sympy(len(rows), len(columns), rows).convert_to(field)
+    return dm.rank()
