@@ -1,0 +1,178 @@
+# ---
+# jupyter:
+#   jupytext:
+#     formats: py:percent
+#     text_representation:
+#       extension: .py
+#       format_name: percent
+#   kernelspec:
+#     display_name: Python 3
+#     language: python
+#     name: python3
+# ---
+
+# %% [markdown]
+# # Counting view invariants with Lie brackets
+#
+# A *view invariant* is a quantity that can be computed both from the catalog
+# (the 3-D points) and from one image alone, whatever the observer's position.
+# Sec. III.B of the paper counts them without writing any down: a function of
+# the image that does not depend on the observer is killed by every
+# derivation that fixes the image and by every derivation that fixes the
+# catalog, and by all their Lie brackets. The more independent derivations
+# we find, the fewer invariants can exist (Eqs. 15-20):
+#
+# $$ n \le \underbrace{(3d + 1)}_{\text{variables}} - \operatorname{rank}(\text{Lie algebra}). $$
+#
+# This notebook builds those derivations with viewinv's own symbolic engine,
+# brackets them, and tabulates the count for the line and for observers that
+# are *not* on a line.
+
+# %%
+import os
+
+import matplotlib.pyplot as plt
+import sympy
+from viewinv.symbolic import (
+    Derivation,
+    build_model,
+    count_invariants,
+    d_by,
+    get_preset,
+    lie_closure,
+    viewpoint_determinant,
+)
+
+FAST = os.environ.get("VIEWINV_FAST") == "1"
+MAX_POINTS = 3 if FAST else 6
+
+# %% [markdown]
+# ## The derivations of Eq. (17), by hand
+#
+# One point $p = (x, y, z)$, the observer at $r$ on the $z$ axis. The image
+# coordinates are $u = x/(z - r)$ and $v = y/(z - r)$ (Eq. 4 with a unit
+# camera). $D$ scales $p - r k$ about the observer, so it leaves the image
+# unchanged; $d/dr$ leaves the catalog unchanged.
+
+# %%
+x, y, z, r = sympy.symbols("x y z r")
+D = Derivation({x: x, y: y, z: z - r}, name="D")
+d_dr = d_by(r)
+u, v = x / (z - r), y / (z - r)
+print("D(u) =", D(u), "  D(v) =", D(v))
+print("d/dr(x, y, z) =", [d_dr(c) for c in (x, y, z)])
+
+# %% [markdown]
+# Neither alone says much, but their bracket is a new derivation, $d/dz$, and
+# subtracting it from $D$ leaves the pure scaling $x\,d/dx + y\,d/dy$: the
+# $2d + 1$ derivations of Eq. (18).
+
+# %%
+bracket = D.bracket(d_dr)
+scaling = D - bracket.scale(z - r)
+print("[D, d/dr] =", bracket)
+print("D - (z - r)[D, d/dr] =", scaling)
+
+# %% [markdown]
+# Whatever survives all of them can depend on $x$ and $y$ only through their
+# ratio, and not on $z$ or $r$: that is the clocking angle, $\tan\theta = -x/y$
+# (Eq. 24), one invariant per point.
+
+# %%
+tan_theta = -x / y
+killed = {str(der): der(tan_theta) for der in (D, d_dr, bracket, scaling)}
+print(killed)
+assert all(value == 0 for value in killed.values())
+
+# %% [markdown]
+# ## The same, automatically: the Lie closure
+#
+# `build_model` turns the `line` preset (observer on the $z$ axis, unknown
+# $r$) into one-point templates; `lie_closure` brackets them until the rank
+# stops growing and computes that rank exactly, modulo a large prime, at an
+# explicit point. Each step shows whether the new derivation raised the rank.
+
+# %%
+model = build_model(get_preset("line"))
+closure = lie_closure(model, 3)
+for step in closure.steps:
+    print(f"{step.name:<22} rank {step.rank_after}   {'kept' if step.kept else 'dependent'}")
+print(
+    "variables:",
+    closure.n_variables,
+    " rank:",
+    closure.rank,
+    " => at most",
+    closure.n_variables - closure.rank,
+    "invariants for d = 3",
+)
+
+# %% [markdown]
+# ## A rank table: the line against observers off a line
+#
+# `count_invariants` runs the closure and also proves a lower bound from the
+# clocking angle, so each count is *certified* when the bounds meet. The
+# presets: on a line (the paper's case); three known viewpoints on a line;
+# three known viewpoints that are not colinear; a free observer.
+
+# %%
+presets = ["line", "three-views-colinear", "three-views", "free-observer"]
+table = {}
+print(f"{'scenario':<22}{'d':>3}{'vars':>6}{'1st-order':>11}{'closure':>9}{'count':>7}  certified")
+for name in presets:
+    for d in range(1, MAX_POINTS + 1):
+        res = count_invariants(get_preset(name), points=d, second_method=False)
+        table[name, d] = res
+        c = res.closure
+        print(
+            f"{name:<22}{d:>3}{c.n_variables:>6}{c.first_order_rank:>11}{c.rank:>9}"
+            f"{res.count:>7}  {res.certified}"
+        )
+
+# %%
+fig, ax = plt.subplots(figsize=(5.5, 3.5))
+ds = list(range(1, MAX_POINTS + 1))
+for i, (name, marker) in enumerate(zip(presets, "osv^", strict=True)):
+    shift = 0.08 * (i % 2) - 0.04  # the curves coincide in pairs; nudge them apart
+    ax.plot(
+        [d + shift for d in ds],
+        [table[name, d].count for d in ds],
+        marker=marker,
+        ls="-" if i % 2 == 0 else "--",
+        label=name,
+    )
+ax.set_xlabel("points d")
+ax.set_ylabel("view invariants (certified)")
+ax.set_title("Only colinear viewpoints leave invariants")
+ax.legend()
+fig.tight_layout()
+plt.show()
+
+# %% [markdown]
+# ## Why non-colinear viewpoints kill everything (Sec. III.C)
+#
+# From three viewpoints $q, q', q''$ each point gets three scalings, one about
+# each viewpoint. They span all of $d/dx, d/dy, d/dz$ exactly where the
+# determinant of $p - q, p - q', p - q''$ is non-zero. viewinv factors it as
+# $(p - q)\cdot\big((q' - q) \times (q'' - q)\big)$, which vanishes identically
+# only when the viewpoints are colinear.
+
+# %%
+general = viewpoint_determinant()
+print("identity det = (p - q).((q' - q) x (q'' - q)) holds:", general.identity_holds)
+for label, views in [
+    ("the preset's three views", ((0, 0, 0), (1, 0, 2), (0, 3, 1))),
+    ("three views on the z axis", ((0, 0, 0), (0, 0, 1), (0, 0, 3))),
+]:
+    det = viewpoint_determinant(*views)
+    print(f"{label:<27} det = {det.factored}   identically zero: {det.vanishes_identically}")
+colinear = viewpoint_determinant((0, 0, 0), (0, 0, 1), (0, 0, 3))
+
+# %%
+for d in ds:
+    assert table["line", d].count == d and table["line", d].certified
+    assert table["three-views-colinear", d].count == d
+    assert table["three-views", d].count == 0 and table["free-observer", d].count == 0
+assert general.identity_holds and colinear.vanishes_identically
+assert not general.vanishes_identically
+print("line: d invariants; off a line: none -- as in Eq. (20) and Sec. III.C")
