@@ -51,9 +51,13 @@ def row_label(name: str, flat_index: int, shape: tuple[int, ...]) -> str:
     --------
     >>> row_label("bearings", 7, (2, 5, 3))
     'bearings[1, 2]'
+    >>> row_label("bearing", 0, (3,))
+    'bearing'
     """
     lead = shape[:-1]
-    index = np.unravel_index(flat_index, lead) if lead else ()
+    if not lead:
+        return name
+    index = np.unravel_index(flat_index, lead)
     return f"{name}[{', '.join(str(int(i)) for i in index)}]"
 
 

@@ -90,7 +90,7 @@ def validate_calibration(K) -> np.ndarray:
         if K[i, j] != 0:
             raise ViewinvError(f"K must be upper triangular (Eq. 7), got K[{i}, {j}] = {K[i, j]:g}")
     if abs(K[2, 2] - 1.0) > CALIBRATION_SCALE_TOL:
-        raise ViewinvError(f"K[2, 2] must be 1 (Eq. 7), got {K[2, 2]!r}")
+        raise ViewinvError(f"K[2, 2] must be 1 (Eq. 7), got {float(K[2, 2])!r}")
     for i, sym in ((0, "d_x"), (1, "d_y")):
         if not K[i, i] > 0:
             raise ViewinvError(f"K[{i}, {i}] = {sym} must be positive, got {K[i, i]:g}")

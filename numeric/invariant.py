@@ -426,7 +426,8 @@ def _clocking_angle_blocks(
     origin_column = None if origin is None else origin[:, np.newaxis]
     cols_buf, moved_buf, sq_buf, d_buf = _scratch()
     n_views = -1
-    with np.errstate(divide="ignore", invalid="ignore"):  # y / x at x = 0 when unsigned
+    # y / x at x = 0 when unsigned; squares of huge rows (the slow path sorts them out)
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         for i0 in range(0, m, _BLOCK_ROWS):
             n = min(_BLOCK_ROWS, m - i0)
             if n != n_views:  # views of the buffers for blocks of n rows

@@ -61,10 +61,10 @@ def orthonormal_basis(n) -> tuple[np.ndarray, np.ndarray]:
     Examples
     --------
     >>> e1, e2 = orthonormal_basis([0.0, 0.0, 1.0])
-    >>> (e1 == [1, 0, 0]).all() and (e2 == [0, 1, 0]).all()
+    >>> bool((e1 == [1, 0, 0]).all() and (e2 == [0, 1, 0]).all())
     True
     >>> e1, e2 = orthonormal_basis([0.0, 0.0, -1.0])
-    >>> (e1 == [1, 0, 0]).all() and (e2 == [0, -1, 0]).all()
+    >>> bool((e1 == [1, 0, 0]).all() and (e2 == [0, -1, 0]).all())
     True
     """
     n = np.asarray(n, dtype=np.float64)

@@ -16,8 +16,10 @@ The measurement model for all three: the predicted unit direction
 :math:`u_i(s) = (p_i - s k) / D_i`, :math:`D_i = \\lVert p_i - s k \\rVert`, and a
 measured unit bearing :math:`\\ell_i = u_i` perturbed by isotropic noise of
 standard deviation :math:`\\sigma_i` (radians) per axis of its tangent plane.
-As in Eq. (28), bearings are lines of sight: the sign of :math:`\\ell_i` plays no
-part in any of the estimators.
+The DLT and the bound treat bearings as lines of sight, as Eq. (28) does: the
+sign of :math:`\\ell_i` plays no part.  The refinement uses it: bearings point
+from the observer towards the points (as
+:func:`~viewinv.numeric.camera.pixel2bearing` returns them).
 
 Units: metres for positions, radians for noise and residuals.
 """
@@ -80,11 +82,16 @@ class PositionEstimate:
         Standard deviation of :math:`\\hat s` from the Gauss-Newton normal
         equations, :math:`(J^T \\Sigma^{-1} J)^{-1/2}`, metres.
     residuals : numpy.ndarray, shape F + (N, 2)
-        Tangent-plane residuals of each bearing at :math:`\\hat s`, radians.
+        Residuals :math:`\\ell_i - u_i(\\hat s)` in the tangent plane of each
+        measured bearing (basis :func:`~viewinv.numeric.line.orthonormal_basis`),
+        radians; their squared norm is :math:`\\sin^2\\angle(\\ell_i, u_i)`.
     iterations : int or numpy.ndarray of int, shape F
         Gauss-Newton iterations taken.
     converged : bool or numpy.ndarray of bool, shape F
-        Whether the step tolerance was met within :data:`GN_MAX_ITERATIONS`.
+        Whether the step tolerance was met within :data:`GN_MAX_ITERATIONS`;
+        false also for a frame whose cost keeps falling towards
+        :math:`s \\to \\pm\\infty` (noise larger than the angles of the bearings
+        to the line), which is left where its information vanished.
     """
 
     position: float | np.ndarray
@@ -175,29 +182,33 @@ def dlt_position(bearings, points, line: Line = Z_AXIS, weights=None) -> float |
 def refine_position(bearings, points, line: Line, sigma, s0=None) -> PositionEstimate:
     """Maximum-likelihood position along the line: Gauss-Newton on angular residuals.
 
-    Each bearing :math:`\\ell_i` (unit, line frame) is compared with the predicted
-    direction :math:`u_i(s) = (p_i - s k)/D_i` in its own tangent plane, spanned
-    by the orthonormal :math:`t_{i1}, t_{i2} \\perp \\ell_i`
-    (:func:`~viewinv.numeric.line.orthonormal_basis`):
+    Each unit bearing :math:`\\ell_i` (line frame) is compared with the predicted
+    direction :math:`u_i(s) = (p_i - s k)/D_i` through the residual
+    :math:`e_i = \\ell_i - u_i(s)`, whose tangent-plane part is the angular error
+    and whose part along :math:`u_i` is of second order:
 
     .. math::
 
-        e_{ij}(s) = -t_{ij}^T u_i(s), \\qquad
-        \\frac{\\partial e_{ij}}{\\partial s} = \\frac{t_{ij}^T (k - u_i u_{iz})}{D_i},
+        C(s) = \\sum_i \\frac{\\lVert \\ell_i - u_i(s) \\rVert^2}{\\sigma_i^2}
+             = \\sum_i \\frac{2 (1 - \\cos\\angle(\\ell_i, u_i))}{\\sigma_i^2}, \\qquad
+        \\frac{\\partial e_i}{\\partial s} = \\frac{k - u_i u_{iz}}{D_i} \\perp u_i.
 
-    so that :math:`e_i \\approx t_i^T(\\ell_i - u_i)` is the angular error, of
-    covariance :math:`\\sigma_i^2 I_2`.  Gauss-Newton minimises
-    :math:`\\sum_{ij} e_{ij}^2/\\sigma_i^2` with steps
-    :math:`\\Delta s = -(J^T \\Sigma^{-1} e)/(J^T \\Sigma^{-1} J)`, halved while they
-    do not decrease the cost, and reports
-    :math:`\\sigma_s = (J^T \\Sigma^{-1} J)^{-1/2}` at the solution, which at the
-    true position is exactly :func:`position_crb`.
+    :math:`C/2` is exactly the negative log-likelihood of von Mises-Fisher noise
+    of concentration :math:`1/\\sigma_i^2`, and to first order that of isotropic
+    Gaussian noise of :math:`\\sigma_i` per tangent axis.  Unlike a projection on a
+    tangent plane it tells a bearing from its opposite, so the iteration cannot
+    settle where the observer would have passed a point.  Gauss-Newton steps
+    :math:`\\Delta s = -(J^T \\Sigma^{-1} e)/(J^T \\Sigma^{-1} J)` are halved while
+    they do not decrease :math:`C`; the reported
+    :math:`\\sigma_s = (J^T \\Sigma^{-1} J)^{-1/2}` at the solution is, at the true
+    position, exactly :func:`position_crb`.
 
     Parameters
     ----------
     bearings : array_like, shape (N, 3) or F + (N, 3)
-        World-frame bearings, any non-zero length, either sign; a leading
-        shape ``F`` is a batch of independent frames, solved together.
+        World-frame bearings from the observer towards the points, any
+        non-zero length; a leading shape ``F`` is a batch of independent
+        frames, solved together.
     points : array_like, shape (N, 3) or F + (N, 3)
         World-frame points, metres.
     line : Line
@@ -236,8 +247,6 @@ def refine_position(bearings, points, line: Line, sigma, s0=None) -> PositionEst
         if not np.isfinite(s).all():
             raise ViewinvError(f"s0 must be finite, got {s0!r}")
     s = np.array(np.broadcast_to(s, lead), dtype=np.float64)
-    t1, t2 = orthonormal_basis(ell)
-    tz = np.stack([t1[..., 2], t2[..., 2]], axis=-1)  # (..., N, 2)
     inv_var = 1.0 / (sig * sig)
 
     def model(s):
@@ -248,49 +257,62 @@ def refine_position(bearings, points, line: Line, sigma, s0=None) -> PositionEst
             (D == 0).any(axis=-1), lead, "the observer coincides with a catalog point{at}"
         )
         u = m / D[..., np.newaxis]
-        e = -np.stack([np.einsum("...i,...i->...", t1, u), np.einsum("...i,...i->...", t2, u)], -1)
-        return e, u, D
+        return ell - u, u, D
 
     def cost(e):
         return np.einsum("...nj,...nj,...n->...", e, e, inv_var)
 
+    def jacobian(u, D):  # de/ds = -du/ds = (k - u u_z) / D, perpendicular to u
+        J = -u * u[..., 2:3]
+        J[..., 2] += 1.0
+        J /= D[..., np.newaxis]
+        return J, np.einsum("...nj,...nj,...n->...", J, J, inv_var)
+
+    _raise_for_first(
+        (p[..., 0] == 0).all(axis=-1) & (p[..., 1] == 0).all(axis=-1),
+        lead,
+        "no information on the position{at}: every point is on the line",
+    )
     iterations = np.zeros(lead, dtype=int)
     active = np.ones(lead, dtype=bool)
-    e, u, D = model(s)
-    for _ in range(GN_MAX_ITERATIONS):
-        J = (tz + e * u[..., 2:3]) / D[..., np.newaxis]
-        H = np.einsum("...nj,...nj,...n->...", J, J, inv_var)
-        _raise_for_first(
-            H <= 0, lead, "no information on the position{at}: every point is on the line"
-        )
-        step = np.where(active, -np.einsum("...nj,...nj,...n->...", J, e, inv_var) / H, 0.0)
-        c0 = cost(e)
-        for _ in range(_MAX_HALVINGS):
-            e_new, u_new, D_new = model(s + step)
-            worse = cost(e_new) > c0
-            if not worse.any():
+    converged = np.zeros(lead, dtype=bool)
+    with np.errstate(over="ignore", divide="ignore", invalid="ignore"):
+        e, u, D = model(s)
+        for _ in range(GN_MAX_ITERATIONS):
+            J, H = jacobian(u, D)
+            step = -np.einsum("...nj,...nj,...n->...", J, e, inv_var) / H
+            # a frame running off to infinity (no finite optimum) stops, unconverged
+            active &= np.isfinite(step) & (H > 0)
+            step = np.where(active, step, 0.0)
+            c0 = cost(e)
+            for _ in range(_MAX_HALVINGS):
+                e_new, u_new, D_new = model(s + step)
+                worse = cost(e_new) > c0
+                if not worse.any():
+                    break
+                step = np.where(worse, 0.5 * step, step)
+            else:
+                step = np.where(worse, 0.0, step)  # no descent left: at the minimum
+                e_new, u_new, D_new = model(s + step)
+            s = s + step
+            e, u, D = e_new, u_new, D_new
+            iterations += active
+            floor = GN_STEP_FLOOR * (np.abs(s) + D.max(axis=-1))
+            done = active & (np.abs(step) <= np.maximum(GN_STEP_TOL / np.sqrt(H), floor))
+            converged |= done
+            active &= ~done
+            if not active.any():
                 break
-            step = np.where(worse, 0.5 * step, step)
-        else:
-            step = np.where(worse, 0.0, step)  # no descent left: at the minimum
-            e_new, u_new, D_new = model(s + step)
-        s = s + step
-        e, u, D = e_new, u_new, D_new
-        iterations += active
-        floor = GN_STEP_FLOOR * (np.abs(s) + D.max(axis=-1))
-        done = np.abs(step) <= np.maximum(GN_STEP_TOL / np.sqrt(H), floor)
-        active &= ~done
-        if not active.any():
-            break
-    J = (tz + e * u[..., 2:3]) / D[..., np.newaxis]
-    H = np.einsum("...nj,...nj,...n->...", J, J, inv_var)
-    sigma_s = 1.0 / np.sqrt(H)
+        _, H = jacobian(u, D)
+        sigma_s = 1.0 / np.sqrt(H)
+    t1, t2 = orthonormal_basis(ell)
+    tangent = np.stack([np.einsum("...i,...i->...", t, e) for t in (t1, t2)], axis=-1)
     point = line.point_at(s)
     if not lead:
         return PositionEstimate(
-            float(s), point, float(sigma_s), e, int(iterations), bool(not active)
+            float(s), point, float(sigma_s), tangent, int(iterations), bool(converged)
         )
-    return PositionEstimate(s, point, sigma_s, e, iterations, ~active)
+    return PositionEstimate(s, point, sigma_s, tangent, iterations, converged)
 
 
 def position_crb(points, position, sigma, line: Line = Z_AXIS) -> float | np.ndarray:
