@@ -109,11 +109,13 @@ class TemplateEvaluator:
         self.model = model
         self.point = point
         self.gens = model.symbols
-        self.cache: dict[int, _Columns] = {}
+        # Keyed by id() and holding the template itself: the reference keeps the id from
+        # being reused by a later template after this one is garbage collected.
+        self.cache: dict[int, tuple[Template, _Columns]] = {}
 
     def columns(self, template: Template) -> _Columns:
         key = id(template)
-        if key not in self.cache:
+        if key not in self.cache or self.cache[key][0] is not template:
             p = self.point.prime
             der = template.derivation
             compiled = [
@@ -133,8 +135,8 @@ class TemplateEvaluator:
                     ):  # pragma: no cover - structure guaranteed by model/closure
                         raise AssertionError(f"{template.name}: non-constant coefficient on {a}")
                     shared.append(CompiledRational.compile(coeff, ()).at((), p))
-            self.cache[key] = _Columns(per_point, shared)
-        return self.cache[key]
+            self.cache[key] = (template, _Columns(per_point, shared))
+        return self.cache[key][1]
 
     def rank(self, templates: Sequence[Template]) -> int:
         locals_ = [self.columns(t) for t in templates if t.kind == LOCAL]
