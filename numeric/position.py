@@ -63,6 +63,7 @@ GN_MAX_ITERATIONS = 50
 """Iteration cap; a frame still moving after it is reported with ``converged=False``."""
 
 _MAX_HALVINGS = 40
+_COST_RESOLUTION = 64.0 * EPS  # relative rounding of the cost, sum of squared residuals
 
 
 @dataclass(frozen=True, eq=False)
@@ -285,9 +286,15 @@ def refine_position(bearings, points, line: Line, sigma, s0=None) -> PositionEst
             active &= np.isfinite(step) & (H > 0)
             step = np.where(active, step, 0.0)
             c0 = cost(e)
+            negligible = np.maximum(
+                GN_STEP_TOL / np.sqrt(H), GN_STEP_FLOOR * (np.abs(s) + D.max(axis=-1))
+            )
+            # A step changes the cost by about H step^2; below this size that change
+            # is lost in the rounding of the cost, so the step is taken as it is.
+            unresolved = np.sqrt(_COST_RESOLUTION * (1.0 + c0) / H)
             for _ in range(_MAX_HALVINGS):
                 e_new, u_new, D_new = model(s + step)
-                worse = cost(e_new) > c0
+                worse = (cost(e_new) > c0) & (np.abs(step) > unresolved)
                 if not worse.any():
                     break
                 step = np.where(worse, 0.5 * step, step)
@@ -297,8 +304,7 @@ def refine_position(bearings, points, line: Line, sigma, s0=None) -> PositionEst
             s = s + step
             e, u, D = e_new, u_new, D_new
             iterations += active
-            floor = GN_STEP_FLOOR * (np.abs(s) + D.max(axis=-1))
-            done = active & (np.abs(step) <= np.maximum(GN_STEP_TOL / np.sqrt(H), floor))
+            done = active & (np.abs(step) <= negligible)
             converged |= done
             active &= ~done
             if not active.any():
