@@ -1,0 +1,353 @@
+"""Identify-and-locate recovers the truth on simulated scenes."""
+
+import dataclasses
+import functools
+
+import numpy as np
+import pytest
+from hypothesis import example, given, settings
+from hypothesis import strategies as st
+from viewinv.numeric import (
+    INDEX_KINDS,
+    Z_AXIS,
+    Identification,
+    Line,
+    identify_and_locate,
+    invariant_windows,
+    prepare_catalog,
+)
+from viewinv.numeric.scenes import perturb_bearings, random_unit_vectors, runway_scene, train_scene
+
+from viewinv.errors import ViewinvError
+
+#: Position error allowed, in reported standard deviations (plus rounding).
+POSITION_SIGMAS = 6.0
+
+
+@dataclasses.dataclass(frozen=True)
+class SimScene:
+    catalog: np.ndarray
+    line: Line
+    position: float
+    bearings: np.ndarray
+    truth: np.ndarray  # catalog row of each bearing, -1 spurious
+    sigma: float
+
+
+def simulate(seed, *, n_catalog=500, n_seen=8, n_spurious=2, sigma=1e-4, line=Z_AXIS):
+    """Catalog in a thick cylinder about the line, observer inside it, noisy bearings."""
+    rng = np.random.default_rng(seed)
+    rho = rng.uniform(20.0, 200.0, n_catalog)
+    phi = rng.uniform(0.0, 2 * np.pi, n_catalog)
+    z = rng.uniform(-500.0, 500.0, n_catalog)
+    local = np.stack([rho * np.cos(phi), rho * np.sin(phi), z], axis=-1)
+    catalog = line.from_line_frame(local)
+    position = float(rng.uniform(-300.0, 300.0))
+    seen = rng.choice(n_catalog, n_seen, replace=False)
+    measured = perturb_bearings(catalog[seen] - line.point_at(position), sigma, rng)
+    bearings = np.concatenate([measured, random_unit_vectors(n_spurious, rng)])
+    truth = np.concatenate([seen, np.full(n_spurious, -1)])
+    order = rng.permutation(len(bearings))
+    return SimScene(catalog, line, position, bearings[order], truth[order], sigma)
+
+
+def assert_recovers_truth(result: Identification, scene, *, allow_spurious_matches=True):
+    assert result.located
+    assert abs(result.position - scene.position) <= POSITION_SIGMAS * result.sigma + 1e-9
+    truth = np.asarray(scene.truth)
+    matched_truth = truth[result.observations]
+    real = matched_truth >= 0
+    # a real detection is never matched to the wrong point
+    assert np.array_equal(matched_truth[real], result.catalog_index[real])
+    if not allow_spurious_matches:
+        assert real.all()
+    assert np.allclose(result.point, scene.line.point_at(result.position))
+
+
+# --- property tests --------------------------------------------------------------
+
+lines = st.sampled_from(
+    [Z_AXIS, Line([5.0, -3.0, 2.0], [1.0, 2.0, 0.5]), Line([0.0, 0.0, 0.0], [0.0, 0.0, -1.0])]
+)
+
+
+@settings(max_examples=40, deadline=None, derandomize=True)
+@given(
+    seed=st.integers(0, 2**32 - 1),
+    n_catalog=st.integers(20, 2000),
+    n_seen=st.integers(2, 12),
+    n_spurious=st.integers(0, 4),
+    sigma=st.floats(1e-6, 1e-4),
+    line=lines,
+)
+@example(seed=1, n_catalog=20, n_seen=2, n_spurious=4, sigma=1e-4, line=Z_AXIS)
+@example(seed=2, n_catalog=2000, n_seen=12, n_spurious=0, sigma=1e-6, line=Z_AXIS)
+def test_identify_and_locate_recovers_simulated_truth(
+    seed, n_catalog, n_seen, n_spurious, sigma, line
+):
+    scene = simulate(
+        seed, n_catalog=n_catalog, n_seen=n_seen, n_spurious=n_spurious, sigma=sigma, line=line
+    )
+    result = identify_and_locate(scene.bearings, scene.catalog, line, sigma=sigma)
+    assert_recovers_truth(result, scene)
+    real = scene.truth >= 0
+    # at this density a spurious bearing meets a catalog direction with odds ~1e-4
+    assert set(result.observations.tolist()) <= set(np.flatnonzero(real).tolist())
+    assert np.all(np.isnan(result.residuals[result.unmatched]))
+    assert np.all(result.residuals[result.observations] <= 5.0 * 1.1 * sigma)
+
+
+@settings(max_examples=10, deadline=None, derandomize=True)
+@given(seed=st.integers(0, 2**32 - 1))
+def test_identification_is_the_same_for_every_index_kind(seed):
+    scene = simulate(seed, n_catalog=3000, sigma=3e-4)
+    results = [
+        identify_and_locate(scene.bearings, prepare_catalog(scene.catalog, index=kind), sigma=3e-4)
+        for kind in INDEX_KINDS
+    ]
+    for r in results[1:]:
+        assert np.array_equal(r.observations, results[0].observations)
+        assert np.array_equal(r.catalog_index, results[0].catalog_index)
+        assert r.position == results[0].position and r.candidates == results[0].candidates
+
+
+# --- scenes of the paper's applications ------------------------------------------------
+
+
+@pytest.mark.parametrize("make", [train_scene, runway_scene], ids=["train", "runway"])
+@pytest.mark.parametrize("seed", range(4))
+def test_application_scenes(make, seed):
+    scene = make(seed=seed)
+    result = identify_and_locate(scene.bearings, scene.catalog, scene.line, sigma=scene.sigma)
+    assert_recovers_truth(result, scene, allow_spurious_matches=False)
+    assert set(result.unmatched.tolist()) >= set(np.flatnonzero(scene.spurious).tolist())
+
+
+def test_runway_edge_lights_share_planes_but_are_told_apart_or_flagged():
+    scene = runway_scene(seed=0)
+    result = identify_and_locate(scene.bearings, scene.catalog, scene.line, sigma=scene.sigma)
+    assert result.ambiguous  # lights nearly in line with the observer
+    for obs, rows in result.ambiguous.items():
+        assert len(rows) >= 2 and scene.truth[obs] in rows
+        assert obs not in result.observations
+    kinds = {scene.kinds[r] for r in result.catalog_index}
+    assert "edge light" in kinds and "beacon" in kinds
+
+
+# --- ambiguity (Fig. 3) -----------------------------------------------------------
+
+
+def _frame(points, observer, extra=()):
+    pts = np.asarray(points, dtype=float)
+    bearings = np.concatenate([pts - observer, np.reshape(extra, (-1, 3))])
+    return bearings
+
+
+ANCHORS = [[30.0, 40.0, 10.0], [-50.0, 20.0, -30.0], [10.0, -60.0, 80.0], [-25.0, -35.0, 5.0]]
+
+
+def test_coplanar_catalog_points_are_told_apart_by_position():
+    """Same clocking angle (Fig. 3), different elevation: the position decides."""
+    catalog = np.array([[10.0, 0.0, 50.0], [10.0, 0.0, -80.0], *ANCHORS])
+    observer = np.array([0.0, 0.0, 0.0])
+    bearings = _frame(catalog[[0, 2, 3, 4, 5]], observer)
+    result = identify_and_locate(bearings, catalog, sigma=1e-6)
+    assert result.matches == {0: 0, 1: 2, 2: 3, 3: 4, 4: 5}
+    assert not result.ambiguous and abs(result.position) < 1e-6
+
+
+def test_points_in_line_with_the_observer_are_reported_ambiguous():
+    catalog = np.array(
+        [[10.0, 0.0, 50.0], [20.0, 0.0, 100.0], *ANCHORS]
+    )  # 0, 1 and the origin collinear
+    bearings = _frame(catalog[[0, 2, 3, 4, 5]], np.zeros(3))
+    result = identify_and_locate(bearings, catalog, sigma=1e-6)
+    assert dict(result.ambiguous) == {0: (0, 1)} or dict(result.ambiguous) == {0: (1, 0)}
+    assert 0 not in result.observations and 0 not in result.unmatched
+    assert np.isnan(result.residuals[0])
+    assert result.matches == {1: 2, 2: 3, 3: 4, 4: 5}
+
+
+# --- tracking mode ------------------------------------------------------------------------
+
+
+def test_prior_picks_the_candidate_consistent_with_it():
+    """One bearing, two coplanar candidates: only a prior can tell which."""
+    catalog = np.array([[10.0, 0.0, 50.0], [10.0, 0.0, -80.0], [50.0, 50.0, 0.0]])
+    truth_s = 20.0
+    bearing = catalog[[1]] - [0.0, 0.0, truth_s]
+    # From s = 150 the same bearing points at candidate 0: the frame alone cannot decide.
+    assert np.allclose(np.cross(catalog[0] - [0.0, 0.0, 150.0], bearing[0]), 0.0)
+    near = identify_and_locate(bearing, catalog, sigma=1e-6, prior=(19.0, 2.0), min_matches=1)
+    assert near.matches == {0: 1} and abs(near.position - truth_s) < 1e-4
+    other = identify_and_locate(bearing, catalog, sigma=1e-6, prior=(151.0, 2.0), min_matches=1)
+    assert other.matches == {0: 0} and abs(other.position - 150.0) < 1e-4
+    far = identify_and_locate(bearing, catalog, sigma=1e-6, prior=(400.0, 1.0), min_matches=1)
+    assert not far.located
+
+
+def test_prior_leaves_a_good_frame_unchanged():
+    scene = simulate(11, n_catalog=800, sigma=1e-4)
+    free = identify_and_locate(scene.bearings, scene.catalog, sigma=1e-4)
+    tracked = identify_and_locate(
+        scene.bearings, scene.catalog, sigma=1e-4, prior=(scene.position + 0.5, 1.0)
+    )
+    assert tracked.matches == free.matches
+    assert tracked.position == pytest.approx(free.position, abs=1e-9)
+
+
+def test_prior_rescues_a_frame_dense_with_lookalikes():
+    """With a prior, candidate pairs far from it never enter the consensus."""
+    scene = simulate(4, n_catalog=20000, n_seen=3, n_spurious=6, sigma=5e-4)
+    tracked = identify_and_locate(
+        scene.bearings, scene.catalog, sigma=5e-4, prior=(scene.position, 0.2), min_matches=1
+    )
+    assert_recovers_truth(tracked, scene)
+
+
+# --- degenerate frames ------------------------------------------------------------
+
+
+def test_only_spurious_detections_are_not_located():
+    scene = simulate(3, n_catalog=50, n_seen=0, n_spurious=6, sigma=1e-5)
+    result = identify_and_locate(scene.bearings, scene.catalog, sigma=1e-5)
+    assert not result.located and np.isnan(result.position) and np.isnan(result.sigma)
+    assert result.unmatched.tolist() == list(range(6)) and result.matches == {}
+    assert np.all(np.isnan(result.point)) and np.all(np.isnan(result.residuals))
+
+
+def test_too_few_consistent_detections_are_not_located():
+    scene = simulate(5, n_catalog=200, n_seen=2, n_spurious=0, sigma=1e-5)
+    assert identify_and_locate(scene.bearings, scene.catalog, sigma=1e-5).located
+    assert not identify_and_locate(scene.bearings, scene.catalog, sigma=1e-5, min_matches=3).located
+
+
+def test_bearing_along_the_line_is_unmatched():
+    scene = simulate(6, n_catalog=300, n_seen=5, n_spurious=0, sigma=1e-5)
+    bearings = np.concatenate([scene.bearings, [[0.0, 0.0, 1.0]]])
+    result = identify_and_locate(bearings, scene.catalog, sigma=1e-5)
+    assert 5 in result.unmatched and len(result.observations) == 5
+
+
+def test_catalog_points_on_the_line_are_not_indexed():
+    catalog = prepare_catalog([[0.0, 0.0, 5.0], *ANCHORS])
+    assert catalog.indexed.tolist() == sorted(range(1, 5), key=lambda r: catalog.invariants[r])
+    assert np.isnan(catalog.invariants[0])
+
+
+def test_unsigned_lines_of_sight():
+    scene = simulate(7, n_catalog=400, sigma=1e-5)
+    flips = np.where(np.random.default_rng(0).random(len(scene.bearings)) < 0.5, -1.0, 1.0)
+    result = identify_and_locate(
+        scene.bearings * flips[:, None], scene.catalog, sigma=1e-5, signed=False
+    )
+    assert_recovers_truth(result, scene)
+    assert len(result.observations) >= 6
+
+
+def test_catalog_errors_widen_the_gates():
+    scene = simulate(8, n_catalog=300, n_seen=10, n_spurious=0, sigma=1e-5)
+    rng = np.random.default_rng(1)
+    rough = scene.catalog + rng.normal(0.0, 0.05, scene.catalog.shape)  # 5 cm catalog error
+    exact_gates = identify_and_locate(scene.bearings, rough, sigma=1e-5)
+    catalog = prepare_catalog(rough, point_sigma=0.05)
+    wide_gates = identify_and_locate(scene.bearings, catalog, sigma=1e-5)
+    assert len(wide_gates.observations) == 10 > len(exact_gates.observations)
+    assert_recovers_truth(wide_gates, scene)
+
+
+def test_prepared_catalog_and_raw_points_agree_and_ids_are_reported():
+    scene = simulate(9, n_catalog=300)
+    ids = [f"P{i}" for i in range(300)]
+    raw = identify_and_locate(scene.bearings, scene.catalog, sigma=1e-4, catalog_ids=ids)
+    prepared = identify_and_locate(
+        scene.bearings, prepare_catalog(scene.catalog, ids=ids), sigma=1e-4
+    )
+    assert raw.matches == prepared.matches
+    assert raw.matches == {int(o): f"P{scene.truth[o]}" for o in raw.observations}
+
+
+def test_result_is_frozen():
+    scene = simulate(10, n_catalog=100)
+    result = identify_and_locate(scene.bearings, scene.catalog, sigma=1e-4)
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        result.position = 0.0
+    with pytest.raises(TypeError):
+        result.ambiguous[0] = (1, 2)
+    with pytest.raises(ValueError, match="read-only"):
+        result.residuals[0] = 0.0
+
+
+def test_invariant_windows_follow_the_bearing_noise():
+    catalog = prepare_catalog([[1.0, 0.0, 0.0]], point_sigma=0.0)
+    theta, h = invariant_windows([[1.0, 0.0, 1.0], [0.0, 0.0, 1.0]], catalog, 1e-3, n_sigma=3.0)
+    assert h[0] == pytest.approx(3.0 * 1e-3 * np.sqrt(2.0), rel=1e-12)
+    assert np.isnan(theta[1]) and np.isnan(h[1])
+    rough = prepare_catalog([[2.0, 0.0, 0.0]], point_sigma=0.02)  # 0.01 rad invariant error
+    _, h2 = invariant_windows([[1.0, 0.0, 0.0]], rough, 1e-3, n_sigma=1.0)
+    assert h2[0] == pytest.approx(np.hypot(1e-3, 0.01), rel=1e-12)
+
+
+# --- errors ------------------------------------------------------------------------
+
+good = functools.partial(identify_and_locate, [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]], ANCHORS)
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "message"),
+    [
+        ({"sigma": 0.0}, r"sigma must be finite and positive, got 0.0 at bearing 0"),
+        ({"sigma": [1e-4, np.nan]}, r"sigma must be finite and positive, got nan at bearing 1"),
+        ({"sigma": [1e-4] * 3}, r"one value per bearing \(2\), got shape \(3,\)"),
+        ({"prior": 5.0}, r"prior must be a pair \(position, sigma\), got 5.0"),
+        ({"prior": (1.0, 0.0)}, r"finite positive sigma, got \(1.0, 0.0\)"),
+        ({"n_sigma": -1.0}, r"n_sigma must be finite and positive, got -1.0"),
+        ({"min_matches": 0}, r"min_matches must be an integer >= 1, got 0"),
+        ({"min_matches": True}, r"min_matches must be an integer >= 1, got True"),
+    ],
+)
+def test_bad_arguments_are_refused(kwargs, message):
+    with pytest.raises(ViewinvError, match=message):
+        good(**kwargs)
+
+
+def test_bad_bearings_are_refused():
+    with pytest.raises(ViewinvError, match=r"bearings\[1\] must be non-zero, got \[0, 0, 0\]"):
+        identify_and_locate([[1.0, 0.0, 0.0], [0.0, 0.0, 0.0]], ANCHORS)
+    with pytest.raises(ViewinvError, match=r"bearings must have shape \(M, 3\), got shape \(3,\)"):
+        identify_and_locate([1.0, 0.0, 0.0], ANCHORS)
+
+
+def test_catalog_and_line_must_agree():
+    catalog = prepare_catalog(ANCHORS)
+    with pytest.raises(
+        ViewinvError, match=r"line must be the catalog's line Line\(origin=\[0, 0, 0\]"
+    ):
+        identify_and_locate([[1.0, 0.0, 0.0]], catalog, Line([1, 0, 0], [0, 0, 1]))
+    with pytest.raises(ViewinvError, match="catalog_ids are taken from the Catalog"):
+        identify_and_locate([[1.0, 0.0, 0.0]], catalog, catalog_ids=[1, 2, 3, 4])
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "message"),
+    [
+        ({"ids": [1, 2, 3]}, r"one entry per point \(4\), got shape \(3,\)"),
+        ({"ids": ["a", "b", "a", "c"]}, r"catalog ids must be unique, got 'a' at rows 0 and 2"),
+        ({"point_sigma": -1.0}, r"point_sigma must be finite and non-negative, got -1.0 at row 0"),
+        ({"point_sigma": [0.1, 0.2]}, r"one value per point \(4\), got shape \(2,\)"),
+        (
+            {"index": "tree"},
+            r"index must be one of \['brute-force', 'k-vector', 'sorted'\], got 'tree'",
+        ),
+    ],
+)
+def test_bad_catalogs_are_refused(kwargs, message):
+    with pytest.raises(ViewinvError, match=message):
+        prepare_catalog(ANCHORS, **kwargs)
+
+
+def test_catalog_points_must_be_a_table():
+    with pytest.raises(
+        ViewinvError, match=r"catalog points must have shape \(N, 3\), got shape \(3,\)"
+    ):
+        prepare_catalog([1.0, 2.0, 3.0])
