@@ -57,7 +57,7 @@ from ._validate import (
     format_vector,
     row_label,
 )
-from .camera import pixel2bearing
+from .camera import pixel2bearing, validate_attitude
 from .line import Z_AXIS, Line
 
 __all__ = [
@@ -224,7 +224,8 @@ def pixel2invariant(
         H^{-1} = T^T K^{-1},
 
     evaluated as :func:`bearing2invariant` of :func:`~viewinv.numeric.camera.pixel2bearing`
-    (bearings in front of the camera, so ``signed=True`` is meaningful).
+    (bearings in front of the camera, so ``signed=True`` is meaningful), with the
+    rotation into the line frame folded into :math:`T`.
 
     Parameters
     ----------
@@ -250,8 +251,15 @@ def pixel2invariant(
     >>> round(float(pixel2invariant([1120.0, 240.0], K, np.eye(3))), 12)  # bearing [1, 0, 1]
     1.570796326795
     """
+    if line.is_along_z:
+        return bearing2invariant(
+            pixel2bearing(uv, K, T), line, signed=signed, on_line=on_line, min_sin=min_sin
+        )
+    # Fold the line frame into the attitude: R T^T K^{-1} u = (T R^T)^T K^{-1} u gives
+    # line-frame bearings without a second pass over the data.
+    T_line = validate_attitude(T) @ line.rotation.T
     return bearing2invariant(
-        pixel2bearing(uv, K, T), line, signed=signed, on_line=on_line, min_sin=min_sin
+        pixel2bearing(uv, K, T_line), Z_AXIS, signed=signed, on_line=on_line, min_sin=min_sin
     )
 
 
