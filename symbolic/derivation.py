@@ -17,11 +17,41 @@ from dataclasses import dataclass, field
 
 import sympy
 
+from .flintfield import canonical, flint_context, ordered_generators, to_flint
+
 __all__ = ["Derivation", "d_by"]
 
 
-def _canonical(expr: sympy.Expr) -> sympy.Expr:
-    return sympy.cancel(sympy.sympify(expr))
+def _flint_values(coefficient_maps, extra=()):
+    """Coefficient maps as flint rational functions over one shared context.
+
+    Returns ``(gens, ctx, cache, [values, ...])``, or None when some
+    coefficient is not a rational function (sympy is used then).
+    """
+    free = set(extra)
+    for coefficients in coefficient_maps:
+        for var, c in coefficients.items():
+            free |= {var} | sympy.sympify(c).free_symbols
+    gens = ordered_generators(free)
+    ctx = flint_context(gens)
+    cache: dict = {}
+    try:
+        values = [
+            {v: to_flint(c, ctx, gens, cache) for v, c in m.items()} for m in coefficient_maps
+        ]
+    except ValueError:
+        return None
+    return gens, ctx, cache, values
+
+
+def _apply(values, gens, f):
+    """sum_k X_k * df/dv_k in flint arithmetic."""
+    index = {g: i for i, g in enumerate(gens)}
+    total = None
+    for var, coeff in values.items():
+        term = coeff * f.derivative(index[var])
+        total = term if total is None else total + term
+    return total
 
 
 @dataclass(frozen=True)
@@ -54,7 +84,7 @@ class Derivation:
         for var, coeff in self.coefficients.items():
             if not isinstance(var, sympy.Symbol):
                 raise TypeError(f"derivation variables must be sympy Symbols, got {var!r}")
-            c = _canonical(coeff)
+            c = canonical(coeff)
             if c != 0:
                 canon[var] = c
         ordered = dict(sorted(canon.items(), key=lambda kv: kv[0].name))
@@ -65,20 +95,41 @@ class Derivation:
         """Apply the derivation to an expression; the result is canonical."""
         expr = sympy.sympify(expr)
         free = expr.free_symbols
+        if not (free & set(self.coefficients)):
+            return sympy.Integer(0)
+        packed = _flint_values([self.coefficients], free)
+        if packed is not None:
+            gens, ctx, cache, (values,) = packed
+            try:
+                f = to_flint(expr, ctx, gens, cache)
+            except ValueError:
+                pass
+            else:
+                return _apply(values, gens, f).to_sympy(gens)
         total = sympy.Integer(0)
         for var, coeff in self.coefficients.items():
             if var in free:
                 total += coeff * sympy.diff(expr, var)
-        return _canonical(total)
+        return sympy.cancel(total)
 
     def bracket(self, other: "Derivation", name: str = "") -> "Derivation":
-        """The Lie bracket ``[self, other]``."""
+        """The Lie bracket ``[self, other]``, in exact rational-function arithmetic."""
         variables = set(self.coefficients) | set(other.coefficients)
-        coeffs = {
-            v: self(other.coefficients.get(v, 0)) - other(self.coefficients.get(v, 0))
-            for v in variables
-        }
         label = name or (f"[{self.name}, {other.name}]" if self.name and other.name else "")
+        packed = _flint_values([self.coefficients, other.coefficients])
+        if packed is None:
+            coeffs = {
+                v: self(other.coefficients.get(v, 0)) - other(self.coefficients.get(v, 0))
+                for v in variables
+            }
+            return Derivation(coeffs, name=label)
+        gens, ctx, cache, (a, b) = packed
+        zero = to_flint(sympy.Integer(0), ctx, gens, cache)
+        coeffs = {}
+        for v in variables:
+            ab = _apply(a, gens, b.get(v, zero)) if a else zero
+            ba = _apply(b, gens, a.get(v, zero)) if b else zero
+            coeffs[v] = (ab - ba).to_sympy(gens)
         return Derivation(coeffs, name=label)
 
     def __add__(self, other: "Derivation") -> "Derivation":

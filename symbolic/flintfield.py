@@ -11,19 +11,41 @@ a rational function is zero exactly when its reduced numerator is the zero
 polynomial.  No evaluation at points and no floating point is involved.
 """
 
+import functools
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
 import flint
 import sympy
 
-__all__ = ["FlintRational", "flint_context", "to_flint"]
+__all__ = ["FlintRational", "canonical", "flint_context", "ordered_generators", "to_flint"]
 
 
 def flint_context(symbols: Sequence[sympy.Symbol]):
     """A flint context over Q with one generator per symbol (names kept)."""
     names = tuple(s.name for s in symbols) or ("_",)
     return flint.fmpq_mpoly_ctx.get(names, "lex")
+
+
+def ordered_generators(symbols) -> tuple[sympy.Symbol, ...]:
+    """Symbols in the order used for canonical forms: by name, descending.
+
+    Descending puts ``z`` before ``r``, so that ``z - r`` (not ``r - z``) has
+    the positive leading coefficient, as the paper writes it (Eq. 17).
+    """
+    return tuple(sorted(set(symbols), key=lambda s: s.name, reverse=True))
+
+
+def canonical(expr: sympy.Expr) -> sympy.Expr:
+    """The reduced form of a rational expression, via flint; sympy's cancel otherwise."""
+    expr = sympy.sympify(expr)
+    gens = ordered_generators(expr.free_symbols)
+    try:
+        value = to_flint(expr, flint_context(gens), gens)
+    except ValueError:
+        return sympy.cancel(expr)
+    return value.to_sympy(gens)
 
 
 @dataclass(frozen=True)
@@ -35,15 +57,31 @@ class FlintRational:
 
     @classmethod
     def make(cls, num, den) -> "FlintRational":
+        """Reduce: coprime, denominator a primitive integer polynomial with positive leading coefficient.
+
+        That fixes the pair uniquely, so equal functions give equal pairs.
+        """
         if den.is_zero():
             raise ZeroDivisionError("division by the zero rational function")
         g = num.gcd(den)
         if not g.is_one():
             num, den = num / g, den / g
-        lc = den.leading_coefficient()
-        if lc != 1:
-            num, den = num / lc, den / lc
+        coeffs = den.coeffs()
+        lcm_q = functools.reduce(math.lcm, (int(c.q) for c in coeffs), 1)
+        gcd_p = functools.reduce(math.gcd, (int(c.p) * (lcm_q // int(c.q)) for c in coeffs), 0)
+        scale = flint.fmpq(lcm_q, gcd_p)
+        if den.leading_coefficient() < 0:
+            scale = -scale
+        if scale != 1:
+            num, den = num * scale, den * scale
         return cls(num, den)
+
+    def derivative(self, i: int) -> "FlintRational":
+        """Partial derivative by generator ``i``."""
+        dn, dd = self.num.derivative(i), self.den.derivative(i)
+        if dd.is_zero():
+            return FlintRational.make(dn, self.den)
+        return FlintRational.make(dn * self.den - self.num * dd, self.den * self.den)
 
     def __add__(self, other: "FlintRational") -> "FlintRational":
         if self.den == other.den:
@@ -78,13 +116,20 @@ class FlintRational:
         def poly(p):
             return sympy.Add(
                 *(
-                    sympy.Rational(str(c))
+                    sympy.Rational(int(c.p), int(c.q))
                     * sympy.Mul(*(s**e for s, e in zip(symbols, m, strict=False)))
                     for m, c in p.to_dict().items()
                 )
             )
 
+        if self.den.is_one():
+            return poly(self.num)
         return poly(self.num) / poly(self.den)
+
+    def terms(self, which: str):
+        """``((exponents, numerator, denominator), ...)`` of the numerator or denominator."""
+        p = self.num if which == "num" else self.den
+        return tuple((tuple(int(e) for e in m), int(c.p), int(c.q)) for m, c in p.to_dict().items())
 
 
 def to_flint(

@@ -28,6 +28,7 @@ algebra here is exact, over the fraction field with sympy's ``DomainMatrix``.
 """
 
 from dataclasses import dataclass
+from functools import lru_cache
 
 import sympy
 from sympy.polys.domains import QQ
@@ -153,13 +154,16 @@ def _kernel_templates(view, v, n_views, coords, where) -> list[Template]:
     return templates
 
 
+@lru_cache(maxsize=64)
 def build_model(scenario: Scenario) -> OnePointModel:
     """The generating templates of the scenario's kernel derivations.
 
     The generators are, in order: for each view, the local templates (a basis
     of :math:`\\ker J_p`) and the global ones (one per unknown); then
     :math:`\\partial/\\partial c` for every unknown (:math:`\\mathrm{Der}_{K_2}`).
-    Each template is verified to kill its view's measurements exactly.
+    Each template is verified to kill its view's measurements exactly.  The
+    model does not depend on the number of points, so it is cached per
+    scenario (scenarios are frozen and hashable).
     """
     coords = scenario.coordinates
     n_views = len(scenario.views)

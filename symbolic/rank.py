@@ -38,6 +38,8 @@ import sympy
 from sympy.polys.domains import QQ
 from sympy.polys.matrices import DomainMatrix
 
+from .flintfield import flint_context, to_flint
+
 __all__ = [
     "PRIME",
     "CompiledRational",
@@ -59,25 +61,28 @@ class EvaluationError(ZeroDivisionError):
 class CompiledRational:
     """A rational function compiled for exact evaluation modulo a prime.
 
-    ``num`` and ``den`` are tuples of ``(exponents, coefficient)`` terms over
-    ``gens``, with rational coefficients kept exact until reduced mod ``p``.
+    ``num`` and ``den`` are tuples of ``(exponents, p, q)`` terms over
+    ``gens`` (coefficient ``p/q``), kept exact until reduced mod the prime.
     """
 
     gens: tuple[sympy.Symbol, ...]
-    num: tuple[tuple[tuple[int, ...], sympy.Rational], ...]
-    den: tuple[tuple[tuple[int, ...], sympy.Rational], ...]
+    num: tuple[tuple[tuple[int, ...], int, int], ...]
+    den: tuple[tuple[tuple[int, ...], int, int], ...]
 
     @classmethod
     def compile(cls, expr: sympy.Expr, gens: Sequence[sympy.Symbol]) -> "CompiledRational":
         gens = tuple(gens)
-        expr = sympy.cancel(sympy.sympify(expr))
-        n, d = sympy.fraction(expr)
-        extra = (n.free_symbols | d.free_symbols) - set(gens)
+        expr = sympy.sympify(expr)
+        extra = expr.free_symbols - set(gens)
         if extra:
             raise ValueError(
                 f"expression {expr} has symbols {sorted(map(str, extra))} outside {gens}"
             )
-        return cls(gens, _terms(n, gens), _terms(d, gens))
+        if not gens:
+            value = sympy.Rational(expr)
+            return cls(gens, (((), int(value.p), int(value.q)),), (((), 1, 1),))
+        f = to_flint(expr, flint_context(gens), gens)
+        return cls(gens, f.terms("num"), f.terms("den"))
 
     def at(self, values: Sequence[int], p: int = PRIME) -> int:
         """Value at ``values`` (one integer per generator) modulo ``p``."""
@@ -87,17 +92,10 @@ class CompiledRational:
         return _eval_terms(self.num, values, p) * pow(den, -1, p) % p
 
 
-def _terms(poly_expr, gens):
-    if not gens:
-        return (((), sympy.Rational(poly_expr)),)
-    poly = sympy.Poly(poly_expr, *gens, domain=QQ)
-    return tuple((tuple(m), sympy.Rational(c)) for m, c in poly.terms())
-
-
 def _eval_terms(terms, values, p) -> int:
     total = 0
-    for exps, coeff in terms:
-        c = coeff.p * pow(coeff.q, -1, p) % p
+    for exps, cp, cq in terms:
+        c = cp * pow(cq, -1, p) % p
         for v, e in zip(values, exps, strict=True):
             if e:
                 c = c * pow(v, e, p) % p

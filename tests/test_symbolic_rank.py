@@ -1,0 +1,123 @@
+"""Exact ranks: block structure, symbolic cross-check and the closure's bound."""
+
+import functools
+import random
+
+import sympy
+from hypothesis import assume, example, given, settings
+from hypothesis import strategies as st
+
+from viewinv.symbolic import (
+    PRIME,
+    build_model,
+    count_invariants,
+    get_preset,
+    lie_closure,
+    scenario_from_dict,
+    symbolic_rank,
+)
+from viewinv.symbolic.count import instance_derivations
+from viewinv.symbolic.rank import CompiledRational, block_rank, dense_rank
+
+residues = functools.partial(st.integers, min_value=0, max_value=6)
+P_SMALL = 7  # a tiny prime makes rank drops (and so the reduction step) common
+
+
+@st.composite
+def block_matrices(draw):
+    d = draw(st.integers(1, 4))
+    n = draw(st.integers(1, 3))
+    a = draw(st.integers(0, 3))
+    b = draw(st.integers(0, 3))
+    s = draw(st.integers(0, 2))
+    locs = [[[draw(residues()) for _ in range(a)] for _ in range(n)] for _ in range(d)]
+    globs = [[[draw(residues()) for _ in range(b)] for _ in range(n)] for _ in range(d)]
+    shared = [[draw(residues()) for _ in range(b)] for _ in range(s)]
+    return d, n, a, b, locs, globs, shared
+
+
+def _assemble(d, n, a, b, locs, globs, shared):
+    rows = []
+    for i in range(d):
+        for r in range(n):
+            row = [0] * (a * d) + list(globs[i][r])
+            row[i * a : (i + 1) * a] = locs[i][r]
+            rows.append(row)
+    rows.extend([0] * (a * d) + list(s) for s in shared)
+    return rows
+
+
+@settings(max_examples=200, deadline=None)
+@given(block_matrices())
+@example(
+    (
+        2,
+        3,
+        0,
+        2,
+        [[[], [], []], [[], [], []]],
+        [[[1, 0], [0, 1], [0, 0]], [[1, 0], [0, 1], [0, 0]]],
+        [],
+    )
+)
+def test_block_rank_equals_dense_rank_of_assembled_matrix(data):
+    d, n, a, b, locs, globs, shared = data
+    rows = _assemble(*data)
+    if not rows or not rows[0]:
+        return
+    loc_arg = locs if a else [[] for _ in range(d)]
+    glob_arg = globs if b else [[[] for _ in range(n)] for _ in range(d)]
+    assert block_rank(loc_arg, glob_arg, shared if b else [], P_SMALL) == dense_rank(rows, P_SMALL)
+
+
+def test_symbolic_rank_over_fraction_field_matches_closure_for_small_d():
+    """The exact rank over Q(x_1, ..., r) equals the evaluated rank (line, d = 1, 2)."""
+    for d in (1, 2):
+        result = count_invariants(get_preset("line"), d)
+        variables, ders = instance_derivations(result)
+        columns = [[coeffs.get(v, 0) for v in variables] for _, coeffs in ders]
+        assert symbolic_rank(columns, variables) == result.closure.rank == 2 * d + 1
+
+
+def test_symbolic_rank_sees_a_rank_drop_that_entries_hide():
+    x, y = sympy.symbols("x y")
+    # Columns (x, x**2) and (y, x*y) are dependent over Q(x, y): y*(x, x**2) = x*(y, x*y).
+    assert symbolic_rank([[x, x**2], [y, x * y]], (x, y)) == 1
+
+
+def test_compiled_rational_evaluates_exactly_mod_p():
+    x, y = sympy.symbols("x y")
+    f = CompiledRational.compile(sympy.Rational(1, 3) * x / (y - 2), (x, y))
+    value = f.at((5, 7), PRIME)
+    assert value * 3 * 5 % PRIME == 5  # 5/(3*5) * 3 * 5 = 5
+
+
+def _random_polynomial_scenario(rng: random.Random) -> dict:
+    """One view, one unknown, two polynomial-ratio measurements of a 3-coordinate point."""
+    terms = ["x", "y", "z", "x*y", "y*z", "x*z", "c*x", "c*y", "c*z", "c", "1"]
+
+    def poly():
+        chosen = rng.sample(terms, 3)
+        return " + ".join(f"{rng.randint(1, 3)}*{t}" for t in chosen)
+
+    return {
+        "coordinates": ["x", "y", "z"],
+        "view": [
+            {
+                "unknowns": ["c"],
+                "measurements": [f"({poly()})/({poly()})", f"({poly()})/({poly()})"],
+            }
+        ],
+    }
+
+
+@settings(max_examples=15, deadline=None)
+@given(st.integers(0, 10**6), st.integers(1, 3))
+def test_closure_never_ranks_below_first_order_span(seed, d):
+    try:
+        scenario = scenario_from_dict(_random_polynomial_scenario(random.Random(seed)), "random")
+        model = build_model(scenario)
+    except ValueError:
+        assume(False)  # dependent measurements: refused with a message, tested elsewhere
+    closure = lie_closure(model, d)
+    assert closure.first_order_rank <= closure.rank <= closure.n_variables
