@@ -1,7 +1,7 @@
 """The safe parser: exact literals, declared names only, nothing outside the grammar."""
 
-import sympy
 import pytest
+import sympy
 from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
@@ -52,7 +52,7 @@ def test_decimals_are_exact_rationals():
     ],
 )
 def test_rejects_text_outside_the_grammar_with_place_and_text(text, message):
-    with pytest.raises(ScenarioError, match="^test.toml: view 1, measurements\\[0\\]: ") as info:
+    with pytest.raises(ScenarioError, match=r"^test\.toml: view 1, measurements\[0\]: ") as info:
         parse(text)
     assert message in str(info.value)
 
