@@ -1,0 +1,196 @@
+"""``viewinv locate --catalog CATALOG.csv --observations OBS.csv ...``: identify and locate.
+
+Reads a catalog (``id,x,y,z``) and one frame of bearings (``bx,by,bz``,
+world frame, any positive scale) with :mod:`viewinv.io_csv`, matches the
+bearings to catalog points by their clocking-angle invariants and finds the
+observer's position along the line
+(:func:`viewinv.numeric.identify.identify_and_locate`).
+
+The line defaults to the z axis through the origin; positions are signed
+distances along the unit line direction from the line origin, in the
+catalog's length unit.  ``--sigma`` is the bearing noise in radians per
+tangent axis, default 1e-4 (0.1 pixel of a 1000-pixel, 60-degree camera).
+
+Exit status: 0 with a position, 1 when fewer than ``--min-matches``
+observations agree with the catalog (the result is still printed), 2 for
+unreadable or malformed input (one line on stderr naming the file and line).
+"""
+
+import json
+import math
+import sys
+
+import numpy as np
+
+from viewinv.errors import ViewinvError
+from viewinv.io_csv import read_catalog_csv, read_observations_csv
+from viewinv.numeric import (
+    DEFAULT_BEARING_SIGMA,
+    GATE_SIGMAS,
+    Line,
+    identify_and_locate,
+    prepare_catalog,
+)
+
+__all__ = ["EXIT_NOT_LOCATED", "HELP", "add_arguments", "format_table", "result_to_json", "run"]
+
+HELP = "identify observed bearings in a point catalog and locate the observer on its line"
+
+EXIT_NOT_LOCATED = 1
+
+
+def add_arguments(parser) -> None:
+    parser.add_argument(
+        "--catalog", metavar="CATALOG.csv", required=True, help="catalog, header id,x,y,z"
+    )
+    parser.add_argument(
+        "--observations", metavar="OBS.csv", required=True, help="bearings, header bx,by,bz"
+    )
+    parser.add_argument(
+        "--line-origin",
+        metavar="X,Y,Z",
+        default="0,0,0",
+        help="a point of the line (default 0,0,0)",
+    )
+    parser.add_argument(
+        "--line-direction",
+        metavar="X,Y,Z",
+        default="0,0,1",
+        help="direction of increasing position (default 0,0,1)",
+    )
+    parser.add_argument(
+        "--sigma",
+        metavar="RAD",
+        default=str(DEFAULT_BEARING_SIGMA),
+        help=f"bearing noise, radians per axis (default {DEFAULT_BEARING_SIGMA:g})",
+    )
+    parser.add_argument(
+        "--prior",
+        metavar="S,SIGMA",
+        help="tracking mode: prior position along the line and its standard deviation",
+    )
+    parser.add_argument(
+        "--min-matches",
+        metavar="K",
+        default="2",
+        help="fewest agreeing observations that make a fix (default 2)",
+    )
+    parser.add_argument("--json", action="store_true", help="print one JSON object")
+
+
+def _floats(text: str, option: str, count: int) -> tuple[float, ...]:
+    parts = text.split(",")
+    try:
+        values = tuple(float(p) for p in parts)
+    except ValueError:
+        values = ()
+    if len(values) != count or not all(math.isfinite(v) for v in values):
+        shape = "X,Y,Z" if count == 3 else ",".join(["N"] * count)
+        raise ViewinvError(f"{option} must be {count} finite numbers {shape}, got {text!r}")
+    return values
+
+
+def _positive(text: str, option: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        value = math.nan
+    if not (math.isfinite(value) and value > 0):
+        raise ViewinvError(f"{option} must be a finite positive number, got {text!r}")
+    return value
+
+
+def _count(text: str, option: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        value = 0
+    if value < 1:
+        raise ViewinvError(f"{option} must be an integer >= 1, got {text!r}")
+    return value
+
+
+def _number(x: float):
+    return float(x) if math.isfinite(x) else None
+
+
+def result_to_json(result, catalog_ids, line: Line, sigma: float) -> dict:
+    """The result as a JSON-ready dict (NaN becomes null)."""
+    return {
+        "located": result.located,
+        "position": _number(result.position),
+        "point": [_number(v) for v in result.point],
+        "sigma": _number(result.sigma),
+        "converged": result.converged,
+        "matches": [
+            {"observation": int(o), "id": catalog_ids[r], "residual": _number(result.residuals[o])}
+            for o, r in zip(result.observations, result.catalog_index, strict=True)
+        ],
+        "unmatched": [int(o) for o in result.unmatched],
+        "ambiguous": [
+            {"observation": int(o), "ids": [catalog_ids[r] for r in rows]}
+            for o, rows in sorted(result.ambiguous.items())
+        ],
+        "candidates": result.candidates,
+        "line": {"origin": line.origin.tolist(), "direction": line.direction.tolist()},
+        "bearing_sigma": sigma,
+    }
+
+
+def format_table(result, catalog_ids, n_observations: int) -> str:
+    """A short human-readable report."""
+    lines = []
+    if result.located:
+        x, y, z = result.point
+        lines.append(
+            f"position {result.position:.6g} +/- {result.sigma:.3g} along the line "
+            f"(point {x:.6g}, {y:.6g}, {z:.6g})"
+        )
+    else:
+        lines.append("no position: too few observations agree with the catalog")
+    lines.append(
+        f"{len(result.observations)} of {n_observations} observations matched, "
+        f"{len(result.unmatched)} unmatched, {len(result.ambiguous)} ambiguous"
+    )
+    if len(result.observations):
+        ids = [str(catalog_ids[r]) for r in result.catalog_index]
+        width = max(2, *map(len, ids))
+        lines.append("")
+        lines.append(f"{'observation':>11}  {'id':<{width}}  residual (rad)")
+        for o, ident in zip(result.observations, ids, strict=True):
+            lines.append(f"{int(o):>11}  {ident:<{width}}  {result.residuals[o]:.3g}")
+    if len(result.unmatched):
+        lines.append("")
+        lines.append("unmatched: " + ", ".join(str(int(o)) for o in result.unmatched))
+    for o, rows in sorted(result.ambiguous.items()):
+        lines.append(f"ambiguous: {o} -> " + " | ".join(str(catalog_ids[r]) for r in rows))
+    return "\n".join(lines)
+
+
+def run(args) -> int:
+    origin = _floats(args.line_origin, "--line-origin", 3)
+    direction = _floats(args.line_direction, "--line-direction", 3)
+    sigma = _positive(args.sigma, "--sigma")
+    prior = _floats(args.prior, "--prior", 2) if args.prior is not None else None
+    if prior is not None and not prior[1] > 0:
+        raise ViewinvError(f"--prior sigma must be positive, got {args.prior!r}")
+    min_matches = _count(args.min_matches, "--min-matches")
+    line = Line(np.array(origin), np.array(direction))
+    table = read_catalog_csv(args.catalog)
+    bearings = read_observations_csv(args.observations)
+    catalog = prepare_catalog(table.points, line, np.arange(len(table.ids)))
+    result = identify_and_locate(
+        bearings, catalog, sigma=sigma, prior=prior, min_matches=min_matches, n_sigma=GATE_SIGMAS
+    )
+    if args.json:
+        print(json.dumps(result_to_json(result, table.ids, line, sigma), allow_nan=False))
+    else:
+        print(format_table(result, table.ids, len(bearings)))
+    if not result.located:
+        print(
+            f"viewinv locate: no position: fewer than {min_matches} observations agree "
+            "with the catalog",
+            file=sys.stderr,
+        )
+        return EXIT_NOT_LOCATED
+    return 0

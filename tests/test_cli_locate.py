@@ -1,0 +1,207 @@
+"""``viewinv locate`` end to end on CSV files."""
+
+import json
+
+import numpy as np
+import pytest
+
+from viewinv.cli import main
+from viewinv.io_csv import read_catalog_csv, read_observations_csv
+from viewinv.numeric import Line
+from viewinv.numeric.scenes import perturb_bearings, random_unit_vectors
+
+TRUE_POSITION = 37.25
+SIGMA = 1e-5
+
+
+def _scene(line=None, n_catalog=400, seen=(3, 50, 121, 200, 333, 7), n_spurious=2, seed=0):
+    rng = np.random.default_rng(seed)
+    line = line or Line([0.0, 0.0, 0.0], [0.0, 0.0, 1.0])
+    rho = rng.uniform(20.0, 200.0, n_catalog)
+    phi = rng.uniform(0.0, 2 * np.pi, n_catalog)
+    z = rng.uniform(-500.0, 500.0, n_catalog)
+    catalog = line.from_line_frame(np.stack([rho * np.cos(phi), rho * np.sin(phi), z], axis=-1))
+    bearings = perturb_bearings(catalog[list(seen)] - line.point_at(TRUE_POSITION), SIGMA, rng)
+    bearings = np.concatenate(
+        [bearings * rng.uniform(0.5, 20.0, (len(seen), 1)), random_unit_vectors(n_spurious, rng)]
+    )
+    return catalog, bearings
+
+
+def _write(tmp_path, catalog, bearings, ids=None):
+    ids = ids or [f"S{i:03d}" for i in range(len(catalog))]
+    cat = tmp_path / "catalog.csv"
+    cat.write_text(
+        "id,x,y,z\n"
+        + "".join(
+            f"{i},{x!r},{y!r},{z!r}\n" for i, (x, y, z) in zip(ids, catalog.tolist(), strict=True)
+        )
+    )
+    obs = tmp_path / "obs.csv"
+    obs.write_text("bx,by,bz\n" + "".join(f"{x!r},{y!r},{z!r}\n" for x, y, z in bearings.tolist()))
+    return str(cat), str(obs)
+
+
+def run_cli(capsys, *argv):
+    code = main(["locate", *argv])
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def test_json_output_recovers_the_truth(tmp_path, capsys):
+    catalog, bearings = _scene()
+    cat, obs = _write(tmp_path, catalog, bearings)
+    code, out, err = run_cli(
+        capsys, "--catalog", cat, "--observations", obs, "--sigma", str(SIGMA), "--json"
+    )
+    assert code == 0 and err == ""
+    result = json.loads(out)
+    assert result["located"] is True
+    assert abs(result["position"] - TRUE_POSITION) < 6 * result["sigma"]
+    assert result["point"] == pytest.approx([0.0, 0.0, result["position"]], abs=1e-12)
+    assert [(m["observation"], m["id"]) for m in result["matches"]] == [
+        (0, "S003"),
+        (1, "S050"),
+        (2, "S121"),
+        (3, "S200"),
+        (4, "S333"),
+        (5, "S007"),
+    ]
+    assert result["unmatched"] == [6, 7]
+    assert result["ambiguous"] == []
+    assert all(m["residual"] < 5 * SIGMA for m in result["matches"])
+
+
+def test_line_options_and_human_table(tmp_path, capsys):
+    line = Line([100.0, -20.0, 5.0], [1.0, 1.0, 0.2])
+    catalog, bearings = _scene(line=line, seed=3)
+    cat, obs = _write(tmp_path, catalog, bearings)
+    args = ["--catalog", cat, "--observations", obs, "--sigma", str(SIGMA)]
+    code, out, _ = run_cli(
+        capsys, *args, "--line-origin", "100,-20,5", "--line-direction", "2,2,0.4"
+    )
+    assert code == 0
+    assert out.splitlines()[0].startswith("position 37.25")
+    assert "6 of 8 observations matched, 2 unmatched, 0 ambiguous" in out
+    assert "observation  id    residual (rad)" in out and "S121" in out
+    assert "unmatched: 6, 7" in out
+    # the default line (z axis) does not explain these bearings
+    code, out, err = run_cli(capsys, *args)
+    assert code == 1 and out.startswith("no position")
+    assert err == "viewinv locate: no position: fewer than 2 observations agree with the catalog\n"
+
+
+def test_not_located_json_has_nulls(tmp_path, capsys):
+    catalog, _ = _scene()
+    cat, obs = _write(tmp_path, catalog, random_unit_vectors(3, np.random.default_rng(9)))
+    code, out, _ = run_cli(
+        capsys, "--catalog", cat, "--observations", obs, "--sigma", "1e-6", "--json"
+    )
+    result = json.loads(out)
+    assert code == 1 and result["located"] is False
+    assert result["position"] is None and result["point"] == [None] * 3 and result["matches"] == []
+    assert result["unmatched"] == [0, 1, 2]
+
+
+def test_prior_and_min_matches(tmp_path, capsys):
+    catalog, bearings = _scene(seen=(3,), n_spurious=0)
+    cat, obs = _write(tmp_path, catalog, bearings)
+    args = ["--catalog", cat, "--observations", obs, "--sigma", str(SIGMA), "--json"]
+    code, out, _ = run_cli(capsys, *args)
+    assert code == 1  # one bearing is not enough by default
+    code, out, _ = run_cli(capsys, *args, "--min-matches", "1", "--prior", f"{TRUE_POSITION + 1},3")
+    assert code == 0 and json.loads(out)["matches"] == [
+        {"observation": 0, "id": "S003", "residual": pytest.approx(0.0, abs=5 * SIGMA)}
+    ]
+
+
+@pytest.mark.parametrize(
+    ("catalog_text", "message"),
+    [
+        ("", "catalog.csv: the file is empty, expected the header id,x,y,z"),
+        ("name,x,y,z\nA,1,2,3\n", "catalog.csv:1: header must be id,x,y,z, got 'name,x,y,z'"),
+        ("id,x,y,z\n", "catalog.csv: no catalog rows after the header id,x,y,z"),
+        ("id,x,y,z\nA,1,2,3\nB,1,2\n", "catalog.csv:3: expected 4 fields (id,x,y,z), got 3"),
+        ("id,x,y,z\nA,1,2,3\n\nB,1,abc,3\n", "catalog.csv:4: field y is not a number: 'abc'"),
+        ("id,x,y,z\nA,1,2,nan\n", "catalog.csv:2: field z must be finite, got 'nan'"),
+        ("id,x,y,z\nA,1,2,3\nA,4,5,6\n", "catalog.csv:3: id 'A' repeats the id of line 2"),
+        ("id,x,y,z\n,1,2,3\n", "catalog.csv:2: field id is empty"),
+    ],
+)
+def test_bad_catalog_files(tmp_path, capsys, catalog_text, message):
+    cat = tmp_path / "catalog.csv"
+    cat.write_text(catalog_text)
+    obs = tmp_path / "obs.csv"
+    obs.write_text("bx,by,bz\n1,0,0\n")
+    code, out, err = run_cli(capsys, "--catalog", str(cat), "--observations", str(obs))
+    assert code == 2 and out == ""
+    assert err == f"viewinv locate: error: {tmp_path / message}\n"
+
+
+@pytest.mark.parametrize(
+    ("obs_text", "message"),
+    [
+        ("bx,by\n1,0\n", "obs.csv:1: header must be bx,by,bz, got 'bx,by'"),
+        ("bx,by,bz\n1,0,0\n0,0,0\n", "obs.csv:3: bearing must be non-zero, got 0,0,0"),
+        ("bx,by,bz\n1,0,0\n1,inf,0\n", "obs.csv:3: field by must be finite, got 'inf'"),
+        ("bx,by,bz\n1,0,0,4\n", "obs.csv:2: expected 3 fields (bx,by,bz), got 4"),
+        ("\ufeffbx, by , bz\n\n1, 0, 0\n1,2,x\n", "obs.csv:4: field bz is not a number: 'x'"),
+    ],
+)
+def test_bad_observation_files(tmp_path, capsys, obs_text, message):
+    cat = tmp_path / "catalog.csv"
+    cat.write_text("id,x,y,z\nA,1,2,3\n")
+    obs = tmp_path / "obs.csv"
+    obs.write_text(obs_text, encoding="utf-8")
+    code, out, err = run_cli(capsys, "--catalog", str(cat), "--observations", str(obs))
+    assert code == 2 and out == ""
+    assert err == f"viewinv locate: error: {tmp_path / message}\n"
+
+
+def test_missing_and_undecodable_files(tmp_path, capsys):
+    obs = tmp_path / "obs.csv"
+    obs.write_text("bx,by,bz\n1,0,0\n")
+    code, _, err = run_cli(
+        capsys, "--catalog", str(tmp_path / "none.csv"), "--observations", str(obs)
+    )
+    assert (
+        code == 2
+        and err
+        == f"viewinv locate: error: {tmp_path / 'none.csv'}: no such file (the catalog CSV)\n"
+    )
+    bad = tmp_path / "latin.csv"
+    bad.write_bytes(b"id,x,y,z\n\xe9,1,2,3\n")
+    code, _, err = run_cli(capsys, "--catalog", str(bad), "--observations", str(obs))
+    assert code == 2 and err.startswith(f"viewinv locate: error: {bad}: not UTF-8 text")
+
+
+@pytest.mark.parametrize(
+    ("option", "value", "message"),
+    [
+        ("--sigma", "0", "--sigma must be a finite positive number, got '0'"),
+        ("--sigma", "abc", "--sigma must be a finite positive number, got 'abc'"),
+        ("--line-origin", "1,2", "--line-origin must be 3 finite numbers X,Y,Z, got '1,2'"),
+        ("--line-direction", "0,0,0", "line direction must be non-zero, got [0, 0, 0]"),
+        (
+            "--line-direction",
+            "1,nan,0",
+            "--line-direction must be 3 finite numbers X,Y,Z, got '1,nan,0'",
+        ),
+        ("--prior", "5", "--prior must be 2 finite numbers N,N, got '5'"),
+        ("--prior", "5,-1", "--prior sigma must be positive, got '5,-1'"),
+        ("--min-matches", "0", "--min-matches must be an integer >= 1, got '0'"),
+    ],
+)
+def test_bad_options(tmp_path, capsys, option, value, message):
+    cat, obs = _write(tmp_path, *_scene())
+    code, out, err = run_cli(capsys, "--catalog", cat, "--observations", obs, option, value)
+    assert code == 2 and out == ""
+    assert err == f"viewinv locate: error: {message}\n"
+
+
+def test_readers_return_read_only_arrays(tmp_path):
+    cat, obs = _write(tmp_path, *_scene())
+    table = read_catalog_csv(cat)
+    bearings = read_observations_csv(obs)
+    assert len(table.ids) == 400 and table.points.shape == (400, 3) and bearings.shape == (8, 3)
+    assert not table.points.flags.writeable and not bearings.flags.writeable
