@@ -25,6 +25,7 @@ import platform
 import time
 
 import numpy as np
+
 from viewinv.numeric import Line, dlt_position, position_crb, refine_position
 
 LINE = Line(origin=(100.0, -40.0, 2.0), direction=(0.6, 0.8, 0.05))

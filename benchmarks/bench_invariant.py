@@ -20,6 +20,7 @@ import platform
 import time
 
 import numpy as np
+
 from viewinv.numeric import Line, bearing2invariant, catalog2invariant
 
 LINE = Line(origin=(10.0, -3.0, 2.0), direction=(0.3, -0.5, 0.8))

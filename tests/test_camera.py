@@ -6,6 +6,8 @@ import numpy as np
 import pytest
 from hypothesis import example, given, settings
 from hypothesis import strategies as st
+
+from viewinv.errors import ViewinvError
 from viewinv.numeric import (
     ATTITUDE_ATOL,
     bearing2pixel,
@@ -14,8 +16,6 @@ from viewinv.numeric import (
     validate_calibration,
 )
 from viewinv.numeric._validate import EPS
-
-from viewinv.errors import ViewinvError
 
 atol_bearing = 1e-13  # rad: bearing round trips through K, T (pixels up to ~1e4)
 atol_pixel = 1e-9  # pixels: pixel round trips

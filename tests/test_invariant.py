@@ -4,9 +4,11 @@ import functools
 
 import numpy as np
 import pytest
-import viewinv.numeric.invariant as invariant_module
 from hypothesis import assume, example, given, settings
 from hypothesis import strategies as st
+
+import viewinv.numeric.invariant as invariant_module
+from viewinv.errors import DegenerateGeometryError, ViewinvError
 from viewinv.numeric import (
     ON_LINE_SIN,
     Z_AXIS,
@@ -20,8 +22,6 @@ from viewinv.numeric import (
     pixel2invariant,
 )
 from viewinv.numeric._validate import EPS
-
-from viewinv.errors import DegenerateGeometryError, ViewinvError
 
 ulp_2pi = np.spacing(2 * np.pi)  # rad, one ulp of the largest angle
 atol_angle_ulps = 4 * ulp_2pi  # rad: "a few ulp"

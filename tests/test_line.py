@@ -7,10 +7,10 @@ import numpy as np
 import pytest
 from hypothesis import example, given, settings
 from hypothesis import strategies as st
-from viewinv.numeric import Z_AXIS, Line, orthonormal_basis
-from viewinv.numeric._validate import EPS
 
 from viewinv.errors import ViewinvError
+from viewinv.numeric import Z_AXIS, Line, orthonormal_basis
+from viewinv.numeric._validate import EPS
 
 atol_unit = 8 * EPS  # orthonormality of the frame, unitless
 rtol_length = 16 * EPS  # round trips through the frame, relative to the coordinates

@@ -5,6 +5,7 @@ import subprocess
 import sys
 
 import pytest
+
 import viewinv.numeric._validate
 import viewinv.numeric.camera
 import viewinv.numeric.invariant

@@ -15,6 +15,7 @@ import pytest
 import sympy
 from hypothesis import example, given, settings
 from hypothesis import strategies as st
+
 from viewinv.numeric import angle_difference, catalog2invariant, pixel2invariant
 from viewinv.numeric._validate import EPS
 from viewinv.symbolic import count_invariants, get_preset

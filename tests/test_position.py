@@ -6,6 +6,8 @@ import numpy as np
 import pytest
 from hypothesis import example, given, settings
 from hypothesis import strategies as st
+
+from viewinv.errors import DegenerateGeometryError, ViewinvError
 from viewinv.numeric import (
     Z_AXIS,
     Line,
@@ -15,8 +17,6 @@ from viewinv.numeric import (
     refine_position,
 )
 from viewinv.numeric._validate import EPS
-
-from viewinv.errors import DegenerateGeometryError, ViewinvError
 
 rounding_ulps = 4  # position error budget, in eps times scale times condition number
 cost_rounding_ulps = 16  # rounding of the angular cost, in eps times its conditioning
