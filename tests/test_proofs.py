@@ -1,0 +1,247 @@
+"""Every claim of viewinv.proofs passes, and every claim fails when fed a wrong input."""
+
+import dataclasses
+import doctest
+import gc
+import importlib
+import weakref
+
+import pytest
+import sympy
+
+from viewinv.errors import TooLargeError, ViewinvError
+from viewinv.proofs import CLAIMS, Certificate, Check, Table, run_all
+from viewinv.proofs.claim_bearing_angle import bearing_angle_certificate
+from viewinv.proofs.claim_catalog_angle import catalog_angle_certificate
+from viewinv.proofs.claim_dlt import dlt_certificate, eq35_terms
+from viewinv.proofs.claim_independence import independence_certificate
+from viewinv.proofs.claim_lie_algebra import lie_algebra_certificate, validate_max_points
+from viewinv.proofs.claim_literature import literature_certificate
+from viewinv.proofs.claim_nonlinear_paths import nonlinear_paths_certificate
+from viewinv.proofs.claim_viewpoints import viewpoints_certificate
+from viewinv.proofs.document import render_markdown, render_tex
+from viewinv.proofs.exact import identity_check, rank_check, residual
+from viewinv.symbolic.closure import EvaluationPoint, TemplateEvaluator
+from viewinv.symbolic.derivation import Derivation
+from viewinv.symbolic.model import build_model
+from viewinv.symbolic.presets import get_preset
+
+x, y, z, r = sympy.symbols("x y z r")
+SMALL = 4  # points checked one by one in these tests; the default run uses 50
+
+
+@pytest.fixture(scope="module")
+def small_run():
+    return run_all(SMALL)
+
+
+def test_every_claim_passes_at_small_max_points(small_run):
+    assert small_run.passed
+    assert (
+        [c.number for c in small_run.certificates]
+        == [c.number for c in CLAIMS]
+        == list(range(1, 9))
+    )
+    for cert, claim in zip(small_run.certificates, CLAIMS, strict=True):
+        assert cert.passed, [(c.name, c.evidence) for c in cert.failed]
+        assert cert.key == claim.key
+        assert cert.equations == claim.equations
+        assert cert.checks and all(isinstance(c, Check) for c in cert.checks)
+        assert cert.seconds >= 0
+        assert cert.claim.endswith(".")
+
+
+def test_claim_1_table_has_rank_2d_plus_1_for_every_d(small_run):
+    (table,) = small_run.certificates[0].tables
+    assert [row[0] for row in table.rows] == list(range(1, SMALL + 1))
+    for d, n, eq18, closure, dense, upper, lower, certified, _seed in table.rows:
+        assert (n, eq18, closure, dense, upper, lower, certified) == (
+            3 * d + 1,
+            2 * d + 1,
+            2 * d + 1,
+            2 * d + 1,
+            d,
+            d,
+            True,
+        )
+
+
+def test_claim_1_structural_checks_name_the_paper_identities(small_run):
+    names = [c.name for c in small_run.certificates[0].checks]
+    assert "[D, d/dr] = d/dz" in names
+    assert "D - (z - r) d/dz = x d/dx + y d/dy" in names
+    assert "brackets between different points vanish" in names
+    assert "one-point matrix of d/dz, X, d/dr has rank 3" in names
+
+
+# -- the checks can fail: one wrong input per claim ------------------------
+
+WRONG_INPUTS = {
+    "claim 1, D without the observer": (
+        lambda: lie_algebra_certificate(2, generator=Derivation({x: x, y: y, z: z}, "D")),
+        "[D, d/dr] = d/dz",
+    ),
+    "claim 2, tan(theta) = x/y": (
+        lambda: catalog_angle_certificate(tan_theta=x / y),
+        "-p^T i / p^T j = the catalog formula",
+    ),
+    "claim 3, a non-orthogonal attitude": (
+        lambda: bearing_angle_certificate(attitude=sympy.diag(1, 2, 1)),
+        "-u^T H^{-T} i / u^T H^{-T} j = the catalog formula (symbolic K, Cayley T)",
+    ),
+    "claim 4, z/y is not invariant": (
+        lambda: independence_certificate(2, catalog=z / y),
+        "the image formula equals the catalog formula for every r",
+    ),
+    "claim 4, a constant is not independent": (
+        lambda: independence_certificate(2, catalog=sympy.Integer(1), measured=sympy.Integer(1)),
+        "one-point gradient has rank 1 over Q(x, y, z)",
+    ),
+    "claim 5, colinear viewpoints given as generic": (
+        lambda: viewpoints_certificate(2, viewpoints=((0, 0, 0), (0, 0, 1), (0, 0, 2))),
+        "generic viewpoints: D, D', D'' have rank 3 (no invariant)",
+    ),
+    "claim 6, a tilted straight path": (
+        lambda: nonlinear_paths_certificate(2, paths={"tilted": (("t",), ("t", "2*t", "3*t"))}),
+        "tilted: engine count 0 for d = 1..2",
+    ),
+    "claim 7, Eq. 35 with the sign flipped": (
+        lambda: dlt_certificate(
+            2, eq35=lambda ell, p: (-eq35_terms(ell, p)[0], eq35_terms(ell, p)[1])
+        ),
+        "numerator term: Eq. 34 = Eq. 35",
+    ),
+    "claim 8, 2d - 2 for the unknown attitude": (
+        lambda: literature_certificate(
+            2, expected={"fixed-camera-unknown-attitude": lambda d: 2 * d - 2}
+        ),
+        "fixed-camera-unknown-attitude: certified count = the given formula for d = 1..2",
+    ),
+}
+
+
+@pytest.mark.parametrize("case", list(WRONG_INPUTS), ids=list(WRONG_INPUTS))
+def test_claim_fails_on_a_wrong_input(case):
+    make, failing = WRONG_INPUTS[case]
+    cert = make()
+    assert cert.passed is False
+    assert failing in [c.name for c in cert.failed]
+
+
+def test_wrong_input_failure_reports_the_residual():
+    cert = catalog_angle_certificate(tan_theta=x / y)
+    (check,) = [c for c in cert.failed if c.name == "-p^T i / p^T j = the catalog formula"]
+    assert check.evidence == "residual -2*x/y (not 0)"
+
+
+# -- exact helpers and the certificate type --------------------------------
+
+
+def test_identity_check_fails_on_a_wrong_identity():
+    assert identity_check("ok", "-", (x**2 - y**2) / (x - y), x + y).passed is True
+    wrong = identity_check("wrong", "-", (x**2 - y**2) / (x - y), x - y)
+    assert wrong.passed is False
+    assert wrong.evidence == "residual 2*y (not 0)"
+    assert residual(x / (z - r) - x / (z - r), 0) == 0
+
+
+def test_rank_check_is_exact_over_the_fraction_field():
+    assert rank_check("rank 2", "-", [[x, y], [x**2, x * y]], (x, y), 1).passed is True
+    assert rank_check("rank 2", "-", [[x, y], [x**2, x * y]], (x, y), 2).passed is False
+
+
+def test_certificate_passed_is_computed_from_its_checks():
+    good = Check("a", "Eq. 1", True, "ok")
+    bad = Check("b", "Eq. 2", False, "residual 1 (not 0)")
+    fields = dict(
+        number=9,
+        key="k",
+        title="t",
+        claim="c.",
+        equations="e",
+        method="m",
+        summary="s",
+        seconds=0.0,
+    )
+    assert Certificate(checks=(good,), **fields).passed is True
+    assert Certificate(checks=(good, bad), **fields).passed is False
+    assert Certificate(checks=(), **fields).passed is False
+    with pytest.raises(TypeError):
+        Certificate(checks=(good,), passed=True, **fields)
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        Certificate(checks=(bad,), **fields).passed = True
+
+
+def test_table_rows_must_match_the_columns():
+    with pytest.raises(ValueError, match="a row has 1 entries for 2 columns"):
+        Table("t", ("a", "b"), ((1,),))
+
+
+@pytest.mark.parametrize(
+    ("value", "error", "message"),
+    [
+        (0, ViewinvError, "max_points must be a positive integer, got 0"),
+        ("3", ViewinvError, "max_points must be a positive integer, got '3'"),
+        (True, ViewinvError, "max_points must be a positive integer, got True"),
+        (10_000, TooLargeError, "max_points 10000 is more than the limit 400"),
+    ],
+)
+def test_max_points_is_validated(value, error, message):
+    with pytest.raises(error) as info:
+        validate_max_points(value)
+    assert str(info.value) == message
+
+
+# -- the document ----------------------------------------------------------
+
+
+def test_document_renders_every_claim_and_its_equations(small_run):
+    md = render_markdown(small_run.certificates, SMALL)
+    tex = render_tex(small_run.certificates, SMALL)
+    for cert in small_run.certificates:
+        assert f"## Claim {cert.number}: {cert.title} ({cert.equations})" in md
+        assert f"Claim {cert.number}:" in tex
+    assert "seconds" not in md and "FAILED" not in md
+    assert tex.startswith(r"\documentclass") and tex.rstrip().endswith(r"\end{document}")
+    assert render_markdown(small_run.certificates, SMALL) == md
+
+
+def test_document_shows_a_failed_claim():
+    cert = catalog_angle_certificate(tan_theta=x / y)
+    md = render_markdown([cert], 1)
+    assert "| 2. catalog clocking angle | Eqs. 22-24 | FAILED |" in md
+    assert "residual -2*x/y (not 0)" in md
+
+
+# -- a regression of the engine that the proofs rely on --------------------
+
+
+def test_template_evaluator_cache_keeps_its_templates_alive():
+    # The cache is keyed by id(); a template freed after evaluation would let a new one
+    # reuse its id and silently get its columns.  The cache must hold the template.
+    model = build_model(get_preset("line"))
+    point = EvaluationPoint.draw(3, 1, 2, seed=0)
+    ev = TemplateEvaluator(model, point)
+    template = dataclasses.replace(model.generators[0])
+    ref = weakref.ref(template)
+    ev.columns(template)
+    del template
+    gc.collect()
+    assert ref() is not None
+
+
+@pytest.mark.parametrize(
+    "module",
+    [
+        "viewinv.proofs.exact",
+        "viewinv.proofs.claim_lie_algebra",
+        "viewinv.proofs.claim_catalog_angle",
+        "viewinv.proofs.claim_independence",
+        "viewinv.proofs.claim_dlt",
+        "viewinv.commands.verify",
+    ],
+)
+def test_doctests(module):
+    result = doctest.testmod(importlib.import_module(module))
+    assert result.attempted > 0
+    assert result.failed == 0
