@@ -11,6 +11,7 @@ traceback is shown for them.
 
 import argparse
 import importlib
+import os
 import pkgutil
 import sys
 
@@ -53,6 +54,11 @@ def main(argv: list[str] | None = None) -> int:
     except ViewinvError as exc:
         print(f"viewinv {args.command}: error: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
+    except BrokenPipeError:
+        # The reader went away (e.g. `| head`): stop quietly, as Unix tools do.
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        return 141
     except OSError as exc:
         print(f"viewinv {args.command}: error: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
