@@ -187,6 +187,8 @@ class Derivation:
         for var, coeff in self.coefficients.items():
             if coeff == 1:
                 terms.append(f"d/d{var}")
+            elif coeff == -1:
+                terms.append(f"-d/d{var}")
             elif coeff.is_Add:
                 terms.append(f"({coeff})*d/d{var}")
             else:
@@ -212,7 +214,7 @@ class Derivation:
             else:
                 parts.append(rf"{sympy.latex(coeff)} \, {op}")
         out = " + ".join(parts)
-        return out.replace("+ -", "- ")
+        return out.replace("+ -", "- ").replace("-  ", "- ")
 
 
 def d_by(var: sympy.Symbol, name: str = "") -> Derivation:

@@ -67,7 +67,7 @@ def parse_expression(text: str, names: Mapping[str, sympy.Expr], where: str) -> 
     >>> import sympy
     >>> x, r = sympy.symbols("x r")
     >>> parse_expression("0.5*x/(x - r)**2", {"x": x, "r": r}, "example")
-    0.5*x/(-r + x)**2
+    x/(2*(-r + x)**2)
     """
     if not isinstance(text, str):
         raise ScenarioError(f"{where}: expected an expression in a string, got {text!r}")
