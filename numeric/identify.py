@@ -474,21 +474,10 @@ def identify_and_locate(
     match_obs, match_rows = _one_to_one(
         obs[chosen], rows[chosen], np.abs(s[chosen] - np.median(s[chosen])) / s_sigma[chosen]
     )
-    ambiguous: dict[int, tuple[int, ...]] = {}
-    for _ in range(_MAX_REFITS):
-        estimate = _fit(ell[match_obs], sig[match_obs], catalog, match_rows)
-        if estimate is None:
-            return _not_located(m, n_candidates)
-        new_obs, new_rows, ambiguous = _recheck(ell, sig, catalog, obs, rows, estimate, n_sigma)
-        if new_obs.size < min_matches:
-            return _not_located(m, n_candidates)
-        if np.array_equal(new_obs, match_obs) and np.array_equal(new_rows, match_rows):
-            break
-        match_obs, match_rows = new_obs, new_rows
-    else:
-        estimate = _fit(ell[match_obs], sig[match_obs], catalog, match_rows)
-        if estimate is None:
-            return _not_located(m, n_candidates)
+    settled = _settle(ell, sig, catalog, obs, rows, match_obs, match_rows, n_sigma, min_matches)
+    if settled is None:
+        return _not_located(m, n_candidates)
+    estimate, match_obs, match_rows, ambiguous = settled
     residuals = np.full(m, np.nan)
     residuals[match_obs] = _bearing_angles(ell[match_obs], catalog, match_rows, estimate.point)
     taken = np.zeros(m, dtype=bool)
@@ -507,6 +496,22 @@ def identify_and_locate(
         converged=bool(estimate.converged),
         candidates=int(n_candidates),
     )
+
+
+def _settle(ell, sig, catalog, obs, rows, match_obs, match_rows, n_sigma, min_matches):
+    """Steps 4-5 until the matches stop changing: ``(estimate, obs, rows, ambiguous)`` or None."""
+    for _ in range(_MAX_REFITS):
+        estimate = _fit(ell[match_obs], sig[match_obs], catalog, match_rows)
+        if estimate is None:
+            return None
+        new_obs, new_rows, ambiguous = _recheck(ell, sig, catalog, obs, rows, estimate, n_sigma)
+        if new_obs.size < min_matches:
+            return None
+        if np.array_equal(new_obs, match_obs) and np.array_equal(new_rows, match_rows):
+            return estimate, match_obs, match_rows, ambiguous
+        match_obs, match_rows = new_obs, new_rows
+    estimate = _fit(ell[match_obs], sig[match_obs], catalog, match_rows)
+    return None if estimate is None else (estimate, match_obs, match_rows, ambiguous)
 
 
 def _as_prior(prior):

@@ -71,7 +71,7 @@ MAX_BOUND_PERIODS = 2**20
 #: Queries a sorted index resolves per pass of ``query_batch``; a performance
 #: knob only (large enough to amortise numpy's call overhead, small enough for
 #: the temporaries to stay in cache).
-QUERY_CHUNK = 16384
+QUERY_CHUNK = 65536
 
 #: Entries the k-vector steps over inside one bucket before it falls back to a
 #: binary search for that bound (buckets hold ~1 entry; only clusters of
@@ -221,7 +221,10 @@ def _wrap(lo: np.ndarray, hi: np.ndarray, period: float, first: int):
         )
     # The common case, 0 <= lo < period, needs no shift (n = 0): a is lo, b is hi.
     c = hi - period
-    shifted = np.flatnonzero((lo < 0.0) | (lo >= period))
+    if lo.size and (np.fmin.reduce(lo) < 0.0 or np.fmax.reduce(lo) >= period):
+        shifted = np.flatnonzero((lo < 0.0) | (lo >= period))
+    else:  # NaN bounds are not shifted either (they give empty intervals below)
+        shifted = np.zeros(0, dtype=np.intp)
     nonfinite = covering = False
     if width.size:
         with np.errstate(over="ignore", invalid="ignore"):
@@ -282,11 +285,16 @@ def _scan(v: np.ndarray, a: float, b: float, c: float) -> np.ndarray:
     return hit[np.lexsort((hit, v[hit], ~first[hit]))].astype(np.intp)
 
 
-def _concatenate_ranges(starts: np.ndarray, lengths: np.ndarray) -> np.ndarray:
-    """``concatenate([arange(s, s + n) for s, n in zip(starts, lengths)])``, vectorised."""
-    first = np.cumsum(lengths) - lengths
-    total = int(first[-1] + lengths[-1]) if lengths.size else 0
-    return np.arange(total, dtype=np.intp) + np.repeat(starts - first, lengths)
+def _concatenate_ranges(starts: np.ndarray, lengths: np.ndarray, offsets=None) -> np.ndarray:
+    """``concatenate([arange(s, s + n) for s, n in zip(starts, lengths)])``, vectorised.
+
+    ``offsets``, if given, is ``[0, cumsum(lengths)]`` already computed.
+    """
+    if offsets is None:
+        offsets = np.zeros(lengths.size + 1, dtype=np.intp)
+        np.cumsum(lengths, out=offsets[1:])
+    total = int(offsets[-1])
+    return np.arange(total, dtype=np.intp) + np.repeat(starts - offsets[:-1], lengths)
 
 
 def _concatenate_results(parts: list[RangeQueryResult]) -> RangeQueryResult:
@@ -350,6 +358,10 @@ class BruteForceIndex:
         np.cumsum([r.size for r in runs], out=offsets[1:])
         indices = np.concatenate(runs) if runs else np.zeros(0, dtype=np.intp)
         return RangeQueryResult(offsets, indices)
+
+    def count_batch(self, lo, hi) -> np.ndarray:
+        """Number of entries in each interval (see :meth:`CircularIndex.count_batch`)."""
+        return self.query_batch(lo, hi).counts
 
 
 class _SortedIndex:
@@ -461,7 +473,7 @@ class _SortedIndex:
         offsets = np.zeros(start.size + 1, dtype=np.intp)
         if not second:
             np.cumsum(length, out=offsets[1:])
-            positions = _concatenate_ranges(start, length)
+            positions = _concatenate_ranges(start, length, offsets)
         else:
             wraps, extra = second
             length2 = np.zeros_like(length)
@@ -469,11 +481,41 @@ class _SortedIndex:
             np.cumsum(length + length2, out=offsets[1:])
             starts = np.stack([start, np.full_like(start, n)], axis=-1).ravel()
             positions = _concatenate_ranges(starts, np.stack([length, length2], axis=-1).ravel())
-        if second is not None:
-            positions = np.where(positions >= n, positions - n, positions)
+        # positions n .. 2n-1 of the doubled sorted order stand for 0 .. n-1
         if self._order is not None:
-            positions = np.take(self._order, positions).astype(np.intp)
+            positions = np.take(self._order, positions, mode="wrap").astype(np.intp)
+        elif second is not None:
+            positions = np.where(positions >= n, positions - n, positions)
         return RangeQueryResult(offsets, positions)
+
+    def count_batch(self, lo, hi) -> np.ndarray:
+        """Number of entries in each interval, without listing them.
+
+        Parameters
+        ----------
+        lo, hi : array_like, shape (Q,)
+            Closed intervals, radians (as for :meth:`query_batch`).
+
+        Returns
+        -------
+        numpy.ndarray of intp, shape (Q,)
+            ``query_batch(lo, hi).counts``, exactly, at the cost of the search alone.
+        """
+        lo, hi = _as_bounds(lo, hi)
+        step = QUERY_CHUNK
+        counts = [
+            _run_lengths(*self._runs(*_wrap(lo[i : i + step], hi[i : i + step], self.period, i)))
+            for i in range(0, lo.size, step)
+        ]
+        return np.concatenate(counts) if counts else np.zeros(0, dtype=np.intp)
+
+
+def _run_lengths(start, length, second) -> np.ndarray:
+    if second:
+        wraps, extra = second
+        length = length.copy()
+        length[wraps] += extra
+    return length.astype(np.intp, copy=False)
 
 
 class CircularIndex(_SortedIndex):
@@ -537,7 +579,7 @@ class KVectorIndex(_SortedIndex):
     Each bucket's record holds ``K[j]``, its entry count and its first
     entry's value side by side, so one memory read settles a bound whenever
     the bucket holds at most one entry (or its first entry is not below the
-    bound); the others (about ``1 / (2 * buckets_per_entry**2)`` of the
+    bound); the others (about ``1 / (3 * buckets_per_entry**2)`` of the
     bounds for uniform invariants) step through the sorted values, and after
     :data:`KVECTOR_SCAN_STEPS` steps (clustered or duplicated invariants)
     finish with a binary search.  The answer is exact whatever the

@@ -6,6 +6,8 @@ import numpy as np
 import pytest
 from hypothesis import example, given, settings
 from hypothesis import strategies as st
+
+from viewinv.errors import TooLargeError, ViewinvError
 from viewinv.numeric import index as index_module
 from viewinv.numeric.index import (
     MAX_BOUND_PERIODS,
@@ -17,8 +19,6 @@ from viewinv.numeric.index import (
     brute_force_query,
     wrap_interval,
 )
-
-from viewinv.errors import TooLargeError, ViewinvError
 
 BELOW_TWO_PI = float(np.nextafter(TWO_PI, 0.0))
 
@@ -126,9 +126,11 @@ def test_every_index_equals_brute_force(values, lo, w, snap):
     lo, hi = _intervals(values, lo, w[: len(lo)], snap)
     reference = BruteForceIndex(values).query_batch(lo, hi)
     for name, impl in IMPLEMENTATIONS.items():
-        got = impl(values).query_batch(lo, hi)
+        idx = impl(values)
+        got = idx.query_batch(lo, hi)
         assert np.array_equal(got.offsets, reference.offsets), name
         assert np.array_equal(got.indices, reference.indices), name
+        assert np.array_equal(idx.count_batch(lo, hi), reference.counts), name
 
 
 @settings(max_examples=100, deadline=None)
@@ -249,6 +251,13 @@ def test_empty_batch():
     for impl in IMPLEMENTATIONS.values():
         r = impl([1.0, 2.0]).query_batch([], [])
         assert len(r) == 0 and r.offsets.tolist() == [0] and r.indices.size == 0
+        assert impl([1.0, 2.0]).count_batch([], []).tolist() == []
+
+
+def test_counts_of_split_runs_add_both_pieces():
+    values = [0.0, 4.0, BELOW_TWO_PI]
+    for impl in IMPLEMENTATIONS.values():
+        assert impl(values).count_batch([10.5 * TWO_PI, 1.0], [11 * TWO_PI, 7.0]).tolist() == [2, 3]
 
 
 def test_results_are_intp_positions():
