@@ -472,7 +472,9 @@ def _clocking_angle_blocks(
                 on = _check_rows(flat, bad + i0, name, shape, origin, rotation, c, allow_zero)
                 if on.size:
                     on_line.append(on)
-            if _max(th) >= period:  # rounded up to the period: that is angle 0
+            # Rounded up to the period: that is angle 0.  Written as "not <" so that a NaN
+            # (a row on the line, masked later) does not hide another row's wrap.
+            if not (_max(th) < period):
                 th[th >= period] = 0.0
     on = np.concatenate(on_line) if on_line else np.empty(0, dtype=np.intp)
     return theta, on
