@@ -56,16 +56,23 @@ class InvariantCount:
         c = self.closure
         up = (
             f"upper bound {self.upper_bound} = {self.n_variables} variables - rank {c.rank} of the "
-            f"Lie closure at an explicit point mod {c.point.prime} (seed {c.point.seed})"
+            f"Lie closure at an explicit point mod {_prime_text(c.point.prime)} (seed {c.point.seed})"
         )
         if self.lower is None or self.lower_bound is None:
-            low = "no candidate invariants given"
+            low = "no candidate invariants given, so no lower bound"
         else:
             low = (
                 f"lower bound {self.lower_bound} = Jacobian rank of {self.lower.n_instances} copies of "
                 f"{len(self.lower.accepted)} proven invariant(s)"
             )
-        verdict = "certified" if self.certified else "not certified (bounds differ)"
+        if self.upper_bound == 0:
+            verdict = "certified (an upper bound of 0 needs no lower bound)"
+        elif self.certified:
+            verdict = "certified (the bounds meet)"
+        elif self.lower_bound is None:
+            verdict = "not certified (no lower bound)"
+        else:
+            verdict = "not certified (the bounds differ)"
         return f"{verdict}: {up}; {low}"
 
     def to_json(self, *, include_point: bool = False) -> dict:
@@ -105,6 +112,10 @@ class InvariantCount:
                 "unknowns": list(c.point.unknowns),
             }
         return out
+
+
+def _prime_text(p: int) -> str:
+    return "2**61 - 1" if p == 2**61 - 1 else str(p)
 
 
 def count_invariants(

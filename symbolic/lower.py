@@ -142,7 +142,9 @@ def lower_bound(model: OnePointModel, d: int, *, seed: int = 1, prime: int = PRI
     for cand in model.scenario.candidates:
         ps = prove_invariance(cand, model)
         proofs.extend(ps)
-        (accepted if all(p.holds for p in ps) else rejected).append(cand)
+        # A constant is trivially invariant and independent of nothing: it does not count.
+        trivial = not cand.catalog.free_symbols
+        (accepted if all(p.holds for p in ps) and not trivial else rejected).append(cand)
     if not accepted:
         return LowerBound(0, tuple(proofs), (), tuple(c.name for c in rejected), 0, None)
 

@@ -159,6 +159,8 @@ def load_scenario(path: str | Path) -> Scenario:
     """
     path = Path(path)
     where = str(path)
+    if path.is_dir():
+        raise ScenarioError(f"{where}: is a directory, not a scenario file")
     try:
         size = path.stat().st_size
     except OSError as exc:
@@ -169,6 +171,8 @@ def load_scenario(path: str | Path) -> Scenario:
         )
     try:
         data = tomllib.loads(path.read_text(encoding="utf-8"))
+    except OSError as exc:
+        raise ScenarioError(f"{where}: cannot read scenario file ({exc.strerror})") from None
     except UnicodeDecodeError:
         raise ScenarioError(f"{where}: not a UTF-8 text file") from None
     except tomllib.TOMLDecodeError as exc:

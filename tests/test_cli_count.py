@@ -186,3 +186,32 @@ def test_shipped_examples(capsys, path, count):
     root = Path(__file__).resolve().parents[1]
     _, out, _ = run(capsys, str(root / path), "--json")
     assert json.loads(out)["count"] == count
+
+
+def test_a_directory_is_refused_with_a_plain_message(tmp_path, capsys):
+    code, _, err = run(capsys, str(tmp_path))
+    assert (
+        code == 2
+        and err.strip() == f"viewinv count: error: {tmp_path}: is a directory, not a scenario file"
+    )
+
+
+def test_a_constant_candidate_does_not_raise_the_lower_bound(tmp_path, capsys):
+    path = tmp_path / "constant.toml"
+    path.write_text(
+        NEW_USER_FILE.replace(
+            'catalog = "x/y"\nmeasured = "m1/m2"', 'catalog = "1"\nmeasured = "1"'
+        )
+    )
+    _, out, _ = run(capsys, str(path), "--json")
+    data = json.loads(out)
+    assert data["lower_bound"] == 0 and data["invariants"]["rejected"] == ["invariant 1"]
+
+
+def test_an_unknown_no_measurement_uses_is_pointed_out(tmp_path, capsys):
+    path = tmp_path / "unused.toml"
+    path.write_text(
+        'coordinates = ["x", "y"]\n[[view]]\nunknowns = ["r"]\nmeasurements = ["x/y"]\n'
+    )
+    code, out, _ = run(capsys, str(path))
+    assert code == 0 and "note          unknown(s) r appear in no measurement" in out

@@ -85,16 +85,26 @@ def run(args) -> int:
         f"lower bound   {lower}",
     ]
     if result.jacobian is not None:
+        where = (
+            f"at {result.jacobian.samples} sampled values of the unknowns"
+            if scenario.unknowns
+            else "of the views (no unknowns to sample)"
+        )
         lines.append(
-            f"cross-check   {result.jacobian.value}   (Jacobian kernels at {result.jacobian.samples} "
-            "sampled unknowns; may be weaker than the closure)"
+            f"cross-check   {result.jacobian.value}   (first-order: Jacobian kernels {where}; "
+            "may be weaker than the closure)"
         )
     if result.lower is not None and result.lower.rejected:
         lines.append(
-            f"rejected      {', '.join(result.lower.rejected)} (not invariant: residual is not 0)"
+            f"rejected      {', '.join(result.lower.rejected)} (not invariant in some view, or constant)"
         )
+    used = set().union(*(m.free_symbols for v in scenario.views for m in v.measurements))
+    unused = [str(u) for u in scenario.unknowns if u not in used]
+    if unused:
+        lines.append(f"note          unknown(s) {', '.join(unused)} appear in no measurement")
+    prime = "2**61 - 1" if c.point.prime == 2**61 - 1 else str(c.point.prime)
     lines += [
-        f"method        {result.method}: ranks exact mod p = {c.point.prime} at the point drawn from seed "
+        f"method        {result.method}: exact ranks mod p = {prime} at the point drawn from seed "
         f"{c.point.seed}",
         f"certificate   {result.summary()}",
         f"seconds       {result.seconds:.3f}",
