@@ -33,6 +33,7 @@ import os
 
 import matplotlib.pyplot as plt
 import sympy
+
 from viewinv.symbolic import (
     Derivation,
     build_model,

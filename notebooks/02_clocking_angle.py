@@ -28,6 +28,7 @@ import os
 
 import matplotlib.pyplot as plt
 import numpy as np
+
 from viewinv.numeric import (
     Z_AXIS,
     bearing2pixel,

@@ -37,6 +37,7 @@ import os
 
 import matplotlib.pyplot as plt
 import numpy as np
+
 from viewinv.numeric import Z_AXIS, bearing2invariant, catalog2invariant, invariant_sigma
 from viewinv.numeric.index import CircularIndex
 from viewinv.numeric.scenes import perturb_bearings

@@ -5,6 +5,8 @@ import sys
 
 import numpy as np
 import pytest
+
+from viewinv.errors import ViewinvError
 from viewinv.numeric import angle_difference, bearing2invariant, catalog2invariant
 from viewinv.numeric.scenes import (
     AU_PER_PARSEC,
@@ -17,8 +19,6 @@ from viewinv.numeric.scenes import (
     train_scene,
 )
 from viewinv.numeric.stars import StarTable, select_stars
-
-from viewinv.errors import ViewinvError
 
 atol_angle = 1e-12  # rad: rounding of a clocking angle of metre-scale points
 TINY_SIGMA = 1e-15  # rad: a "noise-free" sensor

@@ -2,6 +2,8 @@
 
 import numpy as np
 import pytest
+
+from viewinv.errors import ViewinvError
 from viewinv.numeric.stars import (
     DROP_REASONS,
     StarTable,
@@ -9,8 +11,6 @@ from viewinv.numeric.stars import (
     radec2unit,
     select_stars,
 )
-
-from viewinv.errors import ViewinvError
 
 atol_pc = 1e-12  # parsecs; far below any catalogue's precision
 
