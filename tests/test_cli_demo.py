@@ -110,6 +110,11 @@ def test_plot_saves_a_png(capsys, tmp_path, name):
             "--catalog applies to the interstellar demo, not to runway",
         ),
         (["interstellar", "--magnitude", "bright"], "--magnitude must be a number, got 'bright'"),
+        (["interstellar", "--magnitude", "nan"], "--magnitude must be finite, got 'nan'"),
+        (
+            ["train", "--magnitude", "5"],
+            "--magnitude applies to the interstellar demo, not to train",
+        ),
         (
             ["interstellar", "--magnitude", "-3"],
             "the magnitude cut -3 leaves 0 stars; at least 2 are needed",

@@ -22,6 +22,7 @@ astronomical units in the report for the interstellar probe.
 """
 
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
 
@@ -350,8 +351,6 @@ def require_pyplot():
 
 def check_plot_path(path) -> None:
     """Refuse a figure path of an unknown type before any work is done."""
-    from pathlib import Path
-
     suffix = Path(path).suffix.lower()
     if suffix not in PLOT_SUFFIXES:
         raise ViewinvError(f"--plot must name a {', '.join(PLOT_SUFFIXES)} file, got {str(path)!r}")

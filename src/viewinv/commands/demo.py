@@ -57,7 +57,6 @@ def add_arguments(parser) -> None:
     parser.add_argument(
         "--magnitude",
         metavar="HP",
-        default=str(INTERSTELLAR_MAGNITUDE),
         help=f"interstellar: faintest star catalogued and seen (default {INTERSTELLAR_MAGNITUDE:g})",
     )
 
@@ -69,13 +68,16 @@ def run(args) -> int:
     if args.plot is not None:  # fail before the work, not after it
         check_plot_path(args.plot)
         require_pyplot()
-    if args.scene != "interstellar" and args.catalog is not None:
-        raise ViewinvError(f"--catalog applies to the interstellar demo, not to {args.scene}")
+    for option, value in (("--catalog", args.catalog), ("--magnitude", args.magnitude)):
+        if args.scene != "interstellar" and value is not None:
+            raise ViewinvError(f"{option} applies to the interstellar demo, not to {args.scene}")
     kwargs = {}
     if args.scene == "interstellar":
         kwargs = {
             "catalog_path": args.catalog,
-            "max_magnitude": _float(args.magnitude, "--magnitude"),
+            "max_magnitude": INTERSTELLAR_MAGNITUDE
+            if args.magnitude is None
+            else _float(args.magnitude, "--magnitude"),
             "ambiguity_curve": args.plot is not None,
         }
     demo = DEMOS[args.scene](seed, **kwargs)
