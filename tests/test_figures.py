@@ -22,7 +22,7 @@ def test_each_application_has_a_small_committed_figure(name):
 
 
 def test_the_readme_section_shows_every_figure():
-    text = (ROOT / "docs" / "applications.md").read_text()
+    text = (ROOT / "README.md").read_text()
     for name in DEMOS:
         assert f"](docs/figures/{name}.png)" in text
     assert "jupyter lab notebooks/" in text
