@@ -631,20 +631,25 @@ class KVectorIndex(_SortedIndex):
             )
         self._v0 = float(self._sorted[0]) if n else 0.0
         span = float(self._sorted[-1]) - self._v0 if n else 0.0
-        self._scale = self.n_buckets / (span if span > 0.0 else self.period)
+        scale = self.n_buckets / span if span > 0.0 else np.inf
+        # a span so small that the map overflows (subnormal spacing) falls back to the period
+        self._scale = scale if np.isfinite(scale) else self.n_buckets / self.period
         # NaN after the last entry: "value < x" and "value <= x" are false there.
         self._padded = np.append(self._sorted, np.nan)
+        self._padded.setflags(write=False)
         self._sorted = self._padded[:-1]
+        if self._order is None:  # already sorted: the values are the sorted copy
+            self._values = self._sorted
         k = np.searchsorted(self._bucket(self._sorted), np.arange(self.n_buckets + 2))
         self._records = _kvector_records(self._padded, k)
-        self._padded.setflags(write=False)
         self._records.setflags(write=False)
 
     @property
     def nbytes(self) -> int:
         """Memory held by the index (values, sorted copy, order, bucket records), bytes."""
-        order = 0 if self._order is None else self._order.nbytes
-        return self._values.nbytes + order + self._padded.nbytes + self._records.nbytes
+        if self._order is None:
+            return self._padded.nbytes + self._records.nbytes
+        return self._values.nbytes + self._order.nbytes + self._padded.nbytes + self._records.nbytes
 
     def _bucket(self, x: np.ndarray) -> np.ndarray:
         with np.errstate(invalid="ignore", over="ignore"):

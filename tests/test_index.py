@@ -217,6 +217,17 @@ def test_kvector_exact_on_heavily_duplicated_catalog():
     assert reference[0].size == 500
 
 
+def test_kvector_exact_on_subnormal_spread():
+    tiny = 5e-324  # the smallest subnormal: M / span overflows
+    values = [0.0, tiny, tiny, 2 * tiny]
+    lo = [0.0, tiny, 2 * tiny, -1.0]
+    hi = [0.0, tiny, 1.0, 0.0]
+    reference = BruteForceIndex(values).query_batch(lo, hi)
+    got = KVectorIndex(values).query_batch(lo, hi)
+    assert np.array_equal(got.indices, reference.indices)
+    assert [r.tolist() for r in got.to_list()] == [[0], [1, 2], [3], [0]]
+
+
 def test_kvector_exact_on_single_valued_catalog():
     idx = KVectorIndex([1.5] * 7)
     assert idx.query(1.5, 1.5).tolist() == list(range(7))
