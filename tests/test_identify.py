@@ -1,12 +1,15 @@
 """Identify-and-locate recovers the truth on simulated scenes."""
 
 import dataclasses
+import doctest
 import functools
 
 import numpy as np
 import pytest
 from hypothesis import example, given, settings
 from hypothesis import strategies as st
+
+from viewinv.errors import ViewinvError
 from viewinv.numeric import (
     INDEX_KINDS,
     Z_AXIS,
@@ -16,9 +19,8 @@ from viewinv.numeric import (
     invariant_windows,
     prepare_catalog,
 )
+from viewinv.numeric import identify as identify_module
 from viewinv.numeric.scenes import perturb_bearings, random_unit_vectors, runway_scene, train_scene
-
-from viewinv.errors import ViewinvError
 
 #: Position error allowed, in reported standard deviations (plus rounding).
 POSITION_SIGMAS = 6.0
@@ -351,3 +353,8 @@ def test_catalog_points_must_be_a_table():
         ViewinvError, match=r"catalog points must have shape \(N, 3\), got shape \(3,\)"
     ):
         prepare_catalog([1.0, 2.0, 3.0])
+
+
+def test_docstring_examples():
+    result = doctest.testmod(identify_module, optionflags=doctest.ELLIPSIS)
+    assert result.attempted > 0 and result.failed == 0
