@@ -28,6 +28,7 @@ fast = settings(max_examples=80, deadline=None)
 @example(np.array([0.0, 0.0, -1.0]))
 @example(np.array([1e-9, -1e-9, -1.0]))  # near the branch switch of Duff et al.
 @example(np.array([0.0, 0.0, -0.0 + 1e-300]))
+@example(np.array([88.0, 90.0, 1.1125369292536007e-308]))  # a subnormal component
 def test_frame_is_a_proper_rotation_with_the_direction_as_third_row(d):
     line = Line([0.0, 0.0, 0.0], d)
     R = line.rotation
@@ -35,7 +36,9 @@ def test_frame_is_a_proper_rotation_with_the_direction_as_third_row(d):
     assert np.linalg.det(R) == pytest.approx(1.0, abs=atol_unit)
     assert (R[2] == line.direction).all()
     u = d / np.abs(d).max()  # the test's own norm must not underflow either
-    assert np.allclose(line.direction * np.linalg.norm(u), u, rtol=rtol_length, atol=0)
+    # Relative to the vector's length: a subnormal component carries fewer digits of its own.
+    n = np.linalg.norm(u)
+    assert np.linalg.norm(line.direction * n - u) <= rtol_length * n
 
 
 @fast
