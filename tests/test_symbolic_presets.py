@@ -1,6 +1,8 @@
 """Every preset gives its formula for d = 1..8, certified; certificates re-check."""
 
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from viewinv.symbolic import PRESETS, count_invariants, get_preset, recheck_rank
 
@@ -50,3 +52,16 @@ def test_jacobian_method_can_be_weaker_and_is_reported_separately():
     assert data["count"] == 0 and data["jacobian_bound"] == 0
     assert data["method"] == "lie-closure"
     assert data["lower_bound"] is None and data["certified"] is True
+
+
+@settings(max_examples=20, deadline=None)
+@given(
+    st.sampled_from(["line", "free-observer", "three-views-colinear", "fixed-camera"]),
+    st.integers(1, 4),
+    st.integers(0, 2**32),
+)
+def test_any_certificate_rechecks_from_its_recorded_point(name, d, seed):
+    result = count_invariants(get_preset(name), d, seed=seed, second_method=False)
+    assert result.closure.point.seed >= seed  # the recorded seed is the one that was used
+    assert recheck_rank(result) == result.closure.rank
+    assert result.count == PRESETS[name].expected(d)
