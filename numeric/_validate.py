@@ -161,22 +161,16 @@ def as_matrix3(a, name: str) -> np.ndarray:
 
 def as_positive(a, name: str, shape: tuple[int, ...]) -> np.ndarray:
     """Validate finite, strictly positive values broadcastable to ``shape``."""
-    x = coerce_real(a, name)
-    try:
-        x = np.broadcast_to(x, shape)
-    except ValueError:
-        raise ViewinvError(
-            f"{name} must be broadcastable to shape {shape}, got shape {x.shape}"
-        ) from None
-    ok = np.isfinite(x) & (x > 0)
-    if not ok.all():
-        i = np.unravel_index(int(np.flatnonzero(~ok)[0]), shape)
-        raise ViewinvError(f"{name} must be finite and positive, got {_entry(name, i)} = {x[i]:g}")
-    return x
+    return _as_sign_checked(a, name, shape, allow_zero=False)
 
 
 def as_weights(a, name: str, shape: tuple[int, ...]) -> np.ndarray:
     """Validate finite, non-negative weights broadcastable to ``shape``."""
+    return _as_sign_checked(a, name, shape, allow_zero=True)
+
+
+def _as_sign_checked(a, name: str, shape: tuple[int, ...], *, allow_zero: bool) -> np.ndarray:
+    """Broadcast to ``shape`` and require finite values ``> 0`` (``>= 0`` with ``allow_zero``)."""
     x = coerce_real(a, name)
     try:
         x = np.broadcast_to(x, shape)
@@ -184,10 +178,9 @@ def as_weights(a, name: str, shape: tuple[int, ...]) -> np.ndarray:
         raise ViewinvError(
             f"{name} must be broadcastable to shape {shape}, got shape {x.shape}"
         ) from None
-    ok = np.isfinite(x) & (x >= 0)
+    ok = np.isfinite(x) & ((x >= 0) if allow_zero else (x > 0))
     if not ok.all():
         i = np.unravel_index(int(np.flatnonzero(~ok)[0]), shape)
-        raise ViewinvError(
-            f"{name} must be finite and non-negative, got {_entry(name, i)} = {x[i]:g}"
-        )
+        what = "non-negative" if allow_zero else "positive"
+        raise ViewinvError(f"{name} must be finite and {what}, got {_entry(name, i)} = {x[i]:g}")
     return x
