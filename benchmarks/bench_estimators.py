@@ -20,11 +20,10 @@ Run: ``python benchmarks/bench_estimators.py [--trials 10000] [--seed 1]``.
 """
 
 import argparse
-import os
-import platform
 import time
 
 import numpy as np
+from _common import machine
 
 from viewinv.numeric import Line, dlt_position, position_crb, refine_position
 
@@ -81,14 +80,6 @@ def run_row(d: int, sigma: float, trials: int, rng) -> dict:
         "t_dlt": t_dlt / trials,
         "t_ml": t_ml / trials,
     }
-
-
-def machine() -> str:
-    return (
-        f"{platform.platform()}, {platform.processor() or platform.machine()}, "
-        f"os.cpu_count() = {os.cpu_count()}, Python {platform.python_version()}, "
-        f"numpy {np.__version__}"
-    )
 
 
 def main() -> None:

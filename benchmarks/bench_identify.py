@@ -40,12 +40,11 @@ Run: ``python benchmarks/bench_identify.py [--frames 200] [--conventional-frames
 """
 
 import argparse
-import os
-import platform
 import sys
 import time
 
 import numpy as np
+from _common import machine
 
 from viewinv.numeric import (
     GATE_SIGMAS,
@@ -150,14 +149,6 @@ def conventional(bearings, catalog, sigma, budget_s, rng, n_sigma=GATE_SIGMAS):
 
 
 # --------------------------------------------------------------------------- tables
-
-
-def machine() -> str:
-    return (
-        f"{platform.platform()}, {platform.processor() or platform.machine()}, "
-        f"os.cpu_count() = {os.cpu_count()}, Python {platform.python_version()}, "
-        f"numpy {np.__version__}"
-    )
 
 
 def latency_table(n: int, frames: int, conv_frames: int, budget: float, sigma: float, rng) -> None:

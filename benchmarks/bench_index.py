@@ -32,12 +32,11 @@ Run: ``python benchmarks/bench_index.py [--sizes 3 4 5 6 7] [--queries 200000] [
 """
 
 import argparse
-import os
-import platform
 import sys
 import time
 
 import numpy as np
+from _common import machine
 
 from viewinv.numeric import TWO_PI, BruteForceIndex, CircularIndex, KVectorIndex
 
@@ -117,14 +116,6 @@ def measure(n: int, q: int, lam: float, repeats: int, rng) -> list[tuple]:
         t = np.array(times[k])
         rows.append((k, 1e9 * float(np.median(t)), float(np.median(base / t)), variants[k][1] / n))
     return rows, float(reference.counts.mean())
-
-
-def machine() -> str:
-    return (
-        f"{platform.platform()}, {platform.processor() or platform.machine()}, "
-        f"os.cpu_count() = {os.cpu_count()}, Python {platform.python_version()}, "
-        f"numpy {np.__version__}"
-    )
 
 
 def main() -> None:

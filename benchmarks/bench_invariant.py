@@ -15,11 +15,10 @@ Run: ``python benchmarks/bench_invariant.py [--sizes 3 4 5 6 7] [--seconds 1.0]`
 """
 
 import argparse
-import os
-import platform
 import time
 
 import numpy as np
+from _common import machine
 
 from viewinv.numeric import Line, bearing2invariant, catalog2invariant
 
@@ -65,14 +64,6 @@ def measure(n: int, seconds: float, rng: np.random.Generator) -> dict[str, tuple
     return {
         k: (float(np.median(times[k])), float(np.median(np.array(times[k]) / ref))) for k in names
     }
-
-
-def machine() -> str:
-    return (
-        f"{platform.platform()}, {platform.processor() or platform.machine()}, "
-        f"os.cpu_count() = {os.cpu_count()}, Python {platform.python_version()}, "
-        f"numpy {np.__version__}"
-    )
 
 
 def main() -> None:
