@@ -1,11 +1,10 @@
 """Camera model: pixels <-> world-frame bearings through K and T (numeric/camera.py, Eqs. 5-9)."""
 
-import functools
-
 import numpy as np
 import pytest
 from hypothesis import example, given, settings
 from hypothesis import strategies as st
+from strategies import calibration_matrices, finite
 
 from viewinv.errors import ViewinvError
 from viewinv.numeric import (
@@ -20,16 +19,8 @@ from viewinv.numeric._validate import EPS
 atol_bearing = 1e-13  # rad: bearing round trips through K, T (pixels up to ~1e4)
 atol_pixel = 1e-9  # pixels: pixel round trips
 
-finite = functools.partial(st.floats, allow_nan=False, allow_infinity=False)
 quaternions = st.tuples(*[finite(-1, 1)] * 4).filter(lambda q: np.linalg.norm(q) > 0.1)
-calibrations = st.builds(
-    lambda dx, dy, skew, up, vp: np.array([[dx, skew, up], [0.0, dy, vp], [0.0, 0.0, 1.0]]),
-    finite(100, 5000),
-    finite(100, 5000),
-    finite(-5, 5),
-    finite(0, 2000),
-    finite(0, 2000),
-)
+calibrations = calibration_matrices((100, 5000), 5)
 # camera-frame directions within 60 degrees of the optical axis
 camera_directions = st.tuples(finite(-1.7, 1.7), finite(-1.7, 1.7), finite(0.1, 10)).map(np.array)
 fast = settings(max_examples=80, deadline=None)

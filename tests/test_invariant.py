@@ -1,11 +1,10 @@
 """The clocking-angle invariant (numeric/invariant.py, Eqs. 22-27)."""
 
-import functools
-
 import numpy as np
 import pytest
 from hypothesis import assume, example, given, settings
 from hypothesis import strategies as st
+from strategies import calibration_matrices, finite, lines, unit_vectors
 
 import viewinv.numeric.invariant as invariant_module
 from viewinv.errors import DegenerateGeometryError, ViewinvError
@@ -29,27 +28,11 @@ rounding_ulps = 4  # world-frame rounding budget, in eps times the condition num
 atol_pixel_angle_per_cond = 256 * EPS  # rad per unit condition number, through K and T
 rtol_sigma = 1e-6  # analytic vs finite-difference sigma
 
-finite = functools.partial(st.floats, allow_nan=False, allow_infinity=False)
-unit_vectors = (
-    st.tuples(finite(-1, 1), finite(-1, 1), finite(-1, 1))
-    .filter(lambda v: np.linalg.norm(v) > 0.1)
-    .map(lambda v: np.array(v) / np.linalg.norm(v))
-)
-lines = st.builds(
-    Line, st.tuples(finite(-100, 100), finite(-100, 100), finite(-100, 100)), unit_vectors
-) | st.just(Z_AXIS)
 angles = finite(0, 2 * np.pi, exclude_max=True)
 # a catalog point in line-frame cylindrical coordinates (rho, phi, z)
 cylindrical = st.tuples(finite(1e-3, 100), angles, finite(-100, 100))
 positions = finite(-1000, 1000)
-calibrations = st.builds(
-    lambda dx, dy, skew, up, vp: np.array([[dx, skew, up], [0.0, dy, vp], [0.0, 0.0, 1.0]]),
-    finite(200, 4000),
-    finite(200, 4000),
-    finite(-3, 3),
-    finite(0, 2000),
-    finite(0, 2000),
-)
+calibrations = calibration_matrices((200, 4000), 3)
 # camera attitude relative to the look-at attitude: roll, tilt of the point off axis, azimuth
 camera_offsets = st.tuples(angles, finite(0, 0.6), angles)
 fast = settings(max_examples=100, deadline=None)

@@ -1,11 +1,10 @@
 """Position along the line: DLT (Eq. 35), maximum-likelihood refinement, Cramer-Rao bound."""
 
-import functools
-
 import numpy as np
 import pytest
 from hypothesis import example, given, settings
 from hypothesis import strategies as st
+from strategies import finite, lines
 
 from viewinv.errors import DegenerateGeometryError, ViewinvError
 from viewinv.numeric import (
@@ -23,15 +22,6 @@ cost_rounding_ulps = 16  # rounding of the angular cost, in eps times its condit
 rtol_fd = 1e-6  # finite-difference Fisher information vs the closed form
 rtol_sigma = 1e-9  # Gauss-Newton sigma at the truth vs the CRB
 
-finite = functools.partial(st.floats, allow_nan=False, allow_infinity=False)
-unit_vectors = (
-    st.tuples(finite(-1, 1), finite(-1, 1), finite(-1, 1))
-    .filter(lambda v: np.linalg.norm(v) > 0.1)
-    .map(lambda v: np.array(v) / np.linalg.norm(v))
-)
-lines = st.builds(
-    Line, st.tuples(finite(-100, 100), finite(-100, 100), finite(-100, 100)), unit_vectors
-) | st.just(Z_AXIS)
 # catalog points in line-frame cylindrical coordinates, kept off the line
 cylindrical = st.tuples(finite(0.5, 100), finite(0, 2 * np.pi), finite(-100, 100))
 point_sets = st.lists(cylindrical, min_size=1, max_size=8)
