@@ -273,7 +273,9 @@ def test_invariant_sigma_is_sigma_times_the_gradient_norm(ell, line, sigma):
     ]
     expected = sigma * float(np.hypot(*grad))
     assert invariant_sigma(ell, sigma, line) == pytest.approx(expected, rel=rtol_sigma)
-    assert invariant_sigma(ell, sigma, line) == pytest.approx(sigma / sin_beta, rel=1e-12)
+    # Two ways of computing sin(beta) agree to about eps / sin(beta) (cancellation near the line).
+    rtol_formula = max(1e-12, 64 * np.finfo(float).eps / sin_beta)
+    assert invariant_sigma(ell, sigma, line) == pytest.approx(sigma / sin_beta, rel=rtol_formula)
 
 
 def test_invariant_sigma_grows_towards_the_line_and_matches_monte_carlo():
