@@ -24,7 +24,7 @@ from viewinv.errors import ScenarioError
 from .closure import Closure, lie_closure
 from .jacobian import JacobianBound, jacobian_bound
 from .lower import LowerBound, lower_bound
-from .model import GLOBAL, OnePointModel, build_model, point_symbol
+from .model import GLOBAL, LOCAL, OnePointModel, build_model, point_symbol
 from .rank import PRIME, dense_rank
 from .scenario import LIMITS, Scenario
 
@@ -50,6 +50,7 @@ class InvariantCount:
     jacobian: JacobianBound | None
     model: OnePointModel
     seconds: float
+    determinant: sympy.Expr | None = None
 
     def summary(self) -> str:
         """What certifies the count, in one sentence."""
@@ -102,6 +103,7 @@ class InvariantCount:
                 "brackets_needed": list(c.brackets_needed),
             },
             "jacobian_bound": None if self.jacobian is None else self.jacobian.value,
+            "determinant": None if self.determinant is None else str(self.determinant),
             "invariants": None
             if self.lower is None
             else {"proven": list(self.lower.accepted), "rejected": list(self.lower.rejected)},
@@ -112,6 +114,23 @@ class InvariantCount:
                 "unknowns": list(c.point.unknowns),
             }
         return out
+
+
+def view_determinant(model: OnePointModel) -> sympy.Expr | None:
+    """The factored per-point determinant of the views' derivations (Sec. III.C, Eq. 21).
+
+    Defined when every view leaves exactly one local derivation and there are
+    as many views as coordinates (three views of a 3-D point): the
+    derivations then span the point's tangent space exactly where this
+    determinant is non-zero.  It is identically 0 when they never do (e.g.
+    colinear viewpoints); otherwise its zero set is where the rank drops.
+    """
+    n = len(model.coordinates)
+    locals_ = [t for t in model.generators if t.kind == LOCAL]
+    if len(model.scenario.views) != n or len(locals_) != n:
+        return None
+    rows = [t.derivation.column(model.coordinates) for t in locals_]
+    return sympy.factor(sympy.Matrix(rows).det(method="berkowitz"))
 
 
 def _prime_text(p: int) -> str:
@@ -177,6 +196,7 @@ def count_invariants(
         jacobian=jac,
         model=model,
         seconds=time.perf_counter() - start,
+        determinant=view_determinant(model),
     )
 
 

@@ -215,3 +215,12 @@ def test_an_unknown_no_measurement_uses_is_pointed_out(tmp_path, capsys):
     )
     code, out, _ = run(capsys, str(path))
     assert code == 0 and "note          unknown(s) r appear in no measurement" in out
+
+
+def test_three_views_show_the_factored_determinant(capsys):
+    _, out, _ = run(capsys, "three-views")
+    assert "determinant   of D, D', ... per point (Eq. 21) = -6*x - y + 3*z;" in out
+    _, out, _ = run(capsys, "three-views-colinear", "--json")
+    assert json.loads(out)["determinant"] == "0"
+    _, out, _ = run(capsys, "line", "--json")
+    assert json.loads(out)["determinant"] is None

@@ -94,6 +94,14 @@ def run(args) -> int:
             f"cross-check   {result.jacobian.value}   (first-order: Jacobian kernels {where}; "
             "may be weaker than the closure)"
         )
+    if result.determinant is not None:
+        det = result.determinant
+        text = (
+            "identically 0: the views' derivations are dependent at every point"
+            if det == 0
+            else f"{det}; they span the point's directions except where it vanishes"
+        )
+        lines.append(f"determinant   of D, D', ... per point (Eq. 21) = {text}")
     if result.lower is not None and result.lower.rejected:
         lines.append(
             f"rejected      {', '.join(result.lower.rejected)} (not invariant in some view, or constant)"
