@@ -17,6 +17,7 @@ meets it (an upper bound of 0 certifies itself).
 import time
 from dataclasses import dataclass
 
+import flint
 import sympy
 
 from viewinv.errors import ScenarioError
@@ -174,6 +175,8 @@ def count_invariants(
         from viewinv.errors import TooLargeError
 
         raise TooLargeError(f"{d} points is more than the limit {LIMITS['points']}")
+    if not (isinstance(prime, int) and prime > 2**31 and flint.fmpz(prime).is_prime()):
+        raise ValueError(f"prime must be a prime larger than 2**31, got {prime!r}")
     start = time.perf_counter()
     model = build_model(scenario)
     closure = lie_closure(model, d, seed=seed, prime=prime)

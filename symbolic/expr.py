@@ -13,13 +13,21 @@ by node; sympy's own parser (which calls :func:`eval`) is never used.
 """
 
 import ast
+import re
 from collections.abc import Mapping
 
 import sympy
 
 from viewinv.errors import ScenarioError, TooLargeError
 
-__all__ = ["MAX_EXPONENT", "MAX_EXPRESSION_CHARS", "MAX_EXPRESSION_NODES", "parse_expression"]
+__all__ = [
+    "MAX_DEGREE",
+    "MAX_EXPONENT",
+    "MAX_EXPRESSION_CHARS",
+    "MAX_EXPRESSION_NODES",
+    "MAX_LITERAL_EXPONENT",
+    "parse_expression",
+]
 
 #: Longest expression text accepted, in characters.
 MAX_EXPRESSION_CHARS = 2000
@@ -27,6 +35,11 @@ MAX_EXPRESSION_CHARS = 2000
 MAX_EXPRESSION_NODES = 400
 #: Largest absolute integer exponent accepted in ``a**n``.
 MAX_EXPONENT = 64
+#: Largest total degree (of numerator plus denominator, bounded from the tree
+#: before anything is built): ``((x + 1)**64)**64`` is refused, not expanded.
+MAX_DEGREE = 256
+#: Largest absolute decimal exponent in a literal such as ``1e-3``.
+MAX_LITERAL_EXPONENT = 300
 
 _BINARY = {
     ast.Add: lambda a, b: a + b,
@@ -90,7 +103,14 @@ def parse_expression(text: str, names: Mapping[str, sympy.Expr], where: str) -> 
             f"{where}: expression has {count} syntax nodes, more than the limit "
             f"{MAX_EXPRESSION_NODES}"
         )
-    return _Builder(text.strip(), names, where).build(tree.body)
+    builder = _Builder(text.strip(), names, where)
+    degree = builder.degree(tree.body)
+    if degree > MAX_DEGREE:
+        raise TooLargeError(
+            f"{where}: expression may have degree up to {degree}, more than the limit {MAX_DEGREE}: "
+            f"{text.strip()!r}"
+        )
+    return builder.build(tree.body)
 
 
 class _Builder:
@@ -104,6 +124,25 @@ class _Builder:
 
     def _fail(self, node: ast.AST, why: str) -> ScenarioError:
         return ScenarioError(f"{self.where}: {why}: {self._segment(node)!r}")
+
+    def degree(self, node: ast.AST) -> int:
+        """An upper bound of the total degree (numerator plus denominator), from the tree alone.
+
+        Refuses what is outside the grammar with the same messages as :meth:`build`.
+        """
+        if isinstance(node, ast.Constant):
+            self._literal(node)  # validates the literal (and its size) without building on it
+            return 0
+        if isinstance(node, ast.Name):
+            value = self.names.get(node.id)
+            return 0 if value is not None and not getattr(value, "free_symbols", True) else 1
+        if isinstance(node, ast.UnaryOp) and isinstance(node.op, ast.USub | ast.UAdd):
+            return self.degree(node.operand)
+        if isinstance(node, ast.BinOp):
+            if isinstance(node.op, ast.Pow):
+                return abs(self._exponent(node.right)) * self.degree(node.left)
+            return self.degree(node.left) + self.degree(node.right)
+        return self.build(node)  # not in the grammar: raises with the message of build
 
     def build(self, node: ast.AST) -> sympy.Expr:
         if isinstance(node, ast.Constant):
@@ -136,6 +175,12 @@ class _Builder:
             raise self._fail(node, "only integer and decimal numbers are allowed")
         # Exact from the source text: 0.1 is 1/10, not the nearest double.
         text = self._segment(node).replace("_", "")
+        exponent = re.search(r"[eE]([+-]?\d+)$", text)
+        if exponent and abs(int(exponent.group(1))) > MAX_LITERAL_EXPONENT:
+            raise TooLargeError(
+                f"{self.where}: number {text!r} has a decimal exponent beyond the limit "
+                f"{MAX_LITERAL_EXPONENT}"
+            )
         try:
             return sympy.Rational(text)
         except (TypeError, ValueError):

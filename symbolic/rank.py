@@ -95,6 +95,8 @@ class CompiledRational:
 def _eval_terms(terms, values, p) -> int:
     total = 0
     for exps, cp, cq in terms:
+        if cq % p == 0:
+            raise EvaluationError(f"a coefficient's denominator {cq} vanishes mod {p}")
         c = cp * pow(cq, -1, p) % p
         for v, e in zip(values, exps, strict=True):
             if e:

@@ -84,3 +84,24 @@ def test_any_text_either_parses_to_declared_symbols_or_is_refused(text):
     assert expr.free_symbols <= set(NAMES.values())
     assert not expr.atoms(sympy.Function)
     assert all(a.is_Rational for a in expr.atoms(sympy.Number))
+
+
+def test_nested_powers_and_huge_literals_are_refused_before_any_algebra():
+    with pytest.raises(
+        TooLargeError, match=r"may have degree up to 262144, more than the limit 256"
+    ):
+        parse("(((x+1)**64)**64)**64")
+    with pytest.raises(
+        TooLargeError, match=r"number '1e99999999999' has a decimal exponent beyond"
+    ):
+        parse("1e99999999999*x")
+    assert parse("(x**2)**3") == x**6
+    assert parse("2**64*x") == 2**64 * x  # a constant base adds no degree
+
+
+def test_count_refuses_a_modulus_that_is_not_a_large_prime():
+    from viewinv.symbolic import count_invariants, get_preset
+
+    for bad in (6, 2**61, 2**64 - 1, 3):
+        with pytest.raises(ValueError, match="prime must be a prime larger than 2\\*\\*31"):
+            count_invariants(get_preset("line"), 2, prime=bad)
