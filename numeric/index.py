@@ -44,6 +44,7 @@ order, then those of ``[0, c]`` not already listed, in ascending order; ties
 in ascending position.  No position appears twice.
 """
 
+from abc import ABC, abstractmethod
 from dataclasses import dataclass
 
 import numpy as np
@@ -364,7 +365,7 @@ class BruteForceIndex:
         return self.query_batch(lo, hi).counts
 
 
-class _SortedIndex:
+class _SortedIndex(ABC):
     """Sorted invariants; subclasses count the entries below a bound."""
 
     __slots__ = ("_order", "_sorted", "_values", "period")
@@ -396,13 +397,13 @@ class _SortedIndex:
     def __len__(self) -> int:
         return self._values.size
 
+    @abstractmethod
     def _count_lt(self, x: np.ndarray) -> np.ndarray:
         """Number of entries ``< x`` for each ``x`` (exact), intp."""
-        raise NotImplementedError
 
+    @abstractmethod
     def _count_le(self, x: np.ndarray) -> np.ndarray:
         """Number of entries ``<= x`` for each ``x`` (exact), intp."""
-        raise NotImplementedError
 
     def _bounds(self, a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """``(count_lt(a), count_le(b))``, exact."""
