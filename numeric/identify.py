@@ -252,19 +252,7 @@ def prepare_catalog(
             f"catalog ids must have one entry per point ({n}), got shape {ids.shape}"
         )
     _check_unique(ids)
-    sig_p = coerce_real(point_sigma, "point_sigma")
-    try:
-        sig_p = np.broadcast_to(sig_p, (n,))
-    except ValueError:
-        raise ViewinvError(
-            f"point_sigma must be a scalar or one value per point ({n}), got shape {sig_p.shape}"
-        ) from None
-    bad = np.flatnonzero(~(np.isfinite(sig_p) & (sig_p >= 0)))
-    if bad.size:
-        k = int(bad[0])
-        raise ViewinvError(
-            f"point_sigma must be finite and non-negative, got {float(sig_p[k])!r} at row {k}"
-        )
+    sig_p = _per_entry(point_sigma, "point_sigma", n, per="point", at="row", allow_zero=True)
     theta = catalog2invariant(p, line, signed=signed)
     q = line.to_line_frame(p)
     rho = np.hypot(q[:, 0], q[:, 1])
@@ -342,18 +330,24 @@ def _as_bearings(bearings) -> np.ndarray:
 
 
 def _as_sigma(sigma, m: int) -> np.ndarray:
-    s = coerce_real(sigma, "sigma")
+    return _per_entry(sigma, "sigma", m, per="bearing", at="bearing", allow_zero=False)
+
+
+def _per_entry(a, name: str, n: int, *, per: str, at: str, allow_zero: bool) -> np.ndarray:
+    """A scalar or one finite value per entry, ``> 0`` (``>= 0`` with ``allow_zero``)."""
+    x = coerce_real(a, name)
     try:
-        s = np.broadcast_to(s, (m,))
+        x = np.broadcast_to(x, (n,))
     except ValueError:
         raise ViewinvError(
-            f"sigma must be a scalar or one value per bearing ({m}), got shape {s.shape}"
+            f"{name} must be a scalar or one value per {per} ({n}), got shape {x.shape}"
         ) from None
-    bad = np.flatnonzero(~(np.isfinite(s) & (s > 0)))
+    bad = np.flatnonzero(~(np.isfinite(x) & ((x >= 0) if allow_zero else (x > 0))))
     if bad.size:
         k = int(bad[0])
-        raise ViewinvError(f"sigma must be finite and positive, got {float(s[k])!r} at bearing {k}")
-    return s
+        what = "non-negative" if allow_zero else "positive"
+        raise ViewinvError(f"{name} must be finite and {what}, got {float(x[k])!r} at {at} {k}")
+    return x
 
 
 def _invariants(ell: np.ndarray, catalog: Catalog) -> tuple[np.ndarray, np.ndarray]:
