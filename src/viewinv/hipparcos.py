@@ -97,10 +97,8 @@ def read_hip2(path=None) -> StarTable:
     path = hip2_path() if path is None else Path(path)
     try:
         raw = path.read_bytes()
-    except FileNotFoundError:
-        raise InputFileError(f"{path}: no such file (the Hipparcos catalogue hip2.dat)") from None
     except OSError as exc:
-        raise InputFileError(f"{path}: cannot read the file: {exc.strerror or exc}") from None
+        raise _unreadable(path, exc) from None
     lines = raw.split(b"\n")
     if lines and lines[-1] == b"":
         lines.pop()
@@ -196,10 +194,8 @@ def load_star_catalog(
     p = hip2_path() if path is None else Path(path)
     try:
         st = p.stat()
-    except FileNotFoundError:
-        raise InputFileError(f"{p}: no such file (the Hipparcos catalogue hip2.dat)") from None
     except OSError as exc:
-        raise InputFileError(f"{p}: cannot read the file: {exc.strerror or exc}") from None
+        raise _unreadable(p, exc) from None
     table = _cached_table(str(p), st.st_mtime_ns, st.st_size)
     return select_stars(
         table,
@@ -207,3 +203,10 @@ def load_star_catalog(
         max_magnitude=max_magnitude,
         max_distance=max_distance,
     )
+
+
+def _unreadable(path: Path, exc: OSError) -> InputFileError:
+    """The error for a catalogue file that cannot be opened or read."""
+    if isinstance(exc, FileNotFoundError):
+        return InputFileError(f"{path}: no such file (the Hipparcos catalogue hip2.dat)")
+    return InputFileError(f"{path}: cannot read the file: {exc.strerror or exc}")
