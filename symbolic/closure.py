@@ -46,7 +46,6 @@ __all__ = [
     "Closure",
     "ClosureStep",
     "EvaluationPoint",
-    "instance_rank",
     "lie_closure",
 ]
 
@@ -157,13 +156,6 @@ class TemplateEvaluator:
         return block_rank(local_blocks, global_blocks, shared, self.point.prime)
 
 
-def instance_rank(
-    model: OnePointModel, templates: Sequence[Template], point: EvaluationPoint
-) -> int:
-    """Rank at ``point`` of all copies of ``templates`` for ``point.d`` points."""
-    return TemplateEvaluator(model, point).rank(templates)
-
-
 @dataclass(frozen=True)
 class ClosureStep:
     """One template considered by the closure, and what it did to the rank."""
@@ -252,7 +244,7 @@ def lie_closure(model: OnePointModel, d: int, *, seed: int = 0, prime: int = PRI
 
     for t in model.generators:
         consider(t)
-    first_order = rank
+    kept_generators = list(basis)
     n_vars = model.n_variables(d)
     done: set[tuple[str, str]] = set()
     rounds = 0
@@ -290,11 +282,7 @@ def lie_closure(model: OnePointModel, d: int, *, seed: int = 0, prime: int = PRI
     # The ranks were computed as the basis grew; recompute once at the final point so
     # that the certificate's rank is the rank of the final basis at the recorded point.
     rank = ev.rank(basis)
-    first_order = ev.rank([t for t in basis if t.origin in _generator_origins(model)])
+    first_order = ev.rank(kept_generators)
     return Closure(
         tuple(basis), tuple(steps), rank, first_order, rounds, point, n_vars, tuple(needed), closed
     )
-
-
-def _generator_origins(model: OnePointModel) -> set[str]:
-    return {t.origin for t in model.generators}

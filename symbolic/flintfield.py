@@ -13,7 +13,7 @@ polynomial.  No evaluation at points and no floating point is involved.
 
 import functools
 import math
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
 import flint
@@ -133,10 +133,21 @@ class FlintRational:
 
 
 def to_flint(
-    expr: sympy.Expr, ctx, symbols: Sequence[sympy.Symbol], cache: dict | None = None
+    expr: sympy.Expr,
+    ctx,
+    symbols: Sequence[sympy.Symbol],
+    cache: dict | None = None,
+    *,
+    values: Mapping[sympy.Symbol, FlintRational] | None = None,
 ) -> FlintRational:
-    """Convert a rational sympy expression over ``symbols`` (walking its tree)."""
+    """Convert a rational sympy expression over ``symbols`` (walking its tree).
+
+    ``values`` substitutes flint rational functions for some symbols (which
+    then need not be among ``symbols``): the composition ``f(u(p, c))``.
+    """
     cache = {} if cache is None else cache
+    if values:
+        cache.update(values)
     index = {s: k for k, s in enumerate(symbols)}
     gens = ctx.gens()
     one = ctx.constant(1)

@@ -21,7 +21,7 @@ from dataclasses import dataclass
 import sympy
 
 from .closure import EvaluationPoint
-from .flintfield import FlintRational, flint_context, to_flint
+from .flintfield import flint_context, to_flint
 from .model import OnePointModel, point_symbol
 from .rank import PRIME, CompiledRational, EvaluationError, dense_rank
 from .scenario import Candidate, measurement_symbol, slot_symbol
@@ -79,7 +79,7 @@ def prove_invariance(candidate: Candidate, model: OnePointModel) -> tuple[Invari
             to_slot = {c: slot_symbol(c, s) for c in model.coordinates}
             for j, m in enumerate(view.measurements):
                 measured_at[measurement_symbol(j + 1, s)] = to_flint(m.xreplace(to_slot), ctx, gens)
-        substituted = _compose(f, measured_at, ctx, gens)
+        substituted = to_flint(f, ctx, gens, values=measured_at)
         residual = substituted - to_flint(candidate.catalog, ctx, gens)
         proofs.append(
             InvarianceProof(
@@ -90,35 +90,6 @@ def prove_invariance(candidate: Candidate, model: OnePointModel) -> tuple[Invari
             )
         )
     return tuple(proofs)
-
-
-def _compose(f: sympy.Expr, values: dict, ctx, gens) -> FlintRational:
-    """``f`` (in measurement symbols) with each symbol replaced by a flint rational function."""
-    extra = {s: t for s, t in values.items()}
-    constant_cache: dict = {}
-
-    def walk(e) -> FlintRational:
-        if e.is_Symbol:
-            if e in extra:
-                return extra[e]
-            return to_flint(e, ctx, gens, constant_cache)
-        if e.is_Rational:
-            return to_flint(e, ctx, gens, constant_cache)
-        if e.is_Add:
-            out = walk(e.args[0])
-            for a in e.args[1:]:
-                out = out + walk(a)
-            return out
-        if e.is_Mul:
-            out = walk(e.args[0])
-            for a in e.args[1:]:
-                out = out * walk(a)
-            return out
-        if e.is_Pow and e.exp.is_Integer:
-            return walk(e.base) ** int(e.exp)
-        raise ValueError(f"not a rational function: {e}")
-
-    return walk(sympy.sympify(f))
 
 
 def _instances(candidates, model, d):
