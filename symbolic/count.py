@@ -20,7 +20,7 @@ from dataclasses import dataclass
 import flint
 import sympy
 
-from viewinv.errors import ScenarioError
+from viewinv.errors import ScenarioError, TooLargeError
 
 from .closure import Closure, lie_closure
 from .jacobian import JacobianBound, jacobian_bound
@@ -172,8 +172,6 @@ def count_invariants(
     if isinstance(d, bool) or not isinstance(d, int) or d < 1:
         raise ScenarioError(f"the number of points must be a positive integer, got {d!r}")
     if d > LIMITS["points"]:
-        from viewinv.errors import TooLargeError
-
         raise TooLargeError(f"{d} points is more than the limit {LIMITS['points']}")
     if not (isinstance(prime, int) and prime > 2**31 and flint.fmpz(prime).is_prime()):
         raise ValueError(f"prime must be a prime larger than 2**31, got {prime!r}")
