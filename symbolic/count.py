@@ -63,10 +63,7 @@ class InvariantCount:
         if self.lower is None or self.lower_bound is None:
             low = "no candidate invariants given, so no lower bound"
         else:
-            low = (
-                f"lower bound {self.lower_bound} = Jacobian rank of {self.lower.n_instances} copies of "
-                f"{len(self.lower.accepted)} proven invariant(s)"
-            )
+            low = f"lower bound {self.lower_bound} = {self.lower.describe()}"
         if self.upper_bound == 0:
             verdict = "certified (an upper bound of 0 needs no lower bound)"
         elif self.certified:
@@ -105,9 +102,7 @@ class InvariantCount:
             },
             "jacobian_bound": None if self.jacobian is None else self.jacobian.value,
             "determinant": None if self.determinant is None else str(self.determinant),
-            "invariants": None
-            if self.lower is None
-            else {"proven": list(self.lower.accepted), "rejected": list(self.lower.rejected)},
+            "invariants": None if self.lower is None else self.lower.to_json(),
         }
         if include_point:
             out["closure"]["point"] = {
@@ -179,7 +174,11 @@ def count_invariants(
     model = build_model(scenario)
     closure = lie_closure(model, d, seed=seed, prime=prime)
     upper = closure.n_variables - closure.rank
-    lower = lower_bound(model, d, seed=seed + 1, prime=prime) if scenario.candidates else None
+    lower = (
+        lower_bound(model, d, target=upper, seed=seed + 1, prime=prime)
+        if scenario.candidates
+        else None
+    )
     jac = jacobian_bound(model, d, seed=seed + 2, prime=prime) if second_method else None
     lower_value = None if lower is None else lower.value
     certified = upper == 0 or (lower_value is not None and lower_value == upper)

@@ -16,17 +16,27 @@ a *certified lower bound* on the number of invariants (the paper's Sec. IV.C
 argument for the clocking angles).
 """
 
-from dataclasses import dataclass
+import itertools
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
 
+import flint
 import sympy
 
 from .closure import EvaluationPoint
 from .flintfield import flint_context, to_flint
-from .model import OnePointModel, point_symbol
-from .rank import PRIME, CompiledRational, EvaluationError, dense_rank
+from .model import OnePointModel
+from .rank import PRIME, CompiledRational, EvaluationError
 from .scenario import Candidate, measurement_symbol, slot_symbol
 
-__all__ = ["InvarianceProof", "LowerBound", "lower_bound", "prove_invariance"]
+__all__ = [
+    "MAX_COPIES_CONSIDERED",
+    "Copy",
+    "InvarianceProof",
+    "LowerBound",
+    "lower_bound",
+    "prove_invariance",
+]
 
 _MAX_TRIES = 8
 
@@ -51,7 +61,15 @@ class InvarianceProof:
 
 @dataclass(frozen=True)
 class LowerBound:
-    """A certified lower bound: proven candidates and their Jacobian rank."""
+    """A certified lower bound: proven candidates and their Jacobian rank.
+
+    ``value`` is the rank at ``point`` of the Jacobian of the kept ``copies``
+    (each raised it, so their number is the rank); ``considered`` counts the
+    point tuples tried per candidate; ``too_few_points`` names proven
+    candidates that need more points than there are (they contribute
+    nothing); ``capped`` those whose tuples were not all tried
+    (:data:`MAX_COPIES_CONSIDERED`).
+    """
 
     value: int
     proofs: tuple[InvarianceProof, ...]
@@ -59,6 +77,42 @@ class LowerBound:
     rejected: tuple[str, ...]
     n_instances: int
     point: EvaluationPoint | None
+    copies: tuple["Copy", ...] = ()
+    considered: Mapping[str, int] = field(default_factory=dict)
+    too_few_points: tuple[str, ...] = ()
+    capped: tuple[str, ...] = ()
+
+    def describe(self) -> str:
+        """Where the bound comes from, in one phrase."""
+        if not self.copies:
+            text = f"no independent copies of {len(self.accepted)} proven invariant(s)"
+        else:
+            per = {}
+            for c in self.copies:
+                per[c.candidate] = per.get(c.candidate, 0) + 1
+            parts = ", ".join(f"{n} of {name!r}" for name, n in per.items())
+            text = (
+                f"Jacobian rank of {len(self.copies)} copies of proven invariants ({parts}), "
+                "kept greedily over tuples of distinct points"
+            )
+        if self.too_few_points:
+            text += f"; {', '.join(map(repr, self.too_few_points))} need more points than there are"
+        if self.capped:
+            text += (
+                f"; tuples of {', '.join(map(repr, self.capped))} tried only up to "
+                f"{MAX_COPIES_CONSIDERED}"
+            )
+        return text
+
+    def to_json(self) -> dict:
+        return {
+            "proven": list(self.accepted),
+            "rejected": list(self.rejected),
+            "copies": [{"invariant": c.candidate, "points": list(c.points)} for c in self.copies],
+            "tuples_considered": dict(self.considered),
+            "too_few_points": list(self.too_few_points),
+            "capped": list(self.capped),
+        }
 
 
 def prove_invariance(candidate: Candidate, model: OnePointModel) -> tuple[InvarianceProof, ...]:
@@ -92,73 +146,177 @@ def prove_invariance(candidate: Candidate, model: OnePointModel) -> tuple[Invari
     return tuple(proofs)
 
 
-def _instances(candidates, model, d):
-    """Catalog expressions of every copy, in the instantiated point symbols."""
-    out = []
-    for cand in candidates:
-        for tup in cand.point_tuples(d):
-            mapping = {
-                slot_symbol(c, s): point_symbol(c, i)
-                for s, i in enumerate(tup)
-                for c in model.coordinates
-            }
-            out.append((cand, tup, mapping))
-    return out
+#: Most copies of one candidate considered (tuples of points tried) before the search stops.
+MAX_COPIES_CONSIDERED = 20000
 
 
-def lower_bound(model: OnePointModel, d: int, *, seed: int = 1, prime: int = PRIME) -> LowerBound:
-    """Prove the scenario's candidates invariant and bound their number of independent copies."""
+@dataclass(frozen=True)
+class Copy:
+    """One copy of a proven candidate: the candidate's name and its 1-based points."""
+
+    candidate: str
+    points: tuple[int, ...]
+
+
+def _gradients(cand: Candidate, model: OnePointModel) -> list[CompiledRational]:
+    slots = tuple(slot_symbol(c, s) for s in range(cand.arity) for c in model.coordinates)
+    return [CompiledRational.compile(sympy.diff(cand.catalog, v), slots) for v in slots]
+
+
+def _row(grads, tup, point, n_p, d, prime) -> list[int]:
+    """The gradient of one copy over all ``n_p * d`` catalog coordinates, mod ``prime``."""
+    values = tuple(v for i in tup for v in point.coordinates[i])
+    row = [0] * (n_p * d)
+    for s, i in enumerate(tup):
+        for k in range(n_p):
+            row[i * n_p + k] = grads[s * n_p + k].at(values, prime)
+    return row
+
+
+def _new_pivots(kept: list[list[int]], rows: list[list[int]], prime: int) -> list[int]:
+    """Indices of ``rows`` that raise the rank of ``kept``, taken greedily in order.
+
+    The pivot columns of the reduced echelon form of the matrix whose columns
+    are ``kept`` then ``rows`` are its lexicographically first basis; ``kept``
+    is independent, so its columns are all pivots and the others are new.
+    """
+    cols = kept + rows
+    n = len(cols[0])
+    m = len(cols)
+    mat = flint.nmod_mat(n, m, [cols[j][i] % prime for i in range(n) for j in range(m)], prime)
+    reduced, rank = mat.rref()
+    pivots = []
+    for r in range(rank):
+        for c in range(m):
+            if int(reduced[r, c]):
+                pivots.append(c)
+                break
+    return [c - len(kept) for c in pivots if c >= len(kept)]
+
+
+def _one_point_copies(cands, grads, model, d, point, prime):
+    """Copies of the one-point candidates, point by point (the Jacobian is block diagonal).
+
+    Copies on different points act on disjoint coordinates, so keeping, at
+    each point, the copies that raise that point's block rank keeps a basis
+    of the whole span.
+    """
+    n_p = len(model.coordinates)
+    kept_rows: list[list[int]] = []
+    kept: list[Copy] = []
+    for i in range(d):
+        values = point.coordinates[i]
+        block = [[g.at(values, prime) for g in grads[c.name]] for c in cands]
+        for j in _new_pivots([], block, prime) if block else []:
+            row = [0] * (n_p * d)
+            row[i * n_p : (i + 1) * n_p] = block[j]
+            kept_rows.append(row)
+            kept.append(Copy(cands[j].name, (i + 1,)))
+    return kept_rows, kept
+
+
+def _greedy_copies(accepted, grads, model, d, point, prime, target):
+    """Copies of the accepted candidates kept greedily while they raise the Jacobian rank.
+
+    Returns the kept copies, the number of tuples considered per candidate and
+    the candidates whose search stopped at :data:`MAX_COPIES_CONSIDERED`.
+    """
+    n_p = len(model.coordinates)
+    full = n_p * d if target is None else min(target, n_p * d)
+    singles = [c for c in accepted if c.arity == 1]
+    kept_rows, kept = _one_point_copies(singles, grads, model, d, point, prime)
+    considered: dict[str, int] = {c.name: d for c in singles}
+    capped: list[str] = []
+    for cand in (c for c in accepted if c.arity > 1):
+        considered[cand.name] = 0
+        tuples = cand.point_tuples(d)
+        chunk_size = max(8, full - len(kept_rows))
+        while len(kept_rows) < full:
+            budget = MAX_COPIES_CONSIDERED - considered[cand.name]
+            chunk = list(itertools.islice(tuples, min(chunk_size, budget)))
+            if not chunk:
+                if budget <= 0 and next(tuples, None) is not None:
+                    capped.append(cand.name)
+                break
+            considered[cand.name] += len(chunk)
+            rows = [_row(grads[cand.name], tup, point, n_p, d, prime) for tup in chunk]
+            for j in _new_pivots(kept_rows, rows, prime):
+                if len(kept_rows) >= full:
+                    break
+                kept_rows.append(rows[j])
+                kept.append(Copy(cand.name, tuple(i + 1 for i in chunk[j])))
+            chunk_size *= 2
+    return tuple(kept), considered, tuple(capped)
+
+
+def lower_bound(
+    model: OnePointModel,
+    d: int,
+    *,
+    candidates: Sequence[Candidate] | None = None,
+    target: int | None = None,
+    seed: int = 1,
+    prime: int = PRIME,
+) -> LowerBound:
+    """Prove candidates invariant and bound the number of independent copies.
+
+    Parameters
+    ----------
+    model : OnePointModel
+        The scenario's model.
+    d : int
+        Number of points.
+    candidates : sequence of Candidate, optional
+        Default: the scenario's own.
+    target : int, optional
+        Stop adding copies once their Jacobian rank reaches it (the upper
+        bound: more copies cannot be independent).
+    seed, prime : int
+        The Jacobian is evaluated at a point drawn from ``seed`` modulo ``prime``.
+
+    Notes
+    -----
+    Copies are applied to tuples of distinct points in the order of
+    :meth:`~viewinv.symbolic.scenario.Candidate.point_tuples` (increasing
+    tuples first) and kept greedily when they raise the rank at the point.
+    The rank of any family of copies is a lower bound of the number of
+    invariants, so the greedy choice is sound; it only affects tightness.
+    """
+    candidates = model.scenario.candidates if candidates is None else tuple(candidates)
     proofs: list[InvarianceProof] = []
     accepted, rejected = [], []
-    for cand in model.scenario.candidates:
+    for cand in candidates:
         ps = prove_invariance(cand, model)
         proofs.extend(ps)
         # A constant is trivially invariant and independent of nothing: it does not count.
         trivial = not cand.catalog.free_symbols
         (accepted if all(p.holds for p in ps) and not trivial else rejected).append(cand)
-    if not accepted:
-        return LowerBound(0, tuple(proofs), (), tuple(c.name for c in rejected), 0, None)
-
-    gens_by_arity = {}
-    for cand in accepted:
-        slots = tuple(slot_symbol(c, s) for s in range(cand.arity) for c in model.coordinates)
-        grads = [CompiledRational.compile(sympy.diff(cand.catalog, v), slots) for v in slots]
-        gens_by_arity[cand.name] = grads
+    too_few = tuple(c.name for c in accepted if c.arity > d)
+    usable = sorted((c for c in accepted if c.arity <= d), key=lambda c: c.arity)
+    names = (tuple(c.name for c in accepted), tuple(c.name for c in rejected))
+    if not usable or target == 0:
+        return LowerBound(0, tuple(proofs), *names, 0, None, (), {}, too_few, ())
+    grads = {cand.name: _gradients(cand, model) for cand in usable}
     n_p = len(model.coordinates)
-    instances = _instances(accepted, model, d)
     for attempt in range(_MAX_TRIES):
         point = EvaluationPoint.draw(n_p, 0, d, seed + attempt, prime)
         try:
-            value = _jacobian_rank(instances, gens_by_arity, point, n_p, d, prime)
+            copies, considered, capped = _greedy_copies(
+                usable, grads, model, d, point, prime, target
+            )
         except EvaluationError:
             continue
         break
     else:
         raise EvaluationError(f"no point without a vanishing denominator in {_MAX_TRIES} draws")
     return LowerBound(
-        value,
+        len(copies),
         tuple(proofs),
-        tuple(c.name for c in accepted),
-        tuple(c.name for c in rejected),
-        len(instances),
+        *names,
+        len(copies),
         point,
+        copies,
+        considered,
+        too_few,
+        capped,
     )
-
-
-def _jacobian_rank(instances, grads, point, n_p, d, prime) -> int:
-    if all(len(tup) == 1 for _, tup, _ in instances):
-        # Block diagonal: each copy depends on one point only.
-        by_point: dict[int, list[list[int]]] = {}
-        for cand, (i,), _ in instances:
-            row = [g.at(point.coordinates[i], prime) for g in grads[cand.name]]
-            by_point.setdefault(i, []).append(row)
-        return sum(dense_rank(rows, prime) for rows in by_point.values())
-    rows = []
-    for cand, tup, _ in instances:
-        values = tuple(v for i in tup for v in point.coordinates[i])
-        row = [0] * (n_p * d)
-        for s, i in enumerate(tup):
-            for k in range(n_p):
-                row[i * n_p + k] = grads[cand.name][s * n_p + k].at(values, prime)
-        rows.append(row)
-    return dense_rank(rows, prime)

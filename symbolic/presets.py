@@ -24,7 +24,7 @@ import sympy
 
 from viewinv.errors import ScenarioError
 
-from .scenario import Candidate, Scenario, measurement_symbol, scenario_from_dict, slot_symbol
+from .scenario import Scenario, scenario_from_dict
 
 __all__ = ["PRESETS", "Preset", "cayley_rotation", "get_preset", "preset_names"]
 
@@ -73,22 +73,16 @@ def _unknown_attitude_dict() -> dict:
                 "measurements": [f"({Rp[0]})/({Rp[2]})", f"({Rp[1]})/({Rp[2]})"],
             }
         ],
+        "invariant": [
+            {
+                "name": "squared cosine of the angle between two lines of sight",
+                "catalog": "(x_1*x_2 + y_1*y_2 + z_1*z_2)**2"
+                "/((x_1**2 + y_1**2 + z_1**2)*(x_2**2 + y_2**2 + z_2**2))",
+                "measured": "(m1_1*m1_2 + m2_1*m2_2 + 1)**2"
+                "/((m1_1**2 + m2_1**2 + 1)*(m1_2**2 + m2_2**2 + 1))",
+            }
+        ],
     }
-
-
-def _angle_candidate() -> Candidate:
-    """cos^2 of the angle between two lines of sight: from the catalog and from two bearings."""
-    x0, y0, z0 = (slot_symbol(sympy.Symbol(n), 0) for n in _XYZ)
-    x1, y1, z1 = (slot_symbol(sympy.Symbol(n), 1) for n in _XYZ)
-    catalog = (x0 * x1 + y0 * y1 + z0 * z1) ** 2 / (
-        (x0**2 + y0**2 + z0**2) * (x1**2 + y1**2 + z1**2)
-    )
-    u0, v0 = measurement_symbol(1, 0), measurement_symbol(2, 0)
-    u1, v1 = measurement_symbol(1, 1), measurement_symbol(2, 1)
-    measured = (u0 * u1 + v0 * v1 + 1) ** 2 / ((u0**2 + v0**2 + 1) * (u1**2 + v1**2 + 1))
-    return Candidate(
-        "squared cosine of the angle between two lines of sight", 2, catalog, (measured,), "chain"
-    )
 
 
 _DICTS: dict[str, Callable[[], dict]] = {
@@ -139,10 +133,6 @@ _DICTS: dict[str, Callable[[], dict]] = {
     "fixed-camera-unknown-attitude": _unknown_attitude_dict,
 }
 
-_EXTRA_CANDIDATES: dict[str, Callable[[], tuple[Candidate, ...]]] = {
-    "fixed-camera-unknown-attitude": lambda: (_angle_candidate(),),
-}
-
 
 @dataclass(frozen=True)
 class Preset:
@@ -181,16 +171,4 @@ def get_preset(name: str) -> Scenario:
     """The preset scenario ``name`` (see :data:`PRESETS`)."""
     if name not in _DICTS:
         raise ScenarioError(f"unknown preset {name!r}; presets: {', '.join(PRESETS)}")
-    scenario = scenario_from_dict(_DICTS[name](), f"preset:{name}")
-    extra = _EXTRA_CANDIDATES.get(name)
-    if extra:
-        scenario = Scenario(
-            scenario.name,
-            scenario.coordinates,
-            scenario.views,
-            scenario.candidates + extra(),
-            scenario.points,
-            scenario.source,
-            scenario.description,
-        )
-    return scenario
+    return scenario_from_dict(_DICTS[name](), f"preset:{name}")

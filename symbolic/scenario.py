@@ -29,14 +29,25 @@ File format (TOML), exactly as the project documents it::
     catalog = "x/y"
     measured = "m1/m2"
 
+    [[invariant]]                  # a two-point candidate
+    catalog = "x_1*y_2 - x_2*y_1"
+    measured = "..."               # in m1_1, m2_1, m1_2, m2_2
+
 ``measured`` is written in the point's measurements ``m1, m2, ...``; a string
-is checked against every view, a list gives one expression per view.
+is checked against every view, a list gives one expression per view.  A
+multi-point candidate writes catalog coordinate ``c`` of point ``k`` as
+``c_k`` and measurement ``j`` of point ``k`` as ``mj_k`` (1-based ``k``, at
+most the scenario's ``points``); it is a pattern, applied to tuples of
+distinct points (:meth:`Candidate.point_tuples`).  Unsuffixed names make a
+one-point candidate; the two styles do not mix.
 """
 
+import itertools
 import keyword
+import math
 import re
 import tomllib
-from collections.abc import Mapping
+from collections.abc import Iterator, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -110,26 +121,55 @@ class Candidate:
         In the slot symbols :func:`slot_symbol` ``(c, s)`` of the coordinates.
     measured : tuple of sympy.Expr
         One per view, in the measurement symbols :func:`measurement_symbol`.
-    instances : str
-        Which tuples of points it is applied to: ``"each"`` (every point;
-        arity 1) or ``"chain"`` (arity 2: (1,2), then (1,k), (2,k) for k >= 3).
+    labels : tuple of int
+        The 1-based point suffixes the candidate was written with, one per
+        slot (``(1, 2)`` for ``x_1 - x_2``); ``(1,)`` for a one-point candidate.
+    origin : str
+        Where it came from: ``"file"`` (a scenario's ``[[invariant]]``),
+        ``"preset"`` or ``"search"`` (:mod:`viewinv.symbolic.search`).
+
+    Its copies are the candidate applied to tuples of distinct points
+    (:meth:`point_tuples`); :mod:`viewinv.symbolic.lower` keeps those that
+    raise the Jacobian rank.
     """
 
     name: str
     arity: int
     catalog: sympy.Expr
     measured: tuple[sympy.Expr, ...]
-    instances: str = "each"
+    labels: tuple[int, ...] = ()
+    origin: str = "file"
 
-    def point_tuples(self, d: int) -> list[tuple[int, ...]]:
-        """The 0-based point tuples the candidate is applied to for ``d`` points."""
-        if self.instances == "each":
-            return [(i,) for i in range(d)]
-        if self.instances == "chain":
-            if d < 2:
-                return []
-            return [(0, 1)] + [t for k in range(2, d) for t in ((0, k), (1, k))]
-        raise ValueError(f"unknown instance rule {self.instances!r}")
+    def point_tuples(self, d: int) -> Iterator[tuple[int, ...]]:
+        """Every tuple of ``arity`` distinct 0-based points out of ``d``, in a fixed order.
+
+        First the increasing tuples in lexicographic order (``(0, 1), (0, 2), ...,
+        (1, 2), ...``), then, for a multi-point candidate, the other orderings
+        of each (a candidate need not be symmetric in its points).  Nothing
+        for ``d < arity``.
+        """
+        k = self.arity
+        yield from itertools.combinations(range(d), k)
+        if k > 1:
+            for combo in itertools.combinations(range(d), k):
+                for perm in itertools.permutations(combo):
+                    if perm != combo:
+                        yield perm
+
+    def n_tuples(self, d: int) -> int:
+        """How many tuples :meth:`point_tuples` yields: d! / (d - arity)!."""
+        return math.perm(d, self.arity) if d >= self.arity else 0
+
+    def text(self) -> tuple[str, list[str]]:
+        """The catalog and measured forms in the file syntax (``x_1``, ``m1_2``)."""
+        labels = self.labels or tuple(range(1, self.arity + 1))
+        exprs = (self.catalog, *self.measured)
+        names = {}
+        for sym in set().union(*(e.free_symbols for e in exprs)):
+            base, sep, slot = sym.name.partition("#")
+            if sep:
+                names[sym] = sympy.Symbol(f"{base}_{labels[int(slot)]}")
+        return str(self.catalog.xreplace(names)), [str(m.xreplace(names)) for m in self.measured]
 
 
 @dataclass(frozen=True)
@@ -303,7 +343,7 @@ def scenario_from_dict(data: Mapping, where: str, *, default_name: str = "scenar
         views.append(View(unknowns, meas))
 
     candidates = tuple(
-        _candidate(raw, i, where, coords, coord_names, constants, views)
+        _candidate(raw, i, where, coords, coord_names, constants, views, points)
         for i, raw in enumerate(_list_of_tables(data.get("invariant", []), where, "invariant"))
     )
     _check_limit(len(candidates), "invariants", where, "invariants")
@@ -316,13 +356,81 @@ def _list_of_tables(raw, where, key):
     return raw
 
 
-def _candidate(raw, i, where, coords, coord_names, constants, views) -> Candidate:
+_IDENTIFIER = re.compile(r"(?<![A-Za-z0-9_.])[A-Za-z_][A-Za-z0-9_]*")
+_MEASUREMENT = re.compile(r"^m([0-9]+)(?:_([0-9]+))?$")
+
+
+def _point_suffix(text: str, here: str, field_name: str, points: int) -> int:
+    """The 1-based point number of a suffix such as the ``2`` of ``x_2``."""
+    if text.startswith("0"):
+        raise ScenarioError(
+            f"{here}, {field_name}: point suffixes are 1-based numbers without leading zeros, "
+            f"got _{text}"
+        )
+    k = int(text)
+    if k > points:
+        raise ScenarioError(
+            f"{here}, {field_name}: _{k} refers to point {k}, but the scenario has points = {points}"
+        )
+    return k
+
+
+def _candidate_names(texts, coord_names, constants, points, here):
+    """Classify the names a candidate uses: one-point (``x``, ``m1``) or suffixed (``x_1``, ``m1_2``).
+
+    Returns the sorted point suffixes (empty for a one-point candidate).
+    Refuses a mix of the two styles, suffix 0 and suffixes beyond ``points``,
+    and hints at the syntax for names such as ``x1``.
+    """
+    coordinate_set = set(coord_names)
+    plain: set[str] = set()
+    suffixed: set[str] = set()
+    labels: set[int] = set()
+    for field_name, text in texts:
+        if not isinstance(text, str):
+            raise ScenarioError(
+                f"{here}, {field_name}: expected an expression in a string, got {text!r}"
+            )
+        for name in _IDENTIFIER.findall(text):
+            if name in constants:
+                continue
+            if name in coordinate_set:
+                plain.add(name)
+                continue
+            m = _MEASUREMENT.match(name)
+            if m and m.group(2) is None:
+                plain.add(name)
+                continue
+            if m:
+                suffixed.add(name)
+                labels.add(_point_suffix(m.group(2), here, field_name, points))
+                continue
+            base, sep, tail = name.rpartition("_")
+            if sep and base in coordinate_set and tail.isdigit():
+                suffixed.add(name)
+                labels.add(_point_suffix(tail, here, field_name, points))
+                continue
+            glued = re.match(r"^([A-Za-z_][A-Za-z_]*?)([0-9]+)$", name)
+            if glued and glued.group(1) in coordinate_set:
+                raise ScenarioError(
+                    f"{here}, {field_name}: undeclared name {name!r}; coordinate "
+                    f"{glued.group(1)} of point {glued.group(2)} is written "
+                    f"{glued.group(1)}_{glued.group(2)} (1-based point suffix)"
+                )
+    if plain and suffixed:
+        raise ScenarioError(
+            f"{here}: mixes one-point names ({', '.join(sorted(plain))}) with point-suffixed "
+            f"ones ({', '.join(sorted(suffixed))}); a multi-point candidate writes every "
+            "coordinate and measurement with its point suffix (x_1, m1_2)"
+        )
+    return tuple(sorted(labels))
+
+
+def _candidate(raw, i, where, coords, coord_names, constants, views, points=None) -> Candidate:
     here = f"{where}: invariant {i + 1}"
     _check_keys(raw, _INVARIANT_KEYS, here)
     if "catalog" not in raw or "measured" not in raw:
         raise ScenarioError(f"{here}: needs both 'catalog' and 'measured'")
-    slot0 = {c: slot_symbol(s, 0) for c, s in zip(coord_names, coords, strict=True)}
-    catalog = parse_expression(raw["catalog"], {**constants, **slot0}, f"{here}, catalog")
     measured_raw = raw["measured"]
     if isinstance(measured_raw, str):
         measured_raw = [measured_raw] * len(views)
@@ -331,13 +439,39 @@ def _candidate(raw, i, where, coords, coord_names, constants, views) -> Candidat
             f"{here}, measured: expected one expression, or a list of {len(views)} (one per view), "
             f"got {raw['measured']!r}"
         )
+    texts = [("catalog", raw["catalog"])] + [
+        (f"measured (view {v + 1})", t) for v, t in enumerate(measured_raw)
+    ]
+    labels = _candidate_names(
+        texts, coord_names, constants, LIMITS["points"] if points is None else points, here
+    )
+    if labels:
+        slot_of = {label: s for s, label in enumerate(labels)}
+        coord_names_map = {
+            f"{c}_{label}": slot_symbol(sym, slot_of[label])
+            for label in labels
+            for c, sym in zip(coord_names, coords, strict=True)
+        }
+    else:
+        slot_of = {1: 0}
+        coord_names_map = {c: slot_symbol(s, 0) for c, s in zip(coord_names, coords, strict=True)}
+    catalog = parse_expression(raw["catalog"], {**constants, **coord_names_map}, f"{here}, catalog")
     measured = []
     for v, (text, view) in enumerate(zip(measured_raw, views, strict=True)):
-        mnames = {f"m{j + 1}": measurement_symbol(j + 1) for j in range(len(view.measurements))}
+        n_meas = range(1, len(view.measurements) + 1)
+        if labels:
+            mnames = {
+                f"m{j}_{label}": measurement_symbol(j, s)
+                for label, s in slot_of.items()
+                for j in n_meas
+            }
+        else:
+            mnames = {f"m{j}": measurement_symbol(j) for j in n_meas}
         measured.append(
             parse_expression(text, {**constants, **mnames}, f"{here}, measured (view {v + 1})")
         )
     name = raw.get("name", f"invariant {i + 1}")
     if not isinstance(name, str):
         raise ScenarioError(f"{here}: name must be a string")
-    return Candidate(name, 1, catalog, tuple(measured), "each")
+    arity = max(1, len(labels))
+    return Candidate(name, arity, catalog, tuple(measured), labels or (1,), "file")
