@@ -1,0 +1,803 @@
+r"""Find view invariants: a degree-bounded ansatz in the measurements, then exact proofs.
+
+What is searched.  For a tuple of :math:`k` points, an invariant is a rational
+function :math:`f = C/E` of the measurements of the tuple such that
+:math:`f(h(p, u))` does not depend on the unknowns :math:`u` (one view), or
+such that the views' forms agree, :math:`f_1(h_1(p, u_1)) = f_2(h_2(p, u_2))`
+(several views: Sec. III.C's :math:`K \cap K' \cap K''`).  Its catalog form is
+:math:`g(p) = f(h(p, u))`, in :math:`K_2 \cap K_1` (Eqs. 11-12).
+
+Why it is linear.  The condition :math:`C(a) E(b) = E(a) C(b)` for every pair
+of measurement tuples :math:`(a, b)` of the same points (``a = h(p, u)``,
+``b = h(p, u')``) is bilinear in the coefficients of :math:`C` and
+:math:`E`, but linear in the antisymmetric tensor
+:math:`\Phi = C \wedge E` (for two views, :math:`C_1 \otimes E_2 - E_1 \otimes C_2`).
+So the space :math:`N` of all :math:`\Phi` over the monomials of bounded
+degree that vanish at sampled pairs is a null space, computed exactly modulo
+a prime with python-flint.  Every invariant of that degree gives a
+rank-two element of :math:`N`, whose factors span the numerator and
+denominator.  The factors are grouped into *classes* of elements whose
+ratios are invariant (a second null space), and within a class the catalog
+forms are reduced to the lowest degree (an echelon form over the rationals),
+which gives the simplest representatives, e.g. ``x/y`` rather than
+``x/(x - y)``.
+
+Exactness.  Sampling and null spaces modulo primes only *propose*
+candidates: coefficients are lifted from two primes by the Chinese remainder
+theorem and rational reconstruction.  A candidate is output only after it is
+*proven*: the measured form with the model substituted minus the catalog form
+reduces to zero as a rational function in every view
+(:func:`~viewinv.symbolic.lower.prove_invariance`), and its copies are kept
+only when they raise the Jacobian rank at an explicit point
+(:func:`~viewinv.symbolic.lower.lower_bound`).  A wrong proposal costs time,
+never a wrong answer.
+
+Limits.  The ansatz is bounded by the points per invariant ``K`` and the
+degree ``N`` of the measured numerator and denominator (per point and in
+total); the tensor has :math:`\binom{n}{2}` unknowns for :math:`n` monomials,
+so the search stops at :data:`MAX_UNKNOWNS`.  Invariants beyond these bounds
+(e.g. the five-point cross-ratios of a plane homography) are not found; the
+search then says what it reached against the certified upper bound.  Whether
+the invariants found *generate* the field of invariants is not decided here
+(``generates`` is None): they are proven to be a transcendence basis when
+their number meets the upper bound.
+"""
+
+import itertools
+import math
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from fractions import Fraction
+
+import flint
+import numpy as np
+import sympy
+
+from .flintfield import flint_context, to_flint
+from .lower import LowerBound, lower_bound, prove_invariance
+from .model import OnePointModel
+from .rank import PRIME, CompiledRational, EvaluationError
+from .scenario import Candidate, measurement_symbol, slot_symbol
+
+__all__ = [
+    "DEFAULT_MAX_DEGREE",
+    "DEFAULT_MAX_POINTS",
+    "MAX_UNKNOWNS",
+    "SEARCH_PRIMES",
+    "SearchResult",
+    "SearchStep",
+    "search_invariants",
+]
+
+#: Default bound on the points one invariant involves.
+DEFAULT_MAX_POINTS = 2
+#: Default bound on the degree of the measured numerator and denominator.
+DEFAULT_MAX_DEGREE = 4
+#: Largest tensor (number of unknown coefficients) the search sets up.
+MAX_UNKNOWNS = 4000
+#: The primes of the modular search (below 2**31, so that products fit in int64).
+SEARCH_PRIMES = (2147483629, 2147483587)
+#: Extra samples beyond the number of unknowns of each null space.
+_EXTRA_SAMPLES = 24
+#: Range of the random integers used as sample coordinates and unknowns.
+_SAMPLE_RANGE = 2**20
+
+
+@dataclass(frozen=True)
+class SearchStep:
+    """One ansatz tried: ``points`` per invariant, monomial degree ``degree`` per point."""
+
+    points: int
+    degree: int
+    monomials: int
+    unknowns: int
+    proposed: int
+    proven: int
+    seconds: float
+    note: str = ""
+
+
+@dataclass(frozen=True)
+class SearchResult:
+    """Invariants found, proven and independent, and how the search went.
+
+    ``invariants`` are the proven candidates kept by the Jacobian test (in
+    the order of :attr:`lower` copies' first use); ``lower`` is the certified
+    lower bound of their copies; ``reached`` says whether it meets ``target``.
+    """
+
+    invariants: tuple[Candidate, ...]
+    lower: LowerBound | None
+    target: int
+    reached: bool
+    steps: tuple[SearchStep, ...]
+    seconds: float
+    limit: str = ""
+
+    @property
+    def value(self) -> int:
+        return 0 if self.lower is None else self.lower.value
+
+
+# --------------------------------------------------------------------------- modular helpers
+
+
+def _flint(rows: np.ndarray, p: int):
+    nrows, ncols = rows.shape
+    return flint.nmod_mat(nrows, ncols, [int(v) for v in rows.ravel()], p)
+
+
+def _pivots(reduced, rank: int, ncols: int) -> list[int]:
+    """Pivot columns of a reduced echelon form, reading O(rank + ncols) entries."""
+    pivots, c = [], 0
+    for r in range(rank):
+        while c < ncols and not int(reduced[r, c]):
+            c += 1
+        pivots.append(c)
+        c += 1
+    return pivots
+
+
+def _rref(rows: np.ndarray, p: int) -> tuple[np.ndarray, list[int]]:
+    """Reduced row echelon form mod ``p`` (flint) and its pivot columns (for small matrices)."""
+    nrows, ncols = rows.shape
+    if nrows == 0 or ncols == 0:
+        return np.zeros((0, ncols), dtype=np.int64), []
+    reduced, rank = _flint(rows, p).rref()
+    out = np.array(
+        [[int(reduced[r, c]) for c in range(ncols)] for r in range(rank)], dtype=np.int64
+    ).reshape(rank, ncols)
+    return out, _pivots(reduced, rank, ncols)
+
+
+def _pivot_columns(rows: np.ndarray, p: int) -> list[int]:
+    """The pivot columns only (a maximal independent set of columns, leftmost first)."""
+    if rows.shape[0] == 0 or rows.shape[1] == 0:
+        return []
+    reduced, rank = _flint(rows, p).rref()
+    return _pivots(reduced, rank, rows.shape[1])
+
+
+def _nullspace(rows: np.ndarray, p: int) -> np.ndarray:
+    """A canonical basis (rows, reduced echelon form) of the right null space mod ``p``."""
+    ncols = rows.shape[1]
+    if rows.shape[0] == 0:
+        return np.eye(ncols, dtype=np.int64)
+    basis, nullity = _flint(rows, p).nullspace()
+    if nullity == 0:
+        return np.zeros((0, ncols), dtype=np.int64)
+    vectors = np.array(
+        [[int(basis[r, c]) for r in range(ncols)] for c in range(nullity)], dtype=np.int64
+    )
+    return _rref(vectors, p)[0]
+
+
+def _matmul(a: np.ndarray, b: np.ndarray, p: int) -> np.ndarray:
+    """``a @ b`` mod ``p`` for entries below 2**31, without int64 overflow.
+
+    ``a`` is split into 16-bit halves, so each partial product is below 2**47
+    and a sum of up to 2**16 of them stays below 2**63.
+    """
+    if a.shape[-1] > 2**16:  # pragma: no cover - far beyond MAX_UNKNOWNS
+        raise ValueError("inner dimension too large for the split product")
+    lo, hi = a & 0xFFFF, a >> 16
+    return ((hi @ b % p) * 0x10000 + lo @ b) % p
+
+
+def _span(vectors: np.ndarray, p: int) -> np.ndarray:
+    return _rref(vectors, p)[0]
+
+
+def _inv(values: np.ndarray, p: int) -> np.ndarray:
+    return np.array([pow(int(v), -1, p) for v in values], dtype=np.int64)
+
+
+def _reconstruct(residue: int, modulus: int) -> Fraction | None:
+    """The fraction n/d with |n|, d <= sqrt(modulus/2) congruent to ``residue``, if any."""
+    bound = math.isqrt(modulus // 2)
+    r0, r1 = modulus, residue % modulus
+    s0, s1 = 0, 1
+    while r1 > bound:
+        q = r0 // r1
+        r0, r1 = r1, r0 - q * r1
+        s0, s1 = s1, s0 - q * s1
+    if s1 == 0 or abs(s1) > bound or math.gcd(r1, abs(s1)) != 1:
+        return None
+    return Fraction(r1, s1)
+
+
+def _lift(vectors: Sequence[np.ndarray], primes: Sequence[int]) -> list[list[Fraction]] | None:
+    """Rational vectors from their images modulo several primes (CRT, then reconstruction)."""
+    modulus = math.prod(primes)
+    out = []
+    for rows in zip(*vectors, strict=True):
+        lifted = []
+        for values in zip(*rows, strict=True):
+            residue = 0
+            for v, p in zip(values, primes, strict=True):
+                m = modulus // p
+                residue += int(v) * m * pow(m, -1, p)
+            value = _reconstruct(residue % modulus, modulus)
+            if value is None:
+                return None
+            lifted.append(value)
+        out.append(lifted)
+    return out
+
+
+# --------------------------------------------------------------------------- the ansatz
+
+
+def _monomials(k: int, n_meas: int, degree: int, total: int) -> list[tuple[int, ...]]:
+    """Exponents over ``k * n_meas`` measurements: per point <= degree, in all <= total.
+
+    Ordered by total degree, then lexicographically (the constant first).
+    """
+    per_point = [e for e in itertools.product(range(degree + 1), repeat=n_meas) if sum(e) <= degree]
+    out = [
+        sum(combo, ())
+        for combo in itertools.product(per_point, repeat=k)
+        if sum(map(sum, combo)) <= total
+    ]
+    return sorted(out, key=lambda e: (sum(e), tuple(-x for x in e)))
+
+
+def _power_table(values: np.ndarray, top: int, p: int) -> list[np.ndarray]:
+    table = [np.ones_like(values)]
+    for _ in range(top):
+        table.append(table[-1] * values % p)
+    return table
+
+
+def _eval_terms(terms, table, p) -> np.ndarray:
+    total = np.zeros(table[0].shape[0], dtype=np.int64)
+    for exps, cp, cq in terms:
+        if cq % p == 0:
+            raise EvaluationError(f"a coefficient's denominator {cq} vanishes mod {p}")
+        acc = np.full(total.shape, cp * pow(cq, -1, p) % p, dtype=np.int64)
+        for g, e in enumerate(exps):
+            if e:
+                acc = acc * table[e][:, g] % p
+        total = (total + acc) % p
+    return total
+
+
+def _inverse(values: np.ndarray, p: int) -> np.ndarray:
+    """Elementwise inverse mod ``p`` (Fermat), for non-zero entries below 2**31."""
+    out = np.ones_like(values)
+    base, e = values % p, p - 2
+    while e:
+        if e & 1:
+            out = out * base % p
+        base = base * base % p
+        e >>= 1
+    return out
+
+
+def _evaluate(f: CompiledRational, values: np.ndarray, p: int) -> tuple[np.ndarray, np.ndarray]:
+    """``f`` at each row of ``values`` mod ``p``, and the mask of rows with a non-zero denominator."""
+    top = max((max(e, default=0) for e, _, _ in (*f.num, *f.den)), default=0)
+    table = _power_table(values % p, top, p)
+    den = _eval_terms(f.den, table, p)
+    ok = den != 0
+    return _eval_terms(f.num, table, p) * _inverse(np.where(ok, den, 1), p) % p, ok
+
+
+class _Sampler:
+    """Measurements of ``k`` points in the views, mod a prime, at random integer points."""
+
+    def __init__(self, model: OnePointModel, k: int, seed: int):
+        self.model = model
+        self.k = k
+        self.rng = np.random.default_rng(seed)
+        coords = model.coordinates
+        self.compiled = [
+            [CompiledRational.compile(m, coords + view.unknowns) for m in view.measurements]
+            for view in model.scenario.views
+        ]
+
+    def draw(self, views: Sequence[int], count: int, p: int, extra=None):
+        """``count`` samples: points, then each listed view's measurements (own unknowns each).
+
+        Returns ``(points, [measurements, ...])`` with points ``count x k*n``
+        and measurements ``count x k*M`` (point-major); rows where some
+        denominator vanishes mod ``p`` are dropped.  ``extra`` (a compiled
+        function of the points) is evaluated too and appended as a column.
+        """
+        n = len(self.model.coordinates)
+        size = count + count // 4 + 8
+        for _ in range(4):
+            pts = self.rng.integers(1, _SAMPLE_RANGE, size=(size, self.k * n), dtype=np.int64)
+            ok = np.ones(size, dtype=bool)
+            out = []
+            for v in views:
+                a = len(self.model.scenario.views[v].unknowns)
+                unknowns = self.rng.integers(1, _SAMPLE_RANGE, size=(size, a), dtype=np.int64)
+                cols = []
+                for s in range(self.k):
+                    gens = np.concatenate([pts[:, s * n : (s + 1) * n], unknowns], axis=1)
+                    for f in self.compiled[v]:
+                        value, good = _evaluate(f, gens, p)
+                        cols.append(value)
+                        ok &= good
+                out.append(np.stack(cols, axis=1))
+            if extra is not None:
+                value, good = _evaluate(extra, pts, p)
+                out.append(value[:, None])
+                ok &= good
+            if ok.sum() >= count:
+                keep = np.flatnonzero(ok)[:count]
+                return pts[keep], [m[keep] for m in out]
+        raise EvaluationError("too many samples with a vanishing denominator")
+
+
+def _monomial_values(values: np.ndarray, exps: np.ndarray, p: int) -> np.ndarray:
+    """``values`` (S x n) raised to each exponent row of ``exps`` (W x n): S x W, mod ``p``."""
+    top = int(exps.max()) if exps.size else 0
+    powers = _power_table(values % p, top, p)
+    out = np.ones((values.shape[0], exps.shape[0]), dtype=np.int64)
+    for j in range(exps.shape[1]):
+        for e in range(1, top + 1):
+            cols = exps[:, j] == e
+            if cols.any():
+                out[:, cols] = out[:, cols] * powers[e][:, j : j + 1] % p
+    return out
+
+
+@dataclass(frozen=True)
+class _Classes:
+    """Modular result of one ansatz: the normal monomials and the classes found."""
+
+    normal: tuple[int, ...]  # indices into the monomial list
+    classes: tuple[np.ndarray, ...]  # each: rows over the normal monomials (reduced echelon)
+    unknowns: int
+
+
+def _normal_monomials(sampler, v, exps, p) -> list[int]:
+    """Monomials independent as functions on the measurement variety (lowest degree first)."""
+    _, (vals,) = sampler.draw([v], exps.shape[0] + _EXTRA_SAMPLES, p)
+    return _pivot_columns(_monomial_values(vals, exps, p), p)
+
+
+def _pair_values(sampler, v, w, exps_v, exps_w, count, p):
+    """Monomial values at ``count`` pairs of measurement tuples of the same points."""
+    _, (a, b) = sampler.draw([v, w], count, p)
+    return _monomial_values(a, exps_v, p), _monomial_values(b, exps_w, p)
+
+
+def _classes_mod(model, k, exps_all, degree, p, seed) -> _Classes | None:
+    """The classes of measured forms with invariant ratios, modulo ``p``."""
+    views = model.scenario.views
+    sampler = _Sampler(model, k, seed)
+    normal = _normal_monomials(sampler, 0, exps_all, p)
+    exps = exps_all[normal]
+    n = len(normal)
+    two_views = len(views) > 1
+    if two_views:
+        normal_w = _normal_monomials(sampler, 1, exps_all, p)
+        exps_w = exps_all[normal_w]
+        n_unknowns = n * len(normal_w)
+    else:
+        exps_w = exps
+        n_unknowns = n * (n - 1) // 2
+    if n_unknowns == 0:
+        return _Classes(tuple(normal), (), 0)
+    if n_unknowns > MAX_UNKNOWNS:
+        return None
+    wa, wb = _pair_values(
+        sampler, 0, 1 if two_views else 0, exps, exps_w, n_unknowns + _EXTRA_SAMPLES, p
+    )
+    if two_views:
+        rows = (wa[:, :, None] * wb[:, None, :] % p).reshape(wa.shape[0], -1)
+    else:
+        i, j = np.triu_indices(n, 1)
+        rows = (wa[:, i] * wb[:, j] - wa[:, j] * wb[:, i]) % p
+    null = _nullspace(rows, p)
+    if null.shape[0] == 0:
+        return _Classes(tuple(normal), (), n_unknowns)
+    # Null vectors as matrices; their column spaces hold the numerators and denominators.
+    if two_views:
+        mats = null.reshape(null.shape[0], n, len(normal_w))
+    else:
+        mats = np.zeros((null.shape[0], n, n), dtype=np.int64)
+        mats[:, i, j] = null
+        mats[:, j, i] = (-null) % p
+    bases = []  # candidate class representatives b0, in a canonical order
+    for m in mats:
+        cols = _span(m.T % p, p)
+        if cols.shape[0] == 2:
+            bases.append(cols[0])
+    # U = the sum of the column spaces: that of three random combinations, generically.
+    rng = np.random.default_rng(seed)
+    weights = rng.integers(0, p, size=(3, mats.shape[0]), dtype=np.int64)
+    combos = _matmul(weights, mats.reshape(mats.shape[0], -1) % p, p).reshape(3, *mats.shape[1:])
+    span_u = _span(np.concatenate([c.T for c in combos]) % p, p)
+    bases.extend(span_u)
+    return _Classes(tuple(normal), tuple(_classes_of(sampler, bases, span_u, exps, p)), n_unknowns)
+
+
+def _classes_of(sampler, bases, span_u, exps, p) -> list[np.ndarray]:
+    """Group elements of U (rows of ``span_u``) whose ratios are invariant within view 1."""
+    dim = span_u.shape[0]
+    if dim < 2:
+        return []
+    count = dim + _EXTRA_SAMPLES
+    wa, wb = _pair_values(sampler, 0, 0, exps, exps, count, p)
+    ua = _matmul(wa, span_u.T.copy(), p)  # values of U's basis at a (S x dim)
+    ub = _matmul(wb, span_u.T.copy(), p)
+    classes: list[np.ndarray] = []
+    for b0 in bases:
+        coords = _coordinates(b0, span_u, p)
+        if coords is None:
+            continue
+        if any(_contains(c, b0, p) for c in classes):
+            continue
+        a0 = _matmul(ua, coords, p)
+        b0v = _matmul(ub, coords, p)
+        if not (a0.all() and b0v.all()):
+            continue
+        ra = ua * _inv(a0, p)[:, None] % p
+        rb = ub * _inv(b0v, p)[:, None] % p
+        alpha = _nullspace((ra - rb) % p, p)
+        if alpha.shape[0] >= 2:
+            classes.append(_span(_matmul(alpha, span_u, p), p))
+    return classes
+
+
+def _coordinates(vector, basis, p):
+    """Coordinates of ``vector`` in the reduced echelon ``basis`` (None if outside the span)."""
+    _, pivots = _rref(basis, p)
+    coords = np.array([vector[c] for c in pivots], dtype=np.int64) % p
+    if not np.array_equal(_matmul(coords[None, :], basis, p)[0], vector % p):
+        return None
+    return coords
+
+
+def _contains(space, vector, p) -> bool:
+    return _rref(np.vstack([space, vector[None, :]]) % p, p)[0].shape[0] == space.shape[0]
+
+
+# --------------------------------------------------------------------------- exact stage
+
+
+def _slot_measurements(k: int, n_meas: int) -> list[sympy.Symbol]:
+    return [measurement_symbol(j + 1, s) for s in range(k) for j in range(n_meas)]
+
+
+def _poly(vector, exps, symbols) -> sympy.Expr:
+    return sympy.Add(
+        *(
+            sympy.Rational(c.numerator, c.denominator)
+            * sympy.Mul(*(s**e for s, e in zip(symbols, row, strict=True)))
+            for c, row in zip(vector, exps, strict=True)
+            if c
+        )
+    )
+
+
+def _catalog_ratio(model, k, numerator, denominator):
+    """Catalog form of numerator/denominator (measured, view 1) if free of the unknowns."""
+    view = model.scenario.views[0]
+    slots = [slot_symbol(c, s) for s in range(k) for c in model.coordinates]
+    gens = (*slots, *view.unknowns)
+    ctx = flint_context(gens)
+    values = {}
+    for s in range(k):
+        to_slot = {c: slot_symbol(c, s) for c in model.coordinates}
+        for j, m in enumerate(view.measurements):
+            values[measurement_symbol(j + 1, s)] = to_flint(m.xreplace(to_slot), ctx, gens)
+    num = to_flint(numerator, ctx, gens, values=dict(values))
+    den = to_flint(denominator, ctx, gens, values=dict(values))
+    if den.is_zero():
+        return None
+    ratio = num * den.inverse()
+    value = ratio.to_sympy(gens)
+    if value.free_symbols & set(view.unknowns):
+        return None
+    return value, slots
+
+
+def _simplest(model, k, elements, mexps, msyms) -> list[tuple[sympy.Expr, sympy.Expr]]:
+    """Invariant ratios of a class, reduced to the catalog forms of lowest degree.
+
+    ``elements`` are the class's measured polynomials (exact); their ratios to
+    the first are invariants.  Their catalog forms over a common denominator
+    are polynomials; an echelon form ordered by decreasing degree puts the
+    lowest-degree combinations last.  Returns ``(catalog, measured)`` pairs.
+    """
+    polys = [_poly(e, mexps, msyms) for e in elements]
+    ratios = []
+    for q in polys:
+        r = _catalog_ratio(model, k, q, polys[0])
+        if r is None:
+            return []
+        ratios.append(r[0])
+    slots = r[1]
+    common = sympy.lcm([sympy.fraction(sympy.together(x))[1] for x in ratios])
+    numerators = [sympy.Poly(sympy.cancel(x * common), *slots) for x in ratios]
+    # Decreasing degree; among equal degrees x before y before z, so x/y rather than y/x.
+    monos = sorted(
+        {m for q in numerators for m in q.monoms()}, key=lambda m: (-sum(m), tuple(-e for e in m))
+    )
+    matrix = sympy.Matrix([[q.coeff_monomial(m) for m in monos] for q in numerators])
+    # Echelon form of the numerators, tracking the combinations of the class elements.
+    aug = matrix.row_join(sympy.eye(len(polys)))
+    ech, piv = aug.rref()
+    rows = [ech.row(r) for r in range(len(piv)) if piv[r] < len(monos)]
+    if not rows:
+        return []
+    size = len(monos)
+    pool = [(sympy.Matrix([row[:size]]), sympy.Matrix([row[size:]])) for row in rows]
+    pool += [
+        (pool[i][0] + sign * pool[j][0], pool[i][1] + sign * pool[j][1])
+        for i, j in itertools.combinations(range(len(rows)), 2)
+        for sign in (1, -1)
+    ]
+
+    def degree(vec):
+        return max(sum(monos[c]) for c in range(size) if vec[c])
+
+    def terms(vec):
+        return sum(1 for v in vec if v)
+
+    pool = [(cat, comb) for cat, comb in pool if any(cat)]
+    # The sparsest basis of the span (lowest degree first, then fewest terms) ...
+    basis: list = []
+    for e in sorted(pool, key=lambda e: (degree(e[0]), terms(e[0]))):
+        if len(basis) == len(rows):
+            break
+        if sympy.Matrix.vstack(*(c[1] for c in [*basis, e])).rank() == len(basis) + 1:
+            basis.append(e)
+    # ... and as the denominator its element of lowest degree with the most terms, so that
+    # the numerators are the sparse ones (x/y, x_1 - x_2, cos^2 rather than 1/cos^2).
+    low = min(degree(e[0]) for e in basis)
+    den = max(
+        (e for e in basis if degree(e[0]) == low), key=lambda e: (terms(e[0]), basis.index(e))
+    )
+    chosen = [den] + [e for e in basis if e is not den]
+
+    def catalog(vec):
+        return sum(
+            vec[c] * sympy.Mul(*(s**x for s, x in zip(slots, monos[c], strict=True)))
+            for c in range(size)
+            if vec[c]
+        )
+
+    def measured(comb):
+        return sum(c * q for c, q in zip(comb, polys, strict=True))
+
+    out = []
+    for cat, comb in chosen[1:]:
+        out.append(
+            (
+                sympy.factor(sympy.cancel(catalog(cat) / catalog(den[0]))),
+                sympy.factor(sympy.cancel(measured(comb) / measured(den[1]))),
+            )
+        )
+    return out
+
+
+def _lift_classes(results: Sequence[_Classes], primes) -> list[list[list[Fraction]]] | None:
+    """Exact class bases from their images modulo ``primes`` (None if they disagree)."""
+    first = results[0]
+    for r in results[1:]:
+        if r.normal != first.normal or [c.shape for c in r.classes] != [
+            c.shape for c in first.classes
+        ]:
+            return None
+    out = []
+    for t in range(len(first.classes)):
+        lifted = _lift([r.classes[t] for r in results], primes)
+        if lifted is None:
+            return None
+        out.append(lifted)
+    return out
+
+
+def _measured_in_view(model, k, v, catalog, max_degree, seed) -> sympy.Expr | None:
+    """A measured form C/E of ``catalog`` in view ``v``: the null space of C(m) - g E(m)."""
+    view = model.scenario.views[v]
+    n_meas = len(view.measurements)
+    slots = [slot_symbol(c, s) for s in range(k) for c in model.coordinates]
+    g = CompiledRational.compile(catalog, slots)
+    msyms = _slot_measurements(k, n_meas)
+    for degree in range(1, max_degree + 1):
+        exps_all = np.array(
+            _monomials(k, n_meas, degree, min(max_degree, k * degree)), dtype=np.int64
+        )
+        images = []
+        for p in SEARCH_PRIMES:
+            sampler = _Sampler(model, k, seed + 17 * degree)
+            normal = _normal_monomials(sampler, v, exps_all, p)
+            exps = exps_all[normal]
+            n = len(normal)
+            if 2 * n > MAX_UNKNOWNS:
+                return None
+
+            _, (meas, gvals) = sampler.draw([v], 2 * n + _EXTRA_SAMPLES, p, extra=g)
+            vals = np.concatenate([meas, gvals], axis=1)
+            w = _monomial_values(vals[:, :-1], exps, p)
+            rows = np.concatenate([w, (-w * vals[:, -1:]) % p], axis=1)
+            null = _nullspace(rows, p)
+            usable = [row for row in null if row[n:].any()]
+            images.append((tuple(normal), usable[:1]))
+        if not images[0][1]:
+            continue
+        if images[0][0] != images[1][0] or len(images[1][1]) != 1:
+            return None
+        lifted = _lift([np.array(images[0][1]), np.array(images[1][1])], SEARCH_PRIMES)
+        if lifted is None:
+            return None
+        exps = exps_all[list(images[0][0])]
+        num = _poly(lifted[0][: len(exps)], exps, msyms)
+        den = _poly(lifted[0][len(exps) :], exps, msyms)
+        return sympy.cancel(num / den)
+    return None
+
+
+def _degree(expr: sympy.Expr) -> int:
+    num, den = sympy.fraction(sympy.cancel(expr))
+    gens = sorted(expr.free_symbols, key=str)
+    if not gens:
+        return 0
+    return max(sympy.Poly(num, *gens).total_degree(), sympy.Poly(den, *gens).total_degree())
+
+
+def _propose(model, k, degree, max_degree, seed) -> tuple[list[Candidate], int, str]:
+    """Candidates of ``k`` points with measured monomials of degree <= ``degree`` per point."""
+    views = model.scenario.views
+    n_meas = len(views[0].measurements)
+    total = min(max_degree, k * degree)
+    exps_all = np.array(_monomials(k, n_meas, degree, total), dtype=np.int64)
+    results = []
+    for p in SEARCH_PRIMES:
+        r = _classes_mod(model, k, exps_all, degree, p, seed)
+        if r is None:
+            return [], 0, f"more than {MAX_UNKNOWNS} unknowns"
+        results.append(r)
+    if not results[0].classes:
+        return [], results[0].unknowns, ""
+    classes = _lift_classes(results, SEARCH_PRIMES)
+    if classes is None:
+        return [], results[0].unknowns, "the two primes disagree"
+    mexps = exps_all[list(results[0].normal)]
+    msyms = _slot_measurements(k, n_meas)
+    out = []
+    for elements in classes:
+        for catalog, measured in _simplest(model, k, elements, mexps, msyms):
+            forms = [measured]
+            for v in range(1, len(views)):
+                form = _measured_in_view(model, k, v, catalog, max_degree, seed + v)
+                if form is None:
+                    break
+                forms.append(form)
+            else:
+                out.append((catalog, tuple(forms)))
+    cands = []
+    seen = set()
+    for catalog, forms in sorted(out, key=lambda cf: (_degree(cf[0]), len(str(cf[0])))):
+        if catalog in seen or -catalog in seen:
+            continue
+        seen.add(catalog)
+        cands.append(Candidate("", k, catalog, forms, tuple(range(1, k + 1)), "search"))
+    return cands, results[0].unknowns, ""
+
+
+def _uses_every_slot(cand: Candidate, n_coordinates: int) -> bool:
+    used = {sym.name.partition("#")[2] for sym in cand.catalog.free_symbols}
+    return len(used) == cand.arity
+
+
+def search_invariants(
+    model: OnePointModel,
+    d: int,
+    target: int,
+    *,
+    max_points: int = DEFAULT_MAX_POINTS,
+    max_degree: int = DEFAULT_MAX_DEGREE,
+    seed: int = 0,
+    prime: int = PRIME,
+    progress: Callable[[str], None] | None = None,
+) -> SearchResult:
+    """Find ``target`` independent invariants of ``d`` points, proven exactly.
+
+    Parameters
+    ----------
+    model : OnePointModel
+        The scenario's model (:func:`~viewinv.symbolic.model.build_model`).
+    d : int
+        Number of points.
+    target : int
+        The certified upper bound (the search stops when it is met).
+    max_points : int
+        Most points one invariant may involve (``--max-points-per-invariant``).
+    max_degree : int
+        Largest degree of the measured numerator and denominator (``--max-degree``).
+    seed : int
+        Seed of the samples and of the Jacobian's evaluation point.
+    prime : int
+        Modulus of the certified Jacobian rank.
+    progress : callable, optional
+        Called with a short text before each ansatz.
+
+    Examples
+    --------
+    >>> from viewinv.symbolic.model import build_model
+    >>> from viewinv.symbolic.presets import get_preset
+    >>> found = search_invariants(build_model(get_preset("line")), 3, 3)
+    >>> found.reached, [c.text() for c in found.invariants]
+    (True, [('x_1/y_1', ['m1_1/m2_1'])])
+    """
+    start = time.perf_counter()
+    steps: list[SearchStep] = []
+    found: list[Candidate] = []
+    lower = None
+    limit = ""
+    if target <= 0:
+        return SearchResult((), None, target, True, (), time.perf_counter() - start)
+    for k in range(1, min(max_points, d) + 1):
+        previous = None
+        for degree in range(1, max_degree + 1):
+            total = min(max_degree, k * degree)
+            if previous == (min(degree, total), total):
+                continue
+            previous = (min(degree, total), total)
+            if progress is not None:
+                progress(f"searching {k}-point invariants, degree {degree} per point")
+            t0 = time.perf_counter()
+            proposals, unknowns, note = _propose(model, k, degree, max_degree, seed + 101 * k)
+            proven = []
+            for cand in proposals:
+                if not cand.catalog.free_symbols or not _uses_every_slot(cand, 0):
+                    continue
+                if all(p.holds for p in prove_invariance(cand, model)):
+                    proven.append(cand)
+            base = len(found)
+            for t, cand in enumerate(proven):
+                found.append(
+                    Candidate(
+                        f"search {base + t + 1}",
+                        k,
+                        cand.catalog,
+                        cand.measured,
+                        cand.labels,
+                        "search",
+                    )
+                )
+            if proven:
+                lower = lower_bound(
+                    model, d, candidates=found, target=target, seed=seed + 1, prime=prime
+                )
+            steps.append(
+                SearchStep(
+                    k,
+                    degree,
+                    0,
+                    unknowns,
+                    len(proposals),
+                    len(proven),
+                    time.perf_counter() - t0,
+                    note,
+                )
+            )
+            if note:
+                limit = f"{k}-point ansatz of degree {degree}: {note}"
+                break
+            if lower is not None and lower.value >= target:
+                break
+        if lower is not None and lower.value >= target:
+            break
+    used = set() if lower is None else {c.candidate for c in lower.copies}
+    kept = tuple(c for c in found if c.name in used)
+    # Renumber the kept invariants 1, 2, ... in order.
+    renamed = {c.name: f"I{t + 1}" for t, c in enumerate(kept)}
+    kept = tuple(
+        Candidate(renamed[c.name], c.arity, c.catalog, c.measured, c.labels, c.origin) for c in kept
+    )
+    if kept:
+        lower = lower_bound(model, d, candidates=kept, target=target, seed=seed + 1, prime=prime)
+    reached = lower is not None and lower.value >= target
+    return SearchResult(
+        kept, lower, target, reached, tuple(steps), time.perf_counter() - start, limit
+    )
