@@ -28,6 +28,7 @@ from .lower import LowerBound, lower_bound
 from .model import GLOBAL, LOCAL, OnePointModel, build_model, point_symbol
 from .rank import PRIME, dense_rank
 from .scenario import LIMITS, Scenario
+from .search import DEFAULT_MAX_DEGREE, DEFAULT_MAX_POINTS, SearchResult, search_invariants
 
 __all__ = ["METHOD", "InvariantCount", "count_invariants", "recheck_rank"]
 
@@ -52,6 +53,7 @@ class InvariantCount:
     model: OnePointModel
     seconds: float
     determinant: sympy.Expr | None = None
+    search: SearchResult | None = None
 
     def summary(self) -> str:
         """What certifies the count, in one sentence."""
@@ -61,7 +63,7 @@ class InvariantCount:
             f"Lie closure at an explicit point mod {_prime_text(c.point.prime)} (seed {c.point.seed})"
         )
         if self.lower is None or self.lower_bound is None:
-            low = "no candidate invariants given, so no lower bound"
+            low = "no candidate invariants given or found, so no lower bound"
         else:
             low = f"lower bound {self.lower_bound} = {self.lower.describe()}"
         if self.upper_bound == 0:
@@ -103,6 +105,17 @@ class InvariantCount:
             "jacobian_bound": None if self.jacobian is None else self.jacobian.value,
             "determinant": None if self.determinant is None else str(self.determinant),
             "invariants": None if self.lower is None else self.lower.to_json(),
+            "search": None
+            if self.search is None
+            else {
+                "reached": self.search.reached,
+                "limit": self.search.limit,
+                "found": [
+                    {"name": c.name, "catalog": c.text()[0], "measured": c.text()[1]}
+                    for c in self.search.invariants
+                ],
+                "seconds": round(self.search.seconds, 4),
+            },
         }
         if include_point:
             out["closure"]["point"] = {
@@ -140,6 +153,10 @@ def count_invariants(
     seed: int = 0,
     prime: int = PRIME,
     second_method: bool = True,
+    search: bool = True,
+    max_points: int = DEFAULT_MAX_POINTS,
+    max_degree: int = DEFAULT_MAX_DEGREE,
+    progress=None,
 ) -> InvariantCount:
     """Count the view invariants of ``scenario`` for ``points`` points.
 
@@ -155,6 +172,12 @@ def count_invariants(
         Modulus of the exact evaluations (recorded in the result).
     second_method : bool
         Also compute the first-order Jacobian bound at sampled unknowns.
+    search : bool
+        When the scenario's candidates do not reach the upper bound, look for
+        more with :func:`~viewinv.symbolic.search.search_invariants` (bounded
+        by ``max_points`` points per invariant and degree ``max_degree``).
+    progress : callable, optional
+        Called with a short text before each step of the search.
 
     Examples
     --------
@@ -179,6 +202,27 @@ def count_invariants(
         if scenario.candidates
         else None
     )
+    found = None
+    if search and upper > (0 if lower is None else lower.value):
+        found = search_invariants(
+            model,
+            d,
+            upper,
+            max_points=max_points,
+            max_degree=max_degree,
+            seed=seed,
+            prime=prime,
+            progress=progress,
+        )
+        if found.invariants:
+            lower = lower_bound(
+                model,
+                d,
+                candidates=(*scenario.candidates, *found.invariants),
+                target=upper,
+                seed=seed + 1,
+                prime=prime,
+            )
     jac = jacobian_bound(model, d, seed=seed + 2, prime=prime) if second_method else None
     lower_value = None if lower is None else lower.value
     certified = upper == 0 or (lower_value is not None and lower_value == upper)
@@ -197,6 +241,7 @@ def count_invariants(
         model=model,
         seconds=time.perf_counter() - start,
         determinant=view_determinant(model),
+        search=found,
     )
 
 

@@ -81,6 +81,7 @@ class LowerBound:
     considered: Mapping[str, int] = field(default_factory=dict)
     too_few_points: tuple[str, ...] = ()
     capped: tuple[str, ...] = ()
+    candidates: tuple[Candidate, ...] = ()
 
     def describe(self) -> str:
         """Where the bound comes from, in one phrase."""
@@ -90,7 +91,10 @@ class LowerBound:
             per = {}
             for c in self.copies:
                 per[c.candidate] = per.get(c.candidate, 0) + 1
-            parts = ", ".join(f"{n} of {name!r}" for name, n in per.items())
+            origin = {c.name: c.origin for c in self.candidates}
+            parts = ", ".join(
+                f"{n} of {name!r} ({origin.get(name, 'file')})" for name, n in per.items()
+            )
             text = (
                 f"Jacobian rank of {len(self.copies)} copies of proven invariants ({parts}), "
                 "kept greedily over tuples of distinct points"
@@ -109,6 +113,7 @@ class LowerBound:
             "proven": list(self.accepted),
             "rejected": list(self.rejected),
             "copies": [{"invariant": c.candidate, "points": list(c.points)} for c in self.copies],
+            "origins": {c.name: c.origin for c in self.candidates},
             "tuples_considered": dict(self.considered),
             "too_few_points": list(self.too_few_points),
             "capped": list(self.capped),
@@ -206,7 +211,7 @@ def _one_point_copies(cands, grads, model, d, point, prime):
     kept: list[Copy] = []
     for i in range(d):
         values = point.coordinates[i]
-        block = [[g.at(values, prime) for g in grads[c.name]] for c in cands]
+        block = [[g.at(values, prime) for g in grads[id(c)]] for c in cands]
         for j in _new_pivots([], block, prime) if block else []:
             row = [0] * (n_p * d)
             row[i * n_p : (i + 1) * n_p] = block[j]
@@ -239,7 +244,7 @@ def _greedy_copies(accepted, grads, model, d, point, prime, target):
                     capped.append(cand.name)
                 break
             considered[cand.name] += len(chunk)
-            rows = [_row(grads[cand.name], tup, point, n_p, d, prime) for tup in chunk]
+            rows = [_row(grads[id(cand)], tup, point, n_p, d, prime) for tup in chunk]
             for j in _new_pivots(kept_rows, rows, prime):
                 if len(kept_rows) >= full:
                     break
@@ -295,8 +300,8 @@ def lower_bound(
     usable = sorted((c for c in accepted if c.arity <= d), key=lambda c: c.arity)
     names = (tuple(c.name for c in accepted), tuple(c.name for c in rejected))
     if not usable or target == 0:
-        return LowerBound(0, tuple(proofs), *names, 0, None, (), {}, too_few, ())
-    grads = {cand.name: _gradients(cand, model) for cand in usable}
+        return LowerBound(0, tuple(proofs), *names, 0, None, (), {}, too_few, (), tuple(candidates))
+    grads = {id(cand): _gradients(cand, model) for cand in usable}
     n_p = len(model.coordinates)
     for attempt in range(_MAX_TRIES):
         point = EvaluationPoint.draw(n_p, 0, d, seed + attempt, prime)
@@ -319,4 +324,5 @@ def lower_bound(
         considered,
         too_few,
         capped,
+        tuple(candidates),
     )

@@ -474,4 +474,5 @@ def _candidate(raw, i, where, coords, coord_names, constants, views, points=None
     if not isinstance(name, str):
         raise ScenarioError(f"{here}: name must be a string")
     arity = max(1, len(labels))
-    return Candidate(name, arity, catalog, tuple(measured), labels or (1,), "file")
+    origin = "preset" if where.startswith("preset:") else "file"
+    return Candidate(name, arity, catalog, tuple(measured), labels or (1,), origin)

@@ -644,8 +644,27 @@ def _degree(expr: sympy.Expr) -> int:
     return max(sympy.Poly(num, *gens).total_degree(), sympy.Poly(den, *gens).total_degree())
 
 
+#: Proposals per (scenario, points, degree, max degree, seed): they do not depend on d.
+_PROPOSALS: dict = {}
+_PROPOSALS_KEPT = 256
+
+
 def _propose(model, k, degree, max_degree, seed) -> tuple[list[Candidate], int, str]:
-    """Candidates of ``k`` points with measured monomials of degree <= ``degree`` per point."""
+    """Candidates of ``k`` points with measured monomials of degree <= ``degree`` per point.
+
+    Cached per scenario: the ansatz for ``k`` points is the same whatever the
+    number of points ``d`` the copies are later applied to.
+    """
+    key = (model.scenario, k, degree, max_degree, seed)
+    if key not in _PROPOSALS:
+        if len(_PROPOSALS) >= _PROPOSALS_KEPT:
+            _PROPOSALS.pop(next(iter(_PROPOSALS)))
+        _PROPOSALS[key] = _propose_uncached(model, k, degree, max_degree, seed)
+    cands, unknowns, note = _PROPOSALS[key]
+    return list(cands), unknowns, note
+
+
+def _propose_uncached(model, k, degree, max_degree, seed) -> tuple[list[Candidate], int, str]:
     views = model.scenario.views
     n_meas = len(views[0].measurements)
     total = min(max_degree, k * degree)

@@ -51,7 +51,7 @@ def test_every_example_file_has_an_expected_count():
 @pytest.mark.parametrize("name", sorted(EXAMPLE_COUNTS))
 @pytest.mark.parametrize("d", [1, 2, 3, 4, 5])
 def test_example_files_are_certified_with_their_formula(name, d):
-    result = count_invariants(load_scenario(EXAMPLES / name), d)
+    result = count_invariants(load_scenario(EXAMPLES / name), d, search=False)
     assert result.count == EXAMPLE_COUNTS[name](d)
     assert result.certified, result.summary()
 
@@ -97,7 +97,7 @@ def test_bad_suffixes_are_clear_errors_naming_the_field(catalog, measured, messa
 
 def test_a_wrong_two_point_candidate_is_rejected_not_counted():
     s = roll_scenario("x_1/y_1 - x_2/y_2", "m1_1/m2_1 - m1_2/m2_2")  # not roll-invariant
-    result = count_invariants(s, 3)
+    result = count_invariants(s, 3, search=False)
     assert result.lower.rejected == ("cand",) and result.lower_bound == 0
     assert not result.certified
 

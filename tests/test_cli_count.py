@@ -164,11 +164,18 @@ def test_missing_file_and_unknown_preset(tmp_path, capsys):
 def test_a_wrong_candidate_is_rejected_and_the_count_is_not_certified(tmp_path, capsys):
     path = tmp_path / "wrong.toml"
     path.write_text(NEW_USER_FILE.replace('catalog = "x/y"', 'catalog = "x/z"'))
-    code, out, _ = run(capsys, str(path), "--json")
+    code, out, _ = run(capsys, str(path), "--json", "--no-search")
     data = json.loads(out)
     assert code == 0
     assert data["count"] == 5 and data["lower_bound"] == 0 and data["certified"] is False
     assert data["invariants"]["rejected"] == ["invariant 1"]
+    # With the search (the default) the wrong candidate stays rejected, and the
+    # search's own invariants certify the count.
+    code, out, _ = run(capsys, str(path), "--json")
+    data = json.loads(out)
+    assert data["invariants"]["rejected"] == ["invariant 1"]
+    assert data["lower_bound"] == 5 and data["certified"] is True
+    assert data["invariants"]["origins"] == {"invariant 1": "file", "I1": "search"}
 
 
 @pytest.mark.parametrize(
@@ -203,7 +210,7 @@ def test_a_constant_candidate_does_not_raise_the_lower_bound(tmp_path, capsys):
             'catalog = "x/y"\nmeasured = "m1/m2"', 'catalog = "1"\nmeasured = "1"'
         )
     )
-    _, out, _ = run(capsys, str(path), "--json")
+    _, out, _ = run(capsys, str(path), "--json", "--no-search")
     data = json.loads(out)
     assert data["lower_bound"] == 0 and data["invariants"]["rejected"] == ["invariant 1"]
 

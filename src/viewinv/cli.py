@@ -2,7 +2,8 @@
 
 Each subcommand is a module in :mod:`viewinv.commands` that defines
 ``HELP`` (one line), ``add_arguments(parser)`` and ``run(args) -> int``.
-The modules are found by name, so adding a command means adding a module.
+The modules are found by name, so adding a command means adding a module
+(modules whose names start with ``_`` are helpers, not commands).
 
 Errors that viewinv raises on purpose (:class:`~viewinv.errors.ViewinvError`)
 and unreadable files become one line on stderr and exit status 2; no
@@ -24,7 +25,11 @@ EXIT_BAD_INPUT = 2
 
 
 def _command_modules():
-    names = sorted(m.name for m in pkgutil.iter_modules(commands.__path__) if not m.ispkg)
+    names = sorted(
+        m.name
+        for m in pkgutil.iter_modules(commands.__path__)
+        if not m.ispkg and not m.name.startswith("_")
+    )
     return {
         name.replace("_", "-"): importlib.import_module(f"viewinv.commands.{name}")
         for name in names

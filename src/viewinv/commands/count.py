@@ -8,18 +8,11 @@ from viewinv.errors import ScenarioError
 from viewinv.symbolic.count import count_invariants
 from viewinv.symbolic.presets import PRESETS, get_preset
 from viewinv.symbolic.scenario import load_scenario
+from viewinv.symbolic.search import DEFAULT_MAX_DEGREE, DEFAULT_MAX_POINTS
+
+from ._terminal import DelayedProgress, positive_int
 
 HELP = "count the view invariants of a preset or a scenario file, with certified bounds"
-
-
-def _positive_int(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise ScenarioError(f"--points must be a positive integer, got {text!r}") from None
-    if value < 1:
-        raise ScenarioError(f"--points must be a positive integer, got {text!r}")
-    return value
 
 
 def add_arguments(parser) -> None:
@@ -34,11 +27,56 @@ def add_arguments(parser) -> None:
     parser.add_argument(
         "--seed", type=int, default=0, help="seed of the evaluation points (default 0)"
     )
+    add_search_arguments(parser)
+    parser.add_argument(
+        "--no-search",
+        action="store_true",
+        help="do not search for invariants when the candidates do not reach the upper bound",
+    )
     parser.add_argument(
         "--certificate",
         action="store_true",
         help="with --json: include the evaluation point's values",
     )
+
+
+def add_search_arguments(parser) -> None:
+    """The options bounding the invariant search (shared with ``viewinv invariants``)."""
+    parser.add_argument(
+        "--max-points-per-invariant",
+        metavar="K",
+        default=str(DEFAULT_MAX_POINTS),
+        help=f"search: most points one invariant involves (default {DEFAULT_MAX_POINTS})",
+    )
+    parser.add_argument(
+        "--max-degree",
+        metavar="N",
+        default=str(DEFAULT_MAX_DEGREE),
+        help="search: largest degree of the measured numerator and denominator "
+        f"(default {DEFAULT_MAX_DEGREE})",
+    )
+
+
+def search_options(args) -> dict:
+    return {
+        "max_points": positive_int(args.max_points_per_invariant, "--max-points-per-invariant"),
+        "max_degree": positive_int(args.max_degree, "--max-degree"),
+    }
+
+
+def lower_text(result) -> str:
+    """The lower-bound line: its value and where each invariant came from."""
+    if result.lower_bound is None:
+        searched = result.search is not None
+        return "none (no candidate invariants" + (
+            ", none found by the search)" if searched else ")"
+        )
+    per: dict[str, int] = {}
+    for c in result.lower.copies:
+        per[c.candidate] = per.get(c.candidate, 0) + 1
+    origin = {c.name: c.origin for c in result.lower.candidates}
+    parts = ", ".join(f"{n} x {name} ({origin[name]})" for name, n in per.items())
+    return f"{result.lower_bound}" + (f"   = copies of {parts}" if parts else "")
 
 
 def resolve(name: str):
@@ -66,24 +104,44 @@ def run(args) -> int:
             "name a preset or a scenario file (viewinv count --list shows the presets)"
         )
     scenario = resolve(args.scenario)
-    points = None if args.points is None else _positive_int(args.points)
-    result = count_invariants(scenario, points, seed=args.seed)
+    points = None if args.points is None else positive_int(args.points, "--points")
+    progress = DelayedProgress(enabled=None if not args.json else False)
+    try:
+        result = count_invariants(
+            scenario,
+            points,
+            seed=args.seed,
+            search=not args.no_search,
+            progress=progress,
+            **search_options(args),
+        )
+    finally:
+        progress.close()
     if args.json:
         json.dump(result.to_json(include_point=args.certificate), sys.stdout, indent=2)
         print()
         return 0
     c = result.closure
-    lower = (
-        "none (no candidate invariants)" if result.lower_bound is None else str(result.lower_bound)
-    )
     lines = [
         f"scenario      {result.scenario}  ({scenario.source})",
         f"points        {result.points}   (variables N = {result.n_variables})",
         f"invariants    {result.count}   {'certified' if result.certified else 'NOT certified'}",
         f"upper bound   {result.upper_bound}   = N - rank {c.rank} of the Lie closure "
         f"(first-order rank {c.first_order_rank}; brackets used: {', '.join(c.brackets_needed) or 'none'})",
-        f"lower bound   {lower}",
+        f"lower bound   {lower_text(result)}",
     ]
+    if result.search is not None:
+        for cand in result.search.invariants:
+            catalog, measured = cand.text()
+            lines.append(
+                f"found         {cand.name} = {catalog}   (measured: {'; '.join(measured)})"
+            )
+        if not result.search.reached:
+            why = f"; {result.search.limit}" if result.search.limit else ""
+            lines.append(
+                f"search        reached {result.search.value} of {result.upper_bound} within "
+                f"--max-points-per-invariant and --max-degree{why}"
+            )
     if result.jacobian is not None:
         where = (
             f"at {result.jacobian.samples} sampled values of the unknowns"

@@ -1,0 +1,48 @@
+"""Helpers shared by the commands: progress on a terminal, argument types."""
+
+import sys
+import time
+
+from viewinv.errors import ScenarioError
+
+__all__ = ["DelayedProgress", "positive_int"]
+
+
+class DelayedProgress:
+    """A one-line progress message on stderr, shown only on a terminal and after ``delay`` s.
+
+    Call it with a short text at each step; :meth:`close` clears the line.
+    Quick runs print nothing, and nothing is printed when stderr is not a
+    terminal (pipes, files, CI logs).
+    """
+
+    def __init__(self, stream=None, *, delay: float = 1.0, enabled: bool | None = None):
+        self.stream = sys.stderr if stream is None else stream
+        self.enabled = self.stream.isatty() if enabled is None else enabled
+        self.start = time.perf_counter()
+        self.delay = delay
+        self.shown = False
+
+    def __call__(self, text: str) -> None:
+        if not self.enabled or time.perf_counter() - self.start < self.delay:
+            return
+        elapsed = time.perf_counter() - self.start
+        self.stream.write(f"\r\033[K{text} ({elapsed:.0f} s)")
+        self.stream.flush()
+        self.shown = True
+
+    def close(self) -> None:
+        if self.shown:
+            self.stream.write("\r\033[K")
+            self.stream.flush()
+
+
+def positive_int(text: str, option: str) -> int:
+    """``text`` as a positive integer, or a ScenarioError naming ``option``."""
+    try:
+        value = int(text)
+    except (TypeError, ValueError):
+        raise ScenarioError(f"{option} must be a positive integer, got {text!r}") from None
+    if value < 1:
+        raise ScenarioError(f"{option} must be a positive integer, got {text!r}")
+    return value

@@ -1,0 +1,133 @@
+r"""The invariants themselves: a certified count and a proven set of invariants reaching it.
+
+:func:`find_invariants` is what ``viewinv invariants`` prints.  It counts with
+the Lie closure (the certified upper bound, :mod:`viewinv.symbolic.count`),
+ignores the scenario's own candidates, and searches
+(:mod:`viewinv.symbolic.search`).  Every invariant it returns is proven by
+exact cancellation in every view, and the set is independent: the Jacobian
+rank of its copies at an explicit point modulo a prime equals their number.
+When that number meets the upper bound the count is certified and the set is
+a transcendence basis of the field of view invariants; whether it also
+*generates* that field is not decided (``generates`` is ``None``).
+"""
+
+import dataclasses
+import time
+from dataclasses import dataclass
+
+import sympy
+
+from .count import InvariantCount, count_invariants
+from .scenario import Candidate, Scenario
+from .search import DEFAULT_MAX_DEGREE, DEFAULT_MAX_POINTS
+
+__all__ = ["FoundInvariants", "find_invariants"]
+
+METHOD = "degree-bounded ansatz in the measurements, exact proof, Jacobian rank"
+
+
+def _degree(expr: sympy.Expr) -> int:
+    """Total degree of a rational function: the larger of numerator's and denominator's."""
+    num, den = sympy.fraction(sympy.cancel(sympy.together(expr)))
+    gens = sorted(expr.free_symbols, key=str)
+    if not gens:
+        return 0
+    return max(sympy.Poly(num, *gens).total_degree(), sympy.Poly(den, *gens).total_degree())
+
+
+@dataclass(frozen=True)
+class FoundInvariants:
+    """The result of :func:`find_invariants`."""
+
+    scenario: str
+    points: int
+    count: InvariantCount
+    invariants: tuple[Candidate, ...]
+    seconds: float
+
+    @property
+    def certified(self) -> bool:
+        return self.count.upper_bound == 0 or (
+            self.count.lower_bound is not None and self.count.lower_bound == self.count.upper_bound
+        )
+
+    @property
+    def generates(self) -> None:
+        """Whether the invariants generate the field: not decided by this method."""
+        return None
+
+    def rows(self) -> list[dict]:
+        out = []
+        for cand in self.invariants:
+            catalog, measured = cand.text()
+            out.append(
+                {
+                    "name": cand.name,
+                    "points": list(cand.labels),
+                    "catalog": catalog,
+                    "measured": measured,
+                    "degree": _degree(cand.catalog),
+                }
+            )
+        return out
+
+    def to_json(self) -> dict:
+        c = self.count
+        search = c.search
+        return {
+            "scenario": self.scenario,
+            "points": self.points,
+            "count": c.upper_bound,
+            "certified": self.certified,
+            "generates": self.generates,
+            "invariants": self.rows(),
+            "copies": []
+            if c.lower is None
+            else [{"invariant": k.candidate, "points": list(k.points)} for k in c.lower.copies],
+            "lower_bound": c.lower_bound if c.lower_bound is not None else 0,
+            "upper_bound": c.upper_bound,
+            "method": METHOD,
+            "search": None
+            if search is None
+            else {
+                "reached": search.reached,
+                "limit": search.limit,
+                "steps": [dataclasses.asdict(s) for s in search.steps],
+                "seconds": round(search.seconds, 4),
+            },
+            "seconds": round(self.seconds, 4),
+        }
+
+
+def find_invariants(
+    scenario: Scenario,
+    points: int | None = None,
+    *,
+    max_points: int = DEFAULT_MAX_POINTS,
+    max_degree: int = DEFAULT_MAX_DEGREE,
+    seed: int = 0,
+    progress=None,
+) -> FoundInvariants:
+    """Certified count and proven invariants of ``scenario`` for ``points`` points.
+
+    Examples
+    --------
+    >>> from viewinv.symbolic.presets import get_preset
+    >>> found = find_invariants(get_preset("line"), 3)
+    >>> found.certified, [(r["catalog"], r["measured"]) for r in found.rows()]
+    (True, [('x_1/y_1', ['m1_1/m2_1'])])
+    """
+    start = time.perf_counter()
+    bare = dataclasses.replace(scenario, candidates=())
+    count = count_invariants(
+        bare,
+        points,
+        seed=seed,
+        second_method=False,
+        search=True,
+        max_points=max_points,
+        max_degree=max_degree,
+        progress=progress,
+    )
+    found = () if count.search is None else count.search.invariants
+    return FoundInvariants(scenario.name, count.points, count, found, time.perf_counter() - start)
