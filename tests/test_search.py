@@ -1,0 +1,239 @@
+"""``viewinv invariants`` and the search: every printed invariant re-checked by an independent route."""
+
+import dataclasses
+import json
+import random
+from fractions import Fraction
+from pathlib import Path
+
+import numpy as np
+import pytest
+import sympy
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+from test_candidates import EXAMPLE_COUNTS
+
+from viewinv.cli import main
+from viewinv.symbolic.count import count_invariants
+from viewinv.symbolic.invariants import find_invariants
+from viewinv.symbolic.presets import PRESETS, get_preset
+from viewinv.symbolic.scenario import (
+    load_scenario,
+    measurement_symbol,
+    scenario_from_dict,
+    slot_symbol,
+)
+
+EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
+
+
+def fraction_value(expr, values):
+    """``expr`` evaluated in fractions.Fraction by walking its tree (no sympy arithmetic)."""
+    if expr.is_Symbol:
+        return values[expr]
+    if expr.is_Rational:
+        return Fraction(int(expr.p), int(expr.q))
+    if expr.is_Add:
+        return sum((fraction_value(a, values) for a in expr.args), Fraction(0))
+    if expr.is_Mul:
+        out = Fraction(1)
+        for a in expr.args:
+            out *= fraction_value(a, values)
+        return out
+    if expr.is_Pow and expr.exp.is_Integer:
+        return fraction_value(expr.base, values) ** int(expr.exp)
+    raise AssertionError(f"not a rational expression: {expr}")
+
+
+def check_exactly_with_fractions(scenario, cand, rng, trials=3):
+    """Random rational points and unknowns: measured form of every view = catalog form."""
+    coords = scenario.coordinates
+    for _ in range(trials):
+        point = {
+            slot_symbol(c, s): Fraction(rng.randint(-40, 40), rng.randint(1, 9))
+            for s in range(cand.arity)
+            for c in coords
+        }
+        try:
+            expected = fraction_value(cand.catalog, point)
+        except ZeroDivisionError:
+            continue
+        for view, measured in zip(scenario.views, cand.measured, strict=True):
+            unknowns = {u: Fraction(rng.randint(-40, 40), rng.randint(1, 9)) for u in view.unknowns}
+            try:
+                m = {}
+                for s in range(cand.arity):
+                    at = {c: point[slot_symbol(c, s)] for c in coords} | unknowns
+                    for j, h in enumerate(view.measurements):
+                        m[measurement_symbol(j + 1, s)] = fraction_value(h, at)
+                got = fraction_value(measured, m)
+            except ZeroDivisionError:
+                continue
+            assert got == expected, (cand.name, measured, cand.catalog)
+
+
+def numeric_jacobian_rank(scenario, found, rng):
+    """Rank of the copies' gradients at a random float point (numpy, floating point)."""
+    d = found.points
+    coords = scenario.coordinates
+    variables = [sympy.Symbol(f"{c.name}_{i}") for i in range(d) for c in coords]
+    by_name = {c.name: c for c in found.invariants}
+    rows = []
+    values = {v: rng.uniform(-3, 3) for v in variables}
+    for copy in found.count.lower.copies:
+        cand = by_name[copy.candidate]
+        sub = {
+            slot_symbol(c, s): sympy.Symbol(f"{c.name}_{i - 1}")
+            for s, i in enumerate(copy.points)
+            for c in coords
+        }
+        g = cand.catalog.xreplace(sub)
+        rows.append([float(sympy.diff(g, v).evalf(subs=values)) for v in variables])
+    return np.linalg.matrix_rank(np.array(rows)) if rows else 0
+
+
+PRESET_POINTS = [(name, d) for name in PRESETS for d in range(1, 7)]
+
+
+@pytest.mark.parametrize(("name", "d"), PRESET_POINTS)
+def test_every_preset_gets_as_many_proven_independent_invariants_as_its_count(name, d):
+    scenario = get_preset(name)
+    found = find_invariants(scenario, d)
+    assert found.count.upper_bound == PRESETS[name].expected(d)
+    assert found.certified
+    if found.count.upper_bound:
+        assert found.count.lower.value == found.count.upper_bound
+        rng = random.Random(d)
+        for cand in found.invariants:
+            check_exactly_with_fractions(scenario, cand, rng)
+        assert numeric_jacobian_rank(scenario, found, rng) == found.count.upper_bound
+
+
+def test_line_gives_the_clocking_angle():
+    (row,) = find_invariants(get_preset("line"), 4).rows()
+    assert (row["catalog"], row["measured"], row["points"], row["degree"]) == (
+        "x_1/y_1",
+        ["m1_1/m2_1"],
+        [1],
+        1,
+    )
+
+
+def test_three_colinear_views_give_the_clocking_angle_about_their_line():
+    (row,) = find_invariants(get_preset("three-views-colinear"), 3).rows()
+    assert row["catalog"] == "x_1/y_1" and row["measured"] == ["m1_1/m2_1"] * 3
+
+
+def test_unknown_attitude_gives_an_angle_between_lines_of_sight():
+    (row,) = find_invariants(get_preset("fixed-camera-unknown-attitude"), 4).rows()
+    assert row["points"] == [1, 2] and row["degree"] == 4
+    assert row["catalog"].startswith("(x_1*x_2 + y_1*y_2 + z_1*z_2)**2/")
+
+
+@pytest.mark.parametrize("name", sorted(EXAMPLE_COUNTS))
+@pytest.mark.parametrize("d", [1, 2, 3, 4, 5])
+def test_every_example_is_certified_with_its_candidates_removed(name, d):
+    scenario = dataclasses.replace(load_scenario(EXAMPLES / name), candidates=())
+    result = count_invariants(scenario, d)
+    assert result.count == EXAMPLE_COUNTS[name](d)
+    assert result.certified, result.summary()
+    rng = random.Random(d)
+    for cand in () if result.search is None else result.search.invariants:
+        check_exactly_with_fractions(scenario, cand, rng)
+
+
+def test_invariants_json_has_the_documented_keys(capsys):
+    assert main(["invariants", "line", "-d", "3", "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert set(data) >= {
+        "scenario",
+        "points",
+        "count",
+        "certified",
+        "generates",
+        "invariants",
+        "method",
+        "seconds",
+    }
+    assert data["generates"] is None and data["certified"] is True and data["count"] == 3
+    assert data["invariants"] == [
+        {"name": "I1", "points": [1], "catalog": "x_1/y_1", "measured": ["m1_1/m2_1"], "degree": 1}
+    ]
+
+
+def test_invariants_plain_output_is_a_table(capsys):
+    assert main(["invariants", "examples/ground-beacons.toml", "-d", "3"]) == 0
+    out = capsys.readouterr().out
+    assert "count         5   certified" in out
+    assert "I1    1       1       y_1" in out and "x_1 - x_2" in out
+    assert "copies        I2 on (1,2) (1,3)" in out
+
+
+def test_a_search_that_cannot_reach_the_bound_says_so(capsys):
+    # The roll invariant needs two points; with one point per invariant it is not found.
+    code = main(
+        [
+            "invariants",
+            "examples/line-unknown-roll.toml",
+            "-d",
+            "3",
+            "--max-points-per-invariant",
+            "1",
+        ]
+    )
+    out = capsys.readouterr().out
+    assert code == 0
+    assert "count         2   NOT certified" in out
+    assert "limit         the search reached 0 of 2" in out
+
+
+@pytest.mark.parametrize("option", ["--max-degree", "--max-points-per-invariant", "--points"])
+def test_bad_search_options_are_one_line_errors(capsys, option):
+    assert main(["invariants", "line", option, "0"]) == 2
+    err = capsys.readouterr().err
+    assert err == f"viewinv invariants: error: {option} must be a positive integer, got '0'\n"
+
+
+# Random rational models: a projective camera whose matrix has random integer entries, some of
+# which are unknowns.  Whatever the search finds must be proven and can never exceed the bound.
+ENTRY = st.integers(-3, 3)
+
+
+@st.composite
+def random_camera(draw):
+    entries = [draw(ENTRY) for _ in range(12)]
+    unknown = draw(st.lists(st.integers(0, 11), min_size=0, max_size=3, unique=True))
+    cells = [f"u{k}" if k in unknown else f"({v})" for k, v in enumerate(entries)]
+    rows = [
+        f"{cells[4 * r]}*x + {cells[4 * r + 1]}*y + {cells[4 * r + 2]}*z + {cells[4 * r + 3]}"
+        for r in range(3)
+    ]
+    return {
+        "coordinates": ["x", "y", "z"],
+        "view": [
+            {
+                "unknowns": [f"u{k}" for k in sorted(unknown)],
+                "measurements": [f"({rows[0]})/({rows[2]})", f"({rows[1]})/({rows[2]})"],
+            }
+        ],
+    }
+
+
+@settings(max_examples=12, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(random_camera(), st.integers(1, 3))
+def test_on_random_rational_models_the_search_is_proven_and_never_exceeds_the_bound(model, d):
+    try:
+        scenario = scenario_from_dict(model, "random.toml")
+        result = count_invariants(scenario, d, max_degree=2, second_method=False)
+    except Exception as exc:  # refused models are fine: they must be ViewinvErrors
+        from viewinv.errors import ViewinvError
+
+        assert isinstance(exc, ViewinvError | ZeroDivisionError), exc
+        return
+    found = 0 if result.lower is None else result.lower.value
+    assert found <= result.upper_bound
+    if result.search is not None:
+        rng = random.Random(0)
+        for cand in result.search.invariants:
+            check_exactly_with_fractions(scenario, cand, rng)
+        assert result.search.reached == (found >= result.upper_bound)
