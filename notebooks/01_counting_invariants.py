@@ -150,6 +150,27 @@ fig.tight_layout()
 plt.show()
 
 # %% [markdown]
+# ## Finding the invariant, not only counting it
+#
+# The count says *how many* invariants there are.  `find_invariants` (the
+# command `viewinv invariants`) also says *which*: it searches rational
+# functions of the measurements whose value does not depend on the observer's
+# position, proves each one exactly (the measured form with the camera model
+# substituted minus the catalog form reduces to zero) and checks that their
+# copies are independent.  For the line it finds the paper's clocking angle,
+# Eq. 24 from the catalog and Eq. 27 from the image, with no hint given.
+
+# %%
+from viewinv.symbolic.invariants import find_invariants
+
+found = find_invariants(get_preset("line"), 4)
+for row in found.rows():
+    print(f"{row['name']}: catalog {row['catalog']}   measured {row['measured'][0]}")
+print("count", found.count.upper_bound, "certified:", found.certified)
+assert [(r["catalog"], r["measured"]) for r in found.rows()] == [("x_1/y_1", ["m1_1/m2_1"])]
+assert found.certified
+
+# %% [markdown]
 # ## Why non-colinear viewpoints kill everything (Sec. III.C)
 #
 # From three viewpoints $q, q', q''$ each point gets three scalings, one about
