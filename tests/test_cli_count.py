@@ -39,6 +39,19 @@ def test_certificate_point_is_printed_on_request(capsys):
     assert len(point["unknowns"]) == 1
 
 
+def test_certificate_point_is_in_the_plain_output_too(capsys):
+    _, out, _ = run(capsys, "line", "-d", "2", "--json", "--certificate")
+    point = json.loads(out)["closure"]["point"]
+    code, plain, _ = run(capsys, "line", "-d", "2", "--certificate")
+    assert code == 0
+    (r,) = point["unknowns"]
+    assert f"unknowns: r = {r}" in plain
+    for i, values in enumerate(point["coordinates"], 1):
+        assert f"point {i:<5} (x, y, z) = ({', '.join(map(str, values))})" in plain
+    _, without, _ = run(capsys, "line", "-d", "2")
+    assert str(r) not in without
+
+
 def test_human_output_names_count_bounds_method_and_certificate(capsys):
     code, out, _ = run(capsys, "three-views")
     assert code == 0

@@ -37,7 +37,7 @@ def add_arguments(parser) -> None:
     parser.add_argument(
         "--certificate",
         action="store_true",
-        help="with --json: include the evaluation point's values",
+        help="also print the evaluation point's values (in the JSON: closure.point)",
     )
 
 
@@ -55,6 +55,22 @@ def _print_list() -> None:
     width = max(map(len, PRESETS))
     for name, preset in PRESETS.items():
         print(f"{name:<{width}}  {preset.formula:<15}  {get_preset(name).description}")
+
+
+def _point_lines(result) -> list[str]:
+    """The evaluation point of the certificate, one line per catalog point (``--certificate``)."""
+    point, model = result.closure.point, result.model
+    names = ", ".join(c.name for c in model.coordinates)
+    unknowns = (
+        ", ".join(f"{u} = {v}" for u, v in zip(model.unknowns, point.unknowns, strict=True))
+        or "none"
+    )
+    lines = [f"point         values mod p, drawn from seed {point.seed}; unknowns: {unknowns}"]
+    lines += [
+        f"  point {i:<5} ({names}) = ({', '.join(map(str, values))})"
+        for i, values in enumerate(point.coordinates, 1)
+    ]
+    return lines
 
 
 def run(args) -> int:
@@ -115,7 +131,9 @@ def run(args) -> int:
         f"method        {result.method}: exact ranks mod p = {prime} at the point drawn from seed "
         f"{c.point.seed}",
         f"certificate   {result.summary()}",
-        f"seconds       {result.seconds:.3f}",
     ]
+    if args.certificate:
+        lines += _point_lines(result)
+    lines.append(f"seconds       {result.seconds:.3f}")
     print("\n".join(lines))
     return 0
