@@ -104,7 +104,7 @@ def _normal_check(name: str, n: sympy.Matrix, colinear: bool) -> Check:
         "Sec. III.C",
         zero == colinear,
         "normal " + ", ".join(str(e) for e in n),
-        rf"\text{{{name}}}:\ (c' - c)\times(c'' - c) = {sympy.latex(n.T)}^T",
+        rf"\text{{{name}}}:\ (c' - c)\times(c'' - c) = {sympy.latex(n)}",
     )
 
 

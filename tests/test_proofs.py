@@ -21,6 +21,7 @@ from viewinv.proofs.claim_nonlinear_paths import nonlinear_paths_certificate
 from viewinv.proofs.claim_viewpoints import viewpoints_certificate
 from viewinv.proofs.document import render_markdown, render_tex
 from viewinv.proofs.exact import identity_check, rank_check, residual
+from viewinv.proofs.notation import prose2markdown
 from viewinv.symbolic.closure import EvaluationPoint, TemplateEvaluator
 from viewinv.symbolic.derivation import Derivation
 from viewinv.symbolic.model import build_model
@@ -199,7 +200,7 @@ def test_document_renders_every_claim_and_its_equations(small_run):
     md = render_markdown(small_run.certificates, SMALL)
     tex = render_tex(small_run.certificates, SMALL)
     for cert in small_run.certificates:
-        assert f"## Claim {cert.number}: {cert.title} ({cert.equations})" in md
+        assert f"## Claim {cert.number}: {prose2markdown(cert.title)} ({cert.equations})" in md
         assert f"Claim {cert.number}:" in tex
     assert "seconds" not in md and "FAILED" not in md
     assert tex.startswith(r"\documentclass") and tex.rstrip().endswith(r"\end{document}")
