@@ -163,7 +163,7 @@ for j in range(len(points)):
 ax2.set_xlabel("observer position r [m]")
 ax2.set_ylabel("θ(pixels) − θ(catalog) [mrad]")
 ax2.set_title("Clocking angle from noisy pixels (band: ±1σ)")
-ax2.legend(fontsize=8, loc="upper left")
+ax2.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0))  # beside the data
 fig.tight_layout()
 plt.show()
 

@@ -109,13 +109,17 @@ fig, ax = plt.subplots(figsize=(6, 3.6))
 n = np.array([r[1] for r in rows])
 ax.loglog(n, [r[3] - 1 for r in rows], "k-", label="predicted (N - 1) 2h / 2π")
 ax.loglog(n, np.maximum([r[2] - 1 for r in rows], 1e-4), "C0o", label="measured")
-for cut, x, y in zip([r[0] for r in rows], n, [r[2] - 1 for r in rows], strict=True):
+for k, (cut, x, y) in enumerate(
+    zip([r[0] for r in rows], n, [r[2] - 1 for r in rows], strict=True)
+):
+    below = k % 2 == 0  # alternate sides of the curve: neighbouring labels never overlap
     ax.annotate(
         "all" if cut is None else f"Hp ≤ {cut:g}",
         (x, max(y, 1e-4)),
         fontsize=8,
         textcoords="offset points",
-        xytext=(4, -10),
+        xytext=(6, -11) if below else (-6, 5),
+        ha="left" if below else "right",
     )
 ax.set_xlabel("catalog size N")
 ax.set_ylabel("wrong candidates per bearing")

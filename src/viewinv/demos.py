@@ -379,25 +379,31 @@ def _section_basis(line) -> tuple[np.ndarray, np.ndarray]:
     return left, np.cross(k, left)
 
 
+#: Axis labels across the line, with their sign convention (facing along the line's direction).
+SECTION_XLABEL = "across the line [m]: < 0 left, > 0 right (facing along the line)"
+PLAN_YLABEL = "across the line [m]: > 0 left, < 0 right"
+
+
 def _plot_section(ax, fix: Fix, title: str, aspect="equal") -> None:
     """The catalog seen along the line, with each bearing's line-of-sight plane as a ray.
 
     Every plane through the line cuts this cross-section in a ray from the
     line (the + at the origin); its direction is the clocking angle (Eq. 24)
-    up to a fixed rotation.  Scaling one axis keeps rays through the origin
+    up to a fixed rotation.  The view is the observer's, facing along the
+    line's direction: its left is on the left (negative across-coordinate).  Scaling one axis keeps rays through the origin
     rays, so ``aspect=None`` may exaggerate heights.
     """
     scene = fix.scene
     left, up = _section_basis(scene.line)
     q = scene.catalog - scene.line.origin
-    x, y = q @ left, q @ up
+    x, y = -(q @ left), q @ up  # facing along the line: right of it is +x
     reach = 1.1 * max(np.abs(x).max(), np.abs(y).max())
     kinds = np.array(scene.kinds)
     for kind, style in (("edge light", dict(c="0.5", s=14)), ("beacon", dict(c="C0", s=18))):
         rows = kinds == kind
         if rows.any():
             ax.scatter(x[rows], y[rows], label=f"catalog {kind}s", zorder=3, **style)
-    bx, by = scene.bearings @ left, scene.bearings @ up
+    bx, by = -(scene.bearings @ left), scene.bearings @ up
     norm = np.hypot(bx, by)
     for i in range(len(scene.bearings)):
         colour = "C3" if scene.truth[i] < 0 else "C2"
@@ -416,10 +422,11 @@ def _plot_section(ax, fix: Fix, title: str, aspect="equal") -> None:
         ax.set_aspect(aspect)
     ax.set_xlim(-reach, reach)
     ax.set_ylim(-reach, reach)
-    ax.set_xlabel("left of the line [m]")
+    ax.set_xlabel(SECTION_XLABEL)
     ax.set_ylabel("above the line [m]")
     ax.set_title(title, fontsize=10)
-    ax.legend(fontsize=7, loc="lower left")
+    # below the panel: the rays of the planes reach every corner of it
+    ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.16), ncol=2, frameon=False)
 
 
 def _plot_plan(ax, fix: Fix, title: str) -> None:
@@ -453,7 +460,7 @@ def _plot_plan(ax, fix: Fix, title: str) -> None:
             label=f"estimate {r.position:.2f} ± {r.sigma:.2g} m",
         )
     ax.set_xlabel("along the line [m]")
-    ax.set_ylabel("left of the line [m]")
+    ax.set_ylabel(PLAN_YLABEL)
     ax.set_title(title, fontsize=10)
     ax.legend(fontsize=7, loc="upper right")
 
@@ -514,7 +521,7 @@ def _plot_runway(run: DemoRun, fig, axes) -> None:
                 label=f"{fix.label}: {fix.result.position:.1f} m",
             )
     ax.set_xlabel("along the runway [m]")
-    ax.set_ylabel("across [m]")
+    ax.set_ylabel("across the runway [m]: > 0 left")
     ax.set_title("Runway: edge lights alone give an aliased fix", fontsize=10)
     ax.legend(fontsize=7, loc="upper right")
     ax.set_ylim(-200, 300)
@@ -534,13 +541,16 @@ def _plot_interstellar(run: DemoRun, fig, axes) -> None:
         floor = 1e-4  # no wrong candidate at all is drawn here
         ax.loglog(n, predicted - 1, "k-", lw=1, label="predicted: N·2h/2π")
         ax.loglog(n, np.maximum(measured - 1, floor), "C0o", label="measured (Hipparcos)")
-        for c, x, y in zip(cuts, n, np.maximum(measured - 1, floor), strict=True):
+        for k, (c, x, y) in enumerate(zip(cuts, n, np.maximum(measured - 1, floor), strict=True)):
+            # alternate sides of the curve, so that neighbouring cuts' labels cannot overlap
+            below = k % 2 == 0
             ax.annotate(
                 "all" if c is None else f"Hp ≤ {c:g}",
                 (x, y),
                 fontsize=7,
                 textcoords="offset points",
-                xytext=(4, -10),
+                xytext=(6, -11) if below else (-6, 5),
+                ha="left" if below else "right",
             )
         ax.set_xlabel("catalog size N (stars, by magnitude cut)")
         ax.set_ylabel("wrong candidates per bearing")
