@@ -18,7 +18,8 @@ argument for the clocking angles).
 
 import itertools
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
+from functools import lru_cache
 
 import flint
 import sympy
@@ -126,16 +127,24 @@ def prove_invariance(candidate: Candidate, model: OnePointModel) -> tuple[Invari
     The measurement model is substituted into the measured side and the
     catalog side subtracted, in reduced rational-function arithmetic
     (:mod:`viewinv.symbolic.flintfield`); the residual is exactly zero or
-    it is not.
+    it is not.  The proof depends only on the candidate's forms and the
+    scenario's views, so it is cached on them (the name is not part of it).
     """
+    key = replace(candidate, name="", origin="")
+    proofs = _proofs(key, model.scenario.views, model.coordinates)
+    return tuple(replace(p, candidate=candidate.name) for p in proofs)
+
+
+@lru_cache(maxsize=512)
+def _proofs(candidate: Candidate, views, coordinates) -> tuple[InvarianceProof, ...]:
     proofs = []
-    for v, (view, f) in enumerate(zip(model.scenario.views, candidate.measured, strict=True)):
-        slots = [slot_symbol(c, s) for s in range(candidate.arity) for c in model.coordinates]
+    for v, (view, f) in enumerate(zip(views, candidate.measured, strict=True)):
+        slots = [slot_symbol(c, s) for s in range(candidate.arity) for c in coordinates]
         gens = (*slots, *view.unknowns)
         ctx = flint_context(gens)
         measured_at = {}
         for s in range(candidate.arity):
-            to_slot = {c: slot_symbol(c, s) for c in model.coordinates}
+            to_slot = {c: slot_symbol(c, s) for c in coordinates}
             for j, m in enumerate(view.measurements):
                 measured_at[measurement_symbol(j + 1, s)] = to_flint(m.xreplace(to_slot), ctx, gens)
         substituted = to_flint(f, ctx, gens, values=measured_at)
