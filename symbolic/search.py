@@ -765,7 +765,10 @@ def search_invariants(
             if progress is not None:
                 progress(f"searching {k}-point invariants, degree {degree} per point")
             t0 = time.perf_counter()
-            proposals, unknowns, note = _propose(model, k, degree, max_degree, seed + 101 * k)
+            try:
+                proposals, unknowns, note = _propose(model, k, degree, max_degree, seed + 101 * k)
+            except EvaluationError:
+                proposals, unknowns, note = [], 0, "the samples kept hitting vanishing denominators"
             proven = []
             for cand in proposals:
                 if not cand.catalog.free_symbols or not _uses_every_slot(cand, 0):
