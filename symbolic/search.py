@@ -86,11 +86,14 @@ _SAMPLE_RANGE = 2**20
 
 @dataclass(frozen=True)
 class SearchStep:
-    """One ansatz tried: ``points`` per invariant, monomial degree ``degree`` per point."""
+    """One ansatz tried: ``points`` per invariant, monomial degree ``degree`` per point.
+
+    ``unknowns`` is the size of the tensor whose null space was computed;
+    ``proposed`` and ``proven`` count the candidates it gave and those proven.
+    """
 
     points: int
     degree: int
-    monomials: int
     unknowns: int
     proposed: int
     proven: int
@@ -703,7 +706,7 @@ def _propose_uncached(model, k, degree, max_degree, seed) -> tuple[list[Candidat
     return cands, results[0].unknowns, ""
 
 
-def _uses_every_slot(cand: Candidate, n_coordinates: int) -> bool:
+def _uses_every_slot(cand: Candidate) -> bool:
     used = {sym.name.partition("#")[2] for sym in cand.catalog.free_symbols}
     return len(used) == cand.arity
 
@@ -771,7 +774,7 @@ def search_invariants(
                 proposals, unknowns, note = [], 0, "the samples kept hitting vanishing denominators"
             proven = []
             for cand in proposals:
-                if not cand.catalog.free_symbols or not _uses_every_slot(cand, 0):
+                if not cand.catalog.free_symbols or not _uses_every_slot(cand):
                     continue
                 if all(p.holds for p in prove_invariance(cand, model)):
                     proven.append(cand)
