@@ -798,7 +798,6 @@ def search_invariants(
                 SearchStep(
                     k,
                     degree,
-                    0,
                     unknowns,
                     len(proposals),
                     len(proven),
