@@ -1,10 +1,15 @@
-"""``viewinv verify [--json] [--max-points D]``: machine-check every claim of the paper.
+"""``viewinv verify [--json] [--max-points D] [--formal]``: machine-check every claim of the paper.
 
 Runs :func:`viewinv.proofs.run_all` and prints one row per claim (claim,
 equations, result, seconds, evidence in short), then the checks that failed,
 if any.  A plain-text progress bar goes to stderr while the claims run, only
-when stderr is a terminal and ``--json`` is not given.  The exit status is 0
-when every claim passed and 1 otherwise; a bad ``--max-points`` exits 2.
+when stderr is a terminal and ``--json`` is not given.  With ``--formal`` it
+also compiles the Coq development (:func:`viewinv.proofs.formal.run_formal`)
+and adds one row per formal theorem (Coq version, seconds, what
+``Print Assumptions`` found; its full output is in the ``formal`` object of
+``--json``).  The exit status is 0 when every claim (and every formal
+theorem) passed and 1 otherwise; a bad ``--max-points``, or ``--formal``
+without ``coqc`` on ``PATH``, exits 2 with one line on stderr.
 """
 
 import json
@@ -14,8 +19,17 @@ import time
 from viewinv import __version__
 from viewinv.errors import TooLargeError, ViewinvError
 from viewinv.proofs import CLAIMS, DEFAULT_MAX_POINTS, MAX_POINTS_LIMIT, Run, run_all
+from viewinv.proofs.formal import FormalRun, find_coqc, run_formal
 
-__all__ = ["EXIT_FAILED", "HELP", "add_arguments", "format_table", "parse_max_points", "run"]
+__all__ = [
+    "EXIT_FAILED",
+    "HELP",
+    "add_arguments",
+    "format_formal",
+    "format_table",
+    "parse_max_points",
+    "run",
+]
 
 HELP = "machine-check every claim of the paper and print a table of certificates"
 
@@ -52,6 +66,11 @@ def add_arguments(parser) -> None:
         default=str(DEFAULT_MAX_POINTS),
         help=f"check claim 1 for d = 1..D points, one by one (default {DEFAULT_MAX_POINTS})",
     )
+    parser.add_argument(
+        "--formal",
+        action="store_true",
+        help="also check the Coq proofs in proofs/coq/ (needs coqc: apt-get install coq)",
+    )
 
 
 class _Progress:
@@ -77,20 +96,11 @@ class _Progress:
         self.stream.flush()
 
 
-def format_table(result: Run) -> str:
-    """The human-readable report of a run: the table, then any failed checks."""
-    header = ("#", "claim", "equations", "result", "seconds", "evidence")
-    rows = [
-        (
-            str(c.number),
-            c.title,
-            c.equations,
-            "PASS" if c.passed else "FAIL",
-            f"{c.seconds:.2f}",
-            c.summary,
-        )
-        for c in result.certificates
-    ]
+_HEADER = ("#", "claim", "equations", "result", "seconds", "evidence")
+
+
+def _format_rows(header: tuple[str, ...], rows: list[tuple[str, ...]]) -> list[str]:
+    """Aligned lines: the first column right-aligned, the seconds too, the last left free."""
     widths = [max(len(h), *(len(r[k]) for r in rows)) for k, h in enumerate(header[:-1])]
 
     def line(cells) -> str:
@@ -103,12 +113,27 @@ def format_table(result: Run) -> str:
         ]
         return "  ".join([*fixed, cells[5]]).rstrip()
 
+    return [line(header), *(line(r) for r in rows)]
+
+
+def format_table(result: Run) -> str:
+    """The human-readable report of a run: the table, then any failed checks."""
+    rows = [
+        (
+            str(c.number),
+            c.title,
+            c.equations,
+            "PASS" if c.passed else "FAIL",
+            f"{c.seconds:.2f}",
+            c.summary,
+        )
+        for c in result.certificates
+    ]
     out = [
         f"viewinv {__version__}: the claims of McKee, Derksen and Christian (JGCD 2022), "
         f"max points {result.max_points}",
         "",
-        line(header),
-        *(line(r) for r in rows),
+        *_format_rows(_HEADER, rows),
         "",
     ]
     failed = [c for c in result.certificates if not c.passed]
@@ -130,14 +155,56 @@ def format_table(result: Run) -> str:
     return "\n".join(out)
 
 
+def format_formal(formal: FormalRun) -> str:
+    """The formal proofs' part of the report: one row per theorem, then what failed."""
+    rows = [
+        (
+            f"F{k}",
+            t.theorem.name,
+            t.theorem.equations,
+            "PASS" if t.passed else "FAIL",
+            f"{t.seconds:.2f}",
+            f"checked by {formal.checked_by} ({t.theorem.file}); {t.summary}",
+        )
+        for k, t in enumerate(formal.theorems, 1)
+    ]
+    header = ("#", "formal theorem", "equations", "result", "seconds", "evidence")
+    out = [
+        f"formal proofs in proofs/coq/, {formal.checked_by}:",
+        "",
+        *_format_rows(header, rows),
+        "",
+    ]
+    out += [f"formal FAILED: forbidden word at {f}" for f in formal.findings]
+    out += [f"formal FAILED: {f.file}: {f.message}" for f in formal.files if not f.passed]
+    out += [
+        f"formal FAILED: {t.theorem.name}: {t.summary}" for t in formal.theorems if not t.passed
+    ]
+    n = len(formal.theorems)
+    verdict = "passed" if formal.passed else "FAILED"
+    out.append(
+        f"formal proofs {verdict}: {sum(t.passed for t in formal.theorems)} of {n} theorems, "
+        f"{len(formal.files)} files compiled by {formal.checked_by} ({formal.seconds:.1f} s)"
+    )
+    return "\n".join(out)
+
+
 def run(args) -> int:
     max_points = parse_max_points(args.max_points)
+    coqc = find_coqc() if args.formal else None  # before the long run: says how to install it
     progress = _Progress(sys.stderr, enabled=not args.json and sys.stderr.isatty())
     result = run_all(max_points, progress=progress)
+    formal = run_formal(coqc=coqc) if coqc is not None else None
     if args.json:
         payload = {"viewinv": __version__, "claims_registered": len(CLAIMS), **result.to_json()}
+        if formal is not None:
+            payload["formal"] = formal.to_json()
         json.dump(payload, sys.stdout, indent=2)
         print()
     else:
         print(format_table(result))
-    return 0 if result.passed else EXIT_FAILED
+        if formal is not None:
+            print()
+            print(format_formal(formal))
+    passed = result.passed and (formal is None or formal.passed)
+    return 0 if passed else EXIT_FAILED
