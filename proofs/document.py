@@ -11,6 +11,7 @@ regenerates it and compares with the committed ``docs/`` copy).
 from collections.abc import Sequence
 
 from .certificate import Certificate, Check, Table
+from .formal import formal_markdown, formal_tex
 
 __all__ = ["render_markdown", "render_tex"]
 
@@ -111,6 +112,7 @@ def render_markdown(certificates: Sequence[Certificate], max_points: int) -> str
     lines.append("")
     for cert in certificates:
         lines += _md_certificate(cert)
+    lines += formal_markdown()
     return "\n".join(lines).rstrip() + "\n"
 
 
@@ -202,5 +204,6 @@ def render_tex(certificates: Sequence[Certificate], max_points: int) -> str:
         lines += [text, ""]
     for cert in certificates:
         lines += _tex_certificate(cert)
+    lines += formal_tex(_tex_text)
     lines.append(r"\end{document}")
     return "\n".join(lines) + "\n"

@@ -671,7 +671,8 @@ def _audit(
 _SECTION_TITLE = "Formal proofs (Coq)"
 _SECTION_INTRO = (
     "The theorems below are proved in Coq over its standard real numbers (files in "
-    "proofs/coq/), for every number of points d (lists of points, induction). "
+    "`proofs/coq/`), for every number of points d (lists of points, induction); a clocking "
+    "angle is represented by its point (cos theta, sin theta) of the unit circle. "
     "`viewinv verify --formal` compiles them with coqc and accepts only the axioms of "
     "Coq's Reals library in `Print Assumptions`. Coq's notion of invariant is the fibre one "
     "(equal values on catalogs with equal measurements); the paper's, checked by the "
