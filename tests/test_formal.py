@@ -102,11 +102,6 @@ def test_the_committed_development_is_clean():
     assert {t.file for t in THEOREMS} <= set(files)
 
 
-def test_no_build_products_in_the_source_tree():
-    leftovers = [p.name for p in COQ_DIR.iterdir() if p.suffix in {".vo", ".vok", ".vos", ".glob"}]
-    assert leftovers == []
-
-
 def test_project_file_errors_name_the_problem(tmp_path):
     with pytest.raises(FormalError, match="no _CoqProject"):
         project_files(tmp_path)
@@ -168,16 +163,19 @@ def verify_formal_json():
     import contextlib
     import io
 
+    before = sorted(p.name for p in COQ_DIR.iterdir())
     buffer = io.StringIO()
     with contextlib.redirect_stdout(buffer):
         status = main(["verify", "--formal", "--json", "--max-points", "1"])
-    return status, json.loads(buffer.getvalue())
+    after = sorted(p.name for p in COQ_DIR.iterdir())
+    return status, json.loads(buffer.getvalue()), before, after
 
 
 @needs_coqc
 def test_verify_formal_passes_with_only_the_standard_axioms(verify_formal_json):
-    status, data = verify_formal_json
+    status, data, before, after = verify_formal_json
     assert status == 0
+    assert after == before  # built in a temporary directory: nothing written into proofs/coq/
     checked = data["formal"]
     assert checked["passed"] is True and checked["findings"] == []
     assert checked["checked_by"].startswith("Coq ") and checked["coq_version"][0].isdigit()
@@ -224,3 +222,32 @@ def test_run_formal_accepts_a_clean_file_and_reports_a_broken_one(tmp_path):
     assert not failed.passed
     assert not failed.files[0].passed and failed.files[0].message
     assert failed.theorems[0].error == "not checked: compilation failed"
+
+
+def test_format_formal_has_one_row_per_theorem_and_names_failures():
+    from viewinv.commands.verify import format_formal
+    from viewinv.proofs.formal import FileResult, Finding, FormalRun
+
+    allowed = parse_assumptions(READ_OUTPUT)
+    audits = (
+        TheoremResult(THEOREMS[0], 2.5, allowed, READ_OUTPUT),
+        TheoremResult(THEOREMS[1], 2.5, (*allowed, "Bad.extra"), ""),
+    )
+    run = FormalRun(
+        "8.99.0",
+        (FileResult("Invariant.v", 2.5, True),),
+        audits,
+        (Finding("Invariant.v", 7, "admit"),),
+        3.0,
+    )
+    text = format_formal(run)
+    rows = [line for line in text.splitlines() if line.lstrip().startswith("F")]
+    assert [row.split()[1] for row in rows] == [THEOREMS[0].name, THEOREMS[1].name]
+    assert " PASS " in rows[0] and " FAIL " in rows[1]
+    assert "checked by Coq 8.99.0" in rows[0] and "2.50" in rows[0]
+    assert "formal FAILED: forbidden word at Invariant.v:7: 'admit'" in text
+    assert f"formal FAILED: {THEOREMS[1].name}: rests on Bad.extra" in text
+    assert text.endswith(
+        "formal proofs FAILED: 1 of 2 theorems, 1 files compiled by Coq 8.99.0 (3.0 s)"
+    )
+    assert not run.passed and run.to_json()["findings"] == ["Invariant.v:7: 'admit'"]

@@ -112,9 +112,8 @@ Proof.
 Qed.
 
 Lemma clock_normal_pair (p : point) :
-  off_line p ->
   fst (clock p) = fst (normal_pair p) / rho p /\ snd (clock p) = snd (normal_pair p) / rho p.
-Proof. intros _; unfold clock, normal_pair; simpl; split; reflexivity. Qed.
+Proof. unfold clock, normal_pair; simpl; split; reflexivity. Qed.
 
 (** Eq. 24: [tan theta = sin theta / cos theta = -x / y]. *)
 Lemma clock_tan (p : point) :

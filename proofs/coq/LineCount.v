@@ -16,7 +16,14 @@
     two catalogs of [d] points give equal measurements when there are
     positions [r], [r'] at which every bearing of the one is a positive
     multiple of the corresponding bearing of the other.  Catalogs are lists,
-    so every statement below holds for every number of points [d]. *)
+    so every statement below holds for every number of points [d].
+
+    Generic conditions: every point is off the line ([generic]); "in front"
+    is the positive scale of each bearing ([same_ray]: the point is on the
+    ray, not behind the camera).  The measurement is the bearing ray; the
+    count for pixel measurements of a camera of fixed attitude, where "in
+    front" also restricts the camera positions, is not formalised here
+    ([Invariant.invariant_from_pixel] ties one pixel to its ray). *)
 
 From Coq Require Import Reals Lra Psatz List.
 From ViewInv Require Import Common.
