@@ -226,6 +226,13 @@ THEOREMS: tuple[FormalTheorem, ...] = (
         "plane (an explicit chain of five ray steps).",
     ),
     FormalTheorem(
+        "three_ordered_steps_not_enough",
+        "Viewpoints.v",
+        "Sec. III.C",
+        "One ray step from each viewpoint in the order q, q', q'' does not join every pair "
+        "of points on the same side (an explicit pair), hence the five-step chain.",
+    ),
+    FormalTheorem(
         "viewpoints_two_sides",
         "Viewpoints.v",
         "Sec. III.C",

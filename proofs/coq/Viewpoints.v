@@ -16,7 +16,9 @@
     are), it is constant on all points off the plane
     ([viewpoints_noncolinear_lines]).  The chain used has five ray steps,
     not three: one from [q] to reach the right height, then two pairs
-    ([q] and [q'], [q] and [q'']) that translate parallel to the plane. *)
+    ([q] and [q'], [q] and [q'']) that translate parallel to the plane;
+    three steps in the order [q], [q'], [q''] do not always suffice
+    ([three_ordered_steps_not_enough]). *)
 
 From Coq Require Import Reals Lra Psatz List.
 From ViewInv Require Import Common Invariant.
@@ -231,6 +233,23 @@ Proof.
 Qed.
 
 End ThreeViewpoints.
+
+(** Why five steps: one ray step from each viewpoint in the order [q],
+    [q'], [q''] does not join every pair of points on the same side.  With
+    [q = 0], [q' = i], [q'' = j], no ratios [t1, t2, t3 > 0] take
+    [a = (0, 10, 2)] to [b = (0, 10, 1)]. *)
+Theorem three_ordered_steps_not_enough :
+  ~ exists t1 t2 t3, 0 < t1 /\ 0 < t2 /\ 0 < t3
+      /\ hom e_j t3 (hom e_i t2 (hom (0, 0, 0) t1 (0, 10, 2))) = (0, 10, 1).
+Proof.
+  intros (t1 & t2 & t3 & H1 & H2 & H3 & E).
+  unfold hom, vadd, vscale, vsub, e_i, e_j, px, py, pz in E; simpl in E.
+  injection E as Ex Ey Ez.
+  assert (Ht2 : t2 = 1).
+  { assert (Hm : t3 * (1 - t2) = 0) by lra.
+    apply Rmult_integral in Hm. destruct Hm; lra. }
+  subst t2. nra.
+Qed.
 
 (** Sec. III.C, colinear viewpoints: for viewpoints on a line through [c]
     along [e3] ([(e1, e2, e3)] orthonormal), the clocking angle about that
