@@ -170,7 +170,8 @@ def format_formal(formal: FormalRun) -> str:
     ]
     header = ("#", "formal theorem", "equations", "result", "seconds", "evidence")
     out = [
-        f"formal proofs in proofs/coq/, {formal.checked_by}:",
+        f"formal proofs in proofs/coq/, {formal.checked_by} "
+        "(seconds: the time coqc took for the theorem's file):",
         "",
         *_format_rows(header, rows),
         "",
