@@ -14,6 +14,7 @@ import re
 from collections.abc import Sequence
 
 from .certificate import Certificate, Check, Table
+from .formal import formal_markdown, formal_tex
 from .notation import prose2markdown, prose2tex, tex_escape
 
 __all__ = ["render_markdown", "render_tex"]
@@ -115,6 +116,7 @@ def render_markdown(certificates: Sequence[Certificate], max_points: int) -> str
     lines.append("")
     for cert in certificates:
         lines += _md_certificate(cert)
+    lines += formal_markdown()
     return "\n".join(lines).rstrip() + "\n"
 
 
@@ -255,5 +257,6 @@ def render_tex(certificates: Sequence[Certificate], max_points: int) -> str:
         lines += [text, ""]
     for cert in certificates:
         lines += _tex_certificate(cert)
+    lines += formal_tex(prose2tex)
     lines.append(r"\end{document}")
     return "\n".join(lines) + "\n"
