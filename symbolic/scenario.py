@@ -66,10 +66,21 @@ LIMITS = {
     "measurements": 12,
     "invariants": 32,
     "points": 5000,
+    "definitions": 64,
 }
 
 _IDENT = re.compile(r"^[A-Za-z][A-Za-z0-9_]*$")
-_TOP_KEYS = {"name", "description", "coordinates", "points", "constants", "view", "invariant"}
+_TOP_KEYS = {
+    "name",
+    "description",
+    "coordinates",
+    "points",
+    "constants",
+    "definitions",
+    "view",
+    "invariant",
+}
+_MEASUREMENT_NAME = re.compile(r"^m\d+(_\d+)?$")
 _VIEW_KEYS = {"unknowns", "measurements"}
 _INVARIANT_KEYS = {"catalog", "measured", "name"}
 
@@ -233,6 +244,98 @@ def _constants(raw, where: str) -> dict[str, sympy.Rational]:
     return out
 
 
+def _view_unknowns(raw, here: str, coord_names, constants) -> list[str]:
+    """Validate a [[view]] table's keys and unknowns; its unknowns' names."""
+    if not isinstance(raw, dict):
+        raise ScenarioError(f"{here}: must be a table")
+    _check_keys(raw, _VIEW_KEYS, here)
+    unknown_names = _identifiers(raw.get("unknowns", []), here, "unknowns", allow_empty=True)
+    _check_limit(len(unknown_names), "unknowns", here, "unknowns")
+    clash = sorted(set(unknown_names) & (set(coord_names) | set(constants)))
+    if clash:
+        raise ScenarioError(f"{here}: unknowns {clash} are also coordinates or constants")
+    return unknown_names
+
+
+def _definitions(raw, where: str, coords, constants, unknown_names) -> dict[str, sympy.Expr]:
+    """The ``[definitions]`` table: named sub-expressions, in the order written.
+
+    Each value is parsed with the same safe parser, over the constants, the
+    coordinates, the unknowns of every view (unprimed: a view's copy is
+    substituted where the definition is used) and the definitions above it;
+    a name is replaced by the parsed tree of its definition, never by its text.
+
+    Returns
+    -------
+    dict of str to sympy.Expr
+        In the scenario's coordinates and the unknowns' unprimed symbols.
+    """
+    if raw is None:
+        return {}
+    if not isinstance(raw, dict):
+        raise ScenarioError(f'{where}: [definitions] must be a table of name = "expression"')
+    _check_limit(len(raw), "definitions", where, "definitions")
+    coord_names = [c.name for c in coords]
+    base = {**constants, **{c.name: c for c in coords}}
+    base.update({u: sympy.Symbol(u) for u in unknown_names})
+    order = list(raw)
+    out: dict[str, sympy.Expr] = {}
+    for k, (name, text) in enumerate(raw.items()):
+        here = f"{where}: definitions.{name}"
+        _check_definition_name(name, here, coord_names, constants, unknown_names)
+        refused = {name: "a definition cannot use itself (no recursion)"}
+        refused.update(
+            {
+                later: f"definition {later!r} comes later in [definitions] (they are read in "
+                "order: move it above)"
+                for later in order[k + 1 :]
+            }
+        )
+        out[name] = parse_expression(text, {**base, **out}, here, refused=refused)
+    return out
+
+
+def _check_definition_name(name, here, coord_names, constants, unknown_names) -> None:
+    if not _IDENT.match(name) or keyword.iskeyword(name):
+        raise ScenarioError(
+            f"{here}: {name!r} is not a valid name (letters, digits, _; starting with a letter)"
+        )
+    if name in coord_names:
+        raise ScenarioError(f"{here}: {name!r} is also a coordinate")
+    if name in constants:
+        raise ScenarioError(f"{here}: {name!r} is also a constant")
+    if name in unknown_names:
+        raise ScenarioError(f"{here}: {name!r} is also an unknown of a view")
+    if _MEASUREMENT_NAME.match(name):
+        raise ScenarioError(f"{here}: {name!r} is reserved: m1, m2, ... name the measurements")
+    suffixed = re.match(r"^(.*)_\d+$", name)
+    if suffixed and suffixed.group(1) in coord_names:
+        raise ScenarioError(
+            f"{here}: {name!r} is reserved: {suffixed.group(1)}_1, {suffixed.group(1)}_2, ... "
+            "name the coordinates of the points of a candidate"
+        )
+
+
+_CATALOG_CONTEXT = (
+    "a catalog expression (a function of the points alone: coordinates and constants)"
+)
+_MEASURED_CONTEXT = "a measured expression (m1, m2, ... and constants only)"
+
+
+def _usable(definitions: Mapping[str, sympy.Expr], allowed: set, context: str):
+    """Split ``definitions`` into those using only ``allowed`` symbols and refusal messages."""
+    usable, refused = {}, {}
+    for name, expr in definitions.items():
+        extra = sorted(str(s) for s in expr.free_symbols - allowed)
+        if extra:
+            refused[name] = (
+                f"definition {name!r} uses {', '.join(extra)}, not available in {context}"
+            )
+        else:
+            usable[name] = expr
+    return usable, refused
+
+
 def _prime(symbol_name: str, view_index: int, n_views: int) -> sympy.Symbol:
     return sympy.Symbol(symbol_name + "'" * view_index if n_views > 1 else symbol_name)
 
@@ -271,28 +374,35 @@ def scenario_from_dict(data: Mapping, where: str, *, default_name: str = "scenar
     if not isinstance(raw_views, list) or not raw_views:
         raise ScenarioError(f"{where}: at least one [[view]] with measurements is needed")
     _check_limit(len(raw_views), "views", where, "views")
+    view_unknowns = [
+        _view_unknowns(raw, f"{where}: view {v + 1}", coord_names, constants)
+        for v, raw in enumerate(raw_views)
+    ]
+    definitions = _definitions(
+        data.get("definitions"), where, coords, constants, [u for us in view_unknowns for u in us]
+    )
     views = []
-    for v, raw in enumerate(raw_views):
+    for v, (raw, unknown_names) in enumerate(zip(raw_views, view_unknowns, strict=True)):
         here = f"{where}: view {v + 1}"
-        if not isinstance(raw, dict):
-            raise ScenarioError(f"{here}: must be a table")
-        _check_keys(raw, _VIEW_KEYS, here)
-        unknown_names = _identifiers(raw.get("unknowns", []), here, "unknowns", allow_empty=True)
-        _check_limit(len(unknown_names), "unknowns", here, "unknowns")
-        clash = sorted(set(unknown_names) & (set(coord_names) | set(constants)))
-        if clash:
-            raise ScenarioError(f"{here}: unknowns {clash} are also coordinates or constants")
-        unknowns = tuple(_prime(u, v, len(raw_views)) for u in unknown_names)
+        prime = {sympy.Symbol(u): _prime(u, v, len(raw_views)) for u in unknown_names}
+        unknowns = tuple(prime.values())
         raw_meas = raw.get("measurements")
         if not isinstance(raw_meas, list) or not raw_meas:
             raise ScenarioError(
                 f"{here}: measurements must be a non-empty list of expressions, got {raw_meas!r}"
             )
         _check_limit(len(raw_meas), "measurements", here, "measurements")
+        usable, refused = _usable(
+            definitions,
+            set(coords) | set(prime),
+            f"view {v + 1} (its unknowns: {', '.join(unknown_names) or 'none'})",
+        )
         names = {**constants, **dict(zip(coord_names, coords, strict=True))}
+        names.update({d: e.xreplace(prime) for d, e in usable.items()})
         names.update(dict(zip(unknown_names, unknowns, strict=True)))
         meas = tuple(
-            parse_expression(m, names, f"{here}, measurements[{j}]") for j, m in enumerate(raw_meas)
+            parse_expression(m, names, f"{here}, measurements[{j}]", refused=refused)
+            for j, m in enumerate(raw_meas)
         )
         for j, m in enumerate(meas):
             if not (m.free_symbols & set(coords)):
@@ -303,7 +413,7 @@ def scenario_from_dict(data: Mapping, where: str, *, default_name: str = "scenar
         views.append(View(unknowns, meas))
 
     candidates = tuple(
-        _candidate(raw, i, where, coords, coord_names, constants, views)
+        _candidate(raw, i, where, coords, coord_names, constants, views, definitions)
         for i, raw in enumerate(_list_of_tables(data.get("invariant", []), where, "invariant"))
     )
     _check_limit(len(candidates), "invariants", where, "invariants")
@@ -316,13 +426,21 @@ def _list_of_tables(raw, where, key):
     return raw
 
 
-def _candidate(raw, i, where, coords, coord_names, constants, views) -> Candidate:
+def _candidate(raw, i, where, coords, coord_names, constants, views, definitions) -> Candidate:
     here = f"{where}: invariant {i + 1}"
     _check_keys(raw, _INVARIANT_KEYS, here)
     if "catalog" not in raw or "measured" not in raw:
         raise ScenarioError(f"{here}: needs both 'catalog' and 'measured'")
     slot0 = {c: slot_symbol(s, 0) for c, s in zip(coord_names, coords, strict=True)}
-    catalog = parse_expression(raw["catalog"], {**constants, **slot0}, f"{here}, catalog")
+    in_slot0 = {s: slot_symbol(s, 0) for s in coords}
+    usable, refused = _usable(definitions, set(coords), _CATALOG_CONTEXT)
+    catalog = parse_expression(
+        raw["catalog"],
+        {**constants, **{d: e.xreplace(in_slot0) for d, e in usable.items()}, **slot0},
+        f"{here}, catalog",
+        refused=refused,
+    )
+    numbers, refused = _usable(definitions, set(), _MEASURED_CONTEXT)
     measured_raw = raw["measured"]
     if isinstance(measured_raw, str):
         measured_raw = [measured_raw] * len(views)
@@ -335,7 +453,12 @@ def _candidate(raw, i, where, coords, coord_names, constants, views) -> Candidat
     for v, (text, view) in enumerate(zip(measured_raw, views, strict=True)):
         mnames = {f"m{j + 1}": measurement_symbol(j + 1) for j in range(len(view.measurements))}
         measured.append(
-            parse_expression(text, {**constants, **mnames}, f"{here}, measured (view {v + 1})")
+            parse_expression(
+                text,
+                {**constants, **numbers, **mnames},
+                f"{here}, measured (view {v + 1})",
+                refused=refused,
+            )
         )
     name = raw.get("name", f"invariant {i + 1}")
     if not isinstance(name, str):

@@ -6,7 +6,9 @@ from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from viewinv.errors import ScenarioError, TooLargeError
+from viewinv.symbolic import expr as expr_module
 from viewinv.symbolic import parse_expression
+from viewinv.symbolic.expr import MAX_EXPRESSION_CHARS, expansion_bound
 
 x, y, z, r = sympy.symbols("x y z r")
 NAMES = {"x": x, "y": y, "z": z, "r": r}
@@ -61,9 +63,102 @@ def test_huge_inputs_are_refused_up_front():
     with pytest.raises(TooLargeError, match="exponent '1000' is larger than the limit 64"):
         parse("x**1000")
     with pytest.raises(TooLargeError, match="characters, more than the limit"):
-        parse("+".join(["x"] * 2000))
-    with pytest.raises(TooLargeError, match="syntax nodes"):
-        parse("+".join(["x"] * 300))
+        parse("+".join(["x"] * (MAX_EXPRESSION_CHARS // 2 + 1)))
+
+
+def test_length_alone_is_not_refused():
+    # 4000 terms, 44 000 syntax nodes: CPython's own parser stops near 3000 terms at its default
+    # recursion limit; the long chain is parsed again with room and built as one sum.
+    text = " + ".join(f"x**{k % 5}*y**{k % 7}*z**{k % 3}" for k in range(4000))
+    expr = parse(text)
+    assert expr.is_Add and len(expr.args) == 5 * 7 * 3  # like terms collected, nothing expanded
+    assert expr.subs({x: 1, y: 1, z: 1}) == 4000
+
+
+@pytest.mark.parametrize(
+    ("text", "message"),
+    [
+        # what an expression expands to is bounded, not its length
+        ("(x + y + z + 1)**200", "exponent '200' is larger than the limit 64"),
+        ("((x + y + z + 1)**50)**4", "may expand to more than 100000 terms"),
+        ("*".join(f"(x + y + z + r + {k})" for k in range(40)), "may expand to more than 100000"),
+        ("((x + y)**8)**8*((z + r)**8)**4", "may expand to more than 100000 terms"),
+        ("(x + y)**64*(z + r)**64*(x + r)**64*(y + z)**64", "may expand to more than 100000"),
+        ("(((x + 1)**64)**64)**64", "may have degree up to 262144, more than the limit 256"),
+        # numbers: literals, and the powers sympy would compute at once
+        ("((((9**64)**64)**64)**64)", "make numbers of 844480 bits, more than the limit 65536"),
+        ("x*" + "9" * 1001, "has 1001 digits, more than the limit 1000"),
+        ("1e99999999999*x", "number '1e99999999999' has a decimal exponent beyond"),
+        # nesting
+        ("(x + " * 101 + "x" + ")" * 101, "nested 102 levels deep, more than the limit 100"),
+        ("(x*" * 101 + "x" + ")" * 101, "nested 102 levels deep"),
+        ("(x + " * 250 + "x" + ")" * 250, "too many nested parentheses"),
+    ],
+)
+def test_hostile_inputs_are_refused_before_any_algebra(text, message):
+    with pytest.raises((TooLargeError, ScenarioError), match=r"^test\.toml: ") as info:
+        parse(text)
+    assert message in str(info.value)
+
+
+def test_the_time_bound_refuses_a_slow_build(monkeypatch):
+    monkeypatch.setattr(expr_module, "MAX_SECONDS", -1.0)
+    with pytest.raises(TooLargeError, match=r"building the expression took more than -1 s"):
+        parse("x + y")
+
+
+def test_a_name_may_stand_for_a_tree_and_its_size_counts():
+    q = (x + y + z + 1) ** 16  # 969 terms when expanded
+    assert parse_expression("q*x", {"q": q, "x": x}, "w") == q * x
+    with pytest.raises(TooLargeError, match="may have degree up to 320"):
+        parse_expression("q**20", {"q": q}, "w")
+    with pytest.raises(TooLargeError, match="may expand to more than 100000 terms"):
+        parse_expression("q**8", {"q": q}, "w")
+    with pytest.raises(ScenarioError, match="w: not here, because: 'q'"):
+        parse_expression("x + q", {"x": x}, "w", refused={"q": "not here, because"})
+
+
+def test_sums_over_one_denominator_are_bounded_by_its_degree_once():
+    # 200 terms over the same denominator: degree 2 + 1, not 200 times the denominator
+    text = " + ".join(f"{k}*x**2/(z - r)" for k in range(1, 201))
+    assert expansion_bound(parse(text)).total_degree <= 3 + 1
+    assert parse(text) == sympy.Integer(20100) * x**2 / (z - r)
+
+
+def _polynomial_terms(e):
+    return len(sympy.Poly(sympy.expand(e), x, y, z, r).terms()) if e != 0 else 0
+
+
+small_expressions = st.recursive(
+    st.sampled_from(["x", "y", "z", "r", "1", "2", "0.5"]),
+    lambda inner: st.one_of(
+        st.tuples(inner, st.sampled_from([" + ", " - ", "*"]), inner).map(
+            lambda t: f"({t[0]}{t[1]}{t[2]})"
+        ),
+        st.tuples(inner, st.integers(0, 4)).map(lambda t: f"({t[0]})**{t[1]}"),
+    ),
+    max_leaves=12,
+)
+
+
+@settings(max_examples=150, deadline=None)
+@given(small_expressions, st.sampled_from(["", "/(x - y)", "/(x + 1)**2", "/((x - y)*(z + 2))"]))
+def test_the_expansion_bound_is_an_upper_bound(text, divisor):
+    bound = Builder_bound(text + divisor)
+    value = parse(text + divisor)
+    numerator, denominator = sympy.fraction(sympy.cancel(sympy.together(value)))
+    degree = sympy.Poly(numerator, x, y, z, r).total_degree() if numerator != 0 else 0
+    degree += sympy.Poly(denominator, x, y, z, r).total_degree()
+    assert degree <= bound.total_degree
+    if not divisor:
+        assert _polynomial_terms(value) <= bound.terms
+
+
+def Builder_bound(text):
+    import ast
+
+    tree = ast.parse(text, mode="eval")
+    return expr_module._Builder(text, NAMES, "w", {}).bound(tree.body)
 
 
 ALPHABET = "xyzrw0123456789.+-*/()_ ,[]'\":=<>%@!~^&|ij"
@@ -86,15 +181,7 @@ def test_any_text_either_parses_to_declared_symbols_or_is_refused(text):
     assert all(a.is_Rational for a in expr.atoms(sympy.Number))
 
 
-def test_nested_powers_and_huge_literals_are_refused_before_any_algebra():
-    with pytest.raises(
-        TooLargeError, match=r"may have degree up to 262144, more than the limit 256"
-    ):
-        parse("(((x+1)**64)**64)**64")
-    with pytest.raises(
-        TooLargeError, match=r"number '1e99999999999' has a decimal exponent beyond"
-    ):
-        parse("1e99999999999*x")
+def test_nested_powers_of_legal_size_are_built():
     assert parse("(x**2)**3") == x**6
     assert parse("2**64*x") == 2**64 * x  # a constant base adds no degree
 
