@@ -15,6 +15,7 @@ meets it (an upper bound of 0 certifies itself).
 """
 
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import flint
@@ -145,6 +146,7 @@ def count_invariants(
     seed: int = 0,
     prime: int = PRIME,
     second_method: bool = True,
+    progress: Callable[[str], None] | None = None,
 ) -> InvariantCount:
     """Count the view invariants of ``scenario`` for ``points`` points.
 
@@ -160,6 +162,9 @@ def count_invariants(
         Modulus of the exact evaluations (recorded in the result).
     second_method : bool
         Also compute the first-order Jacobian bound at sampled unknowns.
+    progress : callable, optional
+        Called with the name of each stage as it starts (the command line
+        shows it on a terminal); it does not change the result.
 
     Examples
     --------
@@ -175,12 +180,21 @@ def count_invariants(
         raise TooLargeError(f"{d} points is more than the limit {LIMITS['points']}")
     if not (isinstance(prime, int) and prime > 2**31 and flint.fmpz(prime).is_prime()):
         raise ValueError(f"prime must be a prime larger than 2**31, got {prime!r}")
+    report = progress or (lambda stage: None)
     start = time.perf_counter()
+    report("kernel derivations of the measurements")
     model = build_model(scenario)
+    report(f"Lie closure for {d} point(s)")
     closure = lie_closure(model, d, seed=seed, prime=prime)
     upper = closure.n_variables - closure.rank
-    lower = lower_bound(model, d, seed=seed + 1, prime=prime) if scenario.candidates else None
-    jac = jacobian_bound(model, d, seed=seed + 2, prime=prime) if second_method else None
+    lower = None
+    if scenario.candidates:
+        report("lower bound from the candidates")
+        lower = lower_bound(model, d, seed=seed + 1, prime=prime)
+    jac = None
+    if second_method:
+        report("first-order cross-check")
+        jac = jacobian_bound(model, d, seed=seed + 2, prime=prime)
     lower_value = None if lower is None else lower.value
     certified = upper == 0 or (lower_value is not None and lower_value == upper)
     return InvariantCount(

@@ -80,8 +80,9 @@ MAX_EXPONENT = 64
 #: before anything is built): ``((x + 1)**64)**64`` is refused, not expanded.
 MAX_DEGREE = 256
 #: Most terms of the expanded numerator or denominator, bounded from the tree
-#: without expanding: ``(x + y + z + 1)**200`` (1 373 701 terms) is refused.
-MAX_TERMS = 100_000
+#: without expanding: ``((x + y + z + 1)**16)**4`` (47 905 terms) is refused; a model written
+#: out term by term within the file limit has fewer.
+MAX_TERMS = 20_000
 #: Most bits of the numbers that the powers ``c**n`` of numeric coefficients make in one
 #: expression (sympy computes them at once; ``((9**64)**64)**64`` would have 10**5 digits).
 MAX_CONSTANT_BITS = 65_536
@@ -98,7 +99,7 @@ MAX_SECONDS = 30.0
 _DEEP_RECURSION = 2 * MAX_EXPRESSION_CHARS
 _DEEP_STACK_BYTES = 512 * 1024 * 1024
 
-_CAP = MAX_TERMS + 1  # term bounds are capped here: anything above is refused anyway
+_CAP = 10**12  # term bounds are capped here (and shown as "more than" the limit)
 
 _SUM = (ast.Add, ast.Sub)
 _PRODUCT = (ast.Mult, ast.Div)

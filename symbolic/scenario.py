@@ -36,7 +36,7 @@ is checked against every view, a list gives one expression per view.
 import keyword
 import re
 import tomllib
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -160,8 +160,11 @@ class Scenario:
         return tuple(u for v in self.views for u in v.unknowns)
 
 
-def load_scenario(path: str | Path) -> Scenario:
+def load_scenario(path: str | Path, *, progress: Callable[[str], None] | None = None) -> Scenario:
     """Read and validate a scenario file (TOML).
+
+    ``progress``, if given, is called with what is being parsed (for a
+    progress line on a terminal; a large model takes seconds to build).
 
     Raises
     ------
@@ -188,7 +191,7 @@ def load_scenario(path: str | Path) -> Scenario:
         raise ScenarioError(f"{where}: not a UTF-8 text file") from None
     except tomllib.TOMLDecodeError as exc:
         raise ScenarioError(f"{where}: not valid TOML: {exc}") from None
-    return scenario_from_dict(data, where, default_name=path.stem)
+    return scenario_from_dict(data, where, default_name=path.stem, progress=progress)
 
 
 def _identifiers(value, where: str, field_name: str, *, allow_empty: bool) -> list[str]:
@@ -340,8 +343,15 @@ def _prime(symbol_name: str, view_index: int, n_views: int) -> sympy.Symbol:
     return sympy.Symbol(symbol_name + "'" * view_index if n_views > 1 else symbol_name)
 
 
-def scenario_from_dict(data: Mapping, where: str, *, default_name: str = "scenario") -> Scenario:
+def scenario_from_dict(
+    data: Mapping,
+    where: str,
+    *,
+    default_name: str = "scenario",
+    progress: Callable[[str], None] | None = None,
+) -> Scenario:
     """Validate a parsed TOML document (or an equal dict) into a :class:`Scenario`."""
+    report = progress or (lambda stage: None)
     if not isinstance(data, Mapping):
         raise ScenarioError(f"{where}: expected a table at the top level")
     _check_keys(data, _TOP_KEYS, where)
@@ -378,6 +388,7 @@ def scenario_from_dict(data: Mapping, where: str, *, default_name: str = "scenar
         _view_unknowns(raw, f"{where}: view {v + 1}", coord_names, constants)
         for v, raw in enumerate(raw_views)
     ]
+    report("parsing [definitions]")
     definitions = _definitions(
         data.get("definitions"), where, coords, constants, [u for us in view_unknowns for u in us]
     )
@@ -400,10 +411,11 @@ def scenario_from_dict(data: Mapping, where: str, *, default_name: str = "scenar
         names = {**constants, **dict(zip(coord_names, coords, strict=True))}
         names.update({d: e.xreplace(prime) for d, e in usable.items()})
         names.update(dict(zip(unknown_names, unknowns, strict=True)))
-        meas = tuple(
-            parse_expression(m, names, f"{here}, measurements[{j}]", refused=refused)
-            for j, m in enumerate(raw_meas)
-        )
+        meas = []
+        for j, m in enumerate(raw_meas):
+            report(f"parsing view {v + 1}, measurement {j + 1} of {len(raw_meas)}")
+            meas.append(parse_expression(m, names, f"{here}, measurements[{j}]", refused=refused))
+        meas = tuple(meas)
         for j, m in enumerate(meas):
             if not (m.free_symbols & set(coords)):
                 raise ScenarioError(

@@ -134,3 +134,15 @@ def test_the_expansion_bounds_see_through_definitions():
             definitions={"q": "(x + y + 1)**64", "p": "q**4 + 1/(x - y)"},
             view=[{"measurements": ["x"]}],
         )
+
+
+def test_the_tilted_camera_example_is_certified_with_d_invariants():
+    from pathlib import Path
+
+    from viewinv.symbolic import load_scenario
+
+    path = Path(__file__).resolve().parents[1] / "examples" / "line-tilted-definitions.toml"
+    scenario = load_scenario(path)
+    for d in range(1, 6):
+        result = count_invariants(scenario, d)
+        assert (result.count, result.lower_bound, result.certified) == (d, d, True)

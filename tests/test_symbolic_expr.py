@@ -80,10 +80,11 @@ def test_length_alone_is_not_refused():
     [
         # what an expression expands to is bounded, not its length
         ("(x + y + z + 1)**200", "exponent '200' is larger than the limit 64"),
-        ("((x + y + z + 1)**50)**4", "may expand to more than 100000 terms"),
-        ("*".join(f"(x + y + z + r + {k})" for k in range(40)), "may expand to more than 100000"),
-        ("((x + y)**8)**8*((z + r)**8)**4", "may expand to more than 100000 terms"),
-        ("(x + y)**64*(z + r)**64*(x + r)**64*(y + z)**64", "may expand to more than 100000"),
+        ("(x + y + z + 1)**64", "may expand to 47905 terms, more than the limit 20000"),
+        ("((x + y + z + 1)**50)**4", "may expand to 1373701 terms, more than the limit 20000"),
+        ("*".join(f"(x + y + z + r + {k})" for k in range(40)), "terms, more than the limit 20000"),
+        ("((x + y)**8)**8*((z + r)**8)**4", "terms, more than the limit 20000"),
+        ("(x + y)**64*(z + r)**64*(x + r)**64*(y + z)**64", "terms, more than the limit 20000"),
         ("(((x + 1)**64)**64)**64", "may have degree up to 262144, more than the limit 256"),
         # numbers: literals, and the powers sympy would compute at once
         ("((((9**64)**64)**64)**64)", "make numbers of 844480 bits, more than the limit 65536"),
@@ -108,12 +109,12 @@ def test_the_time_bound_refuses_a_slow_build(monkeypatch):
 
 
 def test_a_name_may_stand_for_a_tree_and_its_size_counts():
-    q = (x + y + z + 1) ** 16  # 969 terms when expanded
+    q = (x + y + z + 1) ** 16  # 969 terms when expanded; q**4 has 47 905
     assert parse_expression("q*x", {"q": q, "x": x}, "w") == q * x
     with pytest.raises(TooLargeError, match="may have degree up to 320"):
         parse_expression("q**20", {"q": q}, "w")
-    with pytest.raises(TooLargeError, match="may expand to more than 100000 terms"):
-        parse_expression("q**8", {"q": q}, "w")
+    with pytest.raises(TooLargeError, match="terms, more than the limit 20000"):
+        parse_expression("q**4", {"q": q}, "w")
     with pytest.raises(ScenarioError, match="w: not here, because: 'q'"):
         parse_expression("x + q", {"x": x}, "w", refused={"q": "not here, because"})
 
@@ -152,6 +153,29 @@ def test_the_expansion_bound_is_an_upper_bound(text, divisor):
     assert degree <= bound.total_degree
     if not divisor:
         assert _polynomial_terms(value) <= bound.terms
+
+
+hostile_expressions = st.recursive(
+    st.sampled_from(["x", "y", "z", "r", "1", "9", "0.5", "1e300"]),
+    lambda inner: st.one_of(
+        st.lists(inner, min_size=2, max_size=6).map(lambda t: "(" + " + ".join(t) + ")"),
+        st.lists(inner, min_size=2, max_size=6).map(lambda t: "*".join(t)),
+        st.tuples(inner, inner).map(lambda t: f"{t[0]}/({t[1]})"),
+        st.tuples(inner, st.integers(-64, 64)).map(lambda t: f"({t[0]})**{t[1]}"),
+    ),
+    max_leaves=40,
+)
+
+
+@settings(max_examples=100, deadline=None)
+@given(hostile_expressions)
+def test_generated_towers_and_products_are_built_or_refused_with_the_place(text):
+    try:
+        value = parse(text)
+    except (ScenarioError, TooLargeError) as exc:
+        assert str(exc).startswith("test.toml: view 1, measurements[0]: ")
+        return
+    assert value.free_symbols <= set(NAMES.values())
 
 
 def Builder_bound(text):

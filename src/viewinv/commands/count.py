@@ -41,14 +41,36 @@ def add_arguments(parser) -> None:
     )
 
 
-def resolve(name: str):
+def resolve(name: str, progress=None):
     """A preset by name, or a scenario file by path."""
     if name in PRESETS:
         return get_preset(name)
     path = Path(name)
     if path.suffix.lower() == ".toml" or path.exists():
-        return load_scenario(path)
+        return load_scenario(path, progress=progress)
     raise ScenarioError(f"{name!r} is neither a preset ({', '.join(PRESETS)}) nor a .toml file")
+
+
+class ProgressLine:
+    """One line on stderr saying what the engine is doing, only when stderr is a terminal."""
+
+    def __init__(self, stream):
+        self.stream = stream
+        self.active = stream.isatty()
+        self.width = 0
+
+    def __call__(self, stage: str) -> None:
+        if self.active:
+            text = f"viewinv count: {stage} ..."
+            self.stream.write("\r" + text.ljust(self.width))
+            self.stream.flush()
+            self.width = len(text)
+
+    def clear(self) -> None:
+        if self.active and self.width:
+            self.stream.write("\r" + " " * self.width + "\r")
+            self.stream.flush()
+            self.width = 0
 
 
 def _print_list() -> None:
@@ -65,9 +87,13 @@ def run(args) -> int:
         raise ScenarioError(
             "name a preset or a scenario file (viewinv count --list shows the presets)"
         )
-    scenario = resolve(args.scenario)
     points = None if args.points is None else _positive_int(args.points)
-    result = count_invariants(scenario, points, seed=args.seed)
+    line = ProgressLine(sys.stderr)
+    try:
+        scenario = resolve(args.scenario, progress=line)
+        result = count_invariants(scenario, points, seed=args.seed, progress=line)
+    finally:
+        line.clear()
     if args.json:
         json.dump(result.to_json(include_point=args.certificate), sys.stdout, indent=2)
         print()

@@ -1,0 +1,124 @@
+"""Models pasted from a computer algebra system: thousands of syntax nodes, read and counted.
+
+The expressions are expanded here with sympy, written into a scenario file as text (as a
+researcher would paste them) and read back through the safe parser.
+"""
+
+import ast
+import dataclasses
+import io
+import json
+
+import sympy
+
+from viewinv.cli import main
+from viewinv.symbolic import Candidate, count_invariants, load_scenario
+from viewinv.symbolic.presets import cayley_rotation
+from viewinv.symbolic.scenario import measurement_symbol, slot_symbol
+
+
+def syntax_nodes(text: str) -> int:
+    return sum(1 for _ in ast.walk(ast.parse(text, mode="eval")))
+
+
+def write_scenario(path, coordinates, unknowns, measurements):
+    lines = [f"coordinates = {json.dumps(coordinates)}", "[[view]]"]
+    lines.append(f"unknowns = {json.dumps(unknowns)}")
+    lines.append("measurements = [")
+    lines += [f'    "{m}",' for m in measurements]
+    lines.append("]")
+    path.write_text("\n".join(lines) + "\n")
+    return path
+
+
+def projected_conic():
+    r"""A crater rim: the general conic :math:`A x^2 + B x y + C y^2 + D x + E y = 1` seen through
+    an unknown plane homography :math:`H` (8 entries, :math:`h_{33} = 1`).
+
+    The image conic is :math:`\operatorname{adj}(H)^T Q \operatorname{adj}(H)`, expanded; its five
+    coefficients divided by minus the constant one are the measurements.
+    """
+    coords = sympy.symbols("A B C D E")
+    a, b, c, d, e = coords
+    h = sympy.symbols("h1:9")
+    H = sympy.Matrix([[h[0], h[1], h[2]], [h[3], h[4], h[5]], [h[6], h[7], 1]])
+    Q = sympy.Matrix([[a, b / 2, d / 2], [b / 2, c, e / 2], [d / 2, e / 2, -1]])
+    image = (H.adjugate().T * Q * H.adjugate()).applyfunc(sympy.expand)
+    numerators = [image[0, 0], 2 * image[0, 1], image[1, 1], 2 * image[0, 2], 2 * image[1, 2]]
+    denominator = sympy.expand(-image[2, 2])
+    return coords, h, [n / denominator for n in numerators], numerators, denominator
+
+
+def test_a_cas_expanded_projected_conic_is_read_exactly(tmp_path):
+    coords, h, expected, numerators, denominator = projected_conic()
+    texts = [f"({n})/({denominator})" for n in numerators]
+    sizes = [syntax_nodes(t) for t in texts]
+    assert min(sizes) > 700 and max(sizes) < 1100  # 746 to 1035 nodes: the old limit was 400
+    path = write_scenario(
+        tmp_path / "conic.toml", [str(s) for s in coords], [str(u) for u in h], texts
+    )
+    scenario = load_scenario(path)
+    assert scenario.views[0].measurements == tuple(expected)
+    assert scenario.unknowns == h
+
+
+def calibrated_camera_model():
+    """A camera at the origin, unknown attitude (Cayley a, b, c), a known calibration matrix K.
+
+    ``K R p`` expanded, over the common denominator ``1 + a**2 + b**2 + c**2`` cleared: the
+    measurements are two ratios of expanded polynomials, about 290 syntax nodes each.
+    """
+    a, b, c, x, y, z = sympy.symbols("a b c x y z")
+    K = sympy.Matrix([[800, 0, 320], [0, 820, 240], [0, 0, 1]])
+    p = K * cayley_rotation(a, b, c) * sympy.Matrix([x, y, z])
+    p = p.applyfunc(lambda q: sympy.expand(sympy.cancel(q * (1 + a**2 + b**2 + c**2))))
+    return K, [f"({p[0]})/({p[2]})", f"({p[1]})/({p[2]})"]
+
+
+def angle_candidate(K):
+    """cos^2 of the angle between two lines of sight, the known calibration undone (K^-1 m)."""
+    slots = [[slot_symbol(sympy.Symbol(n), s) for n in "xyz"] for s in (0, 1)]
+    rays = [
+        K.inv() * sympy.Matrix([measurement_symbol(1, s), measurement_symbol(2, s), 1])
+        for s in (0, 1)
+    ]
+
+    def cos2(u, v):
+        return (u.dot(v)) ** 2 / (u.dot(u) * v.dot(v))
+
+    catalog = cos2(sympy.Matrix(slots[0]), sympy.Matrix(slots[1]))
+    return Candidate("angle between two lines of sight", 2, catalog, (cos2(*rays),), "chain")
+
+
+def test_a_cas_expanded_camera_model_is_counted_with_its_formula(tmp_path):
+    # The projected conic above has 5 coordinates and 8 unknowns; the present kernel
+    # (sympy fraction-field solves) does not finish it in minutes, so the count is shown on
+    # a smaller CAS-size model whose invariants are known: 2d - 3 angles between lines of
+    # sight (Christian & Crassidis 2021, ref. 10 of the paper).
+    K, texts = calibrated_camera_model()
+    assert all(250 < syntax_nodes(t) < 450 for t in texts)
+    scenario = load_scenario(
+        write_scenario(tmp_path / "camera.toml", ["x", "y", "z"], ["a", "b", "c"], texts)
+    )
+    scenario = dataclasses.replace(scenario, candidates=(angle_candidate(K),))
+    for d in (2, 3):
+        result = count_invariants(scenario, d)
+        assert (result.count, result.lower_bound, result.certified) == (2 * d - 3, 2 * d - 3, True)
+
+
+class Terminal(io.StringIO):
+    def isatty(self):
+        return True
+
+
+def test_a_progress_line_is_shown_on_a_terminal_only(monkeypatch, capsys, tmp_path):
+    stream = Terminal()
+    monkeypatch.setattr("sys.stderr", stream)
+    assert main(["count", "line", "-d", "2"]) == 0
+    shown = stream.getvalue()
+    assert "\rviewinv count: kernel derivations of the measurements ..." in shown
+    assert "\rviewinv count: Lie closure for 2 point(s) ..." in shown
+    assert shown.endswith("\r")  # the line is cleared before the result is printed
+    monkeypatch.undo()
+    assert main(["count", "line", "-d", "2"]) == 0
+    assert capsys.readouterr().err == ""
