@@ -21,6 +21,9 @@ File format (TOML), exactly as the project documents it::
     [constants]
     # f = 2
 
+    [definitions]        # named sub-expressions, in order; substituted as parsed trees
+    # h = "z - r"
+
     [[view]]
     unknowns = ["r"]
     measurements = ["x/(z - r)", "y/(z - r)"]
@@ -31,6 +34,10 @@ File format (TOML), exactly as the project documents it::
 
 ``measured`` is written in the point's measurements ``m1, m2, ...``; a string
 is checked against every view, a list gives one expression per view.
+A definition may use constants, coordinates, the unknowns of the views
+(in a view, its own copy) and earlier definitions; a measurement may use the
+definitions whose unknowns its view has, a ``catalog`` those of constants
+and coordinates only, a ``measured`` those of constants only.
 """
 
 import keyword
