@@ -145,7 +145,7 @@ small_expressions = st.recursive(
 @settings(max_examples=150, deadline=None)
 @given(small_expressions, st.sampled_from(["", "/(x - y)", "/(x + 1)**2", "/((x - y)*(z + 2))"]))
 def test_the_expansion_bound_is_an_upper_bound(text, divisor):
-    bound = Builder_bound(text + divisor)
+    bound = bound_of(text + divisor)
     value = parse(text + divisor)
     numerator, denominator = sympy.fraction(sympy.cancel(sympy.together(value)))
     degree = sympy.Poly(numerator, x, y, z, r).total_degree() if numerator != 0 else 0
@@ -167,18 +167,7 @@ hostile_expressions = st.recursive(
 )
 
 
-@settings(max_examples=100, deadline=None)
-@given(hostile_expressions)
-def test_generated_towers_and_products_are_built_or_refused_with_the_place(text):
-    try:
-        value = parse(text)
-    except (ScenarioError, TooLargeError) as exc:
-        assert str(exc).startswith("test.toml: view 1, measurements[0]: ")
-        return
-    assert value.free_symbols <= set(NAMES.values())
-
-
-def Builder_bound(text):
+def bound_of(text):
     import ast
 
     tree = ast.parse(text, mode="eval")
@@ -189,7 +178,7 @@ ALPHABET = "xyzrw0123456789.+-*/()_ ,[]'\":=<>%@!~^&|ij"
 
 
 @settings(max_examples=400, deadline=None)
-@given(st.text(alphabet=ALPHABET, max_size=30))
+@given(st.one_of(st.text(alphabet=ALPHABET, max_size=30), hostile_expressions))
 @example("x**10**10")
 @example("().__class__")
 @example("x(1)")
