@@ -21,6 +21,9 @@ File format (TOML), exactly as the project documents it::
     [constants]
     # f = 2
 
+    [definitions]        # named sub-expressions, in order; substituted as parsed trees
+    # h = "z - r"
+
     [[view]]
     unknowns = ["r"]
     measurements = ["x/(z - r)", "y/(z - r)"]
@@ -40,6 +43,11 @@ multi-point candidate writes catalog coordinate ``c`` of point ``k`` as
 most the scenario's ``points``); it is a pattern, applied to tuples of
 distinct points (:meth:`Candidate.point_tuples`).  Unsuffixed names make a
 one-point candidate; the two styles do not mix.
+A definition may use constants, coordinates, the unknowns of the views
+(in a view, its own copy) and earlier definitions; a measurement may use the
+definitions whose unknowns its view has, a ``catalog`` those of constants
+and coordinates only (``u_2`` is definition ``u`` of point 2 in a multi-point
+candidate), a ``measured`` those of constants only.
 """
 
 import itertools
@@ -47,7 +55,7 @@ import keyword
 import math
 import re
 import tomllib
-from collections.abc import Iterator, Mapping
+from collections.abc import Callable, Iterator, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -77,10 +85,21 @@ LIMITS = {
     "measurements": 12,
     "invariants": 32,
     "points": 5000,
+    "definitions": 64,
 }
 
 _IDENT = re.compile(r"^[A-Za-z][A-Za-z0-9_]*$")
-_TOP_KEYS = {"name", "description", "coordinates", "points", "constants", "view", "invariant"}
+_TOP_KEYS = {
+    "name",
+    "description",
+    "coordinates",
+    "points",
+    "constants",
+    "definitions",
+    "view",
+    "invariant",
+}
+_MEASUREMENT_NAME = re.compile(r"^m\d+(_\d+)?$")
 _VIEW_KEYS = {"unknowns", "measurements"}
 _INVARIANT_KEYS = {"catalog", "measured", "name"}
 
@@ -189,8 +208,11 @@ class Scenario:
         return tuple(u for v in self.views for u in v.unknowns)
 
 
-def load_scenario(path: str | Path) -> Scenario:
+def load_scenario(path: str | Path, *, progress: Callable[[str], None] | None = None) -> Scenario:
     """Read and validate a scenario file (TOML).
+
+    ``progress``, if given, is called with what is being parsed (for a
+    progress line on a terminal; a large model takes seconds to build).
 
     Raises
     ------
@@ -217,7 +239,7 @@ def load_scenario(path: str | Path) -> Scenario:
         raise ScenarioError(f"{where}: not a UTF-8 text file") from None
     except tomllib.TOMLDecodeError as exc:
         raise ScenarioError(f"{where}: not valid TOML: {exc}") from None
-    return scenario_from_dict(data, where, default_name=path.stem)
+    return scenario_from_dict(data, where, default_name=path.stem, progress=progress)
 
 
 def _identifiers(value, where: str, field_name: str, *, allow_empty: bool) -> list[str]:
@@ -273,12 +295,111 @@ def _constants(raw, where: str) -> dict[str, sympy.Rational]:
     return out
 
 
+def _view_unknowns(raw, here: str, coord_names, constants) -> list[str]:
+    """Validate a [[view]] table's keys and unknowns; its unknowns' names."""
+    if not isinstance(raw, dict):
+        raise ScenarioError(f"{here}: must be a table")
+    _check_keys(raw, _VIEW_KEYS, here)
+    unknown_names = _identifiers(raw.get("unknowns", []), here, "unknowns", allow_empty=True)
+    _check_limit(len(unknown_names), "unknowns", here, "unknowns")
+    clash = sorted(set(unknown_names) & (set(coord_names) | set(constants)))
+    if clash:
+        raise ScenarioError(f"{here}: unknowns {clash} are also coordinates or constants")
+    return unknown_names
+
+
+def _definitions(raw, where: str, coords, constants, unknown_names) -> dict[str, sympy.Expr]:
+    """The ``[definitions]`` table: named sub-expressions, in the order written.
+
+    Each value is parsed with the same safe parser, over the constants, the
+    coordinates, the unknowns of every view (unprimed: a view's copy is
+    substituted where the definition is used) and the definitions above it;
+    a name is replaced by the parsed tree of its definition, never by its text.
+
+    Returns
+    -------
+    dict of str to sympy.Expr
+        In the scenario's coordinates and the unknowns' unprimed symbols.
+    """
+    if raw is None:
+        return {}
+    if not isinstance(raw, dict):
+        raise ScenarioError(f'{where}: [definitions] must be a table of name = "expression"')
+    _check_limit(len(raw), "definitions", where, "definitions")
+    coord_names = [c.name for c in coords]
+    base = {**constants, **{c.name: c for c in coords}}
+    base.update({u: sympy.Symbol(u) for u in unknown_names})
+    order = list(raw)
+    out: dict[str, sympy.Expr] = {}
+    for k, (name, text) in enumerate(raw.items()):
+        here = f"{where}: definitions.{name}"
+        _check_definition_name(name, here, coord_names, constants, unknown_names)
+        refused = {name: "a definition cannot use itself (no recursion)"}
+        refused.update(
+            {
+                later: f"definition {later!r} comes later in [definitions] (they are read in "
+                "order: move it above)"
+                for later in order[k + 1 :]
+            }
+        )
+        out[name] = parse_expression(text, {**base, **out}, here, refused=refused)
+    return out
+
+
+def _check_definition_name(name, here, coord_names, constants, unknown_names) -> None:
+    if not _IDENT.match(name) or keyword.iskeyword(name):
+        raise ScenarioError(
+            f"{here}: {name!r} is not a valid name (letters, digits, _; starting with a letter)"
+        )
+    if name in coord_names:
+        raise ScenarioError(f"{here}: {name!r} is also a coordinate")
+    if name in constants:
+        raise ScenarioError(f"{here}: {name!r} is also a constant")
+    if name in unknown_names:
+        raise ScenarioError(f"{here}: {name!r} is also an unknown of a view")
+    if _MEASUREMENT_NAME.match(name):
+        raise ScenarioError(f"{here}: {name!r} is reserved: m1, m2, ... name the measurements")
+    suffixed = re.match(r"^(.*)_\d+$", name)
+    if suffixed and suffixed.group(1) in coord_names:
+        raise ScenarioError(
+            f"{here}: {name!r} is reserved: {suffixed.group(1)}_1, {suffixed.group(1)}_2, ... "
+            "name the coordinates of the points of a candidate"
+        )
+
+
+_CATALOG_CONTEXT = (
+    "a catalog expression (a function of the points alone: coordinates and constants)"
+)
+_MEASURED_CONTEXT = "a measured expression (m1, m2, ... and constants only)"
+
+
+def _usable(definitions: Mapping[str, sympy.Expr], allowed: set, context: str):
+    """Split ``definitions`` into those using only ``allowed`` symbols and refusal messages."""
+    usable, refused = {}, {}
+    for name, expr in definitions.items():
+        extra = sorted(str(s) for s in expr.free_symbols - allowed)
+        if extra:
+            refused[name] = (
+                f"definition {name!r} uses {', '.join(extra)}, not available in {context}"
+            )
+        else:
+            usable[name] = expr
+    return usable, refused
+
+
 def _prime(symbol_name: str, view_index: int, n_views: int) -> sympy.Symbol:
     return sympy.Symbol(symbol_name + "'" * view_index if n_views > 1 else symbol_name)
 
 
-def scenario_from_dict(data: Mapping, where: str, *, default_name: str = "scenario") -> Scenario:
+def scenario_from_dict(
+    data: Mapping,
+    where: str,
+    *,
+    default_name: str = "scenario",
+    progress: Callable[[str], None] | None = None,
+) -> Scenario:
     """Validate a parsed TOML document (or an equal dict) into a :class:`Scenario`."""
+    report = progress or (lambda stage: None)
     if not isinstance(data, Mapping):
         raise ScenarioError(f"{where}: expected a table at the top level")
     _check_keys(data, _TOP_KEYS, where)
@@ -311,29 +432,38 @@ def scenario_from_dict(data: Mapping, where: str, *, default_name: str = "scenar
     if not isinstance(raw_views, list) or not raw_views:
         raise ScenarioError(f"{where}: at least one [[view]] with measurements is needed")
     _check_limit(len(raw_views), "views", where, "views")
+    view_unknowns = [
+        _view_unknowns(raw, f"{where}: view {v + 1}", coord_names, constants)
+        for v, raw in enumerate(raw_views)
+    ]
+    report("parsing [definitions]")
+    definitions = _definitions(
+        data.get("definitions"), where, coords, constants, [u for us in view_unknowns for u in us]
+    )
     views = []
-    for v, raw in enumerate(raw_views):
+    for v, (raw, unknown_names) in enumerate(zip(raw_views, view_unknowns, strict=True)):
         here = f"{where}: view {v + 1}"
-        if not isinstance(raw, dict):
-            raise ScenarioError(f"{here}: must be a table")
-        _check_keys(raw, _VIEW_KEYS, here)
-        unknown_names = _identifiers(raw.get("unknowns", []), here, "unknowns", allow_empty=True)
-        _check_limit(len(unknown_names), "unknowns", here, "unknowns")
-        clash = sorted(set(unknown_names) & (set(coord_names) | set(constants)))
-        if clash:
-            raise ScenarioError(f"{here}: unknowns {clash} are also coordinates or constants")
-        unknowns = tuple(_prime(u, v, len(raw_views)) for u in unknown_names)
+        prime = {sympy.Symbol(u): _prime(u, v, len(raw_views)) for u in unknown_names}
+        unknowns = tuple(prime.values())
         raw_meas = raw.get("measurements")
         if not isinstance(raw_meas, list) or not raw_meas:
             raise ScenarioError(
                 f"{here}: measurements must be a non-empty list of expressions, got {raw_meas!r}"
             )
         _check_limit(len(raw_meas), "measurements", here, "measurements")
-        names = {**constants, **dict(zip(coord_names, coords, strict=True))}
-        names.update(dict(zip(unknown_names, unknowns, strict=True)))
-        meas = tuple(
-            parse_expression(m, names, f"{here}, measurements[{j}]") for j, m in enumerate(raw_meas)
+        usable, refused = _usable(
+            definitions,
+            set(coords) | set(prime),
+            f"view {v + 1} (its unknowns: {', '.join(unknown_names) or 'none'})",
         )
+        names = {**constants, **dict(zip(coord_names, coords, strict=True))}
+        names.update({d: e.xreplace(prime) for d, e in usable.items()})
+        names.update(dict(zip(unknown_names, unknowns, strict=True)))
+        meas = []
+        for j, m in enumerate(raw_meas):
+            report(f"parsing view {v + 1}, measurement {j + 1} of {len(raw_meas)}")
+            meas.append(parse_expression(m, names, f"{here}, measurements[{j}]", refused=refused))
+        meas = tuple(meas)
         for j, m in enumerate(meas):
             if not (m.free_symbols & set(coords)):
                 raise ScenarioError(
@@ -343,7 +473,7 @@ def scenario_from_dict(data: Mapping, where: str, *, default_name: str = "scenar
         views.append(View(unknowns, meas))
 
     candidates = tuple(
-        _candidate(raw, i, where, coords, coord_names, constants, views, points)
+        _candidate(raw, i, where, coords, coord_names, constants, views, definitions, points)
         for i, raw in enumerate(_list_of_tables(data.get("invariant", []), where, "invariant"))
     )
     _check_limit(len(candidates), "invariants", where, "invariants")
@@ -426,11 +556,14 @@ def _candidate_names(texts, coord_names, constants, points, here):
     return tuple(sorted(labels))
 
 
-def _candidate(raw, i, where, coords, coord_names, constants, views, points=None) -> Candidate:
+def _candidate(
+    raw, i, where, coords, coord_names, constants, views, definitions=None, points=None
+) -> Candidate:
     here = f"{where}: invariant {i + 1}"
     _check_keys(raw, _INVARIANT_KEYS, here)
     if "catalog" not in raw or "measured" not in raw:
         raise ScenarioError(f"{here}: needs both 'catalog' and 'measured'")
+    definitions = definitions or {}
     measured_raw = raw["measured"]
     if isinstance(measured_raw, str):
         measured_raw = [measured_raw] * len(views)
@@ -442,20 +575,30 @@ def _candidate(raw, i, where, coords, coord_names, constants, views, points=None
     texts = [("catalog", raw["catalog"])] + [
         (f"measured (view {v + 1})", t) for v, t in enumerate(measured_raw)
     ]
+    usable, refused = _usable(definitions, set(coords), _CATALOG_CONTEXT)
+    # Catalog definitions are per point, like coordinates: u, or u_1, u_2 in a multi-point candidate.
+    per_point = [*coord_names, *usable]
     labels = _candidate_names(
-        texts, coord_names, constants, LIMITS["points"] if points is None else points, here
+        texts, per_point, constants, LIMITS["points"] if points is None else points, here
     )
-    if labels:
-        slot_of = {label: s for s, label in enumerate(labels)}
-        coord_names_map = {
-            f"{c}_{label}": slot_symbol(sym, slot_of[label])
-            for label in labels
-            for c, sym in zip(coord_names, coords, strict=True)
-        }
-    else:
-        slot_of = {1: 0}
-        coord_names_map = {c: slot_symbol(s, 0) for c, s in zip(coord_names, coords, strict=True)}
-    catalog = parse_expression(raw["catalog"], {**constants, **coord_names_map}, f"{here}, catalog")
+    slot_of = {label: s for s, label in enumerate(labels)} if labels else {1: 0}
+
+    def per_point_names(suffix) -> dict:
+        out = {}
+        for label, s in slot_of.items():
+            to_slot = {c: slot_symbol(c, s) for c in coords}
+            key = (lambda n, label=label: f"{n}_{label}") if suffix else (lambda n: n)
+            out.update({key(c): to_slot[sym] for c, sym in zip(coord_names, coords, strict=True)})
+            out.update({key(n): e.xreplace(to_slot) for n, e in usable.items()})
+        return out
+
+    catalog = parse_expression(
+        raw["catalog"],
+        {**constants, **per_point_names(bool(labels))},
+        f"{here}, catalog",
+        refused=refused,
+    )
+    numbers, refused_measured = _usable(definitions, set(), _MEASURED_CONTEXT)
     measured = []
     for v, (text, view) in enumerate(zip(measured_raw, views, strict=True)):
         n_meas = range(1, len(view.measurements) + 1)
@@ -468,7 +611,12 @@ def _candidate(raw, i, where, coords, coord_names, constants, views, points=None
         else:
             mnames = {f"m{j}": measurement_symbol(j) for j in n_meas}
         measured.append(
-            parse_expression(text, {**constants, **mnames}, f"{here}, measured (view {v + 1})")
+            parse_expression(
+                text,
+                {**constants, **numbers, **mnames},
+                f"{here}, measured (view {v + 1})",
+                refused=refused_measured,
+            )
         )
     name = raw.get("name", f"invariant {i + 1}")
     if not isinstance(name, str):

@@ -18,6 +18,7 @@ EXAMPLE_COUNTS = {
     "line.toml": lambda d: d,
     "line-unknown-focal.toml": lambda d: d,
     "line-unknown-roll.toml": lambda d: d - 1,
+    "line-tilted-definitions.toml": lambda d: d,
     "plane-observer.toml": lambda d: 0,
     "ground-beacons.toml": lambda d: 2 * d - 1,
     "fixed-camera-unknown-attitude.toml": lambda d: max(2 * d - 3, 0),

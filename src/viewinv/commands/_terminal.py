@@ -5,7 +5,10 @@ import time
 
 from viewinv.errors import ScenarioError
 
-__all__ = ["DelayedProgress", "positive_int"]
+__all__ = ["PROGRESS_DELAY", "DelayedProgress", "positive_int"]
+
+#: Seconds a command runs before its progress line appears (quick runs print nothing).
+PROGRESS_DELAY = 1.0
 
 
 class DelayedProgress:
@@ -16,18 +19,21 @@ class DelayedProgress:
     terminal (pipes, files, CI logs).
     """
 
-    def __init__(self, stream=None, *, delay: float = 1.0, enabled: bool | None = None):
+    def __init__(
+        self, command: str, stream=None, *, delay: float | None = None, enabled: bool | None = None
+    ):
+        self.command = command
         self.stream = sys.stderr if stream is None else stream
         self.enabled = self.stream.isatty() if enabled is None else enabled
         self.start = time.perf_counter()
-        self.delay = delay
+        self.delay = PROGRESS_DELAY if delay is None else delay
         self.shown = False
 
     def __call__(self, text: str) -> None:
         if not self.enabled or time.perf_counter() - self.start < self.delay:
             return
         elapsed = time.perf_counter() - self.start
-        self.stream.write(f"\r\033[K{text} ({elapsed:.0f} s)")
+        self.stream.write(f"\r\033[Kviewinv {self.command}: {text} ... ({elapsed:.0f} s)")
         self.stream.flush()
         self.shown = True
 

@@ -79,13 +79,13 @@ def lower_text(result) -> str:
     return f"{result.lower_bound}" + (f"   = copies of {parts}" if parts else "")
 
 
-def resolve(name: str):
+def resolve(name: str, progress=None):
     """A preset by name, or a scenario file by path."""
     if name in PRESETS:
         return get_preset(name)
     path = Path(name)
     if path.suffix.lower() == ".toml" or path.exists():
-        return load_scenario(path)
+        return load_scenario(path, progress=progress)
     raise ScenarioError(f"{name!r} is neither a preset ({', '.join(PRESETS)}) nor a .toml file")
 
 
@@ -119,10 +119,10 @@ def run(args) -> int:
         raise ScenarioError(
             "name a preset or a scenario file (viewinv count --list shows the presets)"
         )
-    scenario = resolve(args.scenario)
     points = None if args.points is None else positive_int(args.points, "--points")
-    progress = DelayedProgress(enabled=None if not args.json else False)
+    progress = DelayedProgress("count", enabled=None if not args.json else False)
     try:
+        scenario = resolve(args.scenario, progress=progress)
         result = count_invariants(
             scenario,
             points,

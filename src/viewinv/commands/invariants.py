@@ -41,10 +41,10 @@ def _table(rows: list[dict]) -> list[str]:
 
 
 def run(args) -> int:
-    scenario = resolve(args.scenario)
     points = None if args.points is None else positive_int(args.points, "--points")
-    progress = DelayedProgress(enabled=False if args.json else None)
+    progress = DelayedProgress("invariants", enabled=False if args.json else None)
     try:
+        scenario = resolve(args.scenario, progress=progress)
         found = find_invariants(
             scenario, points, seed=args.seed, progress=progress, **search_options(args)
         )
