@@ -29,9 +29,56 @@ from .model import GLOBAL, LOCAL, OnePointModel, build_model, point_symbol
 from .rank import PRIME, dense_rank
 from .scenario import LIMITS, Scenario
 
-__all__ = ["METHOD", "InvariantCount", "count_invariants", "recheck_rank"]
+__all__ = ["METHOD", "InvariantCount", "RedundancyNote", "count_invariants", "recheck_rank"]
 
 METHOD = "lie-closure"
+
+
+@dataclass(frozen=True)
+class RedundancyNote:
+    """A view with dependent measurements, and whether its templates are its whole kernel.
+
+    ``complete`` is True when the one-point templates are shown to span the
+    view's kernel derivations for this number of points (see
+    :mod:`viewinv.symbolic.model`); when False the upper bound is still
+    certified but may not be tight.
+    """
+
+    view: int
+    measurements: int
+    rank: int
+    unknowns: int
+    constrained: int
+    complete: bool
+
+    def text(self) -> str:
+        dependent = self.measurements - self.rank
+        head = (
+            f"view {self.view}: {self.measurements} measurements of rank {self.rank} in the point "
+            f"({dependent} redundant); kernel from the full Jacobian [J_p | J_c]"
+        )
+        if self.constrained == 0:
+            return f"{head}; the redundant rows put no condition on the unknowns"
+        tail = (
+            f"the redundant rows leave {self.unknowns - self.constrained} of {self.unknowns} "
+            "unknown directions"
+        )
+        if self.complete:
+            return f"{head}; {tail} (templates complete for these points)"
+        return (
+            f"{head}; {tail}; for these points the kernel may be larger than its one-point "
+            "templates: the upper bound is certified but may not be tight"
+        )
+
+    def to_json(self) -> dict:
+        return {
+            "view": self.view,
+            "measurements": self.measurements,
+            "rank": self.rank,
+            "redundant": self.measurements - self.rank,
+            "constrained_unknown_directions": self.constrained,
+            "complete": self.complete,
+        }
 
 
 @dataclass(frozen=True)
@@ -52,6 +99,7 @@ class InvariantCount:
     model: OnePointModel
     seconds: float
     determinant: sympy.Expr | None = None
+    redundancy: tuple[RedundancyNote, ...] = ()
 
     def summary(self) -> str:
         """What certifies the count, in one sentence."""
@@ -105,6 +153,7 @@ class InvariantCount:
             },
             "jacobian_bound": None if self.jacobian is None else self.jacobian.value,
             "determinant": None if self.determinant is None else str(self.determinant),
+            "redundancy": [note.to_json() for note in self.redundancy],
             "invariants": None
             if self.lower is None
             else {"proven": list(self.lower.accepted), "rejected": list(self.lower.rejected)},
@@ -182,6 +231,17 @@ def count_invariants(
     lower = lower_bound(model, d, seed=seed + 1, prime=prime) if scenario.candidates else None
     jac = jacobian_bound(model, d, seed=seed + 2, prime=prime) if second_method else None
     lower_value = None if lower is None else lower.value
+    redundancy = tuple(
+        RedundancyNote(
+            r.view,
+            r.measurements,
+            r.rank,
+            len(r.unknowns),
+            r.constrained,
+            r.complete(model.coordinates, d, seed=seed + 3, prime=prime),
+        )
+        for r in model.redundancy
+    )
     certified = upper == 0 or (lower_value is not None and lower_value == upper)
     return InvariantCount(
         scenario=scenario.name,
@@ -198,6 +258,7 @@ def count_invariants(
         model=model,
         seconds=time.perf_counter() - start,
         determinant=view_determinant(model),
+        redundancy=redundancy,
     )
 
 

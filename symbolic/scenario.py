@@ -295,10 +295,10 @@ def scenario_from_dict(data: Mapping, where: str, *, default_name: str = "scenar
             parse_expression(m, names, f"{here}, measurements[{j}]") for j, m in enumerate(raw_meas)
         )
         for j, m in enumerate(meas):
-            if not (m.free_symbols & set(coords)):
+            if not m.free_symbols:
                 raise ScenarioError(
-                    f"{here}, measurements[{j}]: {raw_meas[j]!r} does not depend on the point's "
-                    "coordinates (a measurement of the unknowns alone is not supported)"
+                    f"{here}, measurements[{j}]: {raw_meas[j]!r} is a constant: it depends on "
+                    "neither the point's coordinates nor the unknowns"
                 )
         views.append(View(unknowns, meas))
 

@@ -123,12 +123,8 @@ def test_points_option_overrides_the_file(tmp_path, capsys):
             "points must be a positive integer, got 0",
         ),
         (
-            'coordinates = ["x", "y"]\n[[view]]\nmeasurements = ["x", "2*x"]',
-            "not independent functions",
-        ),
-        (
-            'coordinates = ["x"]\n[[view]]\nunknowns = ["r"]\nmeasurements = ["r"]',
-            "does not depend on the point's coordinates",
+            'coordinates = ["x"]\n[[view]]\nunknowns = ["r"]\nmeasurements = ["x", "2"]',
+            "view 1, measurements[1]: '2' is a constant",
         ),
         (
             'coordinates = ["x"]\n[[view]]\nmeasurements = ["x"]\n[[invariant]]\ncatalog = "x"',

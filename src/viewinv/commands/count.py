@@ -102,6 +102,8 @@ def run(args) -> int:
             else f"{det}; they span the point's directions except where it vanishes"
         )
         lines.append(f"determinant   of D, D', ... per point (Eq. 21) = {text}")
+    for note in result.redundancy:
+        lines.append(f"redundancy    {note.text()}")
     if result.lower is not None and result.lower.rejected:
         lines.append(
             f"rejected      {', '.join(result.lower.rejected)} (not invariant in some view, or constant)"
