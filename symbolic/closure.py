@@ -40,8 +40,10 @@ import sympy
 
 from viewinv.errors import TooLargeError
 
+from .derivation import Derivation
+from .flintfield import FlintRational, flint_context, to_flint
 from .model import GLOBAL, LOCAL, OnePointModel, Template, point_symbol
-from .rank import PRIME, CompiledRational, EvaluationError, block_rank
+from .rank import PRIME, EvaluationError, block_rank, flint_at
 
 __all__ = [
     "MAX_ROUNDS",
@@ -104,43 +106,138 @@ class _Columns:
     shared: list[int]  # values on the unknowns (empty for local)
 
 
-class TemplateEvaluator:
-    """Evaluates templates at every point of an :class:`EvaluationPoint` (cached) and ranks them."""
+#: One flint rational function per symbol of the model (None: a zero coefficient).
+Forms = tuple[FlintRational | None, ...]
 
-    def __init__(self, model: OnePointModel, point: EvaluationPoint):
-        self.model = model
-        self.point = point
+
+class FlintTemplates:
+    """Templates as flint rational functions over the model's symbols, converted once.
+
+    The closure brackets and evaluates templates in this form; a sympy
+    :class:`~viewinv.symbolic.derivation.Derivation` is built only for the
+    templates it keeps (they are reported).
+    """
+
+    def __init__(self, model: OnePointModel):
         self.gens = model.symbols
+        self.ctx = flint_context(self.gens)
+        self.n_coordinates = len(model.coordinates)
+        self._converted: dict = {}
         # Keyed by id() and holding the template itself: the reference keeps the id from
         # being reused by a later template after this one is garbage collected.
+        self._forms: dict[int, tuple[Template, Forms]] = {}
+
+    def forms(self, template: Template) -> Forms:
+        key = id(template)
+        if key not in self._forms or self._forms[key][0] is not template:
+            der = template.derivation
+            forms = tuple(
+                to_flint(der.coefficient(v), self.ctx, self.gens, self._converted)
+                if v in der.coefficients
+                else None
+                for v in self.gens
+            )
+            self._forms[key] = (template, forms)
+        return self._forms[key][1]
+
+    def remember(self, template: Template, forms: Forms) -> None:
+        self._forms[id(template)] = (template, forms)
+
+    def _apply(self, X: Forms, f: FlintRational) -> FlintRational | None:
+        r"""$X(f) = \sum_j X_j \, \partial f / \partial v_j$, reduced once at the end.
+
+        With :math:`f = n / q` and :math:`X_j = a_j / b_j`, the sum is
+        :math:`\sum_j a_j (B / b_j)(q \, \partial_j n - n \, \partial_j q) / (B q^2)`
+        over the lcm :math:`B` of the :math:`b_j`: one gcd instead of one per term.
+        """
+        num_deg, den_deg = f.num.degrees(), f.den.degrees()
+        terms = [(j, Xj) for j, Xj in enumerate(X) if Xj is not None and (num_deg[j] or den_deg[j])]
+        if not terms:
+            return None
+        B = terms[0][1].den
+        for _, Xj in terms[1:]:
+            if Xj.den != B:
+                B = B * (Xj.den / B.gcd(Xj.den))
+        n, q = f.num, f.den
+        total = None
+        for j, Xj in terms:
+            dn = n.derivative(j) if num_deg[j] else None
+            dq = q.derivative(j) if den_deg[j] else None
+            inner = (q * dn if dn is not None else 0) - (n * dq if dq is not None else 0)
+            term = Xj.num * (B / Xj.den) * inner
+            total = term if total is None else total + term
+        if total.is_zero():
+            return None
+        return FlintRational.make(total, B * q * q)
+
+    def bracket(self, a: Forms, b: Forms) -> Forms:
+        """:math:`[A, B]_k = A(B_k) - B(A_k)`, in exact rational-function arithmetic."""
+        out = []
+        for ak, bk in zip(a, b, strict=True):
+            ab = None if bk is None else self._apply(a, bk)
+            ba = None if ak is None else self._apply(b, ak)
+            if ba is not None:
+                ab = -ba if ab is None else ab - ba
+            out.append(None if ab is None or ab.is_zero() else ab)
+        return tuple(out)
+
+    def derivation(self, forms: Forms, name: str) -> Derivation:
+        return Derivation(
+            {v: f.to_sympy(self.gens) for v, f in zip(self.gens, forms, strict=True) if f},
+            name=name,
+        )
+
+
+class TemplateEvaluator:
+    """Evaluates templates at every point of an :class:`EvaluationPoint` (cached) and ranks them.
+
+    ``flint`` converts templates to flint form; pass one to share the
+    conversions between evaluators (as the second method does).
+    """
+
+    def __init__(
+        self, model: OnePointModel, point: EvaluationPoint, flint: FlintTemplates | None = None
+    ):
+        self.model = model
+        self.point = point
+        self.flint = FlintTemplates(model) if flint is None else flint
         self.cache: dict[int, tuple[Template, _Columns]] = {}
 
     def columns(self, template: Template) -> _Columns:
         key = id(template)
         if key not in self.cache or self.cache[key][0] is not template:
-            p = self.point.prime
-            der = template.derivation
-            compiled = [
-                CompiledRational.compile(der.coefficient(c), self.gens)
-                for c in self.model.coordinates
-            ]
-            per_point = [
-                [f.at(coords + self.point.unknowns, p) for f in compiled]
-                for coords in self.point.coordinates
-            ]
-            shared = []
-            if template.kind == GLOBAL:
-                # Coefficients on the unknowns depend on the unknowns only (model, closure).
-                unknowns = self.model.unknowns
-                for a in unknowns:
-                    f = CompiledRational.compile(der.coefficient(a), unknowns)
-                    shared.append(f.at(self.point.unknowns, p))
-            self.cache[key] = (template, _Columns(per_point, shared))
+            forms = self.flint.forms(template)
+            self.cache[key] = (template, self.columns_of(forms, template.kind, template.name))
         return self.cache[key][1]
 
-    def rank(self, templates: Sequence[Template]) -> int:
-        locals_ = [self.columns(t) for t in templates if t.kind == LOCAL]
-        globals_ = [self.columns(t) for t in templates if t.kind == GLOBAL]
+    def columns_of(self, forms: Forms, kind: str, name: str = "") -> _Columns:
+        """The values of a template given in flint form (not cached)."""
+        p = self.point.prime
+        n_p = len(self.model.coordinates)
+        unknowns = self.point.unknowns
+        per_point = [
+            [0 if f is None else flint_at(f, coords + unknowns, p) for f in forms[:n_p]]
+            for coords in self.point.coordinates
+        ]
+        shared = []
+        if kind == GLOBAL:
+            # Coefficients on the unknowns depend on the unknowns only (model, closure).
+            anywhere = self.point.coordinates[0] + unknowns
+            for f in forms[n_p:]:
+                if f is not None and any(
+                    f.num.degrees()[:n_p] + f.den.degrees()[:n_p]
+                ):  # pragma: no cover - structure guaranteed by model/closure
+                    raise AssertionError(f"{name}: a coefficient on the unknowns moves the point")
+                shared.append(0 if f is None else flint_at(f, anywhere, p))
+        return _Columns(per_point, shared)
+
+    def rank(
+        self, templates: Sequence[Template], extra: Sequence[tuple[str, _Columns]] = ()
+    ) -> int:
+        """Rank of all copies of ``templates`` (plus ``extra``: evaluated ``(kind, columns)``)."""
+        columns = [(t.kind, self.columns(t)) for t in templates] + list(extra)
+        locals_ = [col for kind, col in columns if kind == LOCAL]
+        globals_ = [col for kind, col in columns if kind == GLOBAL]
         n_p = len(self.model.coordinates)
         d = self.point.d
         local_blocks = [
@@ -189,21 +286,21 @@ class Closure:
     closed: bool = True
 
 
-def _bracket(a: Template, b: Template) -> Template:
-    kind = GLOBAL if a.kind == GLOBAL and b.kind == GLOBAL else LOCAL
-    der = a.derivation.bracket(b.derivation)
-    return Template(der, kind, f"[{a.name}, {b.name}]")
+def _bracket_kind(a: Template, b: Template) -> str:
+    return GLOBAL if a.kind == GLOBAL and b.kind == GLOBAL else LOCAL
 
 
-def _draw_valid_point(model, templates, d, seed, prime):
+def _draw_valid_point(model, templates, d, seed, prime, flint, extra=()):
     for attempt in range(_MAX_TRIES):
         point = EvaluationPoint.draw(
             len(model.coordinates), len(model.unknowns), d, seed + attempt, prime
         )
-        ev = TemplateEvaluator(model, point)
+        ev = TemplateEvaluator(model, point, flint)
         try:
             for t in templates:
                 ev.columns(t)
+            for forms, kind in extra:
+                ev.columns_of(forms, kind)
         except EvaluationError:
             continue
         return point, ev
@@ -212,6 +309,10 @@ def _draw_valid_point(model, templates, d, seed, prime):
 
 def lie_closure(model: OnePointModel, d: int, *, seed: int = 0, prime: int = PRIME) -> Closure:
     """Close the generators under brackets; rank at one explicit point.
+
+    Brackets are computed and evaluated in flint form
+    (:class:`FlintTemplates`); only those that raise the rank become
+    reported templates.
 
     Parameters
     ----------
@@ -222,29 +323,35 @@ def lie_closure(model: OnePointModel, d: int, *, seed: int = 0, prime: int = PRI
     seed, prime : int
         The evaluation point is drawn from ``seed``; ranks are modulo ``prime``.
     """
-    point, ev = _draw_valid_point(model, model.generators, d, seed, prime)
+    flint = FlintTemplates(model)
+    point, ev = _draw_valid_point(model, model.generators, d, seed, prime, flint)
     steps: list[ClosureStep] = []
     basis: list[Template] = []
     rank = 0
 
-    def consider(t: Template) -> bool:
+    def consider(name: str, kind: str, origin: str, forms: Forms, template=None) -> bool:
         nonlocal rank, point, ev
         try:
-            new_rank = ev.rank([*basis, t])
+            new_rank = ev.rank(basis, [(kind, ev.columns_of(forms, kind, name))])
         except EvaluationError:
             # A bracket's denominator vanishes at this point: redraw and recompute.
-            point, ev = _draw_valid_point(model, [*basis, t], d, point.seed + 1, prime)
+            point, ev = _draw_valid_point(
+                model, basis, d, point.seed + 1, prime, flint, [(forms, kind)]
+            )
             rank = ev.rank(basis)
-            new_rank = ev.rank([*basis, t])
+            new_rank = ev.rank(basis, [(kind, ev.columns_of(forms, kind, name))])
         kept = new_rank > rank
         if kept:
-            basis.append(t)
+            if template is None:
+                template = Template(flint.derivation(forms, name), kind, origin)
+                flint.remember(template, forms)
+            basis.append(template)
             rank = new_rank
-        steps.append(ClosureStep(t.name, t.kind, t.origin, rank, kept))
+        steps.append(ClosureStep(name, kind, origin, rank, kept))
         return kept
 
     for t in model.generators:
-        consider(t)
+        consider(t.name, t.kind, t.origin, flint.forms(t), t)
     kept_generators = list(basis)
     n_vars = model.n_variables(d)
     done: set[tuple[str, str]] = set()
@@ -263,12 +370,13 @@ def lie_closure(model: OnePointModel, d: int, *, seed: int = 0, prime: int = PRI
                 if (a.name, b.name) in done:
                     continue
                 done.add((a.name, b.name))
-                br = _bracket(a, b)
-                if br.derivation.is_zero:
+                forms = flint.bracket(flint.forms(a), flint.forms(b))
+                if all(f is None for f in forms):
                     continue
-                if consider(br):
+                name = f"[{a.name}, {b.name}]"
+                if consider(name, _bracket_kind(a, b), name, forms):
                     added = True
-                    needed.append(br.name)
+                    needed.append(name)
                     if len(basis) > MAX_TEMPLATES:
                         raise TooLargeError(
                             f"the Lie closure needs more than {MAX_TEMPLATES} templates; "

@@ -84,6 +84,8 @@ class FlintRational:
         return FlintRational.make(dn * self.den - self.num * dd, self.den * self.den)
 
     def __add__(self, other: "FlintRational") -> "FlintRational":
+        if self.den.is_one() and other.den.is_one():
+            return FlintRational(self.num + other.num, self.den)
         if self.den == other.den:
             return FlintRational.make(self.num + other.num, self.den)
         return FlintRational.make(self.num * other.den + other.num * self.den, self.den * other.den)
@@ -95,6 +97,8 @@ class FlintRational:
         return self + (-other)
 
     def __mul__(self, other: "FlintRational") -> "FlintRational":
+        if self.den.is_one() and other.den.is_one():
+            return FlintRational(self.num * other.num, self.den)
         # Cross-cancel first: keeps the operands of the products small.
         g1, g2 = self.num.gcd(other.den), other.num.gcd(self.den)
         return FlintRational.make(
@@ -113,14 +117,13 @@ class FlintRational:
         return self.num.is_zero()
 
     def to_sympy(self, symbols: Sequence[sympy.Symbol]) -> sympy.Expr:
+        symbols = tuple(symbols)
+
         def poly(p):
-            return sympy.Add(
-                *(
-                    sympy.Rational(int(c.p), int(c.q))
-                    * sympy.Mul(*(s**e for s, e in zip(symbols, m, strict=False)))
-                    for m, c in p.to_dict().items()
-                )
-            )
+            coeffs = {m: sympy.Rational(int(c.p), int(c.q)) for m, c in p.to_dict().items()}
+            if not symbols:  # the placeholder generator "_" of an empty context
+                return sympy.Add(*coeffs.values())
+            return sympy.Poly.from_dict(coeffs, *symbols).as_expr()
 
         if self.den.is_one():
             return poly(self.num)

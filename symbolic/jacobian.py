@@ -22,7 +22,7 @@ their brackets); it is reported beside the closure as a cross-check.
 import random
 from dataclasses import dataclass
 
-from .closure import EvaluationPoint, TemplateEvaluator
+from .closure import EvaluationPoint, FlintTemplates, TemplateEvaluator
 from .model import GLOBAL, OnePointModel
 from .rank import PRIME, EvaluationError, block_rank, dense_rank
 
@@ -75,10 +75,11 @@ def _stacked_rank(model, kernel, base, samples, rng, prime) -> int:
     n_p = len(model.coordinates)
     d = base.d
     local_cols, global_cols = [], []
+    flint = FlintTemplates(model)  # converted once, evaluated at every sample
     for _ in range(samples):
         c = tuple(rng.randrange(1, prime) for _ in model.unknowns)
         point = EvaluationPoint(prime, base.seed, base.coordinates, c)
-        ev = TemplateEvaluator(model, point)
+        ev = TemplateEvaluator(model, point, flint)
         for t in kernel:
             cols = ev.columns(t)
             (global_cols if t.kind == GLOBAL else local_cols).append(cols.per_point)

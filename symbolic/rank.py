@@ -38,7 +38,7 @@ import sympy
 from sympy.polys.domains import QQ
 from sympy.polys.matrices import DomainMatrix
 
-from .flintfield import flint_context, to_flint
+from .flintfield import FlintRational, flint_context, to_flint
 
 __all__ = [
     "PRIME",
@@ -46,6 +46,7 @@ __all__ = [
     "EvaluationError",
     "block_rank",
     "dense_rank",
+    "flint_at",
     "symbolic_rank",
 ]
 
@@ -57,17 +58,34 @@ class EvaluationError(ZeroDivisionError):
     """A denominator vanishes modulo the prime at the chosen point."""
 
 
+def flint_at(value: FlintRational, values: Sequence[int], p: int = PRIME) -> int:
+    """A flint rational function's value at ``values`` modulo ``p``, exactly.
+
+    The numerator and denominator are evaluated in exact rational arithmetic
+    (flint) and then reduced; the same residue as reducing term by term.
+    """
+    args = [flint.fmpq(int(v)) for v in values]
+    num, den = value.num(*args), value.den(*args)
+    if int(num.q) % p == 0 or int(den.q) % p == 0:
+        raise EvaluationError(f"a coefficient's denominator vanishes mod {p}")
+    den_mod = int(den.p) * pow(int(den.q), -1, p) % p
+    if den_mod == 0:
+        raise EvaluationError(f"denominator vanishes mod {p} at the chosen point")
+    num_mod = int(num.p) * pow(int(num.q), -1, p) % p
+    return num_mod * pow(den_mod, -1, p) % p
+
+
 @dataclass(frozen=True)
 class CompiledRational:
     """A rational function compiled for exact evaluation modulo a prime.
 
-    ``num`` and ``den`` are tuples of ``(exponents, p, q)`` terms over
-    ``gens`` (coefficient ``p/q``), kept exact until reduced mod the prime.
+    ``value`` is the reduced quotient of two flint polynomials over ``gens``
+    (:class:`~viewinv.symbolic.flintfield.FlintRational`), kept exact until
+    its value at a point is reduced mod the prime.
     """
 
     gens: tuple[sympy.Symbol, ...]
-    num: tuple[tuple[tuple[int, ...], int, int], ...]
-    den: tuple[tuple[tuple[int, ...], int, int], ...]
+    value: FlintRational
 
     @classmethod
     def compile(cls, expr: sympy.Expr, gens: Sequence[sympy.Symbol]) -> "CompiledRational":
@@ -78,31 +96,14 @@ class CompiledRational:
             raise ValueError(
                 f"expression {expr} has symbols {sorted(map(str, extra))} outside {gens}"
             )
-        if not gens:
-            value = sympy.Rational(expr)
-            return cls(gens, (((), int(value.p), int(value.q)),), (((), 1, 1),))
-        f = to_flint(expr, flint_context(gens), gens)
-        return cls(gens, f.terms("num"), f.terms("den"))
+        return cls(gens, to_flint(expr, flint_context(gens), gens))
 
     def at(self, values: Sequence[int], p: int = PRIME) -> int:
         """Value at ``values`` (one integer per generator) modulo ``p``."""
-        den = _eval_terms(self.den, values, p)
-        if den == 0:
-            raise EvaluationError(f"denominator vanishes mod {p} at the chosen point")
-        return _eval_terms(self.num, values, p) * pow(den, -1, p) % p
-
-
-def _eval_terms(terms, values, p) -> int:
-    total = 0
-    for exps, cp, cq in terms:
-        if cq % p == 0:
-            raise EvaluationError(f"a coefficient's denominator {cq} vanishes mod {p}")
-        c = cp * pow(cq, -1, p) % p
-        for v, e in zip(values, exps, strict=True):
-            if e:
-                c = c * pow(v, e, p) % p
-        total += c
-    return total % p
+        if len(values) != len(self.gens):
+            raise ValueError(f"expected {len(self.gens)} values, got {len(values)}")
+        # A context without generators has the placeholder "_" (flint_context).
+        return flint_at(self.value, values if self.gens else (0,), p)
 
 
 def dense_rank(rows: Sequence[Sequence[int]], p: int = PRIME) -> int:
