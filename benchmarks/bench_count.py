@@ -1,6 +1,6 @@
-"""Speed of ``viewinv count``: seconds against d, and against the naive symbolic rank.
+"""Speed of ``viewinv count``: seconds against d, and against naive baselines.
 
-Run:  python benchmarks/bench_count.py [--naive-limit 60]
+Run:  python benchmarks/bench_count.py [--naive-limit 60] [--only many-unknowns|line]
 
 Every measurement runs in a fresh Python process, so no cache (sympy's, or
 the engine's model cache) carries over between rows.  Reported:
@@ -12,7 +12,18 @@ the engine's model cache) carries over between rows.  Reported:
 * the naive approach, side by side: build the same closure matrix with
   symbolic entries and call ``sympy.Matrix.rank`` on it, for d = 1, 2, ...
   until one run exceeds the limit; the ratio is taken at the largest d the
-  naive rank finishes.
+  naive rank finishes;
+* many unknowns (issue 8): ``viewinv count`` on the 8-unknown uncalibrated
+  fixed camera (``benchmarks/uncalibrated-camera.toml``) and the 8-unknown
+  plane homography (``benchmarks/plane-homography.toml``) for d = 1..6, and
+  the unknown-attitude preset for d = 1..10, each beside a naive first-order
+  bound computed in its own fresh process in the same run: sympy derivatives
+  of the measurements, the full Jacobian of d points over points and
+  unknowns evaluated at a random point by exact substitution, reduced mod
+  2**61 - 1, and ``rank J - rank J_c`` (the dimension of the measurements'
+  image minus that of the unknowns' orbit).  The naive bound is timed from
+  the loaded scenario to its value; the ratio is engine seconds / naive
+  seconds.
 """
 
 import argparse
@@ -39,6 +50,78 @@ start = time.perf_counter()
 rank = M.rank()
 print(json.dumps({"rank": int(rank), "seconds": time.perf_counter() - start}))
 """
+
+
+FIRST_ORDER = r"""
+import json, random, sys, time
+import flint, sympy
+from viewinv.commands.count import resolve
+P = 2**61 - 1
+scenario = resolve(sys.argv[1])
+d = int(sys.argv[2])
+start = time.perf_counter()
+(view,) = scenario.views
+gens = scenario.coordinates + view.unknowns
+derivs = [[sympy.diff(m, v) for v in gens] for m in view.measurements]
+rng = random.Random(7)
+c = {a: sympy.Integer(rng.randrange(1, P)) for a in view.unknowns}
+n, k = len(scenario.coordinates), len(view.unknowns)
+rows = []
+for i in range(d):
+    values = dict(c)
+    values.update({x: sympy.Integer(rng.randrange(1, P)) for x in scenario.coordinates})
+    for row in derivs:
+        vals = [sympy.Rational(e.xreplace(values)) for e in row]
+        vals = [int(v.p) * pow(int(v.q), -1, P) % P for v in vals]
+        full = [0] * (n * d + k)
+        full[n * i : n * i + n] = vals[:n]
+        full[n * d :] = vals[n:]
+        rows.append(full)
+def rank(rs, cols):
+    if not rs or not cols:
+        return 0
+    return flint.nmod_mat(len(rs), len(cols), [r[j] for r in rs for j in cols], P).rank()
+bound = rank(rows, range(n * d + k)) - rank(rows, range(n * d, n * d + k))
+print(json.dumps({"bound": bound, "seconds": time.perf_counter() - start}))
+"""
+
+
+def _first_order(target: str, d: int) -> dict:
+    out = subprocess.run(
+        [sys.executable, "-c", FIRST_ORDER, target, str(d)],
+        check=True,
+        capture_output=True,
+        text=True,
+    ).stdout
+    return json.loads(out)
+
+
+def many_unknowns() -> None:
+    """The issue-8 table: many unknowns, beside the naive first-order bound."""
+    here = os.path.dirname(os.path.abspath(__file__))
+    models = [
+        ("uncalibrated camera (8 unknowns)", os.path.join(here, "uncalibrated-camera.toml"), 6),
+        ("plane homography (8 unknowns)", os.path.join(here, "plane-homography.toml"), 6),
+        ("fixed-camera-unknown-attitude (3)", "fixed-camera-unknown-attitude", 10),
+    ]
+    print(
+        "| model | d | count | certified | engine s | command wall s | naive bound | naive s | ratio |"
+    )
+    print("|---|---:|---:|:---:|---:|---:|---:|---:|---:|")
+    for label, target, top in models:
+        for d in range(1, top + 1):
+            secs, wall, data = _count(target, d)
+            naive = _first_order(target, d)
+            print(
+                f"| {label} | {d} | {data['count']} | {data['certified']} | {secs:.3f} | "
+                f"{wall:.2f} | {naive['bound']} | {naive['seconds']:.3f} | "
+                f"{secs / naive['seconds']:.2g}x |"
+            )
+    _, wall, _ = _count("fixed-camera", 1)
+    print(
+        f"\nstart-up: `viewinv count fixed-camera --points 1` (a trivial model) takes {wall:.2f} s "
+        "of command wall time in the same run (interpreter and imports)"
+    )
 
 
 def _count(preset: str, d: int) -> tuple[float, float, dict]:
@@ -72,13 +155,25 @@ def _naive(d: int, limit: float) -> dict | None:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--naive-limit", type=float, default=60.0, help="seconds (default 60)")
+    parser.add_argument(
+        "--only", choices=("line", "many-unknowns"), help="run one of the two tables"
+    )
     args = parser.parse_args()
 
     print(
         f"machine: {platform.platform()}, {os.cpu_count()} cores, Python {platform.python_version()}, "
         f"sympy {sympy.__version__}, numpy {numpy.__version__}"
     )
-    print("command: python benchmarks/bench_count.py\n")
+    print(
+        "command: python benchmarks/bench_count.py"
+        + (f" --only {args.only}" if args.only else "")
+        + "\n"
+    )
+    if args.only != "line":
+        many_unknowns()
+        print()
+    if args.only == "many-unknowns":
+        return
 
     print("| scenario | d | count | certified | engine s | command wall s |")
     print("|---|---:|---:|:---:|---:|---:|")

@@ -19,7 +19,14 @@ from dataclasses import dataclass
 import flint
 import sympy
 
-__all__ = ["FlintRational", "canonical", "flint_context", "ordered_generators", "to_flint"]
+__all__ = [
+    "FlintRational",
+    "canonical",
+    "flint_context",
+    "ordered_generators",
+    "primitive_scale",
+    "to_flint",
+]
 
 
 def flint_context(symbols: Sequence[sympy.Symbol]):
@@ -48,6 +55,22 @@ def canonical(expr: sympy.Expr) -> sympy.Expr:
     return value.to_sympy(gens)
 
 
+def primitive_scale(polys: Sequence) -> flint.fmpq:
+    """The rational that makes the polynomials' coefficients coprime integers.
+
+    Its sign makes the leading coefficient of the first non-zero polynomial
+    positive (leading in the context's monomial order).
+    """
+    coeffs = [c for p in polys for c in p.coeffs()]
+    if not coeffs:
+        return flint.fmpq(1)
+    lcm_q = functools.reduce(math.lcm, (int(c.q) for c in coeffs), 1)
+    gcd_p = functools.reduce(math.gcd, (int(c.p) * (lcm_q // int(c.q)) for c in coeffs), 0)
+    scale = flint.fmpq(lcm_q, gcd_p)
+    lead = next(p for p in polys if not p.is_zero())
+    return -scale if lead.leading_coefficient() < 0 else scale
+
+
 @dataclass(frozen=True)
 class FlintRational:
     """A reduced quotient of two ``fmpq_mpoly`` with a monic denominator."""
@@ -66,12 +89,7 @@ class FlintRational:
         g = num.gcd(den)
         if not g.is_one():
             num, den = num / g, den / g
-        coeffs = den.coeffs()
-        lcm_q = functools.reduce(math.lcm, (int(c.q) for c in coeffs), 1)
-        gcd_p = functools.reduce(math.gcd, (int(c.p) * (lcm_q // int(c.q)) for c in coeffs), 0)
-        scale = flint.fmpq(lcm_q, gcd_p)
-        if den.leading_coefficient() < 0:
-            scale = -scale
+        scale = primitive_scale([den])
         if scale != 1:
             num, den = num * scale, den * scale
         return cls(num, den)

@@ -27,13 +27,11 @@ applies every template to every measurement (an independent code path).
 """
 
 import functools
-import math
 from dataclasses import dataclass
 
-import flint
 import sympy
 
-from .flintfield import FlintRational, flint_context, to_flint
+from .flintfield import FlintRational, flint_context, primitive_scale, to_flint
 
 __all__ = ["OnePointKernel", "one_point_kernel"]
 
@@ -149,29 +147,11 @@ def _kernel_vectors(A, pivots, columns: range, one) -> list[tuple[int, list[Flin
     return out
 
 
-def _integer_primitive(polys: list) -> list:
-    """Divide by the content: coprime integer coefficients, positive leading one first."""
-    coeffs = [c for p in polys for c in p.coeffs()]
-    if not coeffs:
-        return polys
-    lcm_q = functools.reduce(math.lcm, (int(c.q) for c in coeffs), 1)
-    gcd_p = functools.reduce(math.gcd, (int(c.p) * (lcm_q // int(c.q)) for c in coeffs), 0)
-    scale = flint.fmpq(lcm_q, gcd_p)
-    lead = next(p for p in polys if not p.is_zero())
-    if lead.leading_coefficient() < 0:
-        scale = -scale
-    return [p * scale for p in polys]
-
-
 def _primitive(vec: list[FlintRational], one) -> list:
-    """Scale a vector of rational functions to coprime integer polynomials (up to sign fixed)."""
-    den = functools.reduce(_poly_lcm, (e.den for e in vec if not e.is_zero()), one)
-    polys = [e.num * (den / e.den) for e in vec]
-    nonzero = [p for p in polys if not p.is_zero()]
-    g = functools.reduce(lambda a, b: a.gcd(b), nonzero)
-    if not g.is_one():
-        polys = [p / g for p in polys]
-    return _integer_primitive(polys)
+    """Scale a vector of rational functions to coprime integer polynomials (sign fixed)."""
+    polys = _polynomial_row(vec, one)
+    scale = primitive_scale(polys)
+    return [p * scale for p in polys]
 
 
 def _coefficient_rows(constraints, n: int, m: int, ctx) -> list[list]:
@@ -216,10 +196,7 @@ def one_point_kernel(
         jac.append(_polynomial_row([f.derivative(i) for i in range(n + m)], one))
     A, pivots = _echelon(jac, n, one)
     rank = len(pivots)
-    local = tuple(
-        tuple(p for p in _primitive(vec, one))
-        for _, vec in _kernel_vectors(A, pivots, range(n), one)
-    )
+    local = [_primitive(vec, one) for _, vec in _kernel_vectors(A, pivots, range(n), one)]
     conditions = [row[n:] for row in A[rank:] if any(not e.is_zero() for e in row[n:])]
     if conditions:
         R = [r for r in _coefficient_rows(conditions, n, m, ctx) if any(not e.is_zero() for e in r)]
