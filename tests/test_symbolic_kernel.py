@@ -10,6 +10,8 @@ from hypothesis import strategies as st
 
 from viewinv.cli import main
 from viewinv.symbolic import build_model, count_invariants, get_preset, scenario_from_dict
+from viewinv.symbolic.closure import FlintTemplates
+from viewinv.symbolic.count import recheck_rank
 from viewinv.symbolic.derivation import Derivation
 from viewinv.symbolic.kernel import one_point_kernel
 from viewinv.symbolic.model import GLOBAL, LOCAL
@@ -177,3 +179,40 @@ def test_flint_kernel_rank_and_templates(measurements, points):
     for _, coeffs in kernel.globals_:
         E = Derivation(coeffs)
         assert all(E(m) == 0 for m in measurements)
+
+
+@pytest.mark.parametrize(
+    "scenario",
+    [
+        get_preset("fixed-camera-unknown-attitude"),
+        _scenario(
+            ["x", "y", "z"],
+            ["r", "t"],
+            [
+                "((1 - t**2)*x - 2*t*y)/((1 + t**2)*(z - r))",
+                "(2*t*x + (1 - t**2)*y)/((1 + t**2)*(z - r))",
+            ],
+        ),
+    ],
+)
+def test_flint_brackets_equal_the_derivation_brackets(scenario):
+    model = build_model(scenario)
+    flint = FlintTemplates(model)
+    gens = model.generators
+    for i, a in enumerate(gens):
+        for b in gens[i + 1 :]:
+            forms = flint.bracket(flint.forms(a), flint.forms(b))
+            assert flint.derivation(forms, "") == a.derivation.bracket(b.derivation)
+
+
+def test_global_template_with_coefficients_in_the_unknowns_is_certified_and_rechecks():
+    # The product r*s is measured: only the direction s d/ds - r d/dr (times anything in
+    # Q(r, s)) keeps it, so the global template has non-constant coefficients on r, s.
+    sc = _scenario(["x", "y", "z"], ["r", "s"], ["x/(z - r)", "y/(z - r)", "r*s"])
+    model = build_model(sc)
+    (E,) = [t for t in model.generators if t.kind == GLOBAL and t.origin.startswith("ker J")]
+    assert E.name == "E_s" and E.derivation.coefficient(r) == -r / s
+    result = count_invariants(sc, 3)
+    assert result.upper_bound == 3  # the clocking angles again
+    assert recheck_rank(result) == result.closure.rank
+    assert result.redundancy[0].complete
