@@ -19,7 +19,14 @@ from dataclasses import dataclass
 import flint
 import sympy
 
-__all__ = ["FlintRational", "canonical", "flint_context", "ordered_generators", "to_flint"]
+__all__ = [
+    "FlintRational",
+    "canonical",
+    "flint_context",
+    "ordered_generators",
+    "primitive_scale",
+    "to_flint",
+]
 
 
 def flint_context(symbols: Sequence[sympy.Symbol]):
@@ -48,6 +55,22 @@ def canonical(expr: sympy.Expr) -> sympy.Expr:
     return value.to_sympy(gens)
 
 
+def primitive_scale(polys: Sequence) -> flint.fmpq:
+    """The rational that makes the polynomials' coefficients coprime integers.
+
+    Its sign makes the leading coefficient of the first non-zero polynomial
+    positive (leading in the context's monomial order).
+    """
+    coeffs = [c for p in polys for c in p.coeffs()]
+    if not coeffs:
+        return flint.fmpq(1)
+    lcm_q = functools.reduce(math.lcm, (int(c.q) for c in coeffs), 1)
+    gcd_p = functools.reduce(math.gcd, (int(c.p) * (lcm_q // int(c.q)) for c in coeffs), 0)
+    scale = flint.fmpq(lcm_q, gcd_p)
+    lead = next(p for p in polys if not p.is_zero())
+    return -scale if lead.leading_coefficient() < 0 else scale
+
+
 @dataclass(frozen=True)
 class FlintRational:
     """A reduced quotient of two ``fmpq_mpoly`` with a monic denominator."""
@@ -66,12 +89,7 @@ class FlintRational:
         g = num.gcd(den)
         if not g.is_one():
             num, den = num / g, den / g
-        coeffs = den.coeffs()
-        lcm_q = functools.reduce(math.lcm, (int(c.q) for c in coeffs), 1)
-        gcd_p = functools.reduce(math.gcd, (int(c.p) * (lcm_q // int(c.q)) for c in coeffs), 0)
-        scale = flint.fmpq(lcm_q, gcd_p)
-        if den.leading_coefficient() < 0:
-            scale = -scale
+        scale = primitive_scale([den])
         if scale != 1:
             num, den = num * scale, den * scale
         return cls(num, den)
@@ -84,6 +102,8 @@ class FlintRational:
         return FlintRational.make(dn * self.den - self.num * dd, self.den * self.den)
 
     def __add__(self, other: "FlintRational") -> "FlintRational":
+        if self.den.is_one() and other.den.is_one():
+            return FlintRational(self.num + other.num, self.den)
         if self.den == other.den:
             return FlintRational.make(self.num + other.num, self.den)
         return FlintRational.make(self.num * other.den + other.num * self.den, self.den * other.den)
@@ -95,6 +115,8 @@ class FlintRational:
         return self + (-other)
 
     def __mul__(self, other: "FlintRational") -> "FlintRational":
+        if self.den.is_one() and other.den.is_one():
+            return FlintRational(self.num * other.num, self.den)
         # Cross-cancel first: keeps the operands of the products small.
         g1, g2 = self.num.gcd(other.den), other.num.gcd(self.den)
         return FlintRational.make(
@@ -113,14 +135,13 @@ class FlintRational:
         return self.num.is_zero()
 
     def to_sympy(self, symbols: Sequence[sympy.Symbol]) -> sympy.Expr:
+        symbols = tuple(symbols)
+
         def poly(p):
-            return sympy.Add(
-                *(
-                    sympy.Rational(int(c.p), int(c.q))
-                    * sympy.Mul(*(s**e for s, e in zip(symbols, m, strict=False)))
-                    for m, c in p.to_dict().items()
-                )
-            )
+            coeffs = {m: sympy.Rational(int(c.p), int(c.q)) for m, c in p.to_dict().items()}
+            if not symbols:  # the placeholder generator "_" of an empty context
+                return sympy.Add(*coeffs.values())
+            return sympy.Poly.from_dict(coeffs, *symbols).as_expr()
 
         if self.den.is_one():
             return poly(self.num)

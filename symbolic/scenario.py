@@ -465,10 +465,10 @@ def scenario_from_dict(
             meas.append(parse_expression(m, names, f"{here}, measurements[{j}]", refused=refused))
         meas = tuple(meas)
         for j, m in enumerate(meas):
-            if not (m.free_symbols & set(coords)):
+            if not m.free_symbols:
                 raise ScenarioError(
-                    f"{here}, measurements[{j}]: {raw_meas[j]!r} does not depend on the point's "
-                    "coordinates (a measurement of the unknowns alone is not supported)"
+                    f"{here}, measurements[{j}]: {raw_meas[j]!r} is a constant: it depends on "
+                    "neither the point's coordinates nor the unknowns"
                 )
         views.append(View(unknowns, meas))
 

@@ -280,11 +280,12 @@ def _inverse(values: np.ndarray, p: int) -> np.ndarray:
 
 def _evaluate(f: CompiledRational, values: np.ndarray, p: int) -> tuple[np.ndarray, np.ndarray]:
     """``f`` at each row of ``values`` mod ``p``, and the mask of rows with a non-zero denominator."""
-    top = max((max(e, default=0) for e, _, _ in (*f.num, *f.den)), default=0)
+    num_terms, den_terms = f.value.terms("num"), f.value.terms("den")
+    top = max((max(e, default=0) for e, _, _ in (*num_terms, *den_terms)), default=0)
     table = _power_table(values % p, top, p)
-    den = _eval_terms(f.den, table, p)
+    den = _eval_terms(den_terms, table, p)
     ok = den != 0
-    return _eval_terms(f.num, table, p) * _inverse(np.where(ok, den, 1), p) % p, ok
+    return _eval_terms(num_terms, table, p) * _inverse(np.where(ok, den, 1), p) % p, ok
 
 
 class _Sampler:

@@ -19,6 +19,7 @@ EXAMPLE_COUNTS = {
     "line-unknown-focal.toml": lambda d: d,
     "line-unknown-roll.toml": lambda d: d - 1,
     "line-tilted-definitions.toml": lambda d: d,
+    "stereo-rig.toml": lambda d: 3 * d - 1,
     "plane-observer.toml": lambda d: 0,
     "ground-beacons.toml": lambda d: 2 * d - 1,
     "fixed-camera-unknown-attitude.toml": lambda d: max(2 * d - 3, 0),
@@ -91,7 +92,7 @@ def test_suffixes_name_slots_not_fixed_points():
     ],
 )
 def test_bad_suffixes_are_clear_errors_naming_the_field(catalog, measured, message):
-    with pytest.raises(ScenarioError, match="roll.toml: invariant 1") as err:
+    with pytest.raises(ScenarioError, match=r"roll.toml: invariant 1") as err:
         roll_scenario(catalog, measured)
     assert message in str(err.value)
 
