@@ -18,15 +18,9 @@ from pathlib import Path
 
 from _common import machine
 
+from viewinv.symbolic.presets import PRESETS
+
 ROOT = Path(__file__).resolve().parent.parent
-PRESETS = [
-    "line",
-    "free-observer",
-    "three-views",
-    "three-views-colinear",
-    "fixed-camera",
-    "fixed-camera-unknown-attitude",
-]
 
 
 def run(target: str, d: int) -> dict:

@@ -47,9 +47,7 @@ class FoundInvariants:
 
     @property
     def certified(self) -> bool:
-        return self.count.upper_bound == 0 or (
-            self.count.lower_bound is not None and self.count.lower_bound == self.count.upper_bound
-        )
+        return self.count.certified
 
     @property
     def generates(self) -> None:
