@@ -15,6 +15,7 @@ from .camera import (
 )
 from .identify import (
     DEFAULT_BEARING_SIGMA,
+    DEFAULT_MAX_FALSE_MATCH,
     GATE_SIGMAS,
     INDEX_KINDS,
     MAX_WINDOW_CANDIDATES,
@@ -58,6 +59,7 @@ __all__ = [
     "ATTITUDE_ATOL",
     "CALIBRATION_SCALE_TOL",
     "DEFAULT_BEARING_SIGMA",
+    "DEFAULT_MAX_FALSE_MATCH",
     "DLT_DENOMINATOR_RTOL",
     "GATE_SIGMAS",
     "GN_MAX_ITERATIONS",

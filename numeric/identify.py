@@ -26,6 +26,34 @@ The pipeline, for one frame of bearings:
    noise, catalog error, position uncertainty).  One passing candidate is a
    match, several an ambiguity, none an unmatched detection; steps 4-5 repeat
    until the matches stop changing.
+6. **False-match probability** of the fix, the probability that a
+   consistent set of its size arises by chance in this catalog at these
+   gates; the fix is claimed only when it is at most ``max_false_match``
+   (default :data:`DEFAULT_MAX_FALSE_MATCH`), as star trackers accept a
+   match (tetra3's ``match_threshold``, cedar-solve's mismatch
+   probability).  The model is Poisson lookalikes, the one
+   ``benchmarks/bench_identify.py`` checks from :math:`10^3` to :math:`10^6`
+   entries: by chance, the :math:`N_{off}` indexed invariants put
+   :math:`\\lambda_i = N_{off} \\min(1, 2 h_i / P)` entries in observation
+   :math:`i`'s window, and an entry agrees with a position :math:`t` when its
+   single-point position lies within the re-check's gate of :math:`t`,
+   :math:`n_\\sigma \\sqrt{\\sigma_{s}^2 + \\sigma_t^2}`.  The expected number
+   :math:`\\mu_i` of such lookalikes is measured on the catalog itself (the
+   entries of a widened window turned about the line into the bearing's
+   half-plane, :data:`BACKGROUND_CANDIDATES`), and
+   :math:`q_i = 1 - e^{-\\mu_i}`.  :math:`K` queried observations agree at one
+   position by chance with :math:`T = P[\\sum B(q_i) \\ge K]`
+   (Poisson-binomial, exact); the frame offers :math:`C` such positions, the
+   :math:`\\lambda_i / \\mu_i` distinct gates the sharpest matched
+   observation's lookalikes occupy along the line, so that
+   :math:`P_{false} = 1 - e^{-C T}`.  With a prior, the chance that
+   :math:`K` observations agree with the prior is a second bound, and the
+   smaller is reported.  A fix from one match is at least as doubtful as
+   :math:`1 - 1/H`, :math:`H` the candidate pairs that entered step 3: each
+   of the others is a single-match fix as good.  Observations not queried (along the line, or with
+   more than :data:`MAX_WINDOW_CANDIDATES` in their window) cannot match
+   and do not count.  Repeated detections are taken as independent, so
+   a frame of many copies of one spurious bearing is judged too kindly.
 
 A prior position (tracking mode) drops the candidate pairs whose
 single-point position disagrees with it before step 3.
@@ -50,6 +78,7 @@ from .position import dlt_position, refine_position
 
 __all__ = [
     "DEFAULT_BEARING_SIGMA",
+    "DEFAULT_MAX_FALSE_MATCH",
     "GATE_SIGMAS",
     "INDEX_KINDS",
     "MAX_WINDOW_CANDIDATES",
@@ -74,6 +103,22 @@ MAX_WINDOW_CANDIDATES = 1000.0
 """Observations whose window would hold more catalog entries than this on average
 (:math:`N \\cdot 2h / P`) are not queried: a bearing that close to the line says
 almost nothing about which point it sees."""
+
+DEFAULT_MAX_FALSE_MATCH = 1e-3
+"""Default largest false-match probability of a claimed fix (tetra3's ``match_threshold`` default)."""
+
+BACKGROUND_CANDIDATES = 512
+"""Catalog entries step 6 samples around each observed invariant to measure the lookalike density.
+
+The window is widened from :math:`h_i` until it holds this many entries on
+average (or the whole circle), so that the density of single-point
+positions along the line is measured on enough entries."""
+
+BACKGROUND_SMOOTHING = 16.0
+"""Step 6 also counts entries within this many times the position gate and divides by it.
+
+A locally uniform density of lookalike positions is measured on sixteen
+times as many entries; the larger of the two estimates is used."""
 
 _MIN_SIN_BETA = 4.0 * ON_LINE_SIN
 """Bearings within this sine of the line get no invariant window (Eq. 35 needs :math:`\\sin\\beta > 0`)."""
@@ -103,7 +148,8 @@ class Catalog:
         Clocking angles (Eq. 24), radians; NaN for points on the line.
     invariant_sigma : numpy.ndarray, shape (N,)
         Standard deviation of each invariant from the catalog position error,
-        :math:`\\sigma_p / \\rho`, radians (0 for an exact catalog).
+        :math:`\\sigma_p / \\rho`, radians (0 for an exact catalog; NaN for
+        points on the line).
     point_sigma : numpy.ndarray, shape (N,)
         Catalog position error, length unit per axis.
     distance_to_line : numpy.ndarray, shape (N,)
@@ -167,6 +213,13 @@ class Identification:
         Whether the maximum-likelihood refinement converged.
     candidates : int
         Candidate pairs the range queries returned (before any gate).
+    false_match_probability : float
+        Probability that a consistent set of this fix's size arises by chance
+        in this catalog at these gates (step 6 of the module docstring); for a
+        frame not located, that of the fix refused for it, or NaN when no
+        consistent set was found.
+    reason : str
+        Why the frame is not located (empty when it is).
     """
 
     observations: np.ndarray
@@ -180,6 +233,8 @@ class Identification:
     residuals: np.ndarray
     converged: bool
     candidates: int
+    false_match_probability: float
+    reason: str
 
     @property
     def located(self) -> bool:
@@ -257,7 +312,7 @@ def prepare_catalog(
     q = line.to_line_frame(p)
     rho = np.hypot(q[:, 0], q[:, 1])
     with np.errstate(divide="ignore", invalid="ignore"):
-        theta_sigma = np.where(sig_p > 0, sig_p / rho, 0.0)
+        theta_sigma = np.where(np.isnan(theta), np.nan, np.where(sig_p > 0, sig_p / rho, 0.0))
     off = np.flatnonzero(np.isfinite(theta))
     indexed = off[np.argsort(theta[off], kind="stable")]
     idx = INDEX_KINDS[index](theta[indexed], TWO_PI if signed else np.pi)
@@ -360,7 +415,8 @@ def _invariants(ell: np.ndarray, catalog: Catalog) -> tuple[np.ndarray, np.ndarr
 
 
 def _half_widths(sig, sin_beta, catalog: Catalog, n_sigma: float) -> np.ndarray:
-    cat_sigma = float(catalog.invariant_sigma.max()) if len(catalog) else 0.0
+    indexed = catalog.invariant_sigma[catalog.indexed]  # points on the line have none
+    cat_sigma = float(indexed.max()) if indexed.size else 0.0
     with np.errstate(divide="ignore"):
         obs_sigma = sig / sin_beta
     h = n_sigma * np.hypot(obs_sigma, cat_sigma)
@@ -378,6 +434,7 @@ def identify_and_locate(
     n_sigma: float = GATE_SIGMAS,
     min_matches: int = 2,
     signed: bool = True,
+    max_false_match: float = DEFAULT_MAX_FALSE_MATCH,
 ) -> Identification:
     """Match bearings to catalog points by their invariants and locate the observer.
 
@@ -410,6 +467,10 @@ def identify_and_locate(
         result is not located.  One suffices with a tight prior.
     signed : bool
         For raw catalog points: bearings of known sign (default) or unsigned.
+    max_false_match : float
+        Largest false-match probability (step 6) of a fix that is claimed,
+        in (0, 1]; default :data:`DEFAULT_MAX_FALSE_MATCH`.  A fix above it is
+        reported not located, with its probability and the reason.
 
     Returns
     -------
@@ -430,17 +491,7 @@ def identify_and_locate(
     >>> result.matches == {0: 5, 1: 17, 2: 42, 3: 99}, round(result.position, 3)
     (True, 12.5)
     """
-    if not isinstance(catalog, Catalog):
-        catalog = prepare_catalog(
-            catalog, Z_AXIS if line is None else line, catalog_ids, signed=signed
-        )
-    else:
-        if catalog_ids is not None:
-            raise ViewinvError(
-                "catalog_ids are taken from the Catalog; pass raw points to give ids"
-            )
-        if line is not None and line != catalog.line:
-            raise ViewinvError(f"line must be the catalog's line {catalog.line!r}, got {line!r}")
+    catalog = _as_catalog(catalog, line, catalog_ids, signed)
     if not (np.isfinite(n_sigma) and n_sigma > 0):
         raise ViewinvError(f"n_sigma must be finite and positive, got {n_sigma!r}")
     if (
@@ -449,13 +500,16 @@ def identify_and_locate(
         or min_matches < 1
     ):
         raise ViewinvError(f"min_matches must be an integer >= 1, got {min_matches!r}")
+    if not (np.isfinite(max_false_match) and 0 < max_false_match <= 1):
+        raise ViewinvError(f"max_false_match must be in (0, 1], got {max_false_match!r}")
     prior = _as_prior(prior)
     ell = _as_bearings(bearings)
     m = ell.shape[0]
     sig = _as_sigma(sigma, m)
     ell = ell / np.linalg.norm(ell, axis=1, keepdims=True)
 
-    pairs = _candidate_pairs(ell, sig, catalog, n_sigma)
+    windows = _windows(ell, sig, catalog, n_sigma)
+    pairs = _candidate_pairs(windows, catalog)
     n_candidates = pairs[0].size
     obs, rows = _gate_invariants(*pairs, catalog, n_sigma)
     s, s_sigma = _single_point_positions(ell, sig, catalog, obs, rows)
@@ -463,15 +517,30 @@ def identify_and_locate(
         keep = np.abs(s - prior[0]) <= n_sigma * np.hypot(s_sigma, prior[1])
         obs, rows, s, s_sigma = obs[keep], rows[keep], s[keep], s_sigma[keep]
     chosen = _consensus(obs, s, s_sigma, n_sigma)
-    if np.unique(obs[chosen]).size < min_matches:
-        return _not_located(m, n_candidates)
+    agreeing = np.unique(obs[chosen]).size
+    if agreeing < min_matches:
+        return _not_located(m, n_candidates, _too_few(m, agreeing, min_matches, prior))
     match_obs, match_rows = _one_to_one(
         obs[chosen], rows[chosen], np.abs(s[chosen] - np.median(s[chosen])) / s_sigma[chosen]
     )
     settled = _settle(ell, sig, catalog, obs, rows, match_obs, match_rows, n_sigma, min_matches)
-    if settled is None:
-        return _not_located(m, n_candidates)
+    if isinstance(settled, str):
+        return _not_located(m, n_candidates, settled)
     estimate, match_obs, match_rows, ambiguous = settled
+    chance = _false_match_probability(
+        ell, sig, catalog, windows, match_obs, match_rows, ambiguous, estimate, n_sigma, prior
+    )
+    if match_obs.size == 1:  # every other candidate pair is a single-match fix just as good
+        chance = max(chance, 1.0 - 1.0 / obs.size)
+    if not chance <= max_false_match:
+        return _not_located(
+            m,
+            n_candidates,
+            f"the false-match probability of the fix from {match_obs.size} observations, "
+            f"{chance:.2g}, exceeds max_false_match = {max_false_match:g}: a consistent set "
+            "of that size is too likely to arise by chance in this catalog at this noise",
+            chance,
+        )
     residuals = np.full(m, np.nan)
     residuals[match_obs] = _bearing_angles(ell[match_obs], catalog, match_rows, estimate.point)
     taken = np.zeros(m, dtype=bool)
@@ -489,23 +558,87 @@ def identify_and_locate(
         residuals=_readonly(residuals),
         converged=bool(estimate.converged),
         candidates=int(n_candidates),
+        false_match_probability=float(chance),
+        reason="",
+    )
+
+
+def _as_catalog(catalog, line, catalog_ids, signed) -> Catalog:
+    """A Catalog as given (checked against ``line`` and ``catalog_ids``) or prepared from points."""
+    if not isinstance(catalog, Catalog):
+        return prepare_catalog(
+            catalog, Z_AXIS if line is None else line, catalog_ids, signed=signed
+        )
+    if catalog_ids is not None:
+        raise ViewinvError("catalog_ids are taken from the Catalog; pass raw points to give ids")
+    if line is not None and line != catalog.line:
+        raise ViewinvError(f"line must be the catalog's line {catalog.line!r}, got {line!r}")
+    return catalog
+
+
+def _too_few(m: int, agreeing: int, min_matches: int, prior) -> str:
+    """Why fewer than ``min_matches`` observations agree, with the way out for a single one."""
+    if m < min_matches:
+        why = f"{m} observation{'' if m == 1 else 's'}, fewer than min_matches = {min_matches}"
+        if m == 1:
+            why += (
+                ": one bearing meets some catalog point from some position along the line "
+                "whatever the catalog, so a single match is only a fix when accepted on purpose "
+                "(min_matches = 1), best with a prior"
+            )
+        return why
+    return (
+        f"{agreeing} of {m} observations agree on a position, fewer than "
+        f"min_matches = {min_matches}" + ("" if prior is None else " (within the prior)")
     )
 
 
 def _settle(ell, sig, catalog, obs, rows, match_obs, match_rows, n_sigma, min_matches):
-    """Steps 4-5 until the matches stop changing: ``(estimate, obs, rows, ambiguous)`` or None."""
+    """Steps 4-5 until the matches stop changing: ``(estimate, obs, rows, ambiguous)`` or why not."""
+    degenerate = "the matched catalog points give no information on the position"
     for _ in range(_MAX_REFITS):
         estimate = _fit(ell[match_obs], sig[match_obs], catalog, match_rows)
         if estimate is None:
-            return None
+            return degenerate
         new_obs, new_rows, ambiguous = _recheck(ell, sig, catalog, obs, rows, estimate, n_sigma)
+        new_obs, new_rows = _drop_worst_deleted(ell, sig, catalog, new_obs, new_rows, n_sigma)
         if new_obs.size < min_matches:
-            return None
+            return (
+                f"{new_obs.size} observations pass the re-check at the fitted position, "
+                f"fewer than min_matches = {min_matches}"
+            )
         if np.array_equal(new_obs, match_obs) and np.array_equal(new_rows, match_rows):
             return estimate, match_obs, match_rows, ambiguous
         match_obs, match_rows = new_obs, new_rows
     estimate = _fit(ell[match_obs], sig[match_obs], catalog, match_rows)
-    return None if estimate is None else (estimate, match_obs, match_rows, ambiguous)
+    return degenerate if estimate is None else (estimate, match_obs, match_rows, ambiguous)
+
+
+def _drop_worst_deleted(ell, sig, catalog: Catalog, obs, rows, n_sigma: float):
+    r"""Drop the match least consistent with the fix of the others, if it fails their gate.
+
+    A lookalike close to the observer passes the re-check's gate of a fix it
+    has itself pulled towards it.  Its *deleted* residual does not: with
+    single-point positions :math:`s_j \pm \sigma_j` (Eq. 35, one point) and
+    :math:`w_j = 1/\sigma_j^2`, the fix of the others is
+    :math:`\bar s_{-j} = \sum_{k \ne j} w_k s_k / \sum_{k \ne j} w_k` with
+    variance :math:`1/\sum_{k \ne j} w_k`, and match :math:`j` is kept when
+    :math:`|s_j - \bar s_{-j}| \le n_\sigma \sqrt{\sigma_j^2 + 1/\sum_{k \ne j} w_k}`.
+    The worst failing match goes; the refit decides about the others.
+    """
+    if obs.size < 3:
+        return obs, rows
+    s, s_sigma = _single_point_positions(ell, sig, catalog, obs, rows)
+    with np.errstate(over="ignore", divide="ignore", invalid="ignore"):
+        w = 1.0 / s_sigma**2
+        rest = w.sum() - w
+        mean = (np.sum(w * s) - w * s) / rest
+        z = np.abs(s - mean) / np.sqrt(s_sigma**2 + 1.0 / rest)
+    worst = int(np.argmax(np.where(np.isfinite(z), z, -1.0)))
+    if not z[worst] > n_sigma:
+        return obs, rows
+    keep = np.arange(obs.size) != worst
+    return obs[keep], rows[keep]
 
 
 def _as_prior(prior):
@@ -522,7 +655,7 @@ def _as_prior(prior):
     return value, spread
 
 
-def _not_located(m: int, n_candidates: int) -> Identification:
+def _not_located(m: int, n_candidates: int, reason: str, chance=np.nan) -> Identification:
     nan3 = np.full(3, np.nan)
     empty = np.zeros(0, dtype=np.intp)
     return Identification(
@@ -537,23 +670,39 @@ def _not_located(m: int, n_candidates: int) -> Identification:
         residuals=_readonly(np.full(m, np.nan)),
         converged=False,
         candidates=int(n_candidates),
+        false_match_probability=float(chance),
+        reason=reason,
     )
 
 
-def _candidate_pairs(ell, sig, catalog: Catalog, n_sigma: float):
-    """Step 2: range queries; returns (obs, catalog row, observed theta, observed sigma_theta)."""
+@dataclass(frozen=True, eq=False)
+class _Windows:
+    """Step 2's range queries of one frame: which observations are queried, and how wide."""
+
+    theta: np.ndarray  # observed invariants, NaN near the line
+    half_width: np.ndarray  # h_i, NaN where not queried
+    obs_sigma: np.ndarray  # sigma / sin(beta)
+    queried: np.ndarray  # bool: a finite invariant and a window of at most MAX_WINDOW_CANDIDATES
+
+
+def _windows(ell, sig, catalog: Catalog, n_sigma: float) -> _Windows:
     theta, sin_beta = _invariants(ell, catalog)
     h = _half_widths(sig, sin_beta, catalog, n_sigma)
-    expected = len(catalog.indexed) * 2.0 * h / catalog.period
-    usable = np.isfinite(theta) & (expected <= MAX_WINDOW_CANDIDATES)
-    lo = np.where(usable, theta - h, np.nan)
-    hi = np.where(usable, theta + h, np.nan)
-    result = catalog.index.query_batch(lo, hi)
-    obs = np.repeat(np.arange(ell.shape[0]), result.counts)
-    rows = catalog.indexed[result.indices]
+    with np.errstate(invalid="ignore"):
+        expected = len(catalog.indexed) * 2.0 * h / catalog.period
+        queried = np.isfinite(theta) & (expected <= MAX_WINDOW_CANDIDATES)
     with np.errstate(divide="ignore"):
         obs_sigma = sig / sin_beta
-    return obs, rows, theta[obs], obs_sigma[obs]
+    return _Windows(theta, np.where(queried, h, np.nan), obs_sigma, queried)
+
+
+def _candidate_pairs(windows: _Windows, catalog: Catalog):
+    """Step 2: range queries; returns (obs, catalog row, observed theta, observed sigma_theta)."""
+    theta, h = windows.theta, windows.half_width
+    result = catalog.index.query_batch(theta - h, theta + h)  # NaN bounds: no candidates
+    obs = np.repeat(np.arange(theta.size), result.counts)
+    rows = catalog.indexed[result.indices]
+    return obs, rows, theta[obs], windows.obs_sigma[obs]
 
 
 def _gate_invariants(obs, rows, theta, obs_sigma, catalog: Catalog, n_sigma: float):
@@ -600,7 +749,7 @@ def _consensus(obs, s, s_sigma, n_sigma: float) -> np.ndarray:
     coverage = np.cumsum(step[order])
     top = np.flatnonzero(coverage == coverage.max())
     midpoints = 0.5 * (ends[order][top] + ends[order][top + 1])
-    starts = np.flatnonzero(np.r_[True, obs[1:] != obs[:-1]])  # pairs come grouped
+    starts = _run_starts(obs)  # pairs come grouped
     t = midpoints[:, np.newaxis]
     z2 = np.where((lo <= t) & (t <= hi), ((s - t) / s_sigma) ** 2, np.inf)
     per_obs = np.minimum.reduceat(z2, starts, axis=1)
@@ -631,14 +780,21 @@ def _closest_per_observation(obs, s, s_sigma, lo, hi, t) -> np.ndarray:
     """For each observation, its pair whose interval holds ``t`` and is closest to it."""
     z = np.where((lo <= t) & (t <= hi), np.abs(s - t) / s_sigma, np.inf)
     order = np.lexsort((z, obs))
-    first = order[np.flatnonzero(np.r_[True, obs[order][1:] != obs[order][:-1]])]
+    first = order[_run_starts(obs[order])]
     return first[np.isfinite(z[first])]
+
+
+def _run_starts(keys: np.ndarray) -> np.ndarray:
+    """Index of the first element of each run of equal consecutive ``keys``; none for no keys."""
+    if not keys.size:
+        return np.zeros(0, dtype=np.intp)
+    return np.flatnonzero(np.r_[True, keys[1:] != keys[:-1]])
 
 
 def _one_to_one(obs, rows, score) -> tuple[np.ndarray, np.ndarray]:
     """Keep, for each catalog row claimed by several observations, the best-scoring one."""
     order = np.lexsort((score, rows))
-    keep = order[np.flatnonzero(np.r_[True, rows[order][1:] != rows[order][:-1]])]
+    keep = order[_run_starts(rows[order])]
     keep = keep[np.argsort(obs[keep], kind="stable")]
     return obs[keep].astype(np.intp), rows[keep].astype(np.intp)
 
@@ -690,7 +846,7 @@ def _recheck(ell, sig, catalog: Catalog, obs, rows, estimate, n_sigma: float):
     obs_ok, rows_ok, z = obs[ok], rows[ok], (angle / spread)[ok]
     order = np.lexsort((z, obs_ok))
     obs_ok, rows_ok, z = obs_ok[order], rows_ok[order], z[order]
-    first = np.flatnonzero(np.r_[True, obs_ok[1:] != obs_ok[:-1]]) if obs_ok.size else obs_ok
+    first = _run_starts(obs_ok)
     counts = np.diff(np.r_[first, obs_ok.size])
     single = first[counts == 1]
     ambiguous = {
@@ -699,3 +855,124 @@ def _recheck(ell, sig, catalog: Catalog, obs, rows, estimate, n_sigma: float):
     }
     match_obs, match_rows = _one_to_one(obs_ok[single], rows_ok[single], z[single])
     return match_obs, match_rows, ambiguous
+
+
+def _false_match_probability(
+    ell,
+    sig,
+    catalog: Catalog,
+    windows: _Windows,
+    match_obs,
+    match_rows,
+    ambiguous,
+    estimate,
+    n_sigma,
+    prior,
+) -> float:
+    r"""Step 6: probability that a consistent set of this fix's size arises by chance.
+
+    With :math:`K` observations agreeing at :math:`\hat s \pm \sigma_{\hat s}`
+    (``estimate``; the matches and the ambiguous observations), each queried observation agrees with a position by chance with
+    :math:`q_i = 1 - e^{-\mu_i}` (:func:`_lookalikes_near` at :math:`\hat s`,
+    :math:`\sigma_{\hat s}`: the re-check's gate).  The frame offers
+    :math:`C` distinct positions for a fix that sharp: a matched observation
+    puts its :math:`\lambda_i` lookalikes at :math:`\lambda_i / \mu_i` distinct
+    gates along the line, and the sharpest one counts,
+
+    .. math::
+
+        C = \max\Big(1, \max_{i\ matched} \frac{\lambda_i}{\mu_i}\Big), \qquad
+        P_{false} = 1 - \exp\Big(-C\, P\Big[\sum_i B(q_i) \ge K\Big]\Big),
+
+    the tail of the Poisson-binomial distribution exact.  With a prior
+    :math:`(s_0, \sigma_0)` the chance that :math:`K` queried observations agree
+    with it, :math:`P[\sum_i B(q_i(s_0, \sigma_0)) \ge K]`, bounds the same
+    event and the smaller of the two is returned.
+    """
+    queried = np.flatnonzero(windows.queried)
+    own = np.full(ell.shape[0], -1, dtype=np.intp)
+    own[match_obs] = match_rows
+    own[list(ambiguous)] = [rows[0] for rows in ambiguous.values()]
+    agreeing = match_obs.size + len(ambiguous)  # an ambiguous observation agrees too
+    mu = _lookalikes_near(
+        ell, sig, catalog, windows, queried, own, estimate.position, estimate.sigma, n_sigma
+    )
+    # an ambiguous observation's other candidates are lookalikes seen in its own window
+    seen = np.zeros(ell.shape[0])
+    seen[list(ambiguous)] = [len(rows) - 1 for rows in ambiguous.values()]
+    mu = np.maximum(mu, seen[queried])
+    lam = len(catalog.indexed) * np.minimum(1.0, 2.0 * windows.half_width[queried] / catalog.period)
+    matched = np.isin(queried, match_obs)
+    cells = max(1.0, float(np.max(lam[matched] / mu[matched], initial=1.0)))
+    tail = _poisson_binomial_tail(-np.expm1(-mu), agreeing)
+    chance = float(-np.expm1(-cells * tail))
+    if prior is not None:
+        mu = _lookalikes_near(ell, sig, catalog, windows, queried, own, prior[0], prior[1], n_sigma)
+        mu = np.maximum(mu, seen[queried])
+        chance = min(chance, _poisson_binomial_tail(-np.expm1(-mu), agreeing))
+    return chance
+
+
+def _lookalikes_near(ell, sig, catalog: Catalog, windows, queried, own, t, t_sigma, n_sigma):
+    r"""Expected catalog entries in each queried window consistent with position ``t`` by chance.
+
+    Entry :math:`j` (line frame :math:`\rho_j, z_j`) turned about the line into
+    the half-plane of bearing :math:`i` (angle :math:`\beta_i` to the line,
+    :math:`\pm` the side for unsigned bearings) is seen from
+    :math:`s_{ij} = z_j \mp \rho_j \cot\beta_i` (Eq. 35 with one point), with
+    :math:`\sigma_{s,ij} = \sigma_{eq} \rho_j / \sin^2\beta_i`; it is consistent
+    when :math:`|s_{ij} - t| \le n_\sigma \sqrt{\sigma_{s,ij}^2 + \sigma_t^2}`.
+    Counted over a window widened to :math:`w_i` (:data:`BACKGROUND_CANDIDATES`)
+    and scaled by :math:`\min(1, h_i / w_i)`; the count is the larger of the
+    count in the gate and (count in :data:`BACKGROUND_SMOOTHING` gates + 1) /
+    :data:`BACKGROUND_SMOOTHING`.  Each observation's own match is left out:
+    only the background of lookalikes is measured.
+    """
+    n_off = len(catalog.indexed)
+    if not (n_off and queried.size):
+        return np.zeros(queried.size)
+    theta, h = windows.theta[queried], windows.half_width[queried]
+    lam = n_off * 2.0 * h / catalog.period
+    wide = np.minimum(0.5 * catalog.period, h * np.maximum(1.0, BACKGROUND_CANDIDATES / lam))
+    crowded = catalog.index.count_batch(theta - wide, theta + wide) > 4 * BACKGROUND_CANDIDATES
+    wide = np.where(crowded, h, wide)  # clustered invariants: the window itself only
+    result = catalog.index.query_batch(theta - wide, theta + wide)
+    which = np.repeat(np.arange(queried.size), result.counts)
+    obs, rows = queried[which], catalog.indexed[result.indices]
+    v = catalog.line.vectors_to_line_frame(ell[obs])
+    q = catalog.line.to_line_frame(catalog.points[rows])
+    sin_beta = np.hypot(v[:, 0], v[:, 1])
+    rho = catalog.distance_to_line[rows]
+    side = 1.0 if catalog.signed else np.where(v[:, 0] * q[:, 0] + v[:, 1] * q[:, 1] < 0, -1.0, 1.0)
+    with np.errstate(over="ignore", invalid="ignore"):
+        s = q[:, 2] - side * rho * v[:, 2] / sin_beta
+        distance = np.maximum(rho / sin_beta, np.finfo(float).tiny)
+        s_sigma = np.hypot(sig[obs], catalog.point_sigma[rows] / distance) * rho / sin_beta**2
+        gate = n_sigma * np.hypot(s_sigma, t_sigma)
+        off = np.abs(s - t)
+        background = rows != own[obs]
+        near = background & (off <= gate)
+        around = background & (off <= BACKGROUND_SMOOTHING * gate)
+    count = np.bincount(which, near, minlength=queried.size)
+    smoothed = (np.bincount(which, around, minlength=queried.size) + 1.0) / BACKGROUND_SMOOTHING
+    # the re-check's gate is a disc in the bearing's tangent plane: pi/4 of the box counted
+    return 0.25 * np.pi * np.maximum(count, smoothed) * np.minimum(1.0, h / wide)
+
+
+def _poisson_binomial_tail(q: np.ndarray, k: int) -> float:
+    """Probability of at least ``k`` successes in independent trials of probabilities ``q``.
+
+    Exact, by the recurrence over trials on the count truncated at ``k`` (the
+    last state absorbs), with no subtraction, so tiny tails keep their digits.
+    """
+    if k <= 0:
+        return 1.0
+    if k > q.size:
+        return 0.0
+    dist = np.zeros(k + 1)
+    dist[0] = 1.0
+    for p in q:
+        step = dist[:-1] * p
+        dist[:-1] *= 1.0 - p
+        dist[1:] += step
+    return float(dist[k])

@@ -199,12 +199,20 @@ def test_prior_leaves_a_good_frame_unchanged():
 
 
 def test_prior_rescues_a_frame_dense_with_lookalikes():
-    """With a prior, candidate pairs far from it never enter the consensus."""
+    """With a prior, candidate pairs far from it never enter the consensus.
+
+    The one match left is right, but in 20,000 points at 5e-4 rad a lookalike
+    near the prior is likely, and the false-match probability says so: the fix
+    is claimed only when the caller accepts that risk.
+    """
     scene = simulate(4, n_catalog=20000, n_seen=3, n_spurious=6, sigma=5e-4)
-    tracked = identify_and_locate(
-        scene.bearings, scene.catalog, sigma=5e-4, prior=(scene.position, 0.2), min_matches=1
-    )
+    kwargs = {"sigma": 5e-4, "prior": (scene.position, 0.2), "min_matches": 1}
+    tracked = identify_and_locate(scene.bearings, scene.catalog, max_false_match=1.0, **kwargs)
     assert_recovers_truth(tracked, scene)
+    assert tracked.false_match_probability > 0.1
+    refused = identify_and_locate(scene.bearings, scene.catalog, **kwargs)
+    assert not refused.located and refused.reason.startswith("the false-match probability")
+    assert refused.false_match_probability == tracked.false_match_probability
 
 
 # --- degenerate frames ------------------------------------------------------------

@@ -1,0 +1,258 @@
+"""False fixes and honest success of identify-and-locate under the false-match probability.
+
+Targets (issue 10, item 2): over at least 10^4 random frames, the rate of
+reported fixes off by more than 6 reported sigmas stays at or below what the
+threshold predicts (``max_false_match``, default 1e-3, and the sum of the
+reported false-match probabilities), while at least 99% of honest frames (6
+or more true detections, noise at most 1e-3 rad) are located within 6 sigma.
+
+Frames (:func:`random_frame`, the space of the issue's fuzz run): a random
+line; a catalog of 1 to 5000 points (log-uniform count) about it, laid out
+in a thick cylinder, close to the line, or in a tight cluster, with some
+clocking angles repeated, a few points on or within 1e-9 of the line and
+sometimes many rows at one repeated position; the observer anywhere along
++-1000; 0 to 50 detections, of which a random number are true (noisy) and
+the rest spurious, plus repeated and antipodal copies; noise log-uniform in
+1e-7..1 rad, scalar or per bearing; a prior in 30% of the frames;
+``min_matches`` 1..5; signed or unsigned bearings.
+
+Honest frames (:func:`honest_frame`): a cylinder catalog of 100 to 5000
+points, k true detections with noise log-uniform in 1e-7..1e-3 rad plus 0
+to k spurious ones, no prior, ``min_matches`` 2.  A frame is a success when
+it is located within 6 reported sigmas of the truth.
+
+The calibration table runs the same random frames with ``max_false_match=1``
+(every fix claimed) and sorts the fixes by their false-match probability:
+within each bin, the fraction of wrong fixes should not exceed the mean
+probability reported for them.
+
+Run: ``python benchmarks/bench_false_match.py [--frames 10000] [--honest 10000] [--seed 0]``.
+"""
+
+import argparse
+import itertools
+import sys
+import time
+
+import numpy as np
+from _common import machine
+
+from viewinv.errors import ViewinvError
+from viewinv.numeric import DEFAULT_MAX_FALSE_MATCH, Line, identify_and_locate
+from viewinv.numeric.scenes import perturb_bearings, random_unit_vectors
+
+OFF_SIGMAS = 6.0
+"""A fix farther than this many reported sigmas from the truth is wrong."""
+
+TRUE_COUNTS = (1, 2, 3, 4, 5, 6, 8, 10, 15, 20)
+"""Numbers of true detections in the honest-frame table."""
+
+
+def _line(rng) -> Line:
+    return Line(rng.uniform(-100.0, 100.0, 3), random_unit_vectors(1, rng)[0])
+
+
+def _catalog(n: int, layout: str, line: Line, rng) -> np.ndarray:
+    """``n`` points about ``line``: ``cylinder``, ``near`` the line or a ``cluster``."""
+    if layout == "cylinder":
+        rho, z = rng.uniform(1.0, 500.0, n), rng.uniform(-1000.0, 1000.0, n)
+    elif layout == "near":
+        rho, z = np.abs(rng.normal(0.0, 10.0, n)), rng.normal(0.0, 50.0, n)
+    else:
+        centre = rng.uniform([1.0, -1000.0], [500.0, 1000.0])
+        rho, z = np.abs(rng.normal(centre[0], 1.0, n)) + 1e-3, rng.normal(centre[1], 1.0, n)
+    phi = rng.uniform(0.0, 2.0 * np.pi, n)
+    return np.stack([rho * np.cos(phi), rho * np.sin(phi), z], axis=-1)
+
+
+def _degrade(local: np.ndarray, rng) -> np.ndarray:
+    """Repeated clocking angles, points on (or within 1e-9 of) the line, repeated positions."""
+    n = len(local)
+    if rng.random() < 0.3:  # many points share a few clocking angles
+        rho, z = np.hypot(local[:, 0], local[:, 1]), local[:, 2]
+        phi = rng.choice(rng.uniform(0.0, 2.0 * np.pi, max(1, n // 10)), n)
+        local = np.stack([rho * np.cos(phi), rho * np.sin(phi), z], axis=-1)
+    on = rng.choice(n, min(n, int(rng.integers(0, 4))), replace=False)
+    local[on, :2] = rng.choice([0.0, 1e-9]) * rng.standard_normal((on.size, 2))
+    if rng.random() < 0.3 and n > 1:
+        local[rng.choice(n, int(rng.integers(1, n)))] = local[rng.integers(n)]
+    return local
+
+
+def _bearings(points, line, position, n_true, n_spurious, sigma, rng):
+    """Bearings to ``n_true`` random points from ``position``, each with its noise ``sigma``.
+
+    ``sigma`` has one entry per detection, true ones first; spurious detections
+    follow.  Returns the shuffled bearings, their sigmas and the number of true ones.
+    """
+    seen = rng.choice(len(points), n_true, replace=False)
+    true = points[seen] - line.point_at(position)
+    keep = np.linalg.norm(true, axis=1) > 0  # an observer on a point sees nothing of it
+    sigma = np.concatenate([sigma[:n_true][keep], sigma[n_true:]])
+    real = perturb_bearings(true[keep], sigma[: keep.sum()], rng)
+    b = np.concatenate([real.reshape(-1, 3), random_unit_vectors(n_spurious, rng)])
+    order = rng.permutation(len(b))
+    return b[order], sigma[order], int(keep.sum())
+
+
+def random_frame(rng):
+    """One frame of the issue's space: ``(bearings, points, position, kwargs, n_true)``."""
+    line = _line(rng)
+    n = int(np.exp(rng.uniform(0.0, np.log(5000.0))))
+    layout = rng.choice(["cylinder", "cylinder", "near", "cluster"])
+    local = _degrade(_catalog(n, layout, line, rng), rng)
+    points = line.from_line_frame(local)
+    position = float(rng.uniform(-1000.0, 1000.0))
+    n_obs = int(rng.integers(0, 51))
+    n_true = int(rng.integers(0, min(n, n_obs) + 1))
+    sigma = np.full(n_obs, 10.0 ** rng.uniform(-7.0, 0.0))
+    per_bearing = rng.random() < 0.4
+    if per_bearing:
+        sigma *= 10.0 ** rng.uniform(-0.5, 0.5, n_obs)
+    b, sigma, n_true = _bearings(points, line, position, n_true, n_obs - n_true, sigma, rng)
+    for flip in (1.0, -1.0):  # repeated, then antipodal detections
+        if len(b) and rng.random() < 0.3:
+            copies = rng.choice(len(b), int(rng.integers(1, 4)))
+            b, sigma = np.concatenate([b, flip * b[copies]]), np.concatenate([sigma, sigma[copies]])
+    signed = bool(rng.random() < 0.7)
+    if not signed:
+        b = b * rng.choice([-1.0, 1.0], (len(b), 1))
+    kwargs = {
+        "line": line,
+        "signed": signed,
+        "sigma": sigma if per_bearing or not len(b) else float(sigma[0]),
+        "min_matches": int(rng.integers(1, 6)),
+    }
+    if rng.random() < 0.3:
+        spread = 10.0 ** rng.uniform(-2.0, 2.0)
+        kwargs["prior"] = (position + spread * rng.standard_normal(), spread)
+    return b, points, position, kwargs, n_true
+
+
+def honest_frame(n_true: int, rng):
+    """A frame with ``n_true`` true detections, noise <= 1e-3, up to as many spurious ones."""
+    line = _line(rng)
+    n = int(np.exp(rng.uniform(np.log(100.0), np.log(5000.0))))
+    points = line.from_line_frame(_catalog(n, "cylinder", line, rng))
+    position = float(rng.uniform(-1000.0, 1000.0))
+    sigma = 10.0 ** rng.uniform(-7.0, -3.0)
+    n_spurious = int(rng.integers(0, n_true + 1))
+    b, _, _ = _bearings(
+        points, line, position, n_true, n_spurious, np.full(n_true + n_spurious, sigma), rng
+    )
+    signed = bool(rng.random() < 0.7)
+    if not signed:
+        b = b * rng.choice([-1.0, 1.0], (len(b), 1))
+    return b, points, position, {"line": line, "signed": signed, "sigma": sigma}
+
+
+def _wrong(result, position: float) -> bool:
+    return bool(abs(result.position - position) > OFF_SIGMAS * result.sigma)
+
+
+def random_frames(count: int, rng, max_false_match: float):
+    """``(false-match probability, wrong)`` of each located frame, and the frame count."""
+    fixes = []
+    errors = 0
+    for _ in range(count):
+        bearings, points, position, kwargs, _ = random_frame(rng)
+        try:
+            r = identify_and_locate(bearings, points, max_false_match=max_false_match, **kwargs)
+        except ViewinvError:
+            errors += 1
+            continue
+        if r.located:
+            fixes.append((r.false_match_probability, _wrong(r, position)))
+    return np.array(fixes, dtype=float).reshape(-1, 2), errors
+
+
+def false_fix_table(count: int, seed: int) -> None:
+    t0 = time.perf_counter()
+    fixes, errors = random_frames(count, np.random.default_rng(seed), DEFAULT_MAX_FALSE_MATCH)
+    wrong = int(fixes[:, 1].sum())
+    print(
+        f"\nRandom frames: {count:,} ({time.perf_counter() - t0:.0f} s), "
+        f"max_false_match = {DEFAULT_MAX_FALSE_MATCH:g}; "
+        f"{errors} raised ViewinvError (bad input by construction: none expected).\n"
+    )
+    print(
+        "| fixes reported | off by > 6 sigma | rate | sum of reported P_false | threshold bound |"
+    )
+    print("|---:|---:|---:|---:|---:|")
+    n = len(fixes)
+    print(
+        f"| {n:,} | {wrong} | {wrong / max(n, 1):.2e} | {fixes[:, 0].sum():.3g} | "
+        f"{DEFAULT_MAX_FALSE_MATCH * n:.3g} ({DEFAULT_MAX_FALSE_MATCH:g} a fix) |"
+    )
+
+
+def calibration_table(count: int, seed: int) -> None:
+    fixes, _ = random_frames(count, np.random.default_rng(seed), 1.0)
+    print(
+        f"\nCalibration: the same {count:,} frames with max_false_match = 1 (every fix claimed), "
+        "fixes sorted by their false-match probability.\n"
+    )
+    print("| P_false | fixes | off by > 6 sigma | measured rate | mean P_false |")
+    print("|:---|---:|---:|---:|---:|")
+    edges = [0.0, 1e-9, 1e-6, 1e-3, 1e-2, 0.1, 0.5, 1.0 + 1e-12]
+    for lo, hi in itertools.pairwise(edges):
+        inside = fixes[(fixes[:, 0] >= lo) & (fixes[:, 0] < hi)]
+        if not len(inside):
+            continue
+        label = f"[{lo:g}, {min(hi, 1.0):g}{']' if hi > 1 else ')'}"
+        print(
+            f"| {label} | {len(inside):,} | {int(inside[:, 1].sum())} | "
+            f"{inside[:, 1].mean():.2e} | {inside[:, 0].mean():.2e} |"
+        )
+
+
+def honest_table(count: int, seed: int) -> None:
+    rng = np.random.default_rng(seed)
+    per = max(1, count // sum(k >= 6 for k in TRUE_COUNTS))
+    print(
+        "\nHonest frames: k true detections (noise 1e-7..1e-3 rad), 0..k spurious, "
+        f"cylinder catalogs of 100-5000 points; {per:,} frames for each k >= 6, "
+        f"{per // 4:,} below.\n"
+    )
+    print("| true detections | frames | located within 6 sigma | not located | located wrongly |")
+    print("|---:|---:|---:|---:|---:|")
+    honest_ok = honest_n = 0
+    for k in TRUE_COUNTS:
+        frames = per if k >= 6 else per // 4
+        ok = missed = wrong = 0
+        for _ in range(frames):
+            bearings, points, position, kwargs = honest_frame(k, rng)
+            r = identify_and_locate(bearings, points, **kwargs)
+            if not r.located:
+                missed += 1
+            elif _wrong(r, position):
+                wrong += 1
+            else:
+                ok += 1
+        if k >= 6:
+            honest_ok, honest_n = honest_ok + ok, honest_n + frames
+        print(
+            f"| {k} | {frames:,} | {ok / frames:.2%} | {missed / frames:.2%} | {wrong / frames:.2%} |"
+        )
+        sys.stdout.flush()
+    print(
+        f"\nHonest frames with >= 6 true detections: {honest_ok / honest_n:.2%} located (target >= 99%)."
+    )
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--frames", type=int, default=10000, help="random frames")
+    parser.add_argument("--honest", type=int, default=10000, help="honest frames with k >= 6")
+    parser.add_argument("--seed", type=int, default=0)
+    args = parser.parse_args()
+    print("False fixes and honest success under the false-match probability.\n")
+    print(f"Machine: {machine()}")
+    print(f"Command: python benchmarks/bench_false_match.py {' '.join(sys.argv[1:])}".rstrip())
+    false_fix_table(args.frames, args.seed)
+    calibration_table(args.frames, args.seed)
+    honest_table(args.honest, args.seed + 1)
+
+
+if __name__ == "__main__":
+    main()
