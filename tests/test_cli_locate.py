@@ -88,7 +88,10 @@ def test_line_options_and_human_table(tmp_path, capsys):
     # the default line (z axis) does not explain these bearings
     code, out, err = run_cli(capsys, *args)
     assert code == 1 and out.startswith("no position")
-    assert err == "viewinv locate: no position: fewer than 2 observations agree with the catalog\n"
+    assert err == (
+        "viewinv locate: no position: 0 of 8 observations agree on a position, "
+        "fewer than --min-matches = 2\n"
+    )
 
 
 def test_not_located_json_has_nulls(tmp_path, capsys):
@@ -107,8 +110,12 @@ def test_prior_and_min_matches(tmp_path, capsys):
     catalog, bearings = _scene(seen=(3,), n_spurious=0)
     cat, obs = _write(tmp_path, catalog, bearings)
     args = ["--catalog", cat, "--observations", obs, "--sigma", str(SIGMA), "--json"]
-    code, out, _ = run_cli(capsys, *args)
+    code, out, err = run_cli(capsys, *args)
     assert code == 1  # one bearing is not enough by default
+    assert err.startswith(
+        "viewinv locate: no position: 1 observation, and a fix needs 2 that agree"
+    )
+    assert "give --min-matches 1 to accept it (with --prior S,SIGMA" in err
     code, out, _ = run_cli(capsys, *args, "--min-matches", "1", "--prior", f"{TRUE_POSITION + 1},3")
     assert code == 0 and json.loads(out)["matches"] == [
         {"observation": 0, "id": "S003", "residual": pytest.approx(0.0, abs=5 * SIGMA)}
@@ -119,7 +126,17 @@ def test_prior_and_min_matches(tmp_path, capsys):
     ("catalog_text", "message"),
     [
         ("", "catalog.csv: the file is empty, expected the header id,x,y,z"),
-        ("name,x,y,z\nA,1,2,3\n", "catalog.csv:1: header must be id,x,y,z, got 'name,x,y,z'"),
+        (
+            "name,x,y,z\nA,1,2,3\n",
+            "catalog.csv:1: missing column id (the header must name id, x, y, z in any order; "
+            "got 'name,x,y,z')",
+        ),
+        (
+            "id,x,y\nA,1,2\n",
+            "catalog.csv:1: missing column z (the header must name id, x, y, z in any order; "
+            "got 'id,x,y')",
+        ),
+        ("id,x,y,z,X\nA,1,2,3,4\n", "catalog.csv:1: column x appears 2 times"),
         ("id,x,y,z\n", "catalog.csv: no catalog rows after the header id,x,y,z"),
         ("id,x,y,z\nA,1,2,3\nB,1,2\n", "catalog.csv:3: expected 4 fields (id,x,y,z), got 3"),
         ("id,x,y,z\nA,1,2,3\n\nB,1,abc,3\n", "catalog.csv:4: field y is not a number: 'abc'"),
@@ -141,7 +158,11 @@ def test_bad_catalog_files(tmp_path, capsys, catalog_text, message):
 @pytest.mark.parametrize(
     ("obs_text", "message"),
     [
-        ("bx,by\n1,0\n", "obs.csv:1: header must be bx,by,bz, got 'bx,by'"),
+        (
+            "bx,by\n1,0\n",
+            "obs.csv:1: missing column bz (the header must name bx, by, bz in any order; "
+            "got 'bx,by')",
+        ),
         ("bx,by,bz\n1,0,0\n0,0,0\n", "obs.csv:3: bearing must be non-zero, got 0,0,0"),
         ("bx,by,bz\n1,0,0\n1,inf,0\n", "obs.csv:3: field by must be finite, got 'inf'"),
         ("bx,by,bz\n1,0,0,4\n", "obs.csv:2: expected 3 fields (bx,by,bz), got 4"),
@@ -199,9 +220,86 @@ def test_bad_options(tmp_path, capsys, option, value, message):
     assert err == f"viewinv locate: error: {message}\n"
 
 
+def test_columns_are_found_by_name_in_any_order_and_others_ignored(tmp_path):
+    cat = tmp_path / "catalog.csv"
+    cat.write_text("Z, id ,mag,x,y\n3,A,5.5,1,2\n\n6,B,7.0,4,5\n")
+    table = read_catalog_csv(cat)
+    assert table.ids == ("A", "B") and table.lines == (2, 4)
+    assert table.points.tolist() == [[1.0, 2.0, 3.0], [4.0, 5.0, 6.0]]
+    obs = tmp_path / "obs.csv"
+    obs.write_text("t,bz,by,bx\n0.5,3,2,1\n")
+    assert read_observations_csv(obs).tolist() == [[1.0, 2.0, 3.0]]
+
+
 def test_readers_return_read_only_arrays(tmp_path):
     cat, obs = _write(tmp_path, *_scene())
     table = read_catalog_csv(cat)
     bearings = read_observations_csv(obs)
     assert len(table.ids) == 400 and table.points.shape == (400, 3) and bearings.shape == (8, 3)
     assert not table.points.flags.writeable and not bearings.flags.writeable
+
+
+@pytest.mark.parametrize("sigma", ["0.015", "0.05", "0.1"])
+def test_noise_too_large_for_the_train_is_not_located_not_a_crash(capsys, sigma):
+    """The crash of issue 10: an empty re-check at sigma 0.015 to 0.1 on the train's files."""
+    code, out, err = run_cli(
+        capsys,
+        "--catalog",
+        "examples/train/catalog.csv",
+        "--observations",
+        "examples/train/observations.csv",
+        "--line-origin",
+        "0,0,1.5",
+        "--line-direction",
+        "1,0,0",
+        "--sigma",
+        sigma,
+    )
+    assert code == 1 and out.startswith("no position: ")
+    assert err.startswith("viewinv locate: no position: ") and err.count("\n") == 1
+
+
+def test_false_match_probability_in_table_and_json(tmp_path, capsys):
+    catalog, bearings = _scene()
+    cat, obs = _write(tmp_path, catalog, bearings)
+    args = ["--catalog", cat, "--observations", obs, "--sigma", str(SIGMA)]
+    code, out, _ = run_cli(capsys, *args)
+    assert code == 0 and out.splitlines()[2].startswith("false-match probability ")
+    code, out, _ = run_cli(capsys, *args, "--json")
+    result = json.loads(out)
+    assert 0 <= result["false_match_probability"] < 1e-3 and result["max_false_match"] == 1e-3
+    assert result["reason"] == "" and result["catalog_on_line"] is None
+
+
+def test_catalog_points_on_the_line_are_reported_and_skipped(tmp_path, capsys):
+    catalog, bearings = _scene()
+    catalog[[5, 9]] = [[0.0, 0.0, 12.0], [0.0, 0.0, -40.0]]  # on the z axis
+    cat, obs = _write(tmp_path, catalog, bearings)
+    args = ["--catalog", cat, "--observations", obs, "--sigma", str(SIGMA)]
+    code, out, err = run_cli(capsys, *args, "--json")
+    assert code == 0
+    assert err == (
+        f"viewinv locate: skipped 2 catalog points on the line, which have no invariant "
+        f"(first: id S005, {cat}:7)\n"
+    )
+    assert json.loads(out)["catalog_on_line"] == {"count": 2, "first_id": "S005", "first_line": 7}
+
+
+@pytest.mark.parametrize("value", ["0", "1.5", "nan", "x"])
+def test_bad_max_false_match(tmp_path, capsys, value):
+    cat, obs = _write(tmp_path, *_scene())
+    code, out, err = run_cli(
+        capsys, "--catalog", cat, "--observations", obs, "--max-false-match", value
+    )
+    assert code == 2 and out == ""
+    assert (
+        err
+        == f"viewinv locate: error: --max-false-match must be a probability in (0, 1], got {value!r}\n"
+    )
+
+
+def test_help_says_columns_are_found_by_name(capsys):
+    with pytest.raises(SystemExit):
+        main(["locate", "--help"])
+    out = " ".join(capsys.readouterr().out.split())
+    assert "any order; other columns such as mag are ignored" in out and "--max-false-match" in out

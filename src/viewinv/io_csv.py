@@ -1,7 +1,8 @@
 """Read the CSV files of ``viewinv locate``: the file edge of identification.
 
-Two formats, each with a fixed header line (spaces around fields ignored,
-a UTF-8 byte-order mark allowed, blank lines skipped):
+Two formats, each with a header line naming its columns, found by name in
+any order (case and spaces around fields ignored, other columns such as a
+magnitude ignored, a UTF-8 byte-order mark allowed, blank lines skipped):
 
 * a catalog, ``id,x,y,z``: a non-empty unique identifier and a world-frame
   point (any length unit) per row;
@@ -31,10 +32,10 @@ __all__ = [
 ]
 
 CATALOG_HEADER = ("id", "x", "y", "z")
-"""Header of a catalog CSV file."""
+"""Columns a catalog CSV file must have (any order, others ignored)."""
 
 OBSERVATIONS_HEADER = ("bx", "by", "bz")
-"""Header of an observations CSV file."""
+"""Columns an observations CSV file must have (any order, others ignored)."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -47,14 +48,17 @@ class CatalogTable:
         Identifiers, as written in the file.
     points : numpy.ndarray, shape (N, 3)
         World-frame points (read-only).
+    lines : tuple of int, length N
+        Line of the file each row was read from (1 is the header).
     """
 
     ids: tuple
     points: np.ndarray
+    lines: tuple = ()
 
 
 def read_catalog_csv(path) -> CatalogTable:
-    """Read a catalog CSV file (header ``id,x,y,z``).
+    """Read a catalog CSV file (columns ``id``, ``x``, ``y``, ``z`` in any order, others ignored).
 
     Parameters
     ----------
@@ -67,14 +71,15 @@ def read_catalog_csv(path) -> CatalogTable:
     Raises
     ------
     viewinv.errors.InputFileError
-        Missing or unreadable file, wrong header, a row with the wrong number
-        of fields, an empty or repeated id, a coordinate that is not a finite
-        number, no rows.
+        Missing or unreadable file, a header missing a column or naming one
+        twice, a row with the wrong number of fields, an empty or repeated id,
+        a coordinate that is not a finite number, no rows.
     """
     path = Path(path)
     ids: list[str] = []
     first_line: dict[str, int] = {}
     rows = []
+    lines = []
     for line, fields in _rows(path, CATALOG_HEADER, "catalog"):
         ident = fields[0]
         if not ident:
@@ -85,14 +90,15 @@ def read_catalog_csv(path) -> CatalogTable:
             )
         first_line[ident] = line
         ids.append(ident)
+        lines.append(line)
         rows.append(_numbers(path, line, CATALOG_HEADER[1:], fields[1:]))
     points = np.array(rows, dtype=np.float64).reshape(-1, 3)
     points.flags.writeable = False
-    return CatalogTable(tuple(ids), points)
+    return CatalogTable(tuple(ids), points, tuple(lines))
 
 
 def read_observations_csv(path) -> np.ndarray:
-    """Read an observations CSV file (header ``bx,by,bz``).
+    """Read an observations CSV file (columns ``bx``, ``by``, ``bz`` in any order, others ignored).
 
     Parameters
     ----------
@@ -106,9 +112,9 @@ def read_observations_csv(path) -> np.ndarray:
     Raises
     ------
     viewinv.errors.InputFileError
-        Missing or unreadable file, wrong header, a row with the wrong number
-        of fields, a component that is not a finite number, an all-zero
-        bearing, no rows.
+        Missing or unreadable file, a header missing a column or naming one
+        twice, a row with the wrong number of fields, a component that is not
+        a finite number, an all-zero bearing, no rows.
     """
     path = Path(path)
     rows = []
@@ -123,7 +129,7 @@ def read_observations_csv(path) -> np.ndarray:
 
 
 def _rows(path: Path, header: tuple[str, ...], what: str):
-    """``(line number, stripped fields)`` of each data row, after checking the header."""
+    """``(line number, fields of the columns in header)`` of each data row, after the header."""
     try:
         text = path.read_text(encoding="utf-8-sig")
     except FileNotFoundError:
@@ -134,7 +140,7 @@ def _rows(path: Path, header: tuple[str, ...], what: str):
         raise InputFileError(f"{path}: cannot read the file: {exc.strerror or exc}") from None
     expected = ",".join(header)
     reader = csv.reader(text.splitlines())
-    seen_header = False
+    columns = None
     count = 0
     try:
         for fields in reader:
@@ -142,25 +148,39 @@ def _rows(path: Path, header: tuple[str, ...], what: str):
             if not any(fields):
                 continue
             line = reader.line_num
-            if not seen_header:
-                if tuple(fields) != header:
-                    raise InputFileError(
-                        f"{path}:{line}: header must be {expected}, got {','.join(fields)!r}"
-                    )
-                seen_header = True
+            if columns is None:
+                columns, names = _columns(path, line, fields, header), ",".join(fields)
                 continue
-            if len(fields) != len(header):
+            if len(fields) != names.count(",") + 1:
                 raise InputFileError(
-                    f"{path}:{line}: expected {len(header)} fields ({expected}), got {len(fields)}"
+                    f"{path}:{line}: expected {names.count(',') + 1} fields ({names}), "
+                    f"got {len(fields)}"
                 )
             count += 1
-            yield line, fields
+            yield line, [fields[k] for k in columns]
     except csv.Error as exc:
         raise InputFileError(f"{path}:{reader.line_num}: malformed CSV: {exc}") from None
-    if not seen_header:
+    if columns is None:
         raise InputFileError(f"{path}: the file is empty, expected the header {expected}")
     if not count:
-        raise InputFileError(f"{path}: no {what} rows after the header {expected}")
+        raise InputFileError(f"{path}: no {what} rows after the header {names}")
+
+
+def _columns(path: Path, line: int, fields: list[str], header: tuple[str, ...]) -> list[int]:
+    """Position of each ``header`` column among the header ``fields`` (by name, any case)."""
+    names = [f.lower() for f in fields]
+    positions = []
+    for name in header:
+        found = [k for k, n in enumerate(names) if n == name]
+        if not found:
+            raise InputFileError(
+                f"{path}:{line}: missing column {name} (the header must name "
+                f"{', '.join(header)} in any order; got {','.join(fields)!r})"
+            )
+        if len(found) > 1:
+            raise InputFileError(f"{path}:{line}: column {name} appears {len(found)} times")
+        positions.append(found[0])
+    return positions
 
 
 def _numbers(path: Path, line: int, names: tuple[str, ...], fields: list[str]) -> list[float]:
