@@ -366,3 +366,76 @@ def test_catalog_points_must_be_a_table():
 def test_docstring_examples():
     result = doctest.testmod(identify_module, optionflags=doctest.ELLIPSIS)
     assert result.attempted > 0 and result.failed == 0
+
+
+# --- the whole pipeline never fails on a finite input (issue 10) --------------------------
+
+log_uniform = functools.partial(st.floats, allow_nan=False, allow_infinity=False)
+
+
+@st.composite
+def frames(draw):
+    """A frame of the fuzz space: catalog, bearings and arguments, all finite and well shaped."""
+    rng = np.random.default_rng(draw(st.integers(0, 2**32 - 1)))
+    n = draw(st.integers(1, 5000))
+    line = draw(lines)
+    rho = rng.uniform(0.0, 500.0, n) * draw(st.sampled_from([1.0, 1e-3]))
+    phi = rng.uniform(0.0, 2 * np.pi, n)
+    z = rng.uniform(-1000.0, 1000.0, n)
+    local = np.stack([rho * np.cos(phi), rho * np.sin(phi), z], axis=-1)
+    on = rng.choice(n, draw(st.integers(0, min(n, 3))), replace=False)
+    local[on, :2] = draw(st.sampled_from([0.0, 1e-9])) * rng.standard_normal((on.size, 2))
+    if draw(st.booleans()):  # repeated positions
+        local[rng.choice(n, draw(st.integers(1, n)))] = local[0]
+    points = line.from_line_frame(local)
+    position = draw(log_uniform(-1000.0, 1000.0))
+    m = draw(st.integers(0, 50))
+    n_true = draw(st.integers(0, min(n, m)))
+    noise = 10.0 ** draw(log_uniform(-7.0, 0.0))
+    true = points[rng.choice(n, n_true, replace=False)] - line.point_at(position)
+    true = true[np.linalg.norm(true, axis=1) > 0]
+    real = perturb_bearings(true, noise, rng) if len(true) else np.zeros((0, 3))
+    bearings = np.concatenate([real, random_unit_vectors(m - len(true), rng)])
+    copies = rng.choice(len(bearings), draw(st.integers(0, 3))) if len(bearings) else []
+    bearings = np.concatenate(
+        [bearings, bearings[copies], -bearings[copies]]
+    )  # repeated, antipodal
+    if draw(st.booleans()):
+        bearings = np.concatenate([bearings, [line.direction]])  # along the line
+    per_bearing = draw(st.booleans())
+    sigma = noise * 10.0 ** rng.uniform(-1, 1, len(bearings)) if per_bearing else noise
+    kwargs = {
+        "sigma": sigma,
+        "min_matches": draw(st.integers(1, 5)),
+        "signed": draw(st.booleans()),
+        "line": line,
+    }
+    if draw(st.booleans()):
+        kwargs["prior"] = (
+            position + draw(log_uniform(-10.0, 10.0)),
+            10.0 ** draw(log_uniform(-3, 3)),
+        )
+    return bearings[rng.permutation(len(bearings))], points, kwargs
+
+
+@settings(max_examples=60, deadline=None)
+@given(frame=frames())
+@example(  # the crash of issue 10: sigma 0.3 on a 6-point catalog emptied the re-check
+    frame=(
+        np.array(ANCHORS[:3]) - [0.0, 0.0, 3.0],
+        np.array([[0.0, 0.0, 7.0], [1.0, 1.0, 1.0], *ANCHORS]),
+        {"sigma": 0.3, "min_matches": 2, "signed": True, "line": Z_AXIS},
+    )
+)
+def test_identify_and_locate_returns_a_result_for_every_finite_frame(frame):
+    bearings, points, kwargs = frame
+    result = identify_and_locate(bearings, points, **kwargs)
+    assert result.located == (result.reason == "")
+    if result.located:
+        assert result.false_match_probability <= 1e-3
+        assert len(result.observations) >= kwargs["min_matches"]
+        assert np.isfinite(result.sigma) and np.allclose(
+            result.point, kwargs["line"].point_at(result.position)
+        )
+    else:
+        assert np.isnan(result.position) and result.matches == {}
