@@ -24,8 +24,11 @@ The pipeline, for one frame of bearings:
    between each bearing and the predicted direction to each of its
    candidates, gated at :math:`n_\\sigma` times the combined sigma (bearing
    noise, catalog error, position uncertainty).  One passing candidate is a
-   match, several an ambiguity, none an unmatched detection; steps 4-5 repeat
-   until the matches stop changing.
+   match, several an ambiguity, none an unmatched detection.  A match whose
+   single-point position disagrees with the fix of the others (its deleted
+   residual beyond :math:`n_\\sigma`: a lookalike close to the observer that
+   pulled the fix towards itself) is dropped.  Steps 4-5 repeat until the
+   matches stop changing.
 6. **False-match probability** of the fix, the probability that a
    consistent set of its size arises by chance in this catalog at these
    gates; the fix is claimed only when it is at most ``max_false_match``
@@ -48,12 +51,18 @@ The pipeline, for one frame of bearings:
    observation's lookalikes occupy along the line, so that
    :math:`P_{false} = 1 - e^{-C T}`.  With a prior, the chance that
    :math:`K` observations agree with the prior is a second bound, and the
-   smaller is reported.  A fix from one match is at least as doubtful as
+   smaller is reported.  Ambiguous observations count as agreeing, with
+   all their candidates taken as lookalikes (:math:`\\mu_i` at least their
+   number).  A fix from one match is at least as doubtful as
    :math:`1 - 1/H`, :math:`H` the candidate pairs that entered step 3: each
-   of the others is a single-match fix as good.  Observations not queried (along the line, or with
-   more than :data:`MAX_WINDOW_CANDIDATES` in their window) cannot match
-   and do not count.  Repeated detections are taken as independent, so
-   a frame of many copies of one spurious bearing is judged too kindly.
+   of the others is a single-match fix as good.  Observations not queried
+   (along the line, or with more than :data:`MAX_WINDOW_CANDIDATES` in their
+   window) cannot match and do not count.  Limits: repeated detections are
+   taken as independent, so a frame of many copies of one spurious bearing
+   is judged too kindly; and the model is of a whole set arising by chance,
+   not of one lookalike admitted into a true set, which only the deleted
+   residual of step 5 guards against (``benchmarks/bench_false_match.py``
+   measures both).
 
 A prior position (tracking mode) drops the candidate pairs whose
 single-point position disagrees with it before step 3.
@@ -897,9 +906,9 @@ def _false_match_probability(
     mu = _lookalikes_near(
         ell, sig, catalog, windows, queried, own, estimate.position, estimate.sigma, n_sigma
     )
-    # an ambiguous observation's other candidates are lookalikes seen in its own window
+    # an ambiguous observation agrees, but its candidates are lookalikes seen in its own window
     seen = np.zeros(ell.shape[0])
-    seen[list(ambiguous)] = [len(rows) - 1 for rows in ambiguous.values()]
+    seen[list(ambiguous)] = [len(rows) for rows in ambiguous.values()]
     mu = np.maximum(mu, seen[queried])
     lam = len(catalog.indexed) * np.minimum(1.0, 2.0 * windows.half_width[queried] / catalog.period)
     matched = np.isin(queried, match_obs)

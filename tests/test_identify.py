@@ -439,3 +439,51 @@ def test_identify_and_locate_returns_a_result_for_every_finite_frame(frame):
         )
     else:
         assert np.isnan(result.position) and result.matches == {}
+
+
+# --- false-match probability --------------------------------------------------------------
+
+
+@settings(max_examples=30, deadline=None)
+@given(q=st.lists(st.floats(0.0, 1.0), max_size=8), k=st.integers(-1, 9))
+def test_poisson_binomial_tail_equals_enumeration(q, k):
+    import itertools
+
+    expected = sum(
+        np.prod([p if hit else 1.0 - p for p, hit in zip(q, hits, strict=True)])
+        for hits in itertools.product([False, True], repeat=len(q))
+        if sum(hits) >= k
+    )
+    got = identify_module._poisson_binomial_tail(np.array(q), k)
+    assert got == pytest.approx(expected, rel=1e-12, abs=1e-15)
+
+
+def test_many_true_detections_make_a_confident_fix():
+    scene = simulate(12, n_catalog=2000, n_seen=12, n_spurious=3, sigma=1e-4)
+    result = identify_and_locate(scene.bearings, scene.catalog, sigma=1e-4)
+    assert_recovers_truth(result, scene)
+    assert 0.0 <= result.false_match_probability < 1e-9 and result.reason == ""
+
+
+def test_a_chance_fix_among_spurious_detections_is_refused():
+    """Only spurious bearings in a dense catalog at coarse noise: some pair of them agrees by
+    chance, and its false-match probability says that it would."""
+    scene = simulate(13, n_catalog=5000, n_seen=0, n_spurious=40, sigma=3e-3)
+    claimed = identify_and_locate(scene.bearings, scene.catalog, sigma=3e-3, max_false_match=1.0)
+    assert claimed.located  # a consistent set exists ...
+    assert claimed.false_match_probability > 0.1  # ... and far too likely to be a chance one
+    refused = identify_and_locate(scene.bearings, scene.catalog, sigma=3e-3)
+    assert not refused.located and "exceeds max_false_match = 0.001" in refused.reason
+
+
+def test_a_single_bearing_says_why_it_is_not_a_fix():
+    scene = simulate(14, n_catalog=300, n_seen=1, n_spurious=0, sigma=1e-5)
+    result = identify_and_locate(scene.bearings, scene.catalog, sigma=1e-5)
+    assert not result.located and np.isnan(result.false_match_probability)
+    assert result.reason.startswith("1 observation, fewer than min_matches = 2: one bearing")
+
+
+@pytest.mark.parametrize("value", [0.0, 1.5, np.nan])
+def test_max_false_match_must_be_a_probability(value):
+    with pytest.raises(ViewinvError, match=r"max_false_match must be in \(0, 1\], got"):
+        good(max_false_match=value)
