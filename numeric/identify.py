@@ -116,7 +116,7 @@ almost nothing about which point it sees."""
 DEFAULT_MAX_FALSE_MATCH = 1e-3
 """Default largest false-match probability of a claimed fix (tetra3's ``match_threshold`` default)."""
 
-BACKGROUND_CANDIDATES = 512
+BACKGROUND_CANDIDATES = 256
 """Catalog entries step 6 samples around each observed invariant to measure the lookalike density.
 
 The window is widened from :math:`h_i` until it holds this many entries on
@@ -424,8 +424,8 @@ def _invariants(ell: np.ndarray, catalog: Catalog) -> tuple[np.ndarray, np.ndarr
 
 
 def _half_widths(sig, sin_beta, catalog: Catalog, n_sigma: float) -> np.ndarray:
-    indexed = catalog.invariant_sigma[catalog.indexed]  # points on the line have none
-    cat_sigma = float(indexed.max()) if indexed.size else 0.0
+    # points on the line have NaN (no invariant), which fmax passes over
+    cat_sigma = float(np.fmax.reduce(catalog.invariant_sigma)) if catalog.indexed.size else 0.0
     with np.errstate(divide="ignore"):
         obs_sigma = sig / sin_beta
     h = n_sigma * np.hypot(obs_sigma, cat_sigma)
