@@ -199,12 +199,20 @@ def test_prior_leaves_a_good_frame_unchanged():
 
 
 def test_prior_rescues_a_frame_dense_with_lookalikes():
-    """With a prior, candidate pairs far from it never enter the consensus."""
+    """With a prior, candidate pairs far from it never enter the consensus.
+
+    The one match left is right, but in 20,000 points at 5e-4 rad a lookalike
+    near the prior is likely, and the false-match probability says so: the fix
+    is claimed only when the caller accepts that risk.
+    """
     scene = simulate(4, n_catalog=20000, n_seen=3, n_spurious=6, sigma=5e-4)
-    tracked = identify_and_locate(
-        scene.bearings, scene.catalog, sigma=5e-4, prior=(scene.position, 0.2), min_matches=1
-    )
+    kwargs = {"sigma": 5e-4, "prior": (scene.position, 0.2), "min_matches": 1}
+    tracked = identify_and_locate(scene.bearings, scene.catalog, max_false_match=1.0, **kwargs)
     assert_recovers_truth(tracked, scene)
+    assert tracked.false_match_probability > 0.1
+    refused = identify_and_locate(scene.bearings, scene.catalog, **kwargs)
+    assert not refused.located and refused.reason.startswith("the false-match probability")
+    assert refused.false_match_probability == tracked.false_match_probability
 
 
 # --- degenerate frames ------------------------------------------------------------
@@ -358,3 +366,124 @@ def test_catalog_points_must_be_a_table():
 def test_docstring_examples():
     result = doctest.testmod(identify_module, optionflags=doctest.ELLIPSIS)
     assert result.attempted > 0 and result.failed == 0
+
+
+# --- the whole pipeline never fails on a finite input (issue 10) --------------------------
+
+log_uniform = functools.partial(st.floats, allow_nan=False, allow_infinity=False)
+
+
+@st.composite
+def frames(draw):
+    """A frame of the fuzz space: catalog, bearings and arguments, all finite and well shaped."""
+    rng = np.random.default_rng(draw(st.integers(0, 2**32 - 1)))
+    n = draw(st.integers(1, 5000))
+    line = draw(lines)
+    rho = rng.uniform(0.0, 500.0, n) * draw(st.sampled_from([1.0, 1e-3]))
+    phi = rng.uniform(0.0, 2 * np.pi, n)
+    z = rng.uniform(-1000.0, 1000.0, n)
+    local = np.stack([rho * np.cos(phi), rho * np.sin(phi), z], axis=-1)
+    on = rng.choice(n, draw(st.integers(0, min(n, 3))), replace=False)
+    local[on, :2] = draw(st.sampled_from([0.0, 1e-9])) * rng.standard_normal((on.size, 2))
+    if draw(st.booleans()):  # repeated positions
+        local[rng.choice(n, draw(st.integers(1, n)))] = local[0]
+    points = line.from_line_frame(local)
+    position = draw(log_uniform(-1000.0, 1000.0))
+    m = draw(st.integers(0, 50))
+    n_true = draw(st.integers(0, min(n, m)))
+    noise = 10.0 ** draw(log_uniform(-7.0, 0.0))
+    true = points[rng.choice(n, n_true, replace=False)] - line.point_at(position)
+    true = true[np.linalg.norm(true, axis=1) > 0]
+    real = perturb_bearings(true, noise, rng) if len(true) else np.zeros((0, 3))
+    bearings = np.concatenate([real, random_unit_vectors(m - len(true), rng)])
+    copies = rng.choice(len(bearings), draw(st.integers(0, 3))) if len(bearings) else []
+    bearings = np.concatenate(
+        [bearings, bearings[copies], -bearings[copies]]
+    )  # repeated, antipodal
+    if draw(st.booleans()):
+        bearings = np.concatenate([bearings, [line.direction]])  # along the line
+    per_bearing = draw(st.booleans())
+    sigma = noise * 10.0 ** rng.uniform(-1, 1, len(bearings)) if per_bearing else noise
+    kwargs = {
+        "sigma": sigma,
+        "min_matches": draw(st.integers(1, 5)),
+        "signed": draw(st.booleans()),
+        "line": line,
+    }
+    if draw(st.booleans()):
+        kwargs["prior"] = (
+            position + draw(log_uniform(-10.0, 10.0)),
+            10.0 ** draw(log_uniform(-3, 3)),
+        )
+    return bearings[rng.permutation(len(bearings))], points, kwargs
+
+
+@settings(max_examples=60, deadline=None)
+@given(frame=frames())
+@example(  # the crash of issue 10: sigma 0.3 on a 6-point catalog emptied the re-check
+    frame=(
+        np.array(ANCHORS[:3]) - [0.0, 0.0, 3.0],
+        np.array([[0.0, 0.0, 7.0], [1.0, 1.0, 1.0], *ANCHORS]),
+        {"sigma": 0.3, "min_matches": 2, "signed": True, "line": Z_AXIS},
+    )
+)
+def test_identify_and_locate_returns_a_result_for_every_finite_frame(frame):
+    bearings, points, kwargs = frame
+    result = identify_and_locate(bearings, points, **kwargs)
+    assert result.located == (result.reason == "")
+    if result.located:
+        assert result.false_match_probability <= 1e-3
+        assert len(result.observations) >= kwargs["min_matches"]
+        assert np.isfinite(result.sigma) and np.allclose(
+            result.point, kwargs["line"].point_at(result.position)
+        )
+    else:
+        assert np.isnan(result.position) and result.matches == {}
+
+
+# --- false-match probability --------------------------------------------------------------
+
+
+@settings(max_examples=30, deadline=None)
+@given(q=st.lists(st.floats(0.0, 1.0), max_size=8), k=st.integers(-1, 9))
+def test_poisson_binomial_tail_equals_enumeration(q, k):
+    import itertools
+
+    expected = sum(
+        np.prod([p if hit else 1.0 - p for p, hit in zip(q, hits, strict=True)])
+        for hits in itertools.product([False, True], repeat=len(q))
+        if sum(hits) >= k
+    )
+    got = identify_module._poisson_binomial_tail(np.array(q), k)
+    assert got == pytest.approx(expected, rel=1e-12, abs=1e-15)
+
+
+def test_many_true_detections_make_a_confident_fix():
+    scene = simulate(12, n_catalog=2000, n_seen=12, n_spurious=3, sigma=1e-4)
+    result = identify_and_locate(scene.bearings, scene.catalog, sigma=1e-4)
+    assert_recovers_truth(result, scene)
+    assert 0.0 <= result.false_match_probability < 1e-9 and result.reason == ""
+
+
+def test_a_chance_fix_among_spurious_detections_is_refused():
+    """Only spurious bearings in a dense catalog at coarse noise: some pair of them agrees by
+    chance, and its false-match probability says that it would."""
+    scene = simulate(13, n_catalog=5000, n_seen=0, n_spurious=40, sigma=3e-3)
+    claimed = identify_and_locate(scene.bearings, scene.catalog, sigma=3e-3, max_false_match=1.0)
+    assert claimed.located  # a consistent set exists ...
+    assert claimed.false_match_probability > 0.1  # ... and far too likely to be a chance one
+    refused = identify_and_locate(scene.bearings, scene.catalog, sigma=3e-3)
+    assert not refused.located and "exceeds max_false_match = 0.001" in refused.reason
+
+
+def test_a_single_bearing_says_why_it_is_not_a_fix():
+    scene = simulate(14, n_catalog=300, n_seen=1, n_spurious=0, sigma=1e-5)
+    result = identify_and_locate(scene.bearings, scene.catalog, sigma=1e-5)
+    assert not result.located and np.isnan(result.false_match_probability)
+    assert result.reason.startswith("1 observation, fewer than min_matches = 2: one bearing")
+
+
+@pytest.mark.parametrize("value", [0.0, 1.5, np.nan])
+def test_max_false_match_must_be_a_probability(value):
+    with pytest.raises(ViewinvError, match=r"max_false_match must be in \(0, 1\], got"):
+        good(max_false_match=value)
