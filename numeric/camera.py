@@ -1,21 +1,21 @@
-"""Calibrated pinhole camera: pixels to world-frame bearings and back (Eqs. 5-9).
+r"""Calibrated pinhole camera: pixels to world-frame bearings and back (Eqs. 5-9).
 
 The camera looks along its own +z axis.  A world-frame direction
-:math:`\\ell` is rotated into the camera frame by the attitude
-:math:`T \\in SO(3)` (Eq. 5), pierces the camera's :math:`z = 1` plane at
-:math:`\\bar x = T\\ell / (T\\ell)_z` and lands on pixel
-:math:`\\bar u = K \\bar x` (Eqs. 6-8), with the calibration matrix of Eq. (7)
+:math:`\ell` is rotated into the camera frame by the attitude
+:math:`T \in SO(3)` (Eq. 5), pierces the camera's :math:`z = 1` plane at
+:math:`\bar x = T\ell / (T\ell)_z` and lands on pixel
+:math:`\bar u = K \bar x` (Eqs. 6-8), with the calibration matrix of Eq. (7)
 
 .. math::
 
-    K = \\begin{bmatrix} d_x & \\alpha & u_p \\\\ 0 & d_y & v_p \\\\ 0 & 0 & 1 \\end{bmatrix}.
+    K = \begin{bmatrix} d_x & \alpha & u_p \\ 0 & d_y & v_p \\ 0 & 0 & 1 \end{bmatrix}.
 
 The inverse homography is :math:`H^{-1} = T^T K^{-1}` (Eq. 9), with
 :math:`K^{-1}` written out analytically.
 
 Pixels are a projective measurement: a direction and its opposite land on
 the same pixel.  :func:`pixel2bearing` returns the direction in front of the
-camera (:math:`(T\\ell)_z > 0`); :func:`bearing2pixel` reports bearings that
+camera (:math:`(T\ell)_z > 0`); :func:`bearing2pixel` reports bearings that
 are behind the camera in its ``in_front`` mask and gives them NaN pixels,
 rather than silently projecting the opposite direction.
 
@@ -39,7 +39,7 @@ __all__ = [
 ]
 
 ATTITUDE_ATOL = 2.0**12 * EPS
-"""Largest accepted :math:`\\max_{ij} |(T^T T - I)_{ij}|` for an attitude (about 9.1e-13).
+r"""Largest accepted :math:`\max_{ij} |(T^T T - I)_{ij}|` for an attitude (about 9.1e-13).
 
 Rotation matrices built from quaternions or Euler angles in float64 are
 orthogonal to a few ulp; this leaves room for products of a few hundred of
@@ -52,12 +52,12 @@ CALIBRATION_SCALE_TOL = 4.0 * EPS
 
 
 def validate_calibration(K) -> np.ndarray:
-    """Check a camera calibration matrix against Eq. (7).
+    r"""Check a camera calibration matrix against Eq. (7).
 
     .. math::
 
-        K = \\begin{bmatrix} d_x & \\alpha & u_p \\\\ 0 & d_y & v_p \\\\ 0 & 0 & 1 \\end{bmatrix},
-        \\qquad d_x > 0,\\; d_y > 0.
+        K = \begin{bmatrix} d_x & \alpha & u_p \\ 0 & d_y & v_p \\ 0 & 0 & 1 \end{bmatrix},
+        \qquad d_x > 0,\; d_y > 0.
 
     Parameters
     ----------
@@ -98,11 +98,11 @@ def validate_calibration(K) -> np.ndarray:
 
 
 def validate_attitude(T, atol: float = ATTITUDE_ATOL) -> np.ndarray:
-    """Check that an attitude matrix is a rotation, :math:`T \\in SO(3)`.
+    r"""Check that an attitude matrix is a rotation, :math:`T \in SO(3)`.
 
     .. math::
 
-        \\max_{ij} \\left|(T^T T - I)_{ij}\\right| \\le \\mathrm{atol}, \\qquad \\det T > 0.
+        \max_{ij} \left|(T^T T - I)_{ij}\right| \le \mathrm{atol}, \qquad \det T > 0.
 
     Parameters
     ----------
@@ -157,14 +157,14 @@ def _inverse_calibration(K: np.ndarray) -> np.ndarray:
 
 
 def pixel2bearing(uv, K, T) -> np.ndarray:
-    """Unit world-frame bearings from pixel coordinates (Eq. 9).
+    r"""Unit world-frame bearings from pixel coordinates (Eq. 9).
 
     .. math::
 
-        \\ell \\propto H^{-1} \\bar u = T^T K^{-1} [u, v, 1]^T
+        \ell \propto H^{-1} \bar u = T^T K^{-1} [u, v, 1]^T
 
     scaled to unit length.  The bearing is the one in front of the camera:
-    :math:`(T \\ell)_z > 0`.
+    :math:`(T \ell)_z > 0`.
 
     Parameters
     ----------
@@ -218,12 +218,12 @@ def pixel2bearing(uv, K, T) -> np.ndarray:
 
 
 def bearing2pixel(bearings, K, T) -> tuple[np.ndarray, np.ndarray]:
-    """Pixel coordinates of world-frame bearings (Eq. 8), with a mask of those in front.
+    r"""Pixel coordinates of world-frame bearings (Eq. 8), with a mask of those in front.
 
     .. math::
 
-        \\bar u \\propto K T \\ell, \\qquad
-        \\text{in front} \\iff (T \\ell)_z > 0.
+        \bar u \propto K T \ell, \qquad
+        \text{in front} \iff (T \ell)_z > 0.
 
     Parameters
     ----------

@@ -1,32 +1,32 @@
-"""Identify observed points in a catalog and locate the observer on its line (Secs. IV-V, VI.C).
+r"""Identify observed points in a catalog and locate the observer on its line (Secs. IV-V, VI.C).
 
 The pipeline, for one frame of bearings:
 
-1. **Invariants** of the bearings, :math:`\\theta_i` (Eq. 27), and their
-   first-order standard deviations :math:`\\sigma_{\\theta,i} = \\sigma / \\sin\\beta_i`
+1. **Invariants** of the bearings, :math:`\theta_i` (Eq. 27), and their
+   first-order standard deviations :math:`\sigma_{\theta,i} = \sigma / \sin\beta_i`
    (:func:`~viewinv.numeric.invariant.invariant_sigma`).
 2. **Range queries** on the catalog's circular index (Sec. IV.C) with the
-   noise-derived half-width :math:`h_i = n_\\sigma \\sqrt{\\sigma_{\\theta,i}^2 +
-   \\max_j \\sigma_{\\theta,j}^2}`, the second term from catalog position
+   noise-derived half-width :math:`h_i = n_\sigma \sqrt{\sigma_{\theta,i}^2 +
+   \max_j \sigma_{\theta,j}^2}`, the second term from catalog position
    errors (:func:`invariant_windows`); each candidate pair :math:`(i, j)` is
    then gated on its own combined sigma.
 3. **Consistency of the single-point positions** (the paper's suggestion in
    Sec. VI.C): each candidate pair gives a position :math:`s_{ij}` from
    Eq. (35) with one bearing, with standard deviation
-   :math:`\\sigma_{s,ij} = \\sigma_{eq} D^2 / \\rho` (the one-point Cramer-Rao
+   :math:`\sigma_{s,ij} = \sigma_{eq} D^2 / \rho` (the one-point Cramer-Rao
    bound).  The position covered by the intervals
-   :math:`s_{ij} \\pm n_\\sigma \\sigma_{s,ij}` of the most distinct observations
+   :math:`s_{ij} \pm n_\sigma \sigma_{s,ij}` of the most distinct observations
    wins (a sweep over the intervals' left ends); spurious detections and the
    wrong members of ambiguous windows (Fig. 3) fall outside it.
 4. **Position** from the accepted matches: Eq. (35), then the maximum-
    likelihood refinement (:func:`~viewinv.numeric.position.refine_position`).
 5. **Re-check** of every detection against the final position: the angle
    between each bearing and the predicted direction to each of its
-   candidates, gated at :math:`n_\\sigma` times the combined sigma (bearing
+   candidates, gated at :math:`n_\sigma` times the combined sigma (bearing
    noise, catalog error, position uncertainty).  One passing candidate is a
    match, several an ambiguity, none an unmatched detection.  A match whose
    single-point position disagrees with the fix of the others (its deleted
-   residual beyond :math:`n_\\sigma`: a lookalike close to the observer that
+   residual beyond :math:`n_\sigma`: a lookalike close to the observer that
    pulled the fix towards itself) is dropped.  Steps 4-5 repeat until the
    matches stop changing.
 6. **False-match probability** of the fix, the probability that a
@@ -37,22 +37,22 @@ The pipeline, for one frame of bearings:
    probability).  The model is Poisson lookalikes, the one
    ``benchmarks/bench_identify.py`` checks from :math:`10^3` to :math:`10^6`
    entries: by chance, the :math:`N_{off}` indexed invariants put
-   :math:`\\lambda_i = N_{off} \\min(1, 2 h_i / P)` entries in observation
+   :math:`\lambda_i = N_{off} \min(1, 2 h_i / P)` entries in observation
    :math:`i`'s window, and an entry agrees with a position :math:`t` when its
    single-point position lies within the re-check's gate of :math:`t`,
-   :math:`n_\\sigma \\sqrt{\\sigma_{s}^2 + \\sigma_t^2}`.  The expected number
-   :math:`\\mu_i` of such lookalikes is measured on the catalog itself (the
+   :math:`n_\sigma \sqrt{\sigma_{s}^2 + \sigma_t^2}`.  The expected number
+   :math:`\mu_i` of such lookalikes is measured on the catalog itself (the
    entries of a widened window turned about the line into the bearing's
    half-plane, :data:`BACKGROUND_CANDIDATES`), and
-   :math:`q_i = 1 - e^{-\\mu_i}`.  :math:`K` queried observations agree at one
-   position by chance with :math:`T = P[\\sum B(q_i) \\ge K]`
+   :math:`q_i = 1 - e^{-\mu_i}`.  :math:`K` queried observations agree at one
+   position by chance with :math:`T = P[\sum B(q_i) \ge K]`
    (Poisson-binomial, exact); the frame offers :math:`C` such positions, the
-   :math:`\\lambda_i / \\mu_i` distinct gates the sharpest matched
+   :math:`\lambda_i / \mu_i` distinct gates the sharpest matched
    observation's lookalikes occupy along the line, so that
    :math:`P_{false} = 1 - e^{-C T}`.  With a prior, the chance that
    :math:`K` observations agree with the prior is a second bound, and the
    smaller is reported.  Ambiguous observations count as agreeing, with
-   all their candidates taken as lookalikes (:math:`\\mu_i` at least their
+   all their candidates taken as lookalikes (:math:`\mu_i` at least their
    number).  A fix from one match is at least as doubtful as
    :math:`1 - 1/H`, :math:`H` the candidate pairs that entered step 3: each
    of the others is a single-match fix as good.  Observations not queried
@@ -109,8 +109,8 @@ bearing residual (Rayleigh) with :math:`e^{-n^2/2}` = 3.7e-6.
 """
 
 MAX_WINDOW_CANDIDATES = 1000.0
-"""Observations whose window would hold more catalog entries than this on average
-(:math:`N \\cdot 2h / P`) are not queried: a bearing that close to the line says
+r"""Observations whose window would hold more catalog entries than this on average
+(:math:`N \cdot 2h / P`) are not queried: a bearing that close to the line says
 almost nothing about which point it sees."""
 
 DEFAULT_MAX_FALSE_MATCH = 1e-3
@@ -130,7 +130,7 @@ A locally uniform density of lookalike positions is measured on sixteen
 times as many entries; the larger of the two estimates is used."""
 
 _MIN_SIN_BETA = 4.0 * ON_LINE_SIN
-"""Bearings within this sine of the line get no invariant window (Eq. 35 needs :math:`\\sin\\beta > 0`)."""
+r"""Bearings within this sine of the line get no invariant window (Eq. 35 needs :math:`\sin\beta > 0`)."""
 
 _MAX_REFITS = 4
 
@@ -140,7 +140,7 @@ INDEX_KINDS = {"k-vector": KVectorIndex, "sorted": CircularIndex, "brute-force":
 
 @dataclass(frozen=True, eq=False)
 class Catalog:
-    """A point catalog prepared for identification: invariants and their index, built once.
+    r"""A point catalog prepared for identification: invariants and their index, built once.
 
     Attributes
     ----------
@@ -151,13 +151,13 @@ class Catalog:
     line : Line
         The observer's line of motion the invariants are taken about.
     signed : bool
-        Invariants in :math:`[0, 2\\pi)` (bearings of known sign) or in
-        :math:`[0, \\pi)` (unsigned lines of sight).
+        Invariants in :math:`[0, 2\pi)` (bearings of known sign) or in
+        :math:`[0, \pi)` (unsigned lines of sight).
     invariants : numpy.ndarray, shape (N,)
         Clocking angles (Eq. 24), radians; NaN for points on the line.
     invariant_sigma : numpy.ndarray, shape (N,)
         Standard deviation of each invariant from the catalog position error,
-        :math:`\\sigma_p / \\rho`, radians (0 for an exact catalog; NaN for
+        :math:`\sigma_p / \rho`, radians (0 for an exact catalog; NaN for
         points on the line).
     point_sigma : numpy.ndarray, shape (N,)
         Catalog position error, length unit per axis.
@@ -186,7 +186,7 @@ class Catalog:
 
     @property
     def period(self) -> float:
-        """Period of the invariants: :math:`2\\pi` signed, :math:`\\pi` unsigned."""
+        r"""Period of the invariants: :math:`2\pi` signed, :math:`\pi` unsigned."""
         return TWO_PI if self.signed else np.pi
 
 
@@ -350,12 +350,12 @@ def _check_unique(ids: np.ndarray) -> None:
 
 
 def invariant_windows(bearings, catalog: Catalog, sigma, n_sigma: float = GATE_SIGMAS):
-    """Observed invariants and the half-widths of their range queries (steps 1-2).
+    r"""Observed invariants and the half-widths of their range queries (steps 1-2).
 
     .. math::
 
-        h_i = n_\\sigma \\sqrt{\\left(\\frac{\\sigma}{\\sin\\beta_i}\\right)^2
-              + \\max_j \\sigma_{\\theta,j}^2}
+        h_i = n_\sigma \sqrt{\left(\frac{\sigma}{\sin\beta_i}\right)^2
+              + \max_j \sigma_{\theta,j}^2}
 
     Parameters
     ----------
@@ -415,7 +415,7 @@ def _per_entry(a, name: str, n: int, *, per: str, at: str, allow_zero: bool) -> 
 
 
 def _invariants(ell: np.ndarray, catalog: Catalog) -> tuple[np.ndarray, np.ndarray]:
-    """Clocking angles (NaN near the line) and :math:`\\sin\\beta` of bearings."""
+    r"""Clocking angles (NaN near the line) and :math:`\sin\beta` of bearings."""
     theta = bearing2invariant(ell, catalog.line, signed=catalog.signed)
     v = catalog.line.vectors_to_line_frame(ell)
     sin_beta = np.hypot(v[:, 0], v[:, 1]) / np.linalg.norm(v, axis=1)
@@ -722,11 +722,11 @@ def _gate_invariants(obs, rows, theta, obs_sigma, catalog: Catalog, n_sigma: flo
 
 
 def _single_point_positions(ell, sig, catalog: Catalog, obs, rows):
-    """Step 3: position from each pair alone (Eq. 35, d = 1) and its one-point CRB.
+    r"""Step 3: position from each pair alone (Eq. 35, d = 1) and its one-point CRB.
 
     The bound is :func:`~viewinv.numeric.position.position_crb` for one point,
-    :math:`\\sigma_{eq} D^2 / \rho`, with the catalog error folded into the
-    bearing noise as :math:`\\sigma_{eq}^2 = \\sigma^2 + (\\sigma_p / D)^2`.
+    :math:`\sigma_{eq} D^2 / \rho`, with the catalog error folded into the
+    bearing noise as :math:`\sigma_{eq}^2 = \sigma^2 + (\sigma_p / D)^2`.
     """
     if not obs.size:
         return np.zeros(0), np.zeros(0)

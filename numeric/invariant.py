@@ -1,37 +1,37 @@
-"""The clocking-angle view invariant (Eqs. 22-27).
+r"""The clocking-angle view invariant (Eqs. 22-27).
 
 For an observer on the line (the z axis of the line frame, unit direction
 :math:`k`), a point :math:`p` off the line and the line span a plane whose
-normal :math:`n \\propto k \\times p` (Eq. 22) does not depend on where the
+normal :math:`n \propto k \times p` (Eq. 22) does not depend on where the
 observer is.  Its clocking angle from the x axis,
 
 .. math::
 
-    \\tan\\theta = \\frac{n^T j}{n^T i} = -\\frac{x}{y}, \\qquad
-    \\theta = \\operatorname{atan2}(n_y, n_x) = \\operatorname{atan2}(x, -y),
+    \tan\theta = \frac{n^T j}{n^T i} = -\frac{x}{y}, \qquad
+    \theta = \operatorname{atan2}(n_y, n_x) = \operatorname{atan2}(x, -y),
 
-is the invariant (Eq. 24).  A bearing :math:`\\ell \\propto p - r` with
-:math:`r = r k` gives the same normal, :math:`k \\times \\ell \\propto k \\times p`
+is the invariant (Eq. 24).  A bearing :math:`\ell \propto p - r` with
+:math:`r = r k` gives the same normal, :math:`k \times \ell \propto k \times p`
 (Eq. 25), hence the same angle (Eqs. 26-27).  Both sides here are literally
-one function, :math:`\\theta(v)` of a line-frame vector :math:`v` (the point
-:math:`p` or the bearing :math:`\\ell`), so in noise-free data they agree to
+one function, :math:`\theta(v)` of a line-frame vector :math:`v` (the point
+:math:`p` or the bearing :math:`\ell`), so in noise-free data they agree to
 the rounding of the inputs.
 
 Sign.  A bearing of known sign (from the observer towards the point) gives
-:math:`\\theta \\in [0, 2\\pi)`.  An unsigned line of sight
-(:math:`\\ell \\sim -\\ell`) only fixes the plane, :math:`\\theta \\bmod \\pi \\in [0, \\pi)`:
+:math:`\theta \in [0, 2\pi)`.  An unsigned line of sight
+(:math:`\ell \sim -\ell`) only fixes the plane, :math:`\theta \bmod \pi \in [0, \pi)`:
 ``signed=False``.
 
 On the line.  When :math:`v` is (nearly) parallel to :math:`k` the plane and
 its angle are undefined.  :data:`ON_LINE_SIN` is the threshold on
-:math:`\\sin\\beta = \\lVert k \\times v \\rVert / \\lVert v \\rVert`, with
-:math:`\\beta` the angle between :math:`v` and the line; the caller chooses
+:math:`\sin\beta = \lVert k \times v \rVert / \lVert v \rVert`, with
+:math:`\beta` the angle between :math:`v` and the line; the caller chooses
 NaN (``on_line="nan"``) or :class:`~viewinv.errors.DegenerateGeometryError`
 (``on_line="raise"``).  The first-order uncertainty of the angle,
-:math:`\\sigma_\\theta = \\sigma / \\sin\\beta` (:func:`invariant_sigma`), grows as
+:math:`\sigma_\theta = \sigma / \sin\beta` (:func:`invariant_sigma`), grows as
 the bearing nears the line.
 
-Why this implementation.  :math:`\\theta = \\pi - \\operatorname{atan2}(x, y)`
+Why this implementation.  :math:`\theta = \pi - \operatorname{atan2}(x, y)`
 needs no negated copy of the data; validation (finite, non-zero) and the
 on-line test share one quantity, :math:`d = x^2 + y^2 - c z^2`, whose
 minimum is positive and maximum finite exactly when every row is finite and
@@ -70,12 +70,12 @@ __all__ = [
 ]
 
 ON_LINE_SIN = 2.0**26 * EPS
-"""Default threshold on :math:`\\sin\\beta` below which a vector is "on the line": :math:`\\sqrt{\\epsilon}`.
+r"""Default threshold on :math:`\sin\beta` below which a vector is "on the line": :math:`\sqrt{\epsilon}`.
 
 About 1.49e-8.  The line-frame components of a vector carry rounding of
-order :math:`\\epsilon \\lVert v \\rVert`, so the computed angle is off by about
-:math:`\\epsilon / \\sin\\beta`; above the threshold at least half the float64
-digits of :math:`\\theta` are right.
+order :math:`\epsilon \lVert v \rVert`, so the computed angle is off by about
+:math:`\epsilon / \sin\beta`; above the threshold at least half the float64
+digits of :math:`\theta` are right.
 """
 
 TWO_PI = 2.0 * np.pi
@@ -93,15 +93,15 @@ def catalog2invariant(
     on_line: str = "nan",
     min_sin: float = ON_LINE_SIN,
 ) -> np.ndarray:
-    """Clocking angle of catalog points about the line (Eqs. 22-24).
+    r"""Clocking angle of catalog points about the line (Eqs. 22-24).
 
     In the line frame, with :math:`[x, y, z]^T = R (p - o)`,
 
     .. math::
 
-        n \\propto k \\times p, \\qquad
-        \\tan\\theta = -\\frac{x}{y}, \\qquad
-        \\theta = \\operatorname{atan2}(x, -y) \\in [0, 2\\pi).
+        n \propto k \times p, \qquad
+        \tan\theta = -\frac{x}{y}, \qquad
+        \theta = \operatorname{atan2}(x, -y) \in [0, 2\pi).
 
     Parameters
     ----------
@@ -110,13 +110,13 @@ def catalog2invariant(
     line : Line
         The observer's line of motion; default the z axis.
     signed : bool
-        True: :math:`\\theta \\in [0, 2\\pi)`, to match bearings of known sign.
-        False: :math:`\\theta \\bmod \\pi \\in [0, \\pi)`, to match unsigned lines of sight.
+        True: :math:`\theta \in [0, 2\pi)`, to match bearings of known sign.
+        False: :math:`\theta \bmod \pi \in [0, \pi)`, to match unsigned lines of sight.
     on_line : {"nan", "raise"}
-        What to do with a point on the line (:math:`\\sin\\beta \\le` ``min_sin``,
-        :math:`\\beta` the angle of :math:`p - o` to the line, or :math:`p = o`).
+        What to do with a point on the line (:math:`\sin\beta \le` ``min_sin``,
+        :math:`\beta` the angle of :math:`p - o` to the line, or :math:`p = o`).
     min_sin : float
-        Threshold on :math:`\\sin\\beta`, default :data:`ON_LINE_SIN`.
+        Threshold on :math:`\sin\beta`, default :data:`ON_LINE_SIN`.
 
     Returns
     -------
@@ -152,18 +152,18 @@ def bearing2invariant(
     on_line: str = "nan",
     min_sin: float = ON_LINE_SIN,
 ) -> np.ndarray:
-    """Clocking angle of bearings about the line (Eqs. 25-27).
+    r"""Clocking angle of bearings about the line (Eqs. 25-27).
 
-    In the line frame, with :math:`[\\ell_x, \\ell_y, \\ell_z]^T = R \\ell`,
+    In the line frame, with :math:`[\ell_x, \ell_y, \ell_z]^T = R \ell`,
 
     .. math::
 
-        n \\propto k \\times \\ell, \\qquad
-        \\tan\\theta = -\\frac{\\ell^T i}{\\ell^T j}, \\qquad
-        \\theta = \\operatorname{atan2}(\\ell_x, -\\ell_y) \\in [0, 2\\pi).
+        n \propto k \times \ell, \qquad
+        \tan\theta = -\frac{\ell^T i}{\ell^T j}, \qquad
+        \theta = \operatorname{atan2}(\ell_x, -\ell_y) \in [0, 2\pi).
 
     The same function as :func:`catalog2invariant`: for
-    :math:`\\ell \\propto p - r(s)` the two agree for every observer position
+    :math:`\ell \propto p - r(s)` the two agree for every observer position
     :math:`s` on the line.
 
     Parameters
@@ -174,12 +174,12 @@ def bearing2invariant(
     line : Line
         The observer's line of motion (only its direction matters here).
     signed : bool
-        True: bearings of known sign, :math:`\\theta \\in [0, 2\\pi)`.  False:
-        unsigned lines of sight, :math:`\\theta \\bmod \\pi \\in [0, \\pi)`.
+        True: bearings of known sign, :math:`\theta \in [0, 2\pi)`.  False:
+        unsigned lines of sight, :math:`\theta \bmod \pi \in [0, \pi)`.
     on_line : {"nan", "raise"}
-        What to do with a bearing along the line (:math:`\\sin\\beta \\le` ``min_sin``).
+        What to do with a bearing along the line (:math:`\sin\beta \le` ``min_sin``).
     min_sin : float
-        Threshold on :math:`\\sin\\beta`, default :data:`ON_LINE_SIN`.
+        Threshold on :math:`\sin\beta`, default :data:`ON_LINE_SIN`.
 
     Returns
     -------
@@ -216,11 +216,11 @@ def pixel2invariant(
     on_line: str = "nan",
     min_sin: float = ON_LINE_SIN,
 ) -> np.ndarray:
-    """Clocking angle straight from pixel coordinates (Eq. 27 with Eq. 9).
+    r"""Clocking angle straight from pixel coordinates (Eq. 27 with Eq. 9).
 
     .. math::
 
-        \\tan\\theta = -\\frac{\\bar u^T H^{-T} i}{\\bar u^T H^{-T} j}, \\qquad
+        \tan\theta = -\frac{\bar u^T H^{-T} i}{\bar u^T H^{-T} j}, \qquad
         H^{-1} = T^T K^{-1},
 
     evaluated as :func:`bearing2invariant` of :func:`~viewinv.numeric.camera.pixel2bearing`
@@ -264,18 +264,18 @@ def pixel2invariant(
 
 
 def invariant_sigma(bearings, sigma, line: Line = Z_AXIS) -> np.ndarray:
-    """First-order standard deviation of the clocking angle from bearing noise.
+    r"""First-order standard deviation of the clocking angle from bearing noise.
 
-    For a unit bearing :math:`\\ell` perturbed by isotropic noise of standard
-    deviation :math:`\\sigma` (radians, per axis of its tangent plane),
-    :math:`\\theta` changes only with the component of the perturbation
-    perpendicular to the plane of :math:`k` and :math:`\\ell`, with gradient
-    :math:`\\lVert\\nabla\\theta\\rVert = 1/\\sin\\beta`:
+    For a unit bearing :math:`\ell` perturbed by isotropic noise of standard
+    deviation :math:`\sigma` (radians, per axis of its tangent plane),
+    :math:`\theta` changes only with the component of the perturbation
+    perpendicular to the plane of :math:`k` and :math:`\ell`, with gradient
+    :math:`\lVert\nabla\theta\rVert = 1/\sin\beta`:
 
     .. math::
 
-        \\sigma_\\theta = \\frac{\\sigma}{\\sin\\beta}, \\qquad
-        \\sin\\beta = \\frac{\\lVert k \\times \\ell \\rVert}{\\lVert \\ell \\rVert}.
+        \sigma_\theta = \frac{\sigma}{\sin\beta}, \qquad
+        \sin\beta = \frac{\lVert k \times \ell \rVert}{\lVert \ell \rVert}.
 
     The same for signed and unsigned angles.  Infinite for a bearing exactly
     along the line.
@@ -292,7 +292,7 @@ def invariant_sigma(bearings, sigma, line: Line = Z_AXIS) -> np.ndarray:
     Returns
     -------
     numpy.ndarray, shape (...)
-        :math:`\\sigma_\\theta`, radians.
+        :math:`\sigma_\theta`, radians.
 
     Examples
     --------
@@ -310,11 +310,11 @@ def invariant_sigma(bearings, sigma, line: Line = Z_AXIS) -> np.ndarray:
 
 
 def angle_difference(a, b, period: float = TWO_PI) -> np.ndarray:
-    """Difference of angles wrapped to :math:`[-P/2, P/2)`.
+    r"""Difference of angles wrapped to :math:`[-P/2, P/2)`.
 
     .. math::
 
-        \\Delta = (a - b) - P \\operatorname{round}\\left(\\frac{a - b}{P}\\right),
+        \Delta = (a - b) - P \operatorname{round}\left(\frac{a - b}{P}\right),
 
     exact for :math:`|a - b| < P/2`.  NaN in, NaN out.
 
@@ -323,13 +323,13 @@ def angle_difference(a, b, period: float = TWO_PI) -> np.ndarray:
     a, b : array_like
         Angles, radians (broadcast together).
     period : float
-        :math:`P`, radians: :math:`2\\pi` for signed clocking angles, :math:`\\pi`
+        :math:`P`, radians: :math:`2\pi` for signed clocking angles, :math:`\pi`
         for unsigned ones.
 
     Returns
     -------
     numpy.ndarray
-        :math:`\\Delta`, radians.
+        :math:`\Delta`, radians.
 
     Examples
     --------
@@ -409,10 +409,10 @@ def _clocking_angle_blocks(
     min_sin: float,
     allow_zero: bool,
 ) -> tuple[np.ndarray, np.ndarray]:
-    """The clocking angle of each row of ``flat``, block by block.
+    r"""The clocking angle of each row of ``flat``, block by block.
 
-    Signed, :math:`\\theta = \\pi - \\operatorname{atan2}(x, y) \\in [0, 2\\pi)`;
-    unsigned, :math:`\\theta \\bmod \\pi = \\pi/2 + \\arctan(y/x) \\in [0, \\pi)`
+    Signed, :math:`\theta = \pi - \operatorname{atan2}(x, y) \in [0, 2\pi)`;
+    unsigned, :math:`\theta \bmod \pi = \pi/2 + \arctan(y/x) \in [0, \pi)`
     (both sides of the identity have tangent :math:`-x/y`).  Per block of
     rows: the test quantity :math:`d = x^2 + y^2 - c z^2` as one elementwise
     square and one matrix-vector product; the line-frame :math:`x, y` laid out
@@ -421,7 +421,7 @@ def _clocking_angle_blocks(
 
     Returns the angles and the flat indices of rows on the line.  Invariant on
     return: every row not listed is finite, off the line, and has
-    :math:`0 \\le \\theta <` period.
+    :math:`0 \le \theta <` period.
     """
     m = flat.shape[0]
     theta = np.empty(m)

@@ -1,4 +1,4 @@
-"""The observer's line of motion and its frame.
+r"""The observer's line of motion and its frame.
 
 Sec. III.A of the paper puts the observer on the z axis, :math:`r = r k`
 with :math:`k = [0, 0, 1]^T`, "without loss of generality".  A :class:`Line`
@@ -10,8 +10,8 @@ the signed distance from :math:`o` along the unit direction :math:`k`:
 
 .. math::
 
-    r(s) = o + s\\,k  \\quad\\text{(world frame)},\\qquad
-    r(s) = [0, 0, s]^T  \\quad\\text{(line frame)}.
+    r(s) = o + s\,k  \quad\text{(world frame)},\qquad
+    r(s) = [0, 0, s]^T  \quad\text{(line frame)}.
 
 Why this frame.  The rotation :math:`R` (rows :math:`e_1, e_2, k`) is the
 orthonormal basis of Duff et al., "Building an Orthonormal Basis, Revisited"
@@ -37,17 +37,17 @@ __all__ = ["Z_AXIS", "Line", "orthonormal_basis"]
 
 
 def orthonormal_basis(n) -> tuple[np.ndarray, np.ndarray]:
-    """Two unit vectors completing unit vectors ``n`` to right-handed frames.
+    r"""Two unit vectors completing unit vectors ``n`` to right-handed frames.
 
-    Duff et al. (2017), Listing 3: with :math:`\\sigma = \\operatorname{sign}(n_z)`,
-    :math:`a = -1/(\\sigma + n_z)`, :math:`b = n_x n_y a`,
+    Duff et al. (2017), Listing 3: with :math:`\sigma = \operatorname{sign}(n_z)`,
+    :math:`a = -1/(\sigma + n_z)`, :math:`b = n_x n_y a`,
 
     .. math::
 
-        e_1 = [1 + \\sigma n_x^2 a,\\; \\sigma b,\\; -\\sigma n_x]^T, \\qquad
-        e_2 = [b,\\; \\sigma + n_y^2 a,\\; -n_y]^T,
+        e_1 = [1 + \sigma n_x^2 a,\; \sigma b,\; -\sigma n_x]^T, \qquad
+        e_2 = [b,\; \sigma + n_y^2 a,\; -n_y]^T,
 
-    so that :math:`(e_1, e_2, n)` is a rotation's rows and :math:`e_1 \\times e_2 = n`.
+    so that :math:`(e_1, e_2, n)` is a rotation's rows and :math:`e_1 \times e_2 = n`.
 
     Parameters
     ----------
@@ -205,7 +205,7 @@ class Line:
         return (p - self.origin) @ self.direction
 
     def distance(self, points) -> np.ndarray:
-        """Distance :math:`\\rho = \\lVert k \\times (p - o) \\rVert` of each point from the line.
+        r"""Distance :math:`\rho = \lVert k \times (p - o) \rVert` of each point from the line.
 
         Parameters
         ----------

@@ -1,6 +1,6 @@
-"""Observer position along the line from bearings to identified points (Sec. V).
+r"""Observer position along the line from bearings to identified points (Sec. V).
 
-Three estimators share one setting: unit bearings :math:`\\ell_i` to known
+Three estimators share one setting: unit bearings :math:`\ell_i` to known
 points :math:`p_i`, both taken into the line frame (:class:`~viewinv.numeric.line.Line`),
 where the observer is :math:`r = s k` and only the scalar :math:`s` is unknown.
 
@@ -13,11 +13,11 @@ where the observer is :math:`r = s k` and only the scalar :math:`s` is unknown.
   :math:`s`, against which both can be judged.
 
 The measurement model for all three: the predicted unit direction
-:math:`u_i(s) = (p_i - s k) / D_i`, :math:`D_i = \\lVert p_i - s k \\rVert`, and a
-measured unit bearing :math:`\\ell_i = u_i` perturbed by isotropic noise of
-standard deviation :math:`\\sigma_i` (radians) per axis of its tangent plane.
+:math:`u_i(s) = (p_i - s k) / D_i`, :math:`D_i = \lVert p_i - s k \rVert`, and a
+measured unit bearing :math:`\ell_i = u_i` perturbed by isotropic noise of
+standard deviation :math:`\sigma_i` (radians) per axis of its tangent plane.
 The DLT and the bound treat bearings as lines of sight, as Eq. (28) does: the
-sign of :math:`\\ell_i` plays no part.  The refinement uses it: bearings point
+sign of :math:`\ell_i` plays no part.  The refinement uses it: bearings point
 from the observer towards the points (as
 :func:`~viewinv.numeric.camera.pixel2bearing` returns them).
 
@@ -45,11 +45,11 @@ __all__ = [
 ]
 
 DLT_DENOMINATOR_RTOL = EPS
-"""Degeneracy threshold of Eq. (35): :math:`\\sum w_i \\ell_i^T B \\ell_i \\le \\epsilon \\sum w_i`.
+r"""Degeneracy threshold of Eq. (35): :math:`\sum w_i \ell_i^T B \ell_i \le \epsilon \sum w_i`.
 
-For unit bearings :math:`\\ell_i^T B \\ell_i = \\sin^2\\beta_i`, with :math:`\\beta_i`
+For unit bearings :math:`\ell_i^T B \ell_i = \sin^2\beta_i`, with :math:`\beta_i`
 the angle between bearing and line, so this says that the bearings are (in
-weighted r.m.s.) within :math:`\\sqrt{\\epsilon} \\approx 1.5\\times10^{-8}` rad of the
+weighted r.m.s.) within :math:`\sqrt{\epsilon} \approx 1.5\times10^{-8}` rad of the
 line, where the stacked system (32) has no usable information on :math:`s`.
 """
 
@@ -57,7 +57,7 @@ GN_STEP_TOL = 2.0**20 * EPS
 """Gauss-Newton stops when the step is below this many standard deviations of :math:`s` (2.3e-10)."""
 
 GN_STEP_FLOOR = 64.0 * EPS
-"""... or below this fraction of :math:`|s| + \\max_i D_i`, the rounding floor of the residuals."""
+r"""... or below this fraction of :math:`|s| + \max_i D_i`, the rounding floor of the residuals."""
 
 GN_MAX_ITERATIONS = 50
 """Iteration cap; a frame still moving after it is reported with ``converged=False``."""
@@ -68,7 +68,7 @@ _COST_RESOLUTION = 64.0 * EPS  # relative rounding of the cost, sum of squared r
 
 @dataclass(frozen=True, eq=False)
 class PositionEstimate:
-    """Maximum-likelihood observer position (:func:`refine_position`).
+    r"""Maximum-likelihood observer position (:func:`refine_position`).
 
     For a single frame the fields are scalars (``residuals`` is ``(N, 2)``);
     for a batch of frames with leading shape ``F`` they carry that shape.
@@ -76,22 +76,22 @@ class PositionEstimate:
     Attributes
     ----------
     position : float or numpy.ndarray, shape F
-        :math:`\\hat s`, metres along the line from its origin.
+        :math:`\hat s`, metres along the line from its origin.
     point : numpy.ndarray, shape F + (3,)
-        The observer :math:`o + \\hat s k`, world frame, metres.
+        The observer :math:`o + \hat s k`, world frame, metres.
     sigma : float or numpy.ndarray, shape F
-        Standard deviation of :math:`\\hat s` from the Gauss-Newton normal
-        equations, :math:`(J^T \\Sigma^{-1} J)^{-1/2}`, metres.
+        Standard deviation of :math:`\hat s` from the Gauss-Newton normal
+        equations, :math:`(J^T \Sigma^{-1} J)^{-1/2}`, metres.
     residuals : numpy.ndarray, shape F + (N, 2)
-        Residuals :math:`\\ell_i - u_i(\\hat s)` in the tangent plane of each
+        Residuals :math:`\ell_i - u_i(\hat s)` in the tangent plane of each
         measured bearing (basis :func:`~viewinv.numeric.line.orthonormal_basis`),
-        radians; their squared norm is :math:`\\sin^2\\angle(\\ell_i, u_i)`.
+        radians; their squared norm is :math:`\sin^2\angle(\ell_i, u_i)`.
     iterations : int or numpy.ndarray of int, shape F
         Gauss-Newton iterations taken.
     converged : bool or numpy.ndarray of bool, shape F
         Whether the step tolerance was met within :data:`GN_MAX_ITERATIONS`;
         false also for a frame whose cost keeps falling towards
-        :math:`s \\to \\pm\\infty` (noise larger than the angles of the bearings
+        :math:`s \to \pm\infty` (noise larger than the angles of the bearings
         to the line), which is left where its information vanished.
     """
 
@@ -104,23 +104,23 @@ class PositionEstimate:
 
 
 def dlt_position(bearings, points, line: Line = Z_AXIS, weights=None) -> float | np.ndarray:
-    """Closed-form DLT position along the line (Eqs. 28-35).
+    r"""Closed-form DLT position along the line (Eqs. 28-35).
 
-    With unit line-frame bearings :math:`\\ell_i`, line-frame points :math:`p_i`,
-    :math:`k = [0, 0, 1]^T`, :math:`B = \\operatorname{diag}(1, 1, 0)` and weights
+    With unit line-frame bearings :math:`\ell_i`, line-frame points :math:`p_i`,
+    :math:`k = [0, 0, 1]^T`, :math:`B = \operatorname{diag}(1, 1, 0)` and weights
     :math:`w_i` (all 1 by default) in the sums of Eq. (33):
 
     .. math::
 
-        s = \\frac{\\sum_i w_i\\, \\ell_i^T (\\ell_i k^T - k \\ell_i^T) p_i}
-                 {\\sum_i w_i\\, \\ell_i^T B \\ell_i}
-          = \\frac{\\sum_i w_i \\left[(\\ell_x^2 + \\ell_y^2)\\, p_z
-                 - \\ell_z (\\ell_x p_x + \\ell_y p_y)\\right]_i}
-                 {\\sum_i w_i (\\ell_x^2 + \\ell_y^2)_i},
+        s = \frac{\sum_i w_i\, \ell_i^T (\ell_i k^T - k \ell_i^T) p_i}
+                 {\sum_i w_i\, \ell_i^T B \ell_i}
+          = \frac{\sum_i w_i \left[(\ell_x^2 + \ell_y^2)\, p_z
+                 - \ell_z (\ell_x p_x + \ell_y p_y)\right]_i}
+                 {\sum_i w_i (\ell_x^2 + \ell_y^2)_i},
 
     the least-squares solution of the stacked Eq. (32) with row pair :math:`i`
-    scaled by :math:`\\sqrt{w_i}`.  The second form is Eq. (35) with the
-    :math:`\\ell_z^2 p_z` terms cancelled by hand.  Bearings are scaled to unit
+    scaled by :math:`\sqrt{w_i}`.  The second form is Eq. (35) with the
+    :math:`\ell_z^2 p_z` terms cancelled by hand.  Bearings are scaled to unit
     length first, so the result does not depend on their arbitrary scale.
 
     Parameters
@@ -133,7 +133,7 @@ def dlt_position(bearings, points, line: Line = Z_AXIS, weights=None) -> float |
     line : Line
         The observer's line of motion.
     weights : array_like, broadcastable to F + (N,), optional
-        Non-negative weights of the bearings.  :math:`w_i \\propto 1/(\\sigma_i D_i)^2`
+        Non-negative weights of the bearings.  :math:`w_i \propto 1/(\sigma_i D_i)^2`
         makes the DLT nearly as efficient as :func:`refine_position`.
 
     Returns
@@ -181,27 +181,27 @@ def dlt_position(bearings, points, line: Line = Z_AXIS, weights=None) -> float |
 
 
 def refine_position(bearings, points, line: Line, sigma, s0=None) -> PositionEstimate:
-    """Maximum-likelihood position along the line: Gauss-Newton on angular residuals.
+    r"""Maximum-likelihood position along the line: Gauss-Newton on angular residuals.
 
-    Each unit bearing :math:`\\ell_i` (line frame) is compared with the predicted
+    Each unit bearing :math:`\ell_i` (line frame) is compared with the predicted
     direction :math:`u_i(s) = (p_i - s k)/D_i` through the residual
-    :math:`e_i = \\ell_i - u_i(s)`, whose tangent-plane part is the angular error
+    :math:`e_i = \ell_i - u_i(s)`, whose tangent-plane part is the angular error
     and whose part along :math:`u_i` is of second order:
 
     .. math::
 
-        C(s) = \\sum_i \\frac{\\lVert \\ell_i - u_i(s) \\rVert^2}{\\sigma_i^2}
-             = \\sum_i \\frac{2 (1 - \\cos\\angle(\\ell_i, u_i))}{\\sigma_i^2}, \\qquad
-        \\frac{\\partial e_i}{\\partial s} = \\frac{k - u_i u_{iz}}{D_i} \\perp u_i.
+        C(s) = \sum_i \frac{\lVert \ell_i - u_i(s) \rVert^2}{\sigma_i^2}
+             = \sum_i \frac{2 (1 - \cos\angle(\ell_i, u_i))}{\sigma_i^2}, \qquad
+        \frac{\partial e_i}{\partial s} = \frac{k - u_i u_{iz}}{D_i} \perp u_i.
 
     :math:`C/2` is exactly the negative log-likelihood of von Mises-Fisher noise
-    of concentration :math:`1/\\sigma_i^2`, and to first order that of isotropic
-    Gaussian noise of :math:`\\sigma_i` per tangent axis.  Unlike a projection on a
+    of concentration :math:`1/\sigma_i^2`, and to first order that of isotropic
+    Gaussian noise of :math:`\sigma_i` per tangent axis.  Unlike a projection on a
     tangent plane it tells a bearing from its opposite, so the iteration cannot
     settle where the observer would have passed a point.  Gauss-Newton steps
-    :math:`\\Delta s = -(J^T \\Sigma^{-1} e)/(J^T \\Sigma^{-1} J)` are halved while
+    :math:`\Delta s = -(J^T \Sigma^{-1} e)/(J^T \Sigma^{-1} J)` are halved while
     they do not decrease :math:`C`; the reported
-    :math:`\\sigma_s = (J^T \\Sigma^{-1} J)^{-1/2}` at the solution is, at the true
+    :math:`\sigma_s = (J^T \Sigma^{-1} J)^{-1/2}` at the solution is, at the true
     position, exactly :func:`position_crb`.
 
     Parameters
@@ -322,18 +322,18 @@ def refine_position(bearings, points, line: Line, sigma, s0=None) -> PositionEst
 
 
 def position_crb(points, position, sigma, line: Line = Z_AXIS) -> float | np.ndarray:
-    """Cramer-Rao bound on the standard deviation of the position along the line.
+    r"""Cramer-Rao bound on the standard deviation of the position along the line.
 
     For the measurement model of this module (isotropic angular noise
-    :math:`\\sigma_i` on unit bearings), :math:`\\partial u_i/\\partial s =
+    :math:`\sigma_i` on unit bearings), :math:`\partial u_i/\partial s =
     -(k - u_i u_{iz})/D_i` lies in the tangent plane and has squared norm
-    :math:`\\sin^2\\beta_i / D_i^2 = \\rho_i^2 / D_i^4`, with :math:`\\rho_i` the
+    :math:`\sin^2\beta_i / D_i^2 = \rho_i^2 / D_i^4`, with :math:`\rho_i` the
     distance of :math:`p_i` from the line.  The Fisher information and the bound:
 
     .. math::
 
-        I(s) = \\sum_i \\frac{\\rho_i^2}{\\sigma_i^2 D_i^4}, \\qquad
-        \\operatorname{std}(\\hat s) \\ge I(s)^{-1/2}.
+        I(s) = \sum_i \frac{\rho_i^2}{\sigma_i^2 D_i^4}, \qquad
+        \operatorname{std}(\hat s) \ge I(s)^{-1/2}.
 
     Parameters
     ----------

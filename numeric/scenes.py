@@ -1,4 +1,4 @@
-"""Simulated scenes for the paper's applications (Sec. VI): a catalog, an observer, noisy bearings.
+r"""Simulated scenes for the paper's applications (Sec. VI): a catalog, an observer, noisy bearings.
 
 Each simulator lays out a catalog of 3-D points, puts the observer
 somewhere on its known line of motion, and returns what a calibrated
@@ -21,7 +21,7 @@ that an identification can be scored.
 Noise model, shared with :mod:`viewinv.numeric.position`: a true unit
 bearing :math:`u` is moved along the great circle towards a random tangent
 direction by an angle whose two tangent-plane components are independent
-normal variables of standard deviation :math:`\\sigma` (radians),
+normal variables of standard deviation :math:`\sigma` (radians),
 :func:`perturb_bearings`.
 
 Units: metres for the train and the runway, parsecs for the stars; radians.
@@ -231,15 +231,15 @@ def _unit_vectors_in_cone(n: int, axis: np.ndarray, half_angle: float, rng) -> n
 
 
 def perturb_bearings(bearings, sigma, rng: np.random.Generator) -> np.ndarray:
-    """Unit bearings moved by isotropic angular noise of ``sigma`` radians per tangent axis.
+    r"""Unit bearings moved by isotropic angular noise of ``sigma`` radians per tangent axis.
 
     With :math:`t_1, t_2` an orthonormal basis of the tangent plane at the unit
-    bearing :math:`u` and :math:`w = a t_1 + b t_2`, :math:`a, b \\sim N(0, \\sigma^2)`,
+    bearing :math:`u` and :math:`w = a t_1 + b t_2`, :math:`a, b \sim N(0, \sigma^2)`,
     the measured bearing is the exponential map
 
-    .. math:: \\ell = \\cos\\lVert w\\rVert\\, u + \\sin\\lVert w\\rVert\\, \\frac{w}{\\lVert w\\rVert},
+    .. math:: \ell = \cos\lVert w\rVert\, u + \sin\lVert w\rVert\, \frac{w}{\lVert w\rVert},
 
-    i.e. :math:`u` rotated by the angle :math:`\\lVert w \\rVert` towards :math:`w`.
+    i.e. :math:`u` rotated by the angle :math:`\lVert w \rVert` towards :math:`w`.
 
     Parameters
     ----------
@@ -348,19 +348,19 @@ def train_beacons(
     heights: tuple[float, float] = (0.8, 12.0),
     first_pole: float = 40.0,
 ) -> tuple[Line, np.ndarray, tuple[str, ...]]:
-    """The train's line and a catalog of beacons on poles, no two sharing a clocking angle.
+    r"""The train's line and a catalog of beacons on poles, no two sharing a clocking angle.
 
     The camera rides ``camera_height`` metres above a straight level track of
     the given heading, so the line of motion is
-    :math:`r(s) = [0, 0, h_c]^T + s\\,[\\cos\\psi, \\sin\\psi, 0]^T`.  Poles stand
+    :math:`r(s) = [0, 0, h_c]^T + s\,[\cos\psi, \sin\psi, 0]^T`.  Poles stand
     every ``pole_spacing`` metres, alternately left and right of the track at
     the lateral ``pole_offsets``.  Seen along the track, a beacon at lateral
     offset :math:`d` and height :math:`h` is at elevation
-    :math:`\\phi = \\operatorname{atan2}(h - h_c, d)`, which is its clocking angle
+    :math:`\phi = \operatorname{atan2}(h - h_c, d)`, which is its clocking angle
     up to a constant and a reflection (Eq. 24).  Heights are therefore chosen
     so that the elevations of all beacons on one side are evenly spaced over
-    what the poles allow, :math:`[\\operatorname{atan2}(h_{min} - h_c, d),
-    \\operatorname{atan2}(h_{max} - h_c, d)]`, and consecutive elevations go to
+    what the poles allow, :math:`[\operatorname{atan2}(h_{min} - h_c, d),
+    \operatorname{atan2}(h_{max} - h_c, d)]`, and consecutive elevations go to
     far-apart poles: the design rule of Sec. VI.A that no two beacons may
     share a line-of-sight plane.
 
@@ -515,11 +515,11 @@ def runway_lights(
     spacing: float = 60.0,
     light_height: float = 0.3,
 ) -> tuple[np.ndarray, tuple[str, ...]]:
-    """Runway edge lights: two rows along the edges of a runway on the x axis (east).
+    r"""Runway edge lights: two rows along the edges of a runway on the x axis (east).
 
     The runway runs from :math:`x = 0` to ``length`` with its centreline on the
     x axis; the lights stand ``light_height`` metres high every ``spacing``
-    metres at :math:`y = \\pm` ``width``/2.  Every light of one row lies on one
+    metres at :math:`y = \pm` ``width``/2.  Every light of one row lies on one
     line parallel to the centreline, so with the line of motion it spans one
     plane: all lights of a row share one clocking angle (Eq. 24).
 
@@ -555,13 +555,13 @@ def runway_beacons(
     elevations: tuple[float, float] = (np.deg2rad(-1.0), np.deg2rad(16.0)),
     lateral: tuple[float, float] = (150.0, 40.0),
 ) -> tuple[np.ndarray, tuple[str, ...]]:
-    """Beacons off the planes of the edge lights, each with its own clocking angle.
+    r"""Beacons off the planes of the edge lights, each with its own clocking angle.
 
     Beacon ``j`` stands left of the runway for even ``j`` and right for odd
     ``j``.  On each side the beacons' elevations above the camera, seen along
     the runway, are evenly spaced over ``elevations`` (the right side offset
     by half a step), the low ones farther out (``lateral`` from far to near),
-    and the height follows as :math:`h = h_c + d \\tan\\phi`: masts of a few
+    and the height follows as :math:`h = h_c + d \tan\phi`: masts of a few
     metres to about 17 m at 40-150 m from the centreline.  Along the runway
     they are spread from 250 m to 250 m past its end, in a scrambled order.
 

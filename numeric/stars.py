@@ -1,4 +1,4 @@
-"""Stars as 3-D points: positions from parallax, and the selection of a usable catalog (Sec. VI.C).
+r"""Stars as 3-D points: positions from parallax, and the selection of a usable catalog (Sec. VI.C).
 
 Inside the solar system stars are directions; on an interstellar trajectory
 they are points, and the clocking angle of Eq. (24) and the DLT of Eq. (35)
@@ -6,17 +6,17 @@ apply to them as to any beacon.  This module turns a table of astrometry
 (right ascension, declination, parallax) into positions in parsecs and
 chooses which stars are fit to be catalog points.
 
-A parallax :math:`\\varpi` in milliarcseconds puts a star at
+A parallax :math:`\varpi` in milliarcseconds puts a star at
 
 .. math::
 
-    D = \\frac{1000}{\\varpi}\\ \\text{pc}, \\qquad
-    p = D\\,[\\cos\\delta\\cos\\alpha,\\; \\cos\\delta\\sin\\alpha,\\; \\sin\\delta]^T
+    D = \frac{1000}{\varpi}\ \text{pc}, \qquad
+    p = D\,[\cos\delta\cos\alpha,\; \cos\delta\sin\alpha,\; \sin\delta]^T
 
 in the ICRS (equatorial) frame centred on the solar-system barycentre.  The
 formula only makes sense for a parallax that is positive and large against
 its error: a non-positive parallax has no distance at all, and one of
-signal-to-noise :math:`\\varpi/\\sigma_\\varpi < 5` has a distance uncertain by
+signal-to-noise :math:`\varpi/\sigma_\varpi < 5` has a distance uncertain by
 more than 20 %, so a catalog built from it would place the point almost
 anywhere along its line of sight.  :func:`select_stars` drops such stars,
 *counting* how many went for each reason, instead of letting them become
@@ -50,10 +50,10 @@ __all__ = [
 ]
 
 MAS_PARSEC = 1000.0
-"""Distance in parsecs times parallax in milliarcseconds: :math:`D \\varpi = 1000`."""
+r"""Distance in parsecs times parallax in milliarcseconds: :math:`D \varpi = 1000`."""
 
 DEFAULT_MIN_PARALLAX_SNR = 5.0
-"""Default least :math:`\\varpi / \\sigma_\\varpi`: distances good to about 20 % (one sigma)."""
+r"""Default least :math:`\varpi / \sigma_\varpi`: distances good to about 20 % (one sigma)."""
 
 DROP_REASONS = (
     "non-positive parallax",
@@ -68,14 +68,14 @@ A star is counted once, under the first reason that applies to it.
 
 
 def radec2unit(ra, dec) -> np.ndarray:
-    """Unit vectors of right ascension and declination (ICRS, equatorial).
+    r"""Unit vectors of right ascension and declination (ICRS, equatorial).
 
-    .. math:: u = [\\cos\\delta\\cos\\alpha,\\; \\cos\\delta\\sin\\alpha,\\; \\sin\\delta]^T
+    .. math:: u = [\cos\delta\cos\alpha,\; \cos\delta\sin\alpha,\; \sin\delta]^T
 
     Parameters
     ----------
     ra, dec : array_like, shape (...)
-        Right ascension :math:`\\alpha` and declination :math:`\\delta`, radians.
+        Right ascension :math:`\alpha` and declination :math:`\delta`, radians.
 
     Returns
     -------
@@ -94,16 +94,16 @@ def radec2unit(ra, dec) -> np.ndarray:
 
 
 def parallax2position(ra, dec, parallax) -> np.ndarray:
-    """Barycentric positions of stars from their parallax, parsecs.
+    r"""Barycentric positions of stars from their parallax, parsecs.
 
-    .. math:: p = \\frac{1000}{\\varpi}\\,[\\cos\\delta\\cos\\alpha,\\; \\cos\\delta\\sin\\alpha,\\; \\sin\\delta]^T
+    .. math:: p = \frac{1000}{\varpi}\,[\cos\delta\cos\alpha,\; \cos\delta\sin\alpha,\; \sin\delta]^T
 
     Parameters
     ----------
     ra, dec : array_like, shape (...)
         Right ascension and declination, radians.
     parallax : array_like, shape (...)
-        Parallax :math:`\\varpi`, milliarcseconds; must be finite and positive.
+        Parallax :math:`\varpi`, milliarcseconds; must be finite and positive.
 
     Returns
     -------
@@ -149,7 +149,7 @@ def _readonly(a, dtype=None) -> np.ndarray:
 
 @dataclass(frozen=True, eq=False)
 class StarTable:
-    """Astrometry of a star catalog, one entry per star, as read (no star dropped).
+    r"""Astrometry of a star catalog, one entry per star, as read (no star dropped).
 
     Attributes
     ----------
@@ -158,7 +158,7 @@ class StarTable:
     ra, dec : numpy.ndarray, shape (N,)
         Right ascension and declination, ICRS, radians.
     parallax, parallax_error : numpy.ndarray, shape (N,)
-        :math:`\\varpi` and its formal error :math:`\\sigma_\\varpi`, mas.
+        :math:`\varpi` and its formal error :math:`\sigma_\varpi`, mas.
     magnitude : numpy.ndarray, shape (N,)
         Apparent magnitude (Hipparcos :math:`H_p` for the Hipparcos catalog).
     source : str
@@ -195,7 +195,7 @@ class StarTable:
 
 @dataclass(frozen=True, eq=False)
 class StarCatalog:
-    """Stars fit to be catalog points: positions from good parallaxes, and what was dropped.
+    r"""Stars fit to be catalog points: positions from good parallaxes, and what was dropped.
 
     Attributes
     ----------
@@ -206,7 +206,7 @@ class StarCatalog:
     magnitude : numpy.ndarray, shape (N,)
         Apparent magnitudes.
     distance : numpy.ndarray, shape (N,)
-        :math:`1000/\\varpi`, parsecs.
+        :math:`1000/\varpi`, parsecs.
     n_input : int
         Stars in the table before selection.
     dropped : dict of str to int
@@ -268,22 +268,22 @@ def select_stars(
     max_magnitude: float | None = None,
     max_distance: float | None = None,
 ) -> StarCatalog:
-    """Keep the stars whose parallax gives a usable 3-D position; count the rest.
+    r"""Keep the stars whose parallax gives a usable 3-D position; count the rest.
 
     The tests, in the order of :data:`DROP_REASONS` (a star is counted under
     the first one it fails):
 
-    1. :math:`\\varpi > 0` (a non-positive parallax has no distance);
-    2. :math:`\\varpi / \\sigma_\\varpi \\ge` ``min_parallax_snr``;
-    3. magnitude :math:`\\le` ``max_magnitude`` (if given);
-    4. :math:`1000/\\varpi \\le` ``max_distance`` parsecs (if given).
+    1. :math:`\varpi > 0` (a non-positive parallax has no distance);
+    2. :math:`\varpi / \sigma_\varpi \ge` ``min_parallax_snr``;
+    3. magnitude :math:`\le` ``max_magnitude`` (if given);
+    4. :math:`1000/\varpi \le` ``max_distance`` parsecs (if given).
 
     Parameters
     ----------
     table : StarTable
         The astrometry, e.g. from :func:`viewinv.hipparcos.read_hip2`.
     min_parallax_snr : float
-        Least accepted :math:`\\varpi/\\sigma_\\varpi`, positive; default
+        Least accepted :math:`\varpi/\sigma_\varpi`, positive; default
         :data:`DEFAULT_MIN_PARALLAX_SNR`.
     max_magnitude : float, optional
         Faintest accepted apparent magnitude.

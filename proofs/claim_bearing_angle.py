@@ -1,25 +1,25 @@
-"""Claim 3 (Eqs. 25-27): the same clocking angle from a bearing and from pixels.
+r"""Claim 3 (Eqs. 25-27): the same clocking angle from a bearing and from pixels.
 
 A bearing of the point from the observer at :math:`r k` is
-:math:`\\ell = s (p - r k)` with an unknown scale :math:`s` (Eq. 4).  Then
+:math:`\ell = s (p - r k)` with an unknown scale :math:`s` (Eq. 4).  Then
 
-* :math:`k \\times \\ell = s\\,(k \\times p)` (Eq. 25): the bearing's normal is
+* :math:`k \times \ell = s\,(k \times p)` (Eq. 25): the bearing's normal is
   the catalog normal times :math:`s`;
-* :math:`-\\ell^T i / \\ell^T j = -x/y` (Eq. 26), the catalog angle of Eq. 24;
-* with pixels :math:`\\bar u \\propto K T \\ell` (Eq. 8) for the symbolic
+* :math:`-\ell^T i / \ell^T j = -x/y` (Eq. 26), the catalog angle of Eq. 24;
+* with pixels :math:`\bar u \propto K T \ell` (Eq. 8) for the symbolic
   calibration :math:`K` of Eq. 7 and a rotation :math:`T`,
-  :math:`-\\bar u^T H^{-T} i / \\bar u^T H^{-T} j = -x/y` with
+  :math:`-\bar u^T H^{-T} i / \bar u^T H^{-T} j = -x/y` with
   :math:`H^{-1} = T^T K^{-1}` (Eqs. 9, 27).
 
 The rotation is Cayley-parametrised (rational in ``a, b, c``; checked to
-satisfy :math:`T^T T = I` and :math:`\\det T = 1`), so Eq. 27 is one identity
-of rational functions in 13 symbols.  For a generic :math:`3 \\times 3` matrix
+satisfy :math:`T^T T = I` and :math:`\det T = 1`), so Eq. 27 is one identity
+of rational functions in 13 symbols.  For a generic :math:`3 \times 3` matrix
 :math:`T = [t_{mn}]` a second identity,
-:math:`\\bar u^T H^{-T} = \\lambda\\, \\ell^T (T^T T)` with
-:math:`\\lambda = 1/(K T \\ell)_3`, shows that :math:`T^T T = I` is the only
+:math:`\bar u^T H^{-T} = \lambda\, \ell^T (T^T T)` with
+:math:`\lambda = 1/(K T \ell)_3`, shows that :math:`T^T T = I` is the only
 property of :math:`T` used.
 
-Four-quadrant form.  :math:`\\theta = \\operatorname{atan2}(n^T j, n^T i)`
+Four-quadrant form.  :math:`\theta = \operatorname{atan2}(n^T j, n^T i)`
 needs the pair :math:`(n^T j, n^T i)` up to a *positive* factor.  From a
 bearing the factor is :math:`s` (positive for a bearing pointing from the
 observer to the point); from pixels it is :math:`1/(T(p - r k))_3`, positive

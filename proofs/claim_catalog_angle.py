@@ -1,21 +1,21 @@
-"""Claim 2 (Eqs. 22-24): the clocking angle from the catalog depends only on the point.
+r"""Claim 2 (Eqs. 22-24): the clocking angle from the catalog depends only on the point.
 
-With the observer at :math:`\\mathbf r = r k` on the z axis, the plane through
+With the observer at :math:`\mathbf r = r k` on the z axis, the plane through
 the line and the point :math:`p = [x, y, z]^T` has the normal
-:math:`n \\propto \\mathbf r \\times p \\propto k \\times p` (Eq. 22), and
+:math:`n \propto \mathbf r \times p \propto k \times p` (Eq. 22), and
 
-.. math:: \\tan\\theta = \\frac{n^T j}{n^T i}
-          = \\frac{(\\mathbf r \\times p)^T j}{(\\mathbf r \\times p)^T i}
-          = \\frac{(k \\times p)^T j}{(k \\times p)^T i}
-          = -\\frac{p^T i}{p^T j} = -\\frac{x}{y}   \\qquad (23, 24).
+.. math:: \tan\theta = \frac{n^T j}{n^T i}
+          = \frac{(\mathbf r \times p)^T j}{(\mathbf r \times p)^T i}
+          = \frac{(k \times p)^T j}{(k \times p)^T i}
+          = -\frac{p^T i}{p^T j} = -\frac{x}{y}   \qquad (23, 24).
 
 Each equality of the chain is checked as an identity of rational functions
 (the observer's :math:`r` cancels in the first one), the normal is checked
 to be perpendicular to the line and to contain every line of sight
 :math:`p - r k`, and the result is checked to be killed by
-:math:`\\partial_r` and by every derivation of Eq. 18, so it lies in the
+:math:`\partial_r` and by every derivation of Eq. 18, so it lies in the
 invariant field of claim 1.  The four-quadrant form takes
-:math:`(n^T j, n^T i) = (x, -y)`, i.e. :math:`\\theta = \\operatorname{atan2}(x, -y)`.
+:math:`(n^T j, n^T i) = (x, -y)`, i.e. :math:`\theta = \operatorname{atan2}(x, -y)`.
 """
 
 import time
@@ -43,7 +43,7 @@ METHOD = (
 
 
 def eq24_tan_theta() -> sympy.Expr:
-    """Eq. 24 in the point's coordinates: :math:`\\tan\\theta = -x/y`.
+    r"""Eq. 24 in the point's coordinates: :math:`\tan\theta = -x/y`.
 
     Examples
     --------
@@ -63,12 +63,12 @@ def _frac(num: sympy.Expr, den: sympy.Expr) -> str:
 
 
 def catalog_angle_certificate(*, tan_theta: sympy.Expr | None = None) -> Certificate:
-    """Certify claim 2.
+    r"""Certify claim 2.
 
     Parameters
     ----------
     tan_theta : sympy.Expr, optional
-        The catalog formula for :math:`\\tan\\theta` in ``x, y, z``; default Eq. 24.
+        The catalog formula for :math:`\tan\theta` in ``x, y, z``; default Eq. 24.
         Any other input is checked the same way (and should fail).
     """
     start = time.perf_counter()

@@ -1,30 +1,30 @@
-"""Claim 7 (Eqs. 28-35): the DLT position along the line, step by step.
+r"""Claim 7 (Eqs. 28-35): the DLT position along the line, step by step.
 
-Notation: bearing :math:`\\ell`, point :math:`p`, :math:`k = [0, 0, 1]^T`,
-:math:`S = [I_{2\\times2}\\ 0]` (Eq. 31), :math:`B = S^T S = \\operatorname{diag}(1, 1, 0)`.
+Notation: bearing :math:`\ell`, point :math:`p`, :math:`k = [0, 0, 1]^T`,
+:math:`S = [I_{2\times2}\ 0]` (Eq. 31), :math:`B = S^T S = \operatorname{diag}(1, 1, 0)`.
 Per point :math:`i` the paper's forms of the numerator and denominator are
 
 =========  ==========================================================  =====================================
 Eq.        numerator term                                              denominator term
 =========  ==========================================================  =====================================
-33 (B)     :math:`(\\ell \\times k)^T B (\\ell \\times p)`                :math:`(\\ell \\times k)^T B (\\ell \\times k)`
-33         :math:`(\\ell \\times k)^T (\\ell \\times p)`                  :math:`(\\ell \\times k)^T (\\ell \\times k)`
-34         :math:`(k^T p)(\\ell^T \\ell) - (k^T \\ell)(\\ell^T p)`         :math:`\\ell^T \\ell - (k^T \\ell)^2`
-35         :math:`\\ell^T (\\ell k^T - k \\ell^T) p`                      :math:`\\ell^T B \\ell`
+33 (B)     :math:`(\ell \times k)^T B (\ell \times p)`                :math:`(\ell \times k)^T B (\ell \times k)`
+33         :math:`(\ell \times k)^T (\ell \times p)`                  :math:`(\ell \times k)^T (\ell \times k)`
+34         :math:`(k^T p)(\ell^T \ell) - (k^T \ell)(\ell^T p)`         :math:`\ell^T \ell - (k^T \ell)^2`
+35         :math:`\ell^T (\ell k^T - k \ell^T) p`                      :math:`\ell^T B \ell`
 =========  ==========================================================  =====================================
 
-and :math:`r = \\sum_i N_i / \\sum_i D_i`.  Why per term suffices for every
+and :math:`r = \sum_i N_i / \sum_i D_i`.  Why per term suffices for every
 :math:`d`: the four estimators are ratios of sums over the points of the same
 per-point terms, so term-wise identities for a generic bearing and point
-(symbols :math:`\\ell_x, \\ell_y, \\ell_z, p_x, p_y, p_z`, no noise-free
+(symbols :math:`\ell_x, \ell_y, \ell_z, p_x, p_y, p_z`, no noise-free
 assumption) make the sums, hence the ratios, equal for every :math:`d`.
-Likewise the cost of Eq. 32 is :math:`J(r) = \\sum_i J_i(r)` with
-:math:`J_i = \\lVert S(\\ell_i \\times p_i) - S(\\ell_i \\times k) r \\rVert^2`, and the
+Likewise the cost of Eq. 32 is :math:`J(r) = \sum_i J_i(r)` with
+:math:`J_i = \lVert S(\ell_i \times p_i) - S(\ell_i \times k) r \rVert^2`, and the
 term-wise identity :math:`J_i'(r) = 2(r D_i - N_i)` gives
-:math:`J'(r) = 2(r \\sum D_i - \\sum N_i)`, zero exactly at Eq. 35, with
-:math:`J'' = 2 \\sum_i (\\ell_{x,i}^2 + \\ell_{y,i}^2) > 0` unless every bearing
+:math:`J'(r) = 2(r \sum D_i - \sum N_i)`, zero exactly at Eq. 35, with
+:math:`J'' = 2 \sum_i (\ell_{x,i}^2 + \ell_{y,i}^2) > 0` unless every bearing
 is along the line: Eq. 35 is the unique minimiser.  For noise-free bearings
-:math:`\\ell_i = s_i (p_i - r_0 k)` the term-wise identity
+:math:`\ell_i = s_i (p_i - r_0 k)` the term-wise identity
 :math:`N_i = r_0 D_i` gives :math:`r = r_0` exactly.  The full ratios are also
 checked explicitly for d = 1..3 with independent symbols for every point.
 """
@@ -77,7 +77,7 @@ def _dot(a: sympy.Matrix, b: sympy.Matrix) -> sympy.Expr:
 
 
 def eq33_b_terms(ell: sympy.Matrix, p: sympy.Matrix) -> tuple[sympy.Expr, sympy.Expr]:
-    """Eq. 33, first form: :math:`((\\ell\\times k)^T B (\\ell\\times p),\\ (\\ell\\times k)^T B (\\ell\\times k))`."""
+    r"""Eq. 33, first form: :math:`((\ell\times k)^T B (\ell\times p),\ (\ell\times k)^T B (\ell\times k))`."""
     lk, lp = ell.cross(k), ell.cross(p)
     return (lk.T * B * lp)[0, 0], (lk.T * B * lk)[0, 0]
 
@@ -97,7 +97,7 @@ def eq34_terms(ell: sympy.Matrix, p: sympy.Matrix) -> tuple[sympy.Expr, sympy.Ex
 
 
 def eq35_terms(ell: sympy.Matrix, p: sympy.Matrix) -> tuple[sympy.Expr, sympy.Expr]:
-    """Eq. 35: :math:`(\\ell^T(\\ell k^T - k \\ell^T) p,\\ \\ell^T B \\ell)`.
+    r"""Eq. 35: :math:`(\ell^T(\ell k^T - k \ell^T) p,\ \ell^T B \ell)`.
 
     Examples
     --------
@@ -141,7 +141,7 @@ def _forms(eq35: Terms):
 
 
 def estimator(terms: Terms, bearings, points) -> sympy.Expr:
-    """:math:`r = \\sum_i N_i / \\sum_i D_i` for the per-point terms ``terms``."""
+    r""":math:`r = \sum_i N_i / \sum_i D_i` for the per-point terms ``terms``."""
     pairs = [terms(ell, p) for ell, p in zip(bearings, points, strict=True)]
     return sympy.Add(*(n for n, _ in pairs)) / sympy.Add(*(d for _, d in pairs))
 

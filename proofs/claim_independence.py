@@ -1,19 +1,19 @@
-"""Claim 4 (Sec. IV.C): the d clocking angles are algebraically independent, so n = d.
+r"""Claim 4 (Sec. IV.C): the d clocking angles are algebraically independent, so n = d.
 
-The invariants are :math:`\\tan\\theta_i = -x_i/y_i` (Eq. 24), computed from
+The invariants are :math:`\tan\theta_i = -x_i/y_i` (Eq. 24), computed from
 the image as :math:`-u_i/v_i` (Eq. 26 with :math:`u = x/(z - r)`,
 :math:`v = y/(z - r)`).  In characteristic 0, rational functions are
 algebraically independent exactly when their Jacobian has full rank
 (the Jacobian criterion).
 
-For every d at once: the copy :math:`\\tan\\theta_i` involves point
-:math:`i` only, so the :math:`d \\times 3d` Jacobian is block diagonal with
+For every d at once: the copy :math:`\tan\theta_i` involves point
+:math:`i` only, so the :math:`d \times 3d` Jacobian is block diagonal with
 :math:`d` copies of the one-point gradient :math:`(-1/y, x/y^2, 0)`, whose
-rank over :math:`\\mathbb{Q}(x, y, z)` is checked to be 1; the Jacobian has
-rank :math:`d`, so :math:`n \\ge d`.  With claim 1's :math:`n \\le d`
+rank over :math:`\mathbb{Q}(x, y, z)` is checked to be 1; the Jacobian has
+rank :math:`d`, so :math:`n \ge d`.  With claim 1's :math:`n \le d`
 (Eq. 20), :math:`n = d`.
 
-For each :math:`d = 1, \\dots, D` separately: the full dense Jacobian (no block
+For each :math:`d = 1, \dots, D` separately: the full dense Jacobian (no block
 assumption) at an explicit point modulo :math:`p = 2^{61} - 1` has rank
 :math:`d` (a lower bound of the generic rank, equal to the number of rows,
 hence exact); and :func:`viewinv.symbolic.count.count_invariants` proves the

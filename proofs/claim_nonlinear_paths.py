@@ -1,17 +1,17 @@
-"""Claim 6 (Sec. III.C): an observer off a line has no invariants.
+r"""Claim 6 (Sec. III.C): an observer off a line has no invariants.
 
 Four observer paths, each as a scenario of :mod:`viewinv.symbolic` (a
 calibrated camera of known attitude at :math:`c(t)` measures
-:math:`((x - c_1)/(z - c_3),\\ (y - c_2)/(z - c_3))` of every point):
+:math:`((x - c_1)/(z - c_3),\ (y - c_2)/(z - c_3))` of every point):
 
-* a circle, rationally parametrised: :math:`c(t) = ((1 - t^2)/(1 + t^2),\\ 2t/(1 + t^2),\\ 0)`;
+* a circle, rationally parametrised: :math:`c(t) = ((1 - t^2)/(1 + t^2),\ 2t/(1 + t^2),\ 0)`;
 * a parabola: :math:`c(t) = (t, t^2, 0)`;
 * a plane: :math:`c(a, b) = (a, b, 0)`;
 * free in 3-D: :math:`c(a, b, c) = (a, b, c)` (the preset ``free-observer``).
 
 Two exact pieces of evidence for each.  First, three positions on the path
 with independent parameters have the normal
-:math:`n = (c' - c) \\times (c'' - c)`, factored here; it is not the zero
+:math:`n = (c' - c) \times (c'' - c)`, factored here; it is not the zero
 rational function, so generic triples of positions are not colinear and
 claim 5 leaves no invariant.  Second, the engine's Lie closure has full rank
 :math:`N` for d = 1..5, an upper bound of 0 invariants, which certifies

@@ -1,24 +1,24 @@
-"""Claim 5 (Sec. III.C): three viewpoints leave invariants only when they are colinear.
+r"""Claim 5 (Sec. III.C): three viewpoints leave invariants only when they are colinear.
 
 For a camera of known attitude at :math:`q`, the derivation
-:math:`D_i = (p_i - q) \\cdot \\nabla_{p_i}` (Eq. 21) kills the image of point
+:math:`D_i = (p_i - q) \cdot \nabla_{p_i}` (Eq. 21) kills the image of point
 :math:`i`; three viewpoints :math:`q, q', q''` give :math:`D_i, D_i', D_i''`.
 Their per-point determinant factors as
 
-.. math:: \\Delta = \\det[p - q,\\ p - q',\\ p - q''] = (p - q) \\cdot n, \\qquad
-          n = (q' - q) \\times (q'' - q),
+.. math:: \Delta = \det[p - q,\ p - q',\ p - q''] = (p - q) \cdot n, \qquad
+          n = (q' - q) \times (q'' - q),
 
-so :math:`\\nabla_p \\Delta = n`: :math:`\\Delta` vanishes identically in the point
+so :math:`\nabla_p \Delta = n`: :math:`\Delta` vanishes identically in the point
 exactly when :math:`n = 0`, i.e. when the viewpoints are colinear; otherwise
 only on their common plane.  Both facts are checked as exact identities,
 with :func:`viewinv.symbolic.viewpoints.viewpoint_determinant` for
-:math:`\\Delta` and its factorisation.
+:math:`\Delta` and its factorisation.
 
 Consequences for every :math:`d` (the derivations act on one point each, so
 the rank over :math:`L` is :math:`d` times the per-point rank):
 
 * non-colinear: the three derivations have rank 3 over the fraction field,
-  so :math:`\\partial_{x_i}, \\partial_{y_i}, \\partial_{z_i}` are in their span
+  so :math:`\partial_{x_i}, \partial_{y_i}, \partial_{z_i}` are in their span
   and there is no invariant;
 * colinear (:math:`q' = q + s w`, :math:`q'' = q + t w`): they and their
   brackets have rank 2, leaving at most one invariant per point, and the
@@ -63,7 +63,7 @@ METHOD = (
 
 
 def generic_viewpoints() -> tuple[tuple[sympy.Symbol, ...], ...]:
-    """The paper's symbolic viewpoints :math:`(\\alpha, \\beta, \\gamma)`, primed and double-primed."""
+    r"""The paper's symbolic viewpoints :math:`(\alpha, \beta, \gamma)`, primed and double-primed."""
     return (
         sympy.symbols("alpha beta gamma"),
         sympy.symbols("alpha' beta' gamma'"),

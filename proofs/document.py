@@ -203,7 +203,7 @@ _LONG_DISPLAY = 300
 
 
 def _tex_display(latex: str) -> list[str]:
-    """A display; a long one with several formulas (``a,\\quad b``) one formula a line."""
+    r"""A display; a long one with several formulas (``a,\quad b``) one formula a line."""
     parts = re.split(r",\\q?quad\s*", latex)
     if len(latex) <= _LONG_DISPLAY or len(parts) == 1:
         return [r"\[", latex, r"\]"]

@@ -1,4 +1,4 @@
-"""Exact comparisons that become :class:`~viewinv.proofs.certificate.Check` entries.
+r"""Exact comparisons that become :class:`~viewinv.proofs.certificate.Check` entries.
 
 Why flint.  An identity :math:`f = g` of rational functions is proven by
 reducing :math:`f - g` to a canonical quotient of coprime polynomials and
@@ -11,7 +11,7 @@ polynomial.
 
 Ranks over the fraction field use
 :func:`viewinv.symbolic.rank.symbolic_rank` (sympy's ``DomainMatrix`` over
-:math:`\\mathbb{Q}(\\ldots)`), derivations are compared with ``==`` on the
+:math:`\mathbb{Q}(\ldots)`), derivations are compared with ``==`` on the
 canonical sparse form of :class:`viewinv.symbolic.derivation.Derivation`.
 """
 
@@ -132,9 +132,9 @@ def vector_identity_check(
 def derivation_check(
     name: str, equation: str, computed: Derivation, expected: Derivation, label: str
 ) -> Check:
-    """A :class:`Check` that a computed derivation equals the expected one (exact ``==``).
+    r"""A :class:`Check` that a computed derivation equals the expected one (exact ``==``).
 
-    ``label`` is the LaTeX of what was computed, e.g. ``r"[D, \\partial_r]"``.
+    ``label`` is the LaTeX of what was computed, e.g. ``r"[D, \partial_r]"``.
     """
     ok = computed == expected
     text = f"computed {computed}" + ("" if ok else f", expected {expected}")

@@ -508,7 +508,7 @@ _CLOSED = "Closed under the global context"
 
 
 def parse_assumptions(output: str) -> tuple[str, ...]:
-    """The assumptions named in the output of ``Print Assumptions``.
+    r"""The assumptions named in the output of ``Print Assumptions``.
 
     Every name under every heading counts (axioms, section variables, opaque
     or transparent constants); :class:`FormalError` if the text has another
@@ -518,7 +518,7 @@ def parse_assumptions(output: str) -> tuple[str, ...]:
     --------
     >>> parse_assumptions("Closed under the global context")
     ()
-    >>> parse_assumptions("Axioms:\\nA.b : forall P : Prop,\\n  P\\nC.d\\n  : nat")
+    >>> parse_assumptions("Axioms:\nA.b : forall P : Prop,\n  P\nC.d\n  : nat")
     ('A.b', 'C.d')
     """
     text = output.strip()

@@ -1,7 +1,7 @@
-"""Lie closure of the kernel derivations, with a certified generic rank.
+r"""Lie closure of the kernel derivations, with a certified generic rank.
 
 Why templates suffice.  Copies of one-point templates (see
-:mod:`viewinv.symbolic.model`) bracket as follows, for points :math:`i \\ne j`:
+:mod:`viewinv.symbolic.model`) bracket as follows, for points :math:`i \ne j`:
 
 * local at ``i`` with local at ``j``: zero (they act on disjoint variables
   and their coefficients do not involve each other's variables);
@@ -28,7 +28,7 @@ dropped ones lie in the span of brackets of kept ones and the kept ones.
 Rank.  Ranks are computed at one explicit point modulo a recorded prime
 (:mod:`viewinv.symbolic.rank`): a certified lower bound of the generic rank
 of derivations that all kill the invariant field, hence
-:math:`n \\le N - \\text{rank}` (the argument of Eqs. 19-20) holds whatever the
+:math:`n \le N - \text{rank}` (the argument of Eqs. 19-20) holds whatever the
 point.  A lucky point is not needed for correctness, only for tightness.
 """
 
@@ -267,10 +267,10 @@ class ClosureStep:
 
 @dataclass(frozen=True)
 class Closure:
-    """The closed set of templates and its certified rank.
+    r"""The closed set of templates and its certified rank.
 
     ``rank`` is the rank, at ``point`` modulo ``point.prime``, of the
-    :math:`N \\times M` matrix whose columns are all copies of ``basis`` for
+    :math:`N \times M` matrix whose columns are all copies of ``basis`` for
     ``point.d`` points; ``first_order_rank`` is the same for the generators
     alone (Der over K1 and K2, before any bracket).
     """

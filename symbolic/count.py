@@ -1,6 +1,6 @@
-"""Count the view invariants of a scenario, with certified bounds.
+r"""Count the view invariants of a scenario, with certified bounds.
 
-For ``d`` points, with :math:`N = \\operatorname{trdeg}(L/\\mathbb{Q})` variables:
+For ``d`` points, with :math:`N = \operatorname{trdeg}(L/\mathbb{Q})` variables:
 
 * **upper bound** :math:`N - R`, with :math:`R` the rank at an explicit point
   (mod a recorded prime) of the Lie closure of the kernel derivations
@@ -357,11 +357,11 @@ def _mod(value: sympy.Rational, p: int) -> int:
 
 
 def recheck_rank(result: InvariantCount) -> int:
-    """Re-derive the closure's rank from the recorded point, independently.
+    r"""Re-derive the closure's rank from the recorded point, independently.
 
     Substitutes the recorded integers into every copy of every basis
     derivation with sympy (not the compiled evaluator), reduces modulo the
-    recorded prime, assembles the full dense :math:`N \\times M` matrix and
+    recorded prime, assembles the full dense :math:`N \times M` matrix and
     computes its rank with flint.  Meant for moderate sizes (tests, referees).
     """
     variables, ders = instance_derivations(result)

@@ -1,7 +1,7 @@
-"""Derivations of a field of rational functions, kept sparse.
+r"""Derivations of a field of rational functions, kept sparse.
 
-A derivation of :math:`L = \\mathbb{Q}(v_1, \\dots, v_N)` is
-:math:`D = \\sum_k a_k \\, \\partial/\\partial v_k` with :math:`a_k \\in L`; it is
+A derivation of :math:`L = \mathbb{Q}(v_1, \dots, v_N)` is
+:math:`D = \sum_k a_k \, \partial/\partial v_k` with :math:`a_k \in L`; it is
 stored as a mapping ``variable -> coefficient`` holding only the non-zero
 coefficients, each in the canonical form of :func:`sympy.cancel` (a reduced
 quotient of expanded polynomials), so that two equal derivations compare
@@ -9,7 +9,7 @@ equal and a zero coefficient is recognised exactly.
 
 The Lie bracket (used in the paper from Eq. 17 to Eq. 18) is
 
-.. math:: [X, Y] = \\sum_k \\bigl(X(Y_k) - Y(X_k)\\bigr) \\, \\partial/\\partial v_k .
+.. math:: [X, Y] = \sum_k \bigl(X(Y_k) - Y(X_k)\bigr) \, \partial/\partial v_k .
 """
 
 from collections.abc import Iterable, Mapping
@@ -56,12 +56,12 @@ def _apply(values, gens, f):
 
 @dataclass(frozen=True)
 class Derivation:
-    """A derivation :math:`\\sum_k a_k \\partial/\\partial v_k`, sparse and canonical.
+    r"""A derivation :math:`\sum_k a_k \partial/\partial v_k`, sparse and canonical.
 
     Parameters
     ----------
     coefficients : mapping of sympy.Symbol to sympy.Expr
-        The coefficient of each :math:`\\partial/\\partial v`; zeros are dropped.
+        The coefficient of each :math:`\partial/\partial v`; zeros are dropped.
     name : str, optional
         A label for reports, e.g. ``"D_1"`` or ``"[D_1, d/dr]"``.
 

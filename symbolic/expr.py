@@ -137,7 +137,7 @@ _CONSTANT = ExpansionBound(0, 1, {}, frozenset())
 
 
 def _power_terms(terms: int, n: int) -> int:
-    """Most terms of :math:`(a_1 + \\dots + a_t)^n`: the monomials of degree ``n`` in ``t`` letters."""
+    r"""Most terms of :math:`(a_1 + \dots + a_t)^n`: the monomials of degree ``n`` in ``t`` letters."""
     if n == 0 or terms <= 1:
         return 1
     if terms >= _CAP:

@@ -1,18 +1,18 @@
-"""Second method: first-order Jacobian ranks at sampled unknowns.
+r"""Second method: first-order Jacobian ranks at sampled unknowns.
 
 At a generic catalog point :math:`p`, an invariant :math:`g(p) = f(u(p, c))`
-satisfies :math:`\\nabla_p g = J_p^T \\nabla f` and
-:math:`0 = \\partial g / \\partial c = J_c^T \\nabla f`, so
+satisfies :math:`\nabla_p g = J_p^T \nabla f` and
+:math:`0 = \partial g / \partial c = J_c^T \nabla f`, so
 
-.. math:: \\nabla_p g \\in V(c) = \\{ J_p^T l : J_c^T l = 0 \\}
+.. math:: \nabla_p g \in V(c) = \{ J_p^T l : J_c^T l = 0 \}
 
 for every value of the unknowns :math:`c` and every view.  The orthogonal
 complement of :math:`V(c)` is the projection on the catalog coordinates of
-:math:`\\ker [J_p \\mid J_c]`, which is spanned by the kernel templates
+:math:`\ker [J_p \mid J_c]`, which is spanned by the kernel templates
 evaluated at :math:`c`.  Stacking these projections over several sampled
 :math:`c` gives
 
-.. math:: n \\le 3d - \\operatorname{rank}\\bigl[\\pi_p \\ker J(p, c_1), \\dots, \\pi_p \\ker J(p, c_S)\\bigr].
+.. math:: n \le 3d - \operatorname{rank}\bigl[\pi_p \ker J(p, c_1), \dots, \pi_p \ker J(p, c_S)\bigr].
 
 The bound uses first derivatives only.  It can be weaker than the Lie
 closure (it sees the span of the kernels at finitely many :math:`c`, not

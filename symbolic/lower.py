@@ -1,12 +1,12 @@
-"""Certified lower bounds from explicit invariants.
+r"""Certified lower bounds from explicit invariants.
 
 A candidate is a catalog expression ``g(p)`` and, for every view, an
 expression ``f_v(m)`` in that view's measurements.  It is *proven*
 invariant when substituting the measurement model into ``f_v`` and
 subtracting ``g`` cancels to exactly zero for every view (sympy's
 :func:`~sympy.cancel` puts a rational function in a canonical reduced form,
-so a zero result is an identity in :math:`\\mathbb{Q}(p, c)`): then ``g``
-lies in :math:`K_2 \\cap \\bigcap_v K_1^{(v)}`.
+so a zero result is an identity in :math:`\mathbb{Q}(p, c)`): then ``g``
+lies in :math:`K_2 \cap \bigcap_v K_1^{(v)}`.
 
 The copies of the proven candidates over the points are algebraically
 independent when their Jacobian with respect to the catalog coordinates has

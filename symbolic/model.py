@@ -189,7 +189,7 @@ class OnePointModel:
         return self.coordinates + self.unknowns
 
     def n_variables(self, d: int) -> int:
-        """:math:`\\operatorname{trdeg}(L/\\mathbb{Q})` for ``d`` points (3d + 1 on the line)."""
+        r""":math:`\operatorname{trdeg}(L/\mathbb{Q})` for ``d`` points (3d + 1 on the line)."""
         return d * len(self.coordinates) + len(self.unknowns)
 
 
@@ -224,12 +224,12 @@ def _kernel_templates(view, v, n_views, coords) -> tuple[list[Template], "Redund
 
 @lru_cache(maxsize=64)
 def build_model(scenario: Scenario) -> OnePointModel:
-    """The generating templates of the scenario's kernel derivations.
+    r"""The generating templates of the scenario's kernel derivations.
 
     The generators are, in order: for each view, the local templates (a basis
-    of :math:`\\ker J_p`) and the global ones (one per unknown, or per
+    of :math:`\ker J_p`) and the global ones (one per unknown, or per
     admissible direction when the measurements are dependent); then
-    :math:`\\partial/\\partial c` for every unknown (:math:`\\mathrm{Der}_{K_2}`).
+    :math:`\partial/\partial c` for every unknown (:math:`\mathrm{Der}_{K_2}`).
     Each template is verified to kill its view's measurements exactly.  The
     model does not depend on the number of points, so it is cached per
     scenario (scenarios are frozen and hashable).

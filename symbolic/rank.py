@@ -1,11 +1,11 @@
-"""Exact ranks: at an explicit point modulo a recorded prime, and over the fraction field.
+r"""Exact ranks: at an explicit point modulo a recorded prime, and over the fraction field.
 
 Why evaluation at a point.  The rank of a matrix :math:`M(v)` of rational
 functions at one point :math:`a` (where no denominator vanishes) is at most
 its generic rank: a non-zero minor at :math:`a` is a minor that is not the
 zero rational function.  Reducing modulo a prime :math:`p` can only lose
 rank further (a minor non-zero mod :math:`p` is non-zero over
-:math:`\\mathbb{Z}_{(p)}`).  So the rank of :math:`M(a) \\bmod p`, computed
+:math:`\mathbb{Z}_{(p)}`).  So the rank of :math:`M(a) \bmod p`, computed
 exactly with python-flint's ``nmod_mat``, is a *certified lower bound* of the
 generic rank, whatever the point and the prime; a random point makes it equal
 to the generic rank with overwhelming probability (Schwartz-Zippel).  No
@@ -17,16 +17,16 @@ catalog point plus the rows of the shared unknowns; columns are either
 *local* (non-zero in one point's rows only) or *global*.  With
 :math:`W_i` a basis of the left null space of point :math:`i`'s local block,
 
-.. math:: \\operatorname{rank} = \\sum_i \\operatorname{rank}(L_i)
-          + \\operatorname{rank}\\begin{bmatrix} W_1 G_1 \\\\ \\vdots \\\\ W_d G_d \\\\ G_c \\end{bmatrix},
+.. math:: \operatorname{rank} = \sum_i \operatorname{rank}(L_i)
+          + \operatorname{rank}\begin{bmatrix} W_1 G_1 \\ \vdots \\ W_d G_d \\ G_c \end{bmatrix},
 
 which is exact (it is column reduction of the globals modulo the span of the
 locals) and costs :math:`O(d)` small products instead of one dense
-:math:`3d \\times 3d` elimination.  :func:`dense_rank` of the assembled
+:math:`3d \times 3d` elimination.  :func:`dense_rank` of the assembled
 matrix is kept as the cross-check.
 
 For small sizes :func:`symbolic_rank` computes the rank over the field
-:math:`\\mathbb{Q}(v_1, \\dots, v_N)` itself, with sympy's ``DomainMatrix``
+:math:`\mathbb{Q}(v_1, \dots, v_N)` itself, with sympy's ``DomainMatrix``
 (exact arithmetic in the fraction field, no heuristic zero tests).
 """
 
@@ -172,7 +172,7 @@ def block_rank(
 
 
 def symbolic_rank(columns: Sequence[Sequence[sympy.Expr]], gens: Sequence[sympy.Symbol]) -> int:
-    """Rank over the fraction field :math:`\\mathbb{Q}(\\text{gens})`, exactly.
+    r"""Rank over the fraction field :math:`\mathbb{Q}(\text{gens})`, exactly.
 
     Meant as a cross-check for small matrices; the cost grows quickly.
     """

@@ -1,11 +1,11 @@
-"""Scenarios: points, views (unknowns and measurements) and candidate invariants.
+r"""Scenarios: points, views (unknowns and measurements) and candidate invariants.
 
 A scenario says what one catalog point looks like (its coordinates), what
 each view measures of every point and which unknowns (observer or camera
 parameters, shared by all points of that view) the measurements depend on.
 The invariants of interest are the functions of the catalog that can be
 computed from the measurements of every view alone: the field
-:math:`K = K_2 \\cap \\bigcap_v K_1^{(v)}` of the paper's Eqs. 11-12 (one
+:math:`K = K_2 \cap \bigcap_v K_1^{(v)}` of the paper's Eqs. 11-12 (one
 :math:`K_1` per view for discrete viewpoints, Sec. III.C).
 
 Unknowns belong to their view: the same name in two views denotes two

@@ -1,18 +1,18 @@
-"""When do three viewpoints leave invariants?  The factored determinant of Sec. III.C.
+r"""When do three viewpoints leave invariants?  The factored determinant of Sec. III.C.
 
 For a camera of known attitude at :math:`q`, the derivation killing the
-point's image is :math:`D_i = (p_i - q) \\cdot \\nabla_{p_i}` (Eq. 21).  Three
+point's image is :math:`D_i = (p_i - q) \cdot \nabla_{p_i}` (Eq. 21).  Three
 viewpoints :math:`q, q', q''` give three such derivations on each point; they
-span all of :math:`\\partial/\\partial x_i, \\partial/\\partial y_i,
-\\partial/\\partial z_i` (so no invariant survives) exactly where
+span all of :math:`\partial/\partial x_i, \partial/\partial y_i,
+\partial/\partial z_i` (so no invariant survives) exactly where
 
-.. math:: \\Delta = \\det [\\, p - q,\\; p - q',\\; p - q'' \\,] \\ne 0 .
+.. math:: \Delta = \det [\, p - q,\; p - q',\; p - q'' \,] \ne 0 .
 
-:math:`\\Delta` is affine in :math:`p`:
-:math:`\\Delta = (p - q) \\cdot \\bigl((q' - q) \\times (q'' - q)\\bigr)`,
+:math:`\Delta` is affine in :math:`p`:
+:math:`\Delta = (p - q) \cdot \bigl((q' - q) \times (q'' - q)\bigr)`,
 six times the signed volume of the tetrahedron :math:`p, q, q', q''`.  It
 vanishes identically in :math:`p` if and only if
-:math:`(q' - q) \\times (q'' - q) = 0`, i.e. the three viewpoints are
+:math:`(q' - q) \times (q'' - q) = 0`, i.e. the three viewpoints are
 colinear; otherwise it vanishes only for points in their common plane.
 """
 
@@ -25,10 +25,10 @@ __all__ = ["ViewpointDeterminant", "viewpoint_determinant"]
 
 @dataclass(frozen=True)
 class ViewpointDeterminant:
-    """The per-point determinant of the three derivations, and its factorisation.
+    r"""The per-point determinant of the three derivations, and its factorisation.
 
-    ``normal`` is :math:`(q' - q) \\times (q'' - q)`; ``identity_holds`` records
-    that :math:`\\Delta - (p - q) \\cdot \\text{normal}` expanded to exactly 0.
+    ``normal`` is :math:`(q' - q) \times (q'' - q)`; ``identity_holds`` records
+    that :math:`\Delta - (p - q) \cdot \text{normal}` expanded to exactly 0.
     """
 
     determinant: sympy.Expr
@@ -45,13 +45,13 @@ class ViewpointDeterminant:
 
 
 def viewpoint_determinant(q=None, q1=None, q2=None, point=None) -> ViewpointDeterminant:
-    """The determinant of :math:`D_i, D_i', D_i''` (Eq. 21) for three viewpoints.
+    r"""The determinant of :math:`D_i, D_i', D_i''` (Eq. 21) for three viewpoints.
 
     Parameters
     ----------
     q, q1, q2 : sequences of 3 sympy expressions, optional
-        The viewpoints; symbolic :math:`(\\alpha, \\beta, \\gamma)`,
-        :math:`(\\alpha', \\beta', \\gamma')`, :math:`(\\alpha'', \\beta'', \\gamma'')`
+        The viewpoints; symbolic :math:`(\alpha, \beta, \gamma)`,
+        :math:`(\alpha', \beta', \gamma')`, :math:`(\alpha'', \beta'', \gamma'')`
         by default, as in the paper.
     point : three sympy symbols, optional
         The point's coordinates, default ``x, y, z``.
