@@ -1,47 +1,8 @@
 r"""Claim 1 (Eqs. 17-20): the Lie algebra of D_1..D_d and d/dr has rank 2d + 1, so n <= d.
 
-The argument for every d at once, and the code that checks each piece.
-
-Let :math:`L = \mathbb{Q}(x_1, y_1, z_1, \dots, x_d, y_d, z_d, r)` (Eq. 10),
-so :math:`\operatorname{trdeg}(L/\mathbb{Q}) = N = 3d + 1`.  The invariant
-field :math:`K` is killed by :math:`D_1, \dots, D_d` (Eq. 17) and by
-:math:`\partial_r`, hence by the Lie algebra :math:`\mathfrak g` they generate
-and by its :math:`L`-span :math:`V`.  Then
-:math:`\dim_L V \le \dim \mathrm{Der}_K(L) = \operatorname{trdeg}(L/K)`
-(Eq. 16) and :math:`n \le N - \dim_L V` (Eqs. 15, 20).
-
-1. *Locality* (:func:`locality_check`).  :math:`D_i` is the copy at point
-   :math:`i` of one derivation :math:`D = x\partial_x + y\partial_y +
-   (z - r)\partial_z` of :math:`\mathbb{Q}(x, y, z, r)`: its coefficients
-   involve :math:`x_i, y_i, z_i, r` only and it differentiates in
-   :math:`x_i, y_i, z_i` only.  Renaming a point's coordinates is a field
-   isomorphism that commutes with brackets, so an identity checked once with
-   the generic point symbols holds at every point, for every :math:`d`.
-2. *Containment* (:func:`containment_checks`).  :math:`[D, \partial_r] =
-   \partial_z` and :math:`D - (z - r)\partial_z = X := x\partial_x +
-   y\partial_y`, so :math:`V` contains the :math:`2d + 1` derivations of
-   Eq. 18.
-3. *Closure* (:func:`closure_checks`).  Derivations at two different points
-   commute (checked with two generic points), and the brackets at one point
-   of :math:`D, \partial_z, X, \partial_r` lie in the :math:`L`-span of
-   :math:`\partial_z, X, \partial_r` (checked by rank).  Because
-   :math:`[fA, gB] = fg[A, B] + fA(g)B - gB(f)A`, the span of Eq. 18 is then
-   closed under brackets; it contains the generators, so it is :math:`V`.
-4. *Rank* (:func:`rank_checks`).  Order the rows by point
-   (:math:`x_i, y_i, z_i`) and then :math:`r`, the columns by point
-   (:math:`\partial_{z_i}, X_i`) and then :math:`\partial_r`.  By locality
-   the :math:`(3d + 1) \times (2d + 1)` matrix of Eq. 18 is block diagonal:
-   :math:`d` copies of the :math:`3 \times 2` block :math:`B` of
-   :math:`(\partial_z, X)` on :math:`(x, y, z)`, and the block :math:`[1]`
-   of :math:`\partial_r`.  A block-diagonal rank is the sum of the block
-   ranks and :math:`B` has rank 2 over :math:`\mathbb{Q}(x, y, z)`, so
-   :math:`\dim_L V = 2d + 1` and :math:`n \le (3d + 1) - (2d + 1) = d` for
-   every :math:`d \ge 1` (Eqs. 19-20).
-5. *The engine's closure* (:func:`engine_span_check`).
-   :mod:`viewinv.symbolic` also uses the second derivation of the image's
-   kernel, :math:`E_r`; it equals :math:`\partial_r - \sum_i X_i/(z_i - r)`
-   (checked at the generic point), inside :math:`V`, so the engine's closure
-   rank is :math:`2d + 1` as well.
+The argument for every d at once is written once, in :data:`ARGUMENT` (the
+text the certificate prints); *The argument* below shows it with the function
+that checks each step.
 
 Independently of the argument, :func:`instance_table` recomputes everything
 for each :math:`d = 1, \dots, D`: the brackets at every point, the dense rank
@@ -51,6 +12,7 @@ modulo :math:`p` is a lower bound of the generic rank; equal to the number of
 columns :math:`2d + 1`, it is the generic rank.
 """
 
+import textwrap
 import time
 
 import sympy
@@ -446,3 +408,31 @@ def lie_algebra_certificate(
         tables=(table,),
         argument=ARGUMENT,
     )
+
+
+def _argument_steps(argument: tuple[str, ...], checkers: tuple[str, ...]) -> str:
+    """Render the certificate's argument as numbered docstring steps naming their checkers."""
+    intro, *steps = argument
+    lines = ["The argument", "------------", "", *textwrap.wrap(intro, 76), ""]
+    for k, (step, checker) in enumerate(zip(steps, checkers, strict=True), 1):
+        label, text = step.split(": ", 1)
+        item = f"{k}. *{label}* (:func:`{checker}`).  {text[0].upper()}{text[1:]}"
+        lines += [*textwrap.wrap(item, 76, subsequent_indent="   ", break_on_hyphens=False), ""]
+    return "\n".join(lines)
+
+
+# The argument is written once, in ARGUMENT; the module docstring shows it too.
+__doc__ = (
+    (__doc__ or "")
+    + "\n"
+    + _argument_steps(
+        ARGUMENT,
+        (
+            "locality_check",
+            "containment_checks",
+            "closure_checks",
+            "rank_checks",
+            "engine_span_check",
+        ),
+    )
+)

@@ -26,10 +26,11 @@ from viewinv.errors import ScenarioError, TooLargeError
 from .closure import Closure, lie_closure
 from .jacobian import JacobianBound, jacobian_bound
 from .lower import LowerBound, lower_bound
-from .model import GLOBAL, LOCAL, OnePointModel, build_model, point_symbol
+from .model import GLOBAL, OnePointModel, build_model, point_symbol
 from .rank import PRIME, dense_rank
 from .scenario import LIMITS, Scenario
 from .search import DEFAULT_MAX_DEGREE, DEFAULT_MAX_POINTS, SearchResult, search_invariants
+from .viewpoints import view_determinant
 
 __all__ = ["METHOD", "InvariantCount", "RedundancyNote", "count_invariants", "recheck_rank"]
 
@@ -173,23 +174,6 @@ class InvariantCount:
                 "unknowns": list(c.point.unknowns),
             }
         return out
-
-
-def view_determinant(model: OnePointModel) -> sympy.Expr | None:
-    """The factored per-point determinant of the views' derivations (Sec. III.C, Eq. 21).
-
-    Defined when every view leaves exactly one local derivation and there are
-    as many views as coordinates (three views of a 3-D point): the
-    derivations then span the point's tangent space exactly where this
-    determinant is non-zero.  It is identically 0 when they never do (e.g.
-    colinear viewpoints); otherwise its zero set is where the rank drops.
-    """
-    n = len(model.coordinates)
-    locals_ = [t for t in model.generators if t.kind == LOCAL]
-    if len(model.scenario.views) != n or len(locals_) != n:
-        return None
-    rows = [t.derivation.column(model.coordinates) for t in locals_]
-    return sympy.factor(sympy.Matrix(rows).det(method="berkowitz"))
 
 
 def _prime_text(p: int) -> str:

@@ -14,13 +14,19 @@ six times the signed volume of the tetrahedron :math:`p, q, q', q''`.  It
 vanishes identically in :math:`p` if and only if
 :math:`(q' - q) \times (q'' - q) = 0`, i.e. the three viewpoints are
 colinear; otherwise it vanishes only for points in their common plane.
+
+:func:`view_determinant` is the same kind of determinant for the views of a
+scenario's one-point model (whatever its derivations), as reported by
+:func:`viewinv.symbolic.count.count_invariants`.
 """
 
 from dataclasses import dataclass
 
 import sympy
 
-__all__ = ["ViewpointDeterminant", "viewpoint_determinant"]
+from .model import LOCAL, OnePointModel
+
+__all__ = ["ViewpointDeterminant", "view_determinant", "viewpoint_determinant"]
 
 
 @dataclass(frozen=True)
@@ -85,3 +91,20 @@ def viewpoint_determinant(q=None, q1=None, q2=None, point=None) -> ViewpointDete
         point=(x, y, z),
         viewpoints=tuple(tuple(sympy.sympify(c) for c in v) for v in (q, q1, q2)),
     )
+
+
+def view_determinant(model: OnePointModel) -> sympy.Expr | None:
+    """The factored per-point determinant of the views' derivations (Sec. III.C, Eq. 21).
+
+    Defined when every view leaves exactly one local derivation and there are
+    as many views as coordinates (three views of a 3-D point): the
+    derivations then span the point's tangent space exactly where this
+    determinant is non-zero.  It is identically 0 when they never do (e.g.
+    colinear viewpoints); otherwise its zero set is where the rank drops.
+    """
+    n = len(model.coordinates)
+    locals_ = [t for t in model.generators if t.kind == LOCAL]
+    if len(model.scenario.views) != n or len(locals_) != n:
+        return None
+    rows = [t.derivation.column(model.coordinates) for t in locals_]
+    return sympy.factor(sympy.Matrix(rows).det(method="berkowitz"))

@@ -246,3 +246,14 @@ def test_doctests(module):
     result = doctest.testmod(importlib.import_module(module))
     assert result.attempted > 0
     assert result.failed == 0
+
+
+def test_claim1_docstring_shows_the_certificate_argument_with_its_checkers():
+    module = importlib.import_module("viewinv.proofs.claim_lie_algebra")
+    doc = " ".join(module.__doc__.split())
+    for paragraph in module.ARGUMENT:
+        body = paragraph.split(": ", 1)[-1]
+        assert body[1:] in doc
+    for checker in ("locality_check", "containment_checks", "closure_checks", "rank_checks"):
+        assert f":func:`{checker}`" in doc and callable(getattr(module, checker))
+    assert tuple(lie_algebra_certificate(1).argument) == module.ARGUMENT
