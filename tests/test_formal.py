@@ -1,7 +1,6 @@
 """The Coq proofs: the source scanner and the Print Assumptions audit (no coqc needed),
 and, when ``coqc`` is on PATH, the same check as ``viewinv verify --formal`` in CI."""
 
-import doctest
 import json
 import shutil
 from pathlib import Path
@@ -9,7 +8,6 @@ from pathlib import Path
 import pytest
 
 from viewinv.cli import main
-from viewinv.proofs import formal
 from viewinv.proofs.formal import (
     ALLOWED_AXIOMS,
     COQ_DIR,
@@ -148,11 +146,6 @@ def test_verify_formal_without_coqc_says_how_to_install(monkeypatch, capsys, tmp
     out, err = capsys.readouterr()
     assert out == ""
     assert err.count("\n") == 1 and "apt-get install coq" in err and "coqc" in err
-
-
-def test_formal_doctests():
-    failures, tried = doctest.testmod(formal)
-    assert tried > 0 and failures == 0
 
 
 # -- with coqc: the same check as CI --------------------------------------

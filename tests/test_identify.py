@@ -1,7 +1,6 @@
 """Identify-and-locate recovers the truth on simulated scenes."""
 
 import dataclasses
-import doctest
 import functools
 
 import numpy as np
@@ -361,11 +360,6 @@ def test_catalog_points_must_be_a_table():
         ViewinvError, match=r"catalog points must have shape \(N, 3\), got shape \(3,\)"
     ):
         prepare_catalog([1.0, 2.0, 3.0])
-
-
-def test_docstring_examples():
-    result = doctest.testmod(identify_module, optionflags=doctest.ELLIPSIS)
-    assert result.attempted > 0 and result.failed == 0
 
 
 # --- the whole pipeline never fails on a finite input (issue 10) --------------------------

@@ -1,6 +1,5 @@
 """The circular index: every implementation returns exactly what brute force returns."""
 
-import doctest
 import functools
 
 import numpy as np
@@ -379,8 +378,3 @@ def test_overlapping_pieces_are_merged_without_duplicates(impl):
         got = idx._assemble(*idx._runs(*pieces))
         assert got.indices.tolist() == index_module._scan(values, a, b, c).tolist()
     assert got.indices.tolist() == [1, 0]
-
-
-def test_docstring_examples():
-    result = doctest.testmod(index_module, optionflags=doctest.ELLIPSIS)
-    assert result.attempted > 0 and result.failed == 0

@@ -1,31 +1,7 @@
-"""The numeric core stays pure numpy, and its docstring examples hold."""
+"""The numeric core stays pure numpy (its docstring examples run in test_doctests.py)."""
 
-import doctest
 import subprocess
 import sys
-
-import pytest
-
-import viewinv.numeric._validate
-import viewinv.numeric.camera
-import viewinv.numeric.invariant
-import viewinv.numeric.line
-import viewinv.numeric.position
-
-MODULES = [
-    viewinv.numeric._validate,
-    viewinv.numeric.camera,
-    viewinv.numeric.invariant,
-    viewinv.numeric.line,
-    viewinv.numeric.position,
-]
-
-
-@pytest.mark.parametrize("module", MODULES, ids=lambda m: m.__name__)
-def test_docstring_examples(module):
-    result = doctest.testmod(module, optionflags=doctest.ELLIPSIS)
-    assert result.attempted > 0
-    assert result.failed == 0
 
 
 def test_numeric_core_imports_neither_scipy_nor_matplotlib_nor_sympy():

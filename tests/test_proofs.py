@@ -1,7 +1,6 @@
 """Every claim of viewinv.proofs passes, and every claim fails when fed a wrong input."""
 
 import dataclasses
-import doctest
 import gc
 import importlib
 import weakref
@@ -229,23 +228,6 @@ def test_template_evaluator_cache_keeps_its_templates_alive():
     del template
     gc.collect()
     assert ref() is not None
-
-
-@pytest.mark.parametrize(
-    "module",
-    [
-        "viewinv.proofs.exact",
-        "viewinv.proofs.claim_lie_algebra",
-        "viewinv.proofs.claim_catalog_angle",
-        "viewinv.proofs.claim_independence",
-        "viewinv.proofs.claim_dlt",
-        "viewinv.commands.verify",
-    ],
-)
-def test_doctests(module):
-    result = doctest.testmod(importlib.import_module(module))
-    assert result.attempted > 0
-    assert result.failed == 0
 
 
 def test_claim1_docstring_shows_the_certificate_argument_with_its_checkers():
