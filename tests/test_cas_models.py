@@ -87,14 +87,13 @@ def angle_candidate(K):
         return (u.dot(v)) ** 2 / (u.dot(u) * v.dot(v))
 
     catalog = cos2(sympy.Matrix(slots[0]), sympy.Matrix(slots[1]))
-    return Candidate("angle between two lines of sight", 2, catalog, (cos2(*rays),), "chain")
+    return Candidate("angle between two lines of sight", 2, catalog, (cos2(*rays),), (1, 2))
 
 
 def test_a_cas_expanded_camera_model_is_counted_with_its_formula(tmp_path):
-    # The projected conic above has 5 coordinates and 8 unknowns; the present kernel
-    # (sympy fraction-field solves) does not finish it in minutes, so the count is shown on
-    # a smaller CAS-size model whose invariants are known: 2d - 3 angles between lines of
-    # sight (Christian & Crassidis 2021, ref. 10 of the paper).
+    # The projected conic above has 5 coordinates and 8 unknowns; the kernel does not finish
+    # it in minutes, so the certified count is shown on a CAS-size model whose invariants are
+    # known: 2d - 3 angles between lines of sight (Christian & Crassidis 2021, ref. 10).
     K, texts = calibrated_camera_model()
     assert all(250 < syntax_nodes(t) < 450 for t in texts)
     scenario = load_scenario(
@@ -123,3 +122,37 @@ def test_a_progress_line_is_shown_on_a_terminal_only(monkeypatch, capsys, tmp_pa
     monkeypatch.undo()
     assert main(["count", "line", "-d", "2"]) == 0
     assert capsys.readouterr().err == ""
+
+
+def conic_seen_along_a_line():
+    """A crater rim on the ground seen by a camera of known attitude moving along a line.
+
+    The paper's setting with conics for points: the camera centre is ``c0 + r w`` (unknown
+    ``r``), its attitude a fixed Cayley rotation and its calibration known, so the plane
+    homography ``H = K [R_1, R_2, -R c]`` is affine in ``r``; the image conic
+    ``adj(H)^T Q adj(H)``, expanded, gives five measurements of about 355 syntax nodes.
+    """
+    coords = sympy.symbols("A B C D E")
+    a, b, c, d, e = coords
+    r = sympy.Symbol("r")
+    R = cayley_rotation(sympy.Rational(1, 3), sympy.Rational(2, 7), sympy.Rational(-1, 5))
+    K = sympy.Matrix([[800, 0, 320], [0, 800, 240], [0, 0, 1]])
+    centre = sympy.Matrix([1, -4, 5]) + r * sympy.Matrix([2, 1, -1])
+    H = K * sympy.Matrix.hstack(R[:, 0], R[:, 1], -R * centre)
+    Q = sympy.Matrix([[a, b / 2, d / 2], [b / 2, c, e / 2], [d / 2, e / 2, -1]])
+    image = (H.adjugate().T * Q * H.adjugate()).applyfunc(sympy.expand)
+    numerators = [image[0, 0], 2 * image[0, 1], image[1, 1], 2 * image[0, 2], 2 * image[1, 2]]
+    denominator = sympy.expand(-image[2, 2])
+    return [str(s) for s in coords], [f"({n})/({denominator})" for n in numerators]
+
+
+def test_a_cas_expanded_conic_on_a_line_is_counted(tmp_path):
+    coords, texts = conic_seen_along_a_line()
+    assert all(300 < syntax_nodes(t) < 450 for t in texts)
+    scenario = load_scenario(write_scenario(tmp_path / "crater.toml", coords, ["r"], texts))
+    for d in (1, 2):
+        result = count_invariants(scenario, d, search=False)
+        # 5 conic coefficients per crater, one unknown position along the line: 5d - 1 at
+        # most, and the first-order cross-check agrees.
+        assert (result.upper_bound, result.jacobian.value) == (5 * d - 1, 5 * d - 1)
+        assert result.lower_bound is None and not result.certified
