@@ -250,6 +250,7 @@ def count_invariants(
             seed=seed,
             prime=prime,
             progress=progress,
+            reserved=frozenset(c.name for c in scenario.candidates),
         )
         if found.invariants:
             lower = lower_bound(

@@ -24,6 +24,8 @@ from functools import lru_cache
 import flint
 import sympy
 
+from viewinv.errors import ScenarioError
+
 from .closure import EvaluationPoint
 from .flintfield import flint_context, to_flint
 from .model import OnePointModel
@@ -147,8 +149,14 @@ def _proofs(candidate: Candidate, views, coordinates) -> tuple[InvarianceProof, 
             to_slot = {c: slot_symbol(c, s) for c in coordinates}
             for j, m in enumerate(view.measurements):
                 measured_at[measurement_symbol(j + 1, s)] = to_flint(m.xreplace(to_slot), ctx, gens)
-        substituted = to_flint(f, ctx, gens, values=measured_at)
-        residual = substituted - to_flint(candidate.catalog, ctx, gens)
+        try:
+            substituted = to_flint(f, ctx, gens, values=measured_at)
+            residual = substituted - to_flint(candidate.catalog, ctx, gens)
+        except ZeroDivisionError:
+            # A denominator is identically zero (on the model, or in the catalog form): the
+            # candidate is not a function there, so it is not proven; nan marks the residual.
+            proofs.append(InvarianceProof(candidate.name, v + 1, sympy.nan, sympy.nan))
+            continue
         proofs.append(
             InvarianceProof(
                 candidate.name,
@@ -322,7 +330,10 @@ def lower_bound(
             continue
         break
     else:
-        raise EvaluationError(f"no point without a vanishing denominator in {_MAX_TRIES} draws")
+        raise ScenarioError(
+            f"the candidates' Jacobian has a denominator vanishing mod {prime} at {_MAX_TRIES} "
+            "drawn points (a coefficient divisible by the prime?); no lower bound can be computed"
+        )
     return LowerBound(
         len(copies),
         tuple(proofs),

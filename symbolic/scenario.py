@@ -242,6 +242,18 @@ def load_scenario(path: str | Path, *, progress: Callable[[str], None] | None = 
     return scenario_from_dict(data, where, default_name=path.stem, progress=progress)
 
 
+#: Names the candidate syntax gives a meaning: measurements (m1, m1_2) and point suffixes (x_2).
+_RESERVED = re.compile(r"^(m[0-9]+(_[0-9]+)?|.*_[0-9]+)$")
+
+
+def _check_not_reserved(name: str, here: str) -> None:
+    if _RESERVED.match(name):
+        raise ScenarioError(
+            f"{here}: {name!r} is reserved: m1, m2, ... name measurements and a suffix _k names "
+            "point k in candidates (x_2); choose another name"
+        )
+
+
 def _identifiers(value, where: str, field_name: str, *, allow_empty: bool) -> list[str]:
     if not isinstance(value, list) or not all(isinstance(v, str) for v in value):
         raise ScenarioError(f"{where}: {field_name} must be a list of names, got {value!r}")
@@ -253,6 +265,7 @@ def _identifiers(value, where: str, field_name: str, *, allow_empty: bool) -> li
                 f"{where}: {field_name}: {v!r} is not a valid name (letters, digits, _; "
                 "starting with a letter)"
             )
+        _check_not_reserved(v, f"{where}: {field_name}")
     dup = sorted({v for v in value if value.count(v) > 1})
     if dup:
         raise ScenarioError(f"{where}: {field_name}: repeated name(s) {dup}")
@@ -280,6 +293,7 @@ def _constants(raw, where: str) -> dict[str, sympy.Rational]:
         here = f"{where}: constants.{name}"
         if not _IDENT.match(name) or keyword.iskeyword(name):
             raise ScenarioError(f"{here}: {name!r} is not a valid name")
+        _check_not_reserved(name, here)
         if isinstance(value, bool):
             raise ScenarioError(f"{here}: expected a number, got {value!r}")
         if isinstance(value, int):
@@ -477,6 +491,12 @@ def scenario_from_dict(
         for i, raw in enumerate(_list_of_tables(data.get("invariant", []), where, "invariant"))
     )
     _check_limit(len(candidates), "invariants", where, "invariants")
+    names = [c.name for c in candidates]
+    repeated = sorted({n for n in names if names.count(n) > 1})
+    if repeated:
+        raise ScenarioError(
+            f"{where}: [[invariant]] names must differ (they label the copies), repeated: {repeated}"
+        )
     return Scenario(name, coords, tuple(views), candidates, points, where, description)
 
 
@@ -576,7 +596,10 @@ def _candidate(
         (f"measured (view {v + 1})", t) for v, t in enumerate(measured_raw)
     ]
     usable, refused = _usable(definitions, set(coords), _CATALOG_CONTEXT)
-    # Catalog definitions are per point, like coordinates: u, or u_1, u_2 in a multi-point candidate.
+    # Definitions of numbers act as constants; the others are per point, like coordinates:
+    # u, or u_1, u_2 in a multi-point candidate.
+    constants = {**constants, **{n: e for n, e in usable.items() if not e.free_symbols}}
+    usable = {n: e for n, e in usable.items() if e.free_symbols}
     per_point = [*coord_names, *usable]
     labels = _candidate_names(
         texts, per_point, constants, LIMITS["points"] if points is None else points, here

@@ -294,7 +294,7 @@ class _Sampler:
     def __init__(self, model: OnePointModel, k: int, seed: int):
         self.model = model
         self.k = k
-        self.rng = np.random.default_rng(seed)
+        self.rng = np.random.default_rng(seed % 2**63)  # numpy seeds are non-negative
         coords = model.coordinates
         self.compiled = [
             [CompiledRational.compile(m, coords + view.unknowns) for m in view.measurements]
@@ -370,8 +370,12 @@ def _pair_values(sampler, v, w, exps_v, exps_w, count, p):
     return _monomial_values(a, exps_v, p), _monomial_values(b, exps_w, p)
 
 
-def _classes_mod(model, k, exps_all, degree, p, seed) -> _Classes | None:
-    """The classes of measured forms with invariant ratios, modulo ``p``."""
+def _classes_mod(model, k, exps_all, degree, total, p, seed) -> _Classes | None:
+    """The classes of measured forms with invariant ratios, modulo ``p``.
+
+    ``exps_all`` are view 1's monomials; with several views, view 2's are made
+    for its own number of measurements.
+    """
     views = model.scenario.views
     sampler = _Sampler(model, k, seed)
     normal = _normal_monomials(sampler, 0, exps_all, p)
@@ -379,8 +383,11 @@ def _classes_mod(model, k, exps_all, degree, p, seed) -> _Classes | None:
     n = len(normal)
     two_views = len(views) > 1
     if two_views:
-        normal_w = _normal_monomials(sampler, 1, exps_all, p)
-        exps_w = exps_all[normal_w]
+        exps_all_w = np.array(
+            _monomials(k, len(views[1].measurements), degree, total), dtype=np.int64
+        )
+        normal_w = _normal_monomials(sampler, 1, exps_all_w, p)
+        exps_w = exps_all_w[normal_w]
         n_unknowns = n * len(normal_w)
     else:
         exps_w = exps
@@ -413,7 +420,7 @@ def _classes_mod(model, k, exps_all, degree, p, seed) -> _Classes | None:
         if cols.shape[0] == 2:
             bases.append(cols[0])
     # U = the sum of the column spaces: that of three random combinations, generically.
-    rng = np.random.default_rng(seed)
+    rng = np.random.default_rng(seed % 2**63)
     weights = rng.integers(0, p, size=(3, mats.shape[0]), dtype=np.int64)
     combos = _matmul(weights, mats.reshape(mats.shape[0], -1) % p, p).reshape(3, *mats.shape[1:])
     span_u = _span(np.concatenate([c.T for c in combos]) % p, p)
@@ -675,7 +682,7 @@ def _propose_uncached(model, k, degree, max_degree, seed) -> tuple[list[Candidat
     exps_all = np.array(_monomials(k, n_meas, degree, total), dtype=np.int64)
     results = []
     for p in SEARCH_PRIMES:
-        r = _classes_mod(model, k, exps_all, degree, p, seed)
+        r = _classes_mod(model, k, exps_all, degree, total, p, seed)
         if r is None:
             return [], 0, f"more than {MAX_UNKNOWNS} unknowns"
         results.append(r)
@@ -722,6 +729,7 @@ def search_invariants(
     seed: int = 0,
     prime: int = PRIME,
     progress: Callable[[str], None] | None = None,
+    reserved: frozenset[str] = frozenset(),
 ) -> SearchResult:
     """Find ``target`` independent invariants of ``d`` points, proven exactly.
 
@@ -743,6 +751,9 @@ def search_invariants(
         Modulus of the certified Jacobian rank.
     progress : callable, optional
         Called with a short text before each ansatz.
+    reserved : frozenset of str
+        Names already taken (the scenario's candidates); the invariants found
+        are named I1, I2, ... skipping them.
 
     Examples
     --------
@@ -816,13 +827,26 @@ def search_invariants(
     used = set() if lower is None else {c.candidate for c in lower.copies}
     kept = tuple(c for c in found if c.name in used)
     # Renumber the kept invariants 1, 2, ... in order.
-    renamed = {c.name: f"I{t + 1}" for t, c in enumerate(kept)}
+    free_names = (f"I{n}" for n in itertools.count(1) if f"I{n}" not in reserved)
+    renamed = {c.name: next(free_names) for c in kept}
     kept = tuple(
         Candidate(renamed[c.name], c.arity, c.catalog, c.measured, c.labels, c.origin) for c in kept
     )
     if kept:
         lower = lower_bound(model, d, candidates=kept, target=target, seed=seed + 1, prime=prime)
     reached = lower is not None and lower.value >= target
+    if not reached and len(model.scenario.views) > 2:
+        limit = "; ".join(
+            filter(
+                None,
+                [
+                    limit,
+                    "with three or more views the search proposes what views 1 and 2 share and "
+                    "keeps what the other views also measure, so invariants needing other "
+                    "combinations can be missed (the order of the views matters)",
+                ],
+            )
+        )
     return SearchResult(
         kept, lower, target, reached, tuple(steps), time.perf_counter() - start, limit
     )

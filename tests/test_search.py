@@ -14,6 +14,7 @@ from hypothesis import strategies as st
 from test_candidates import EXAMPLE_COUNTS
 
 from viewinv.cli import main
+from viewinv.errors import ViewinvError
 from viewinv.symbolic.count import count_invariants
 from viewinv.symbolic.invariants import find_invariants
 from viewinv.symbolic.presets import PRESETS, get_preset
@@ -237,3 +238,86 @@ def test_on_random_rational_models_the_search_is_proven_and_never_exceeds_the_bo
         for cand in result.search.invariants:
             check_exactly_with_fractions(scenario, cand, rng)
         assert result.search.reached == (found >= result.upper_bound)
+
+
+# Regressions from an independent review: inputs of the documented shape that once ended in a
+# traceback or in misleading text.
+LINE_VIEW = {"unknowns": ["r"], "measurements": ["x/(z - r)", "y/(z - r)"]}
+
+
+def line_scenario(**extra):
+    data = {"coordinates": ["x", "y", "z"], "points": 3, "view": [LINE_VIEW], **extra}
+    return scenario_from_dict(data, "review.toml")
+
+
+def test_views_with_different_numbers_of_measurements_are_searched():
+    first = {"unknowns": ["r"], "measurements": ["x/(z - r)", "y/(z - r)", "x*y/(z - r)**2"]}
+    scenario = scenario_from_dict(
+        {"coordinates": ["x", "y", "z"], "view": [first, LINE_VIEW]}, "two.toml"
+    )
+    for views in (scenario.views, scenario.views[::-1]):
+        result = count_invariants(dataclasses.replace(scenario, views=views), 3)
+        assert result.count == 3 and result.certified
+
+
+def test_a_negative_seed_is_fine(capsys):
+    assert main(["invariants", "line", "-d", "2", "--seed", "-500", "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["certified"] is True
+
+
+@pytest.mark.parametrize(
+    ("catalog", "measured"),
+    [
+        ("x/y", "m1/(m3 - m1 - m2)"),  # zero on the model: m3 = m1 + m2
+        ("x/y + 1/((x + y)**2 - x**2 - 2*x*y - y**2)", "m1/m2"),  # zero once expanded
+    ],
+)
+def test_a_candidate_with_an_identically_zero_denominator_is_rejected(catalog, measured):
+    view = {"unknowns": ["r"], "measurements": ["x/(z - r)", "y/(z - r)", "(x + y)/(z - r)"]}
+    scenario = scenario_from_dict(
+        {
+            "coordinates": ["x", "y", "z"],
+            "view": [view],
+            "invariant": [{"catalog": catalog, "measured": measured}],
+        },
+        "review.toml",
+    )
+    result = count_invariants(scenario, 3, search=False)
+    assert result.lower.rejected == ("invariant 1",) and result.lower_bound == 0
+
+
+def test_repeated_candidate_names_and_reserved_names_are_refused():
+    same = {"name": "same", "catalog": "x/y", "measured": "m1/m2"}
+    with pytest.raises(ViewinvError, match="names must differ"):
+        line_scenario(invariant=[same, same])
+    for field in ("coordinates", "constants"):
+        data = {"coordinates": ["x", "y", "z"], "view": [LINE_VIEW]}
+        if field == "coordinates":
+            data["coordinates"] = ["x", "x_1", "z"]
+        else:
+            data["constants"] = {"m1": 2}
+        with pytest.raises(ViewinvError, match="is reserved"):
+            scenario_from_dict(data, "reserved.toml")
+
+
+def test_search_names_skip_the_file_candidates_names():
+    scenario = line_scenario(
+        invariant=[{"name": "I1", "catalog": "x/z", "measured": "m1/m2 * 0 + m1"}]
+    )
+    result = count_invariants(scenario, 2)
+    assert [c.name for c in result.search.invariants] == ["I2"]
+    assert result.certified
+
+
+def test_a_number_valued_definition_is_a_constant_in_a_multi_point_candidate():
+    scenario = scenario_from_dict(
+        {
+            "coordinates": ["x", "y", "z"],
+            "definitions": {"k": "2", "u": "x/y"},
+            "view": [LINE_VIEW],
+            "invariant": [{"catalog": "k*u_2", "measured": "k*m1_2/m2_2"}],
+        },
+        "defs.toml",
+    )
+    assert scenario.candidates[0].arity == 1
+    assert count_invariants(scenario, 3, search=False).certified

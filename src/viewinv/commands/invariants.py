@@ -74,6 +74,11 @@ def run(args) -> int:
             lines.append(f"copies        {name} on {' '.join(tuples)}")
     elif c.upper_bound == 0:
         lines.append("invariants    none: the upper bound is 0")
+    if scenario.candidates:
+        lines.append(
+            f"note          the file's {len(scenario.candidates)} [[invariant]] candidate(s) are "
+            "not used here (the search starts from nothing); viewinv count uses them"
+        )
     if c.search is not None and not c.search.reached:
         why = f" ({c.search.limit})" if c.search.limit else ""
         lines.append(
