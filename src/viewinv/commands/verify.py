@@ -17,9 +17,11 @@ import sys
 import time
 
 from viewinv import __version__
-from viewinv.errors import TooLargeError, ViewinvError
+from viewinv.errors import TooLargeError
 from viewinv.proofs import CLAIMS, DEFAULT_MAX_POINTS, MAX_POINTS_LIMIT, Run, run_all
 from viewinv.proofs.formal import FormalRun, find_coqc, run_formal
+
+from ._terminal import positive_int
 
 __all__ = [
     "EXIT_FAILED",
@@ -47,12 +49,7 @@ def parse_max_points(text: str) -> int:
     >>> parse_max_points("7")
     7
     """
-    try:
-        value = int(text)
-    except (TypeError, ValueError):
-        raise ViewinvError(f"--max-points must be a positive integer, got {text!r}") from None
-    if value < 1:
-        raise ViewinvError(f"--max-points must be a positive integer, got {text!r}")
+    value = positive_int(text, "--max-points")
     if value > MAX_POINTS_LIMIT:
         raise TooLargeError(f"--max-points {value} is more than the limit {MAX_POINTS_LIMIT}")
     return value
