@@ -15,24 +15,13 @@ import dataclasses
 import time
 from dataclasses import dataclass
 
-import sympy
-
 from .count import InvariantCount, count_invariants
 from .scenario import Candidate, Scenario
-from .search import DEFAULT_MAX_DEGREE, DEFAULT_MAX_POINTS
+from .search import DEFAULT_MAX_DEGREE, DEFAULT_MAX_POINTS, rational_degree
 
 __all__ = ["FoundInvariants", "find_invariants"]
 
 METHOD = "degree-bounded ansatz in the measurements, exact proof, Jacobian rank"
-
-
-def _degree(expr: sympy.Expr) -> int:
-    """Total degree of a rational function: the larger of numerator's and denominator's."""
-    num, den = sympy.fraction(sympy.cancel(sympy.together(expr)))
-    gens = sorted(expr.free_symbols, key=str)
-    if not gens:
-        return 0
-    return max(sympy.Poly(num, *gens).total_degree(), sympy.Poly(den, *gens).total_degree())
 
 
 @dataclass(frozen=True)
@@ -64,7 +53,7 @@ class FoundInvariants:
                     "points": list(cand.labels),
                     "catalog": catalog,
                     "measured": measured,
-                    "degree": _degree(cand.catalog),
+                    "degree": rational_degree(cand.catalog),
                 }
             )
         return out

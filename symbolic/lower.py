@@ -86,17 +86,21 @@ class LowerBound:
     capped: tuple[str, ...] = ()
     candidates: tuple[Candidate, ...] = ()
 
+    def copies_per_candidate(self) -> list[tuple[str, int, str]]:
+        """``(name, number of kept copies, origin)`` per candidate with a copy, in order."""
+        per: dict[str, int] = {}
+        for c in self.copies:
+            per[c.candidate] = per.get(c.candidate, 0) + 1
+        origin = {c.name: c.origin for c in self.candidates}
+        return [(name, n, origin.get(name, "file")) for name, n in per.items()]
+
     def describe(self) -> str:
         """Where the bound comes from, in one phrase."""
         if not self.copies:
             text = f"no independent copies of {len(self.accepted)} proven invariant(s)"
         else:
-            per = {}
-            for c in self.copies:
-                per[c.candidate] = per.get(c.candidate, 0) + 1
-            origin = {c.name: c.origin for c in self.candidates}
             parts = ", ".join(
-                f"{n} of {name!r} ({origin.get(name, 'file')})" for name, n in per.items()
+                f"{n} of {name!r} ({origin})" for name, n, origin in self.copies_per_candidate()
             )
             text = (
                 f"Jacobian rank of {len(self.copies)} copies of proven invariants ({parts}), "

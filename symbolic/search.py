@@ -67,6 +67,7 @@ __all__ = [
     "SEARCH_PRIMES",
     "SearchResult",
     "SearchStep",
+    "rational_degree",
     "search_invariants",
 ]
 
@@ -190,10 +191,6 @@ def _matmul(a: np.ndarray, b: np.ndarray, p: int) -> np.ndarray:
 
 def _span(vectors: np.ndarray, p: int) -> np.ndarray:
     return _rref(vectors, p)[0]
-
-
-def _inv(values: np.ndarray, p: int) -> np.ndarray:
-    return np.array([pow(int(v), -1, p) for v in values], dtype=np.int64)
 
 
 def _reconstruct(residue: int, modulus: int) -> Fraction | None:
@@ -448,8 +445,8 @@ def _classes_of(sampler, bases, span_u, exps, p) -> list[np.ndarray]:
         b0v = _matmul(ub, coords, p)
         if not (a0.all() and b0v.all()):
             continue
-        ra = ua * _inv(a0, p)[:, None] % p
-        rb = ub * _inv(b0v, p)[:, None] % p
+        ra = ua * _inverse(a0, p)[:, None] % p
+        rb = ub * _inverse(b0v, p)[:, None] % p
         alpha = _nullspace((ra - rb) % p, p)
         if alpha.shape[0] >= 2:
             classes.append(_span(_matmul(alpha, span_u, p), p))
@@ -647,8 +644,9 @@ def _measured_in_view(model, k, v, catalog, max_degree, seed) -> sympy.Expr | No
     return None
 
 
-def _degree(expr: sympy.Expr) -> int:
-    num, den = sympy.fraction(sympy.cancel(expr))
+def rational_degree(expr: sympy.Expr) -> int:
+    """Total degree of a rational function: the larger of its numerator's and denominator's."""
+    num, den = sympy.fraction(sympy.cancel(sympy.together(expr)))
     gens = sorted(expr.free_symbols, key=str)
     if not gens:
         return 0
@@ -706,7 +704,7 @@ def _propose_uncached(model, k, degree, max_degree, seed) -> tuple[list[Candidat
                 out.append((catalog, tuple(forms)))
     cands = []
     seen = set()
-    for catalog, forms in sorted(out, key=lambda cf: (_degree(cf[0]), len(str(cf[0])))):
+    for catalog, forms in sorted(out, key=lambda cf: (rational_degree(cf[0]), len(str(cf[0])))):
         if catalog in seen or -catalog in seen:
             continue
         seen.add(catalog)

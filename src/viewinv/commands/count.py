@@ -71,11 +71,9 @@ def lower_text(result) -> str:
         return "none (no candidate invariants" + (
             ", none found by the search)" if searched else ")"
         )
-    per: dict[str, int] = {}
-    for c in result.lower.copies:
-        per[c.candidate] = per.get(c.candidate, 0) + 1
-    origin = {c.name: c.origin for c in result.lower.candidates}
-    parts = ", ".join(f"{n} x {name} ({origin[name]})" for name, n in per.items())
+    parts = ", ".join(
+        f"{n} x {name} ({origin})" for name, n, origin in result.lower.copies_per_candidate()
+    )
     return f"{result.lower_bound}" + (f"   = copies of {parts}" if parts else "")
 
 
