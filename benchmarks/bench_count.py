@@ -32,10 +32,10 @@ import os
 import platform
 import subprocess
 import sys
-import time
 
 import numpy
 import sympy
+from _common import viewinv_json
 
 NAIVE = r"""
 import sys, time, json
@@ -125,15 +125,7 @@ def many_unknowns() -> None:
 
 
 def _count(preset: str, d: int) -> tuple[float, float, dict]:
-    start = time.perf_counter()
-    out = subprocess.run(
-        [sys.executable, "-m", "viewinv", "count", preset, "--points", str(d), "--json"],
-        check=True,
-        capture_output=True,
-        text=True,
-    ).stdout
-    wall = time.perf_counter() - start
-    data = json.loads(out)
+    data, wall = viewinv_json("count", preset, "--points", str(d))
     return data["seconds"], wall, data
 
 

@@ -10,13 +10,9 @@ whole-process wall time, the count and whether it is certified.
 """
 
 import argparse
-import json
-import subprocess
-import sys
-import time
 from pathlib import Path
 
-from _common import machine
+from _common import machine, viewinv_json
 
 from viewinv.symbolic.presets import PRESETS
 
@@ -24,16 +20,8 @@ ROOT = Path(__file__).resolve().parent.parent
 
 
 def run(target: str, d: int) -> dict:
-    start = time.perf_counter()
-    out = subprocess.run(
-        [sys.executable, "-m", "viewinv", "invariants", target, "--points", str(d), "--json"],
-        check=True,
-        capture_output=True,
-        text=True,
-        cwd=ROOT,
-    ).stdout
-    data = json.loads(out)
-    data["wall"] = time.perf_counter() - start
+    data, wall = viewinv_json("invariants", target, "--points", str(d), cwd=ROOT)
+    data["wall"] = wall
     return data
 
 
