@@ -37,9 +37,9 @@ import time
 import numpy as np
 from _common import machine
 
+from viewinv.applications.scenes import perturb_bearings, random_unit_vectors
 from viewinv.errors import ViewinvError
 from viewinv.numeric import DEFAULT_MAX_FALSE_MATCH, Line, identify_and_locate
-from viewinv.numeric.scenes import perturb_bearings, random_unit_vectors
 
 OFF_SIGMAS = 6.0
 """A fix farther than this many reported sigmas from the truth is wrong."""

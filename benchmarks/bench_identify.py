@@ -46,6 +46,7 @@ import time
 import numpy as np
 from _common import machine
 
+from viewinv.applications.scenes import perturb_bearings, random_unit_vectors
 from viewinv.numeric import (
     GATE_SIGMAS,
     TWO_PI,
@@ -58,7 +59,6 @@ from viewinv.numeric import (
     prepare_catalog,
     refine_position,
 )
-from viewinv.numeric.scenes import perturb_bearings, random_unit_vectors
 
 N_REAL, N_SPURIOUS = 16, 4
 

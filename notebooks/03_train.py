@@ -33,9 +33,10 @@ import os
 import matplotlib.pyplot as plt
 import numpy as np
 
+from viewinv.applications.scenes import train_beacons, train_scene
+from viewinv.applications.scoring import score_identification
 from viewinv.numeric import catalog2invariant, position_crb
 from viewinv.numeric.identify import identify_and_locate, prepare_catalog
-from viewinv.numeric.scenes import score_identification, train_beacons, train_scene
 
 FAST = os.environ.get("VIEWINV_FAST") == "1"
 N_POSITIONS = 6 if FAST else 25

@@ -27,9 +27,10 @@ import os
 import matplotlib.pyplot as plt
 import numpy as np
 
+from viewinv.applications.scenes import runway_scene
+from viewinv.applications.scoring import score_identification
 from viewinv.numeric import catalog2invariant, dlt_position, position_crb
 from viewinv.numeric.identify import identify_and_locate, invariant_windows, prepare_catalog
-from viewinv.numeric.scenes import runway_scene, score_identification
 
 FAST = os.environ.get("VIEWINV_FAST") == "1"
 N_FRAMES = 12 if FAST else 120

@@ -28,16 +28,16 @@ import os
 import matplotlib.pyplot as plt
 import numpy as np
 
-from viewinv.hipparcos import load_star_catalog, read_hip2
-from viewinv.numeric import position_crb
-from viewinv.numeric.identify import identify_and_locate, invariant_windows, prepare_catalog
-from viewinv.numeric.scenes import (
+from viewinv.applications.hipparcos import load_star_catalog, read_hip2
+from viewinv.applications.scenes import (
     AU_PER_PARSEC,
     VOYAGER1_RADEC,
     interstellar_scene,
-    score_identification,
 )
-from viewinv.numeric.stars import DEFAULT_MIN_PARALLAX_SNR
+from viewinv.applications.scoring import score_identification
+from viewinv.applications.stars import DEFAULT_MIN_PARALLAX_SNR
+from viewinv.numeric import position_crb
+from viewinv.numeric.identify import identify_and_locate, invariant_windows, prepare_catalog
 
 FAST = os.environ.get("VIEWINV_FAST") == "1"
 CUTS = [4.0, 6.0, 8.0, None] if FAST else [3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0, None]

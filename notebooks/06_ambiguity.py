@@ -38,9 +38,9 @@ import os
 import matplotlib.pyplot as plt
 import numpy as np
 
+from viewinv.applications.scenes import perturb_bearings
 from viewinv.numeric import Z_AXIS, bearing2invariant, catalog2invariant, invariant_sigma
 from viewinv.numeric.index import CircularIndex
-from viewinv.numeric.scenes import perturb_bearings
 
 FAST = os.environ.get("VIEWINV_FAST") == "1"
 SIZES = np.unique(np.logspace(1, 4 if FAST else 5, 7 if FAST else 13).astype(int))

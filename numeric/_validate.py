@@ -12,20 +12,29 @@ Messages state the condition, the offending row and the value seen, e.g.
 ``"bearings[3] must be finite, got [nan, 1, 2]"``.
 """
 
+import math
+from numbers import Integral, Real
+
 import numpy as np
 
-from viewinv.errors import ViewinvError
+from viewinv.errors import TooLargeError, ViewinvError
 
 __all__ = [
     "EPS",
+    "as_integer",
     "as_matrix3",
     "as_positive",
+    "as_probability",
+    "as_real",
     "as_vectors",
     "as_weights",
     "coerce_real",
     "coerce_vectors",
     "first_bad_row",
     "format_vector",
+    "integer_problem",
+    "probability_problem",
+    "real_problem",
     "row_label",
 ]
 
@@ -184,3 +193,123 @@ def _as_sign_checked(a, name: str, shape: tuple[int, ...], *, allow_zero: bool) 
         what = "non-negative" if allow_zero else "positive"
         raise ViewinvError(f"{name} must be finite and {what}, got {_entry(name, i)} = {x[i]:g}")
     return x
+
+
+# --------------------------------------------------------------------------- scalars
+#
+# Each check is a pure ``*_problem`` function, returning what is wrong with a
+# value ("must be a positive integer, got 0") or None, and an ``as_*``
+# function raising it with the argument's name.  The command line's argument
+# types (viewinv.commands._args) reuse the ``*_problem`` functions, so a
+# condition and its wording are written once.
+
+
+def integer_problem(value, *, minimum: int | None = None, maximum: int | None = None) -> str | None:
+    """What is wrong with ``value`` as an integer in ``[minimum, maximum]``, or None.
+
+    Booleans are not integers here.
+
+    Examples
+    --------
+    >>> integer_problem(0, minimum=1)
+    'must be a positive integer, got 0'
+    >>> integer_problem(1, minimum=2)
+    'must be an integer >= 2, got 1'
+    >>> integer_problem(500, minimum=1, maximum=400)
+    '500 is more than the limit 400'
+    >>> integer_problem(3, minimum=1) is None
+    True
+    """
+    kind = "a positive integer" if minimum == 1 else "an integer"
+    if minimum is not None and minimum != 1:
+        kind += f" >= {minimum}"
+    if isinstance(value, bool) or not isinstance(value, Integral):
+        return f"must be {kind}, got {value!r}"
+    if minimum is not None and value < minimum:
+        return f"must be {kind}, got {value!r}"
+    if maximum is not None and value > maximum:
+        return f"{value!r} is more than the limit {maximum}"
+    return None
+
+
+def as_integer(value, name: str, *, minimum: int | None = None, maximum: int | None = None) -> int:
+    """``value`` as an int in ``[minimum, maximum]``; :class:`~viewinv.errors.TooLargeError` above.
+
+    Examples
+    --------
+    >>> as_integer(3, "n_poles", minimum=2)
+    3
+    >>> as_integer(1, "n_poles", minimum=2)
+    Traceback (most recent call last):
+    ...
+    viewinv.errors.ViewinvError: n_poles must be an integer >= 2, got 1
+    """
+    problem = integer_problem(value, minimum=minimum, maximum=maximum)
+    if problem is None:
+        return int(value)
+    if problem.startswith("must"):
+        raise ViewinvError(f"{name} {problem}")
+    raise TooLargeError(f"{name} {problem}")
+
+
+def real_problem(value, *, positive: bool = False) -> str | None:
+    """What is wrong with ``value`` as a finite real number (``> 0`` with ``positive``), or None.
+
+    Strings and booleans are not numbers here (a command line parses its text first).
+
+    Examples
+    --------
+    >>> real_problem(float("nan"))
+    'must be finite, got nan'
+    >>> real_problem(0.0, positive=True)
+    'must be finite and positive, got 0.0'
+    >>> real_problem("1")
+    "must be a number, got '1'"
+    """
+    if isinstance(value, bool) or not isinstance(value, Real):
+        return f"must be a number, got {value!r}"
+    v = float(value)
+    if not math.isfinite(v) or (positive and not v > 0):
+        return f"must be {'finite and positive' if positive else 'finite'}, got {value!r}"
+    return None
+
+
+def as_real(value, name: str, *, positive: bool = False) -> float:
+    """``value`` as a finite float (``> 0`` with ``positive``), or a ViewinvError naming it.
+
+    Examples
+    --------
+    >>> as_real(2, "sigma", positive=True)
+    2.0
+    >>> as_real(-1.0, "sigma", positive=True)
+    Traceback (most recent call last):
+    ...
+    viewinv.errors.ViewinvError: sigma must be finite and positive, got -1.0
+    """
+    problem = real_problem(value, positive=positive)
+    if problem is not None:
+        raise ViewinvError(f"{name} {problem}")
+    return float(value)
+
+
+def probability_problem(value) -> str | None:
+    """What is wrong with ``value`` as a probability in (0, 1], or None.
+
+    Examples
+    --------
+    >>> probability_problem(0.0)
+    'must be a probability in (0, 1], got 0.0'
+    >>> probability_problem(1e-3) is None
+    True
+    """
+    if real_problem(value) is not None or not 0 < float(value) <= 1:
+        return f"must be a probability in (0, 1], got {value!r}"
+    return None
+
+
+def as_probability(value, name: str) -> float:
+    """``value`` as a probability in (0, 1], or a ViewinvError naming it."""
+    problem = probability_problem(value)
+    if problem is not None:
+        raise ViewinvError(f"{name} {problem}")
+    return float(value)

@@ -28,15 +28,11 @@ from .claim_bearing_angle import bearing_angle_certificate
 from .claim_catalog_angle import catalog_angle_certificate
 from .claim_dlt import dlt_certificate
 from .claim_independence import independence_certificate
-from .claim_lie_algebra import (
-    DEFAULT_MAX_POINTS,
-    MAX_POINTS_LIMIT,
-    lie_algebra_certificate,
-    validate_max_points,
-)
+from .claim_lie_algebra import lie_algebra_certificate
 from .claim_literature import literature_certificate
 from .claim_nonlinear_paths import nonlinear_paths_certificate
 from .claim_viewpoints import viewpoints_certificate
+from .settings import DEFAULT_MAX_POINTS, MAX_POINTS_LIMIT, validate_max_points
 
 __all__ = [
     "CLAIMS",

@@ -36,8 +36,8 @@ from collections.abc import Callable
 import sympy
 
 from .certificate import Certificate, Check, illustrate
-from .claim_lie_algebra import DEFAULT_MAX_POINTS, validate_max_points
 from .exact import identity_check, vector_identity_check
+from .settings import DEFAULT_MAX_POINTS, validate_max_points
 
 __all__ = [
     "EXPLICIT_POINTS",

@@ -32,8 +32,8 @@ from viewinv.symbolic.scenario import scenario_from_dict
 
 from .certificate import Certificate, Check, Table
 from .claim_catalog_angle import eq24_tan_theta
-from .claim_lie_algebra import DEFAULT_MAX_POINTS, validate_max_points
 from .exact import identity_check, rank_check
+from .settings import DEFAULT_MAX_POINTS, validate_max_points
 
 __all__ = ["eq26_image_formula", "independence_certificate", "jacobian_rank"]
 

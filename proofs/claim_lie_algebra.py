@@ -17,7 +17,6 @@ import time
 
 import sympy
 
-from viewinv.errors import TooLargeError, ViewinvError
 from viewinv.symbolic.count import count_invariants, recheck_rank
 from viewinv.symbolic.derivation import Derivation, d_by
 from viewinv.symbolic.model import build_model, point_symbol
@@ -26,10 +25,9 @@ from viewinv.symbolic.rank import dense_rank, symbolic_rank
 
 from .certificate import Certificate, Check, Table
 from .exact import derivation_check, identity_check, rank_check, value_check
+from .settings import DEFAULT_MAX_POINTS, validate_max_points
 
 __all__ = [
-    "DEFAULT_MAX_POINTS",
-    "MAX_POINTS_LIMIT",
     "closure_checks",
     "containment_checks",
     "engine_span_check",
@@ -39,13 +37,7 @@ __all__ = [
     "locality_check",
     "point_copy",
     "rank_checks",
-    "validate_max_points",
 ]
-
-#: Default largest number of points checked one by one (the issue asks for at least 50).
-DEFAULT_MAX_POINTS = 50
-#: Largest accepted ``max_points``; each d is a full Lie closure, so the cost grows with d^2.
-MAX_POINTS_LIMIT = 400
 
 x, y, z, r = sympy.symbols("x y z r")
 POINT = (x, y, z)
@@ -62,17 +54,6 @@ METHOD = (
     "independently, for each d = 1..D the brackets, the dense rank of Eq. 18 and the engine's "
     "Lie closure are computed at an explicit point modulo 2^61 - 1."
 )
-
-
-def validate_max_points(max_points) -> int:
-    """``max_points`` as a positive int, or a :class:`~viewinv.errors.ViewinvError` saying why not."""
-    if isinstance(max_points, bool) or not isinstance(max_points, int):
-        raise ViewinvError(f"max_points must be a positive integer, got {max_points!r}")
-    if max_points < 1:
-        raise ViewinvError(f"max_points must be a positive integer, got {max_points!r}")
-    if max_points > MAX_POINTS_LIMIT:
-        raise TooLargeError(f"max_points {max_points} is more than the limit {MAX_POINTS_LIMIT}")
-    return max_points
 
 
 def eq17_derivation() -> Derivation:

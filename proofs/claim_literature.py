@@ -21,7 +21,7 @@ from viewinv.symbolic.count import count_invariants, recheck_rank
 from viewinv.symbolic.presets import PRESETS, get_preset
 
 from .certificate import Certificate, Check, Table
-from .claim_lie_algebra import DEFAULT_MAX_POINTS, validate_max_points
+from .settings import DEFAULT_MAX_POINTS, validate_max_points
 
 __all__ = ["ENGINE_POINTS", "LITERATURE", "literature_certificate"]
 

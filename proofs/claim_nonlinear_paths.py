@@ -28,8 +28,8 @@ from viewinv.symbolic.count import count_invariants, recheck_rank
 from viewinv.symbolic.scenario import scenario_from_dict
 
 from .certificate import Certificate, Check, Table
-from .claim_lie_algebra import DEFAULT_MAX_POINTS, validate_max_points
 from .exact import residual
+from .settings import DEFAULT_MAX_POINTS, validate_max_points
 
 __all__ = [
     "CLOCKING",

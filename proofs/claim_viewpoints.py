@@ -39,8 +39,8 @@ from viewinv.symbolic.rank import symbolic_rank
 from viewinv.symbolic.viewpoints import viewpoint_determinant
 
 from .certificate import Certificate, Check, Table
-from .claim_lie_algebra import DEFAULT_MAX_POINTS, validate_max_points
 from .exact import field_name, identity_check, vector_identity_check
+from .settings import DEFAULT_MAX_POINTS, validate_max_points
 
 __all__ = ["ENGINE_POINTS", "colinear_viewpoints", "generic_viewpoints", "viewpoints_certificate"]
 

@@ -6,8 +6,8 @@ import sys
 import numpy as np
 import pytest
 
+from viewinv.applications.demos import format_table, run_interstellar, run_runway, run_train
 from viewinv.cli import main
-from viewinv.demos import format_table, run_interstellar, run_runway, run_train
 
 FIX_SIGMAS = 5.0  # a located fix must be within this many of its own sigma of the truth
 LIGHT_SPACING = 60.0  # m, runway_scene's default edge-light spacing

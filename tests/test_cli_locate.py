@@ -5,10 +5,10 @@ import json
 import numpy as np
 import pytest
 
+from viewinv.applications.io_csv import read_catalog_csv, read_observations_csv
+from viewinv.applications.scenes import perturb_bearings, random_unit_vectors
 from viewinv.cli import main
-from viewinv.io_csv import read_catalog_csv, read_observations_csv
 from viewinv.numeric import Line
-from viewinv.numeric.scenes import perturb_bearings, random_unit_vectors
 
 TRUE_POSITION = 37.25
 SIGMA = 1e-5

@@ -25,7 +25,8 @@ WITH_EXAMPLES = {
     for name in (
         "commands.verify",
         *(f"numeric.{m}" for m in ("_validate", "camera", "identify", "index", "invariant")),
-        *(f"numeric.{m}" for m in ("line", "position", "scenes", "stars")),
+        *(f"numeric.{m}" for m in ("line", "position")),
+        *(f"applications.{m}" for m in ("scenes", "scoring", "stars")),
         *(f"proofs.{m}" for m in ("exact", "formal", "claim_lie_algebra", "claim_dlt")),
         *(f"proofs.{m}" for m in ("claim_catalog_angle", "claim_independence")),
         *(f"symbolic.{m}" for m in ("expr", "derivation", "count", "viewpoints")),

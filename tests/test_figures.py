@@ -5,7 +5,7 @@ from pathlib import Path
 
 import pytest
 
-from viewinv.demos import DEMOS
+from viewinv.applications.demos import DEMOS
 
 ROOT = Path(__file__).resolve().parents[1]
 FIGURES = ROOT / "docs" / "figures"

@@ -9,9 +9,14 @@ import os
 import numpy as np
 import pytest
 
+from viewinv.applications.hipparcos import (
+    HIP2_FIELDS,
+    HIP2_RECORD_LENGTH,
+    load_star_catalog,
+    read_hip2,
+)
+from viewinv.applications.stars import DROP_REASONS
 from viewinv.errors import InputFileError
-from viewinv.hipparcos import HIP2_FIELDS, HIP2_RECORD_LENGTH, load_star_catalog, read_hip2
-from viewinv.numeric.stars import DROP_REASONS
 
 HIP2_STARS = 117_955  # the number of records of I/311 hip2.dat
 

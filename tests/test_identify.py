@@ -8,6 +8,12 @@ import pytest
 from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
+from viewinv.applications.scenes import (
+    perturb_bearings,
+    random_unit_vectors,
+    runway_scene,
+    train_scene,
+)
 from viewinv.errors import ViewinvError
 from viewinv.numeric import (
     INDEX_KINDS,
@@ -19,7 +25,6 @@ from viewinv.numeric import (
     prepare_catalog,
 )
 from viewinv.numeric import identify as identify_module
-from viewinv.numeric.scenes import perturb_bearings, random_unit_vectors, runway_scene, train_scene
 
 #: Position error allowed, in reported standard deviations (plus rounding).
 POSITION_SIGMAS = 6.0

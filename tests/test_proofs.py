@@ -14,13 +14,14 @@ from viewinv.proofs.claim_bearing_angle import bearing_angle_certificate
 from viewinv.proofs.claim_catalog_angle import catalog_angle_certificate
 from viewinv.proofs.claim_dlt import dlt_certificate, eq35_terms
 from viewinv.proofs.claim_independence import independence_certificate
-from viewinv.proofs.claim_lie_algebra import lie_algebra_certificate, validate_max_points
+from viewinv.proofs.claim_lie_algebra import lie_algebra_certificate
 from viewinv.proofs.claim_literature import literature_certificate
 from viewinv.proofs.claim_nonlinear_paths import nonlinear_paths_certificate
 from viewinv.proofs.claim_viewpoints import viewpoints_certificate
 from viewinv.proofs.document import render_markdown, render_tex
 from viewinv.proofs.exact import identity_check, rank_check, residual
 from viewinv.proofs.notation import prose2markdown
+from viewinv.proofs.settings import validate_max_points
 from viewinv.symbolic.closure import EvaluationPoint, TemplateEvaluator
 from viewinv.symbolic.derivation import Derivation
 from viewinv.symbolic.model import build_model

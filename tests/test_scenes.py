@@ -6,9 +6,7 @@ import sys
 import numpy as np
 import pytest
 
-from viewinv.errors import ViewinvError
-from viewinv.numeric import angle_difference, bearing2invariant, catalog2invariant
-from viewinv.numeric.scenes import (
+from viewinv.applications.scenes import (
     AU_PER_PARSEC,
     interstellar_scene,
     perturb_bearings,
@@ -18,7 +16,9 @@ from viewinv.numeric.scenes import (
     train_beacons,
     train_scene,
 )
-from viewinv.numeric.stars import StarTable, select_stars
+from viewinv.applications.stars import StarTable, select_stars
+from viewinv.errors import ViewinvError
+from viewinv.numeric import angle_difference, bearing2invariant, catalog2invariant
 
 atol_angle = 1e-12  # rad: rounding of a clocking angle of metre-scale points
 TINY_SIGMA = 1e-15  # rad: a "noise-free" sensor
@@ -162,7 +162,7 @@ def test_bad_arguments(call, message):
 def test_numeric_core_imports_without_matplotlib():
     code = (
         "import sys; sys.modules['matplotlib'] = None\n"
-        "import viewinv.numeric.scenes, viewinv.numeric.stars, viewinv.hipparcos\n"
+        "import viewinv.applications.scenes, viewinv.applications.stars, viewinv.applications.hipparcos\n"
         "assert 'matplotlib.pyplot' not in sys.modules\n"
     )
     subprocess.run([sys.executable, "-c", code], check=True)

@@ -3,14 +3,14 @@
 import numpy as np
 import pytest
 
-from viewinv.errors import ViewinvError
-from viewinv.numeric.stars import (
+from viewinv.applications.stars import (
     DROP_REASONS,
     StarTable,
     parallax2position,
     radec2unit,
     select_stars,
 )
+from viewinv.errors import ViewinvError
 
 atol_pc = 1e-12  # parsecs; far below any catalogue's precision
 

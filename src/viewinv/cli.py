@@ -19,7 +19,7 @@ import sys
 from viewinv import __version__, commands
 from viewinv.errors import ViewinvError
 
-__all__ = ["build_parser", "main"]
+__all__ = ["OneLineParser", "build_parser", "main"]
 
 EXIT_BAD_INPUT = 2
 
@@ -36,8 +36,19 @@ def _command_modules():
     }
 
 
+class OneLineParser(argparse.ArgumentParser):
+    """An argument parser whose errors are one line, like every other viewinv error.
+
+    ``viewinv count: error: argument --points: must be a positive integer,
+    got '0'`` and exit status 2; ``--help`` still prints the usage.
+    """
+
+    def error(self, message: str):
+        self.exit(EXIT_BAD_INPUT, f"{self.prog}: error: {message}\n")
+
+
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
+    parser = OneLineParser(
         prog="viewinv",
         description="Machine-checked view invariants for an observer on a line "
         "(McKee, Derksen, Christian, JGCD 2022).",

@@ -1,7 +1,7 @@
 """``viewinv locate --catalog CATALOG.csv --observations OBS.csv ...``: identify and locate.
 
 Reads a catalog (columns ``id,x,y,z``) and one frame of bearings (columns
-``bx,by,bz``, world frame, any positive scale) with :mod:`viewinv.io_csv`
+``bx,by,bz``, world frame, any positive scale) with :mod:`viewinv.applications.io_csv`
 (columns found by name in any order, other columns ignored), matches the
 bearings to catalog points by their clocking-angle invariants and finds the
 observer's position along the line
@@ -30,8 +30,8 @@ import sys
 
 import numpy as np
 
+from viewinv.applications.io_csv import read_catalog_csv, read_observations_csv
 from viewinv.errors import ViewinvError
-from viewinv.io_csv import read_catalog_csv, read_observations_csv
 from viewinv.numeric import (
     DEFAULT_BEARING_SIGMA,
     DEFAULT_MAX_FALSE_MATCH,

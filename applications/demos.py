@@ -1,6 +1,6 @@
 """The paper's three applications (Sec. VI), end to end: simulate, identify, locate, report.
 
-Each ``run_*`` function simulates one scene (:mod:`viewinv.numeric.scenes`),
+Each ``run_*`` function simulates one scene (:mod:`viewinv.applications.scenes`),
 identifies its bearings and locates the observer
 (:func:`~viewinv.numeric.identify.identify_and_locate`), and returns a
 :class:`DemoRun` with the truth, the estimate, its sigma and the Cramer-Rao
@@ -26,8 +26,18 @@ from pathlib import Path
 
 import numpy as np
 
+from viewinv.applications.hipparcos import load_star_catalog
+from viewinv.applications.scenes import (
+    AU_PER_PARSEC,
+    VOYAGER1_RADEC,
+    Scene,
+    interstellar_scene,
+    runway_scene,
+    train_scene,
+)
+from viewinv.applications.scoring import IdentificationScore, score_identification
+from viewinv.applications.stars import DROP_REASONS, StarCatalog
 from viewinv.errors import ViewinvError
-from viewinv.hipparcos import load_star_catalog
 from viewinv.numeric.identify import (
     Catalog,
     Identification,
@@ -36,17 +46,6 @@ from viewinv.numeric.identify import (
     prepare_catalog,
 )
 from viewinv.numeric.position import position_crb
-from viewinv.numeric.scenes import (
-    AU_PER_PARSEC,
-    VOYAGER1_RADEC,
-    IdentificationScore,
-    Scene,
-    interstellar_scene,
-    runway_scene,
-    score_identification,
-    train_scene,
-)
-from viewinv.numeric.stars import DROP_REASONS, StarCatalog
 
 __all__ = [
     "DEMOS",

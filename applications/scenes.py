@@ -15,7 +15,7 @@ that an identification can be scored.
   two lines parallel to the runway and therefore share two clocking angles,
   and a few beacons off those planes (:func:`runway_beacons`).
 * :func:`interstellar_scene` (Sec. VI.C, Fig. 6): real stars
-  (:class:`~viewinv.numeric.stars.StarCatalog`) seen from a probe on a straight
+  (:class:`~viewinv.applications.stars.StarCatalog`) seen from a probe on a straight
   line out of the solar system.
 
 Noise model, shared with :mod:`viewinv.numeric.position`: a true unit
@@ -34,16 +34,15 @@ from dataclasses import dataclass
 import numpy as np
 
 from viewinv.errors import ViewinvError
+from viewinv.numeric._validate import as_vectors, coerce_real
+from viewinv.numeric.invariant import catalog2invariant
+from viewinv.numeric.line import Line, orthonormal_basis
 
-from ._validate import as_vectors, coerce_real
-from .invariant import catalog2invariant
-from .line import Line, orthonormal_basis
 from .stars import StarCatalog, radec2unit
 
 __all__ = [
     "AU_PER_PARSEC",
     "VOYAGER1_RADEC",
-    "IdentificationScore",
     "Scene",
     "interstellar_scene",
     "perturb_bearings",
@@ -51,7 +50,6 @@ __all__ = [
     "runway_beacons",
     "runway_lights",
     "runway_scene",
-    "score_identification",
     "train_beacons",
     "train_scene",
 ]
@@ -123,85 +121,6 @@ class Scene:
     def invariants(self) -> np.ndarray:
         """Clocking angles of the catalog points about the line (Eq. 24), radians, shape (N,)."""
         return catalog2invariant(self.catalog, self.line)
-
-
-@dataclass(frozen=True)
-class IdentificationScore:
-    """An identification of a scene's bearings, scored against the truth.
-
-    Attributes
-    ----------
-    bearings, real, spurious : int
-        Bearings in the scene, of them real detections and spurious ones.
-    matched, correct, wrong : int
-        Bearings matched to one catalog point; of them to the right one and
-        to a wrong one (a spurious detection matched to anything is wrong).
-    ambiguous, ambiguous_with_truth : int
-        Bearings left with several candidates; of them, those whose
-        candidates include the right point.
-    unmatched, spurious_rejected : int
-        Bearings matched to nothing; of the spurious detections, those
-        left unmatched.
-    """
-
-    bearings: int
-    real: int
-    spurious: int
-    matched: int
-    correct: int
-    wrong: int
-    ambiguous: int
-    ambiguous_with_truth: int
-    unmatched: int
-    spurious_rejected: int
-
-
-def score_identification(scene: "Scene", identification) -> IdentificationScore:
-    """Score an identification of ``scene.bearings`` against ``scene.truth``.
-
-    Parameters
-    ----------
-    scene : Scene
-    identification
-        Anything with the attributes of
-        :class:`~viewinv.numeric.identify.Identification`: ``observations``
-        and ``catalog_index`` (matched bearings and their catalog rows),
-        ``ambiguous`` (bearing to candidate rows) and ``unmatched``.
-
-    Returns
-    -------
-    IdentificationScore
-
-    Examples
-    --------
-    >>> import types
-    >>> sc = train_scene(position=300.0, seed=1)
-    >>> real = np.flatnonzero(sc.truth >= 0)
-    >>> perfect = types.SimpleNamespace(observations=real, catalog_index=sc.truth[real],
-    ...     ambiguous={}, unmatched=np.flatnonzero(sc.truth < 0))
-    >>> score = score_identification(sc, perfect)
-    >>> score.correct == score.real, score.wrong, score.spurious_rejected
-    (True, 0, 2)
-    """
-    truth = scene.truth
-    obs = np.asarray(identification.observations, dtype=np.intp)
-    rows = np.asarray(identification.catalog_index, dtype=np.intp)
-    correct = int(np.sum(truth[obs] == rows)) if obs.size else 0
-    ambiguous = dict(identification.ambiguous)
-    with_truth = sum(1 for o, cands in ambiguous.items() if truth[o] in cands)
-    unmatched = np.asarray(identification.unmatched, dtype=np.intp)
-    return IdentificationScore(
-        bearings=int(truth.size),
-        real=int(np.sum(truth >= 0)),
-        spurious=int(np.sum(truth < 0)),
-        matched=int(obs.size),
-        correct=correct,
-        wrong=int(obs.size) - correct,
-        ambiguous=len(ambiguous),
-        ambiguous_with_truth=int(with_truth),
-        unmatched=int(unmatched.size),
-        spurious_rejected=int(np.sum(truth[unmatched] < 0)) if unmatched.size else 0,
-    )
 
 
 def random_unit_vectors(n: int, rng: np.random.Generator) -> np.ndarray:
@@ -700,7 +619,7 @@ def interstellar_scene(
     Parameters
     ----------
     stars : StarCatalog
-        Catalog stars (:func:`viewinv.hipparcos.load_star_catalog`), parsecs.
+        Catalog stars (:func:`viewinv.applications.hipparcos.load_star_catalog`), parsecs.
     direction : (float, float) or array_like, shape (3,)
         Right ascension and declination of the trajectory (radians), or an
         ICRS direction vector; default :data:`VOYAGER1_RADEC`.

@@ -23,7 +23,7 @@ anywhere along its line of sight.  :func:`select_stars` drops such stars,
 points at infinity or at a wild distance.
 
 The file format (the Hipparcos new reduction, ESA/van Leeuwen 2007, CDS
-I/311) is read at the edge, by :mod:`viewinv.hipparcos`; everything here is
+I/311) is read at the edge, by :mod:`viewinv.applications.hipparcos`; everything here is
 pure numpy.
 
 Units: radians for angles, milliarcseconds (mas) for parallaxes, parsecs for
@@ -35,8 +35,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from viewinv.errors import ViewinvError
-
-from ._validate import coerce_real
+from viewinv.numeric._validate import coerce_real
 
 __all__ = [
     "DEFAULT_MIN_PARALLAX_SNR",
@@ -281,7 +280,7 @@ def select_stars(
     Parameters
     ----------
     table : StarTable
-        The astrometry, e.g. from :func:`viewinv.hipparcos.read_hip2`.
+        The astrometry, e.g. from :func:`viewinv.applications.hipparcos.read_hip2`.
     min_parallax_snr : float
         Least accepted :math:`\varpi/\sigma_\varpi`, positive; default
         :data:`DEFAULT_MIN_PARALLAX_SNR`.

@@ -1,0 +1,164 @@
+"""Argument types of the commands: argparse ``type=`` callables built on the core's checks.
+
+Each type parses the text (``int`` or ``float``), then asks the same check
+the library applies to a Python argument (:mod:`viewinv.numeric._validate`,
+:mod:`viewinv.proofs.settings`) what is wrong with the value, so a condition
+and its wording are written once.  A refusal is an
+:class:`argparse.ArgumentTypeError`; the ``viewinv`` parser prints it as one
+line, ``viewinv verify: error: argument --max-points: must be a positive
+integer, got '0'``, and exits with status 2.
+"""
+
+import argparse
+from collections.abc import Callable
+
+from viewinv.numeric._validate import integer_problem, probability_problem, real_problem
+from viewinv.proofs.settings import MAX_POINTS_LIMIT
+
+__all__ = [
+    "finite_float",
+    "floats",
+    "max_points",
+    "non_negative_int",
+    "positive_float",
+    "positive_int",
+    "probability",
+]
+
+
+def _typed(text: str, parse: Callable, what: str, problem: Callable):
+    """``parse(text)``, then ``problem(value)``; either failing is an ArgumentTypeError."""
+    try:
+        value = parse(text)
+    except (TypeError, ValueError):
+        raise argparse.ArgumentTypeError(f"must be {what}, got {text!r}") from None
+    reason = problem(value)
+    if reason is not None:
+        raise argparse.ArgumentTypeError(_as_typed(reason, repr(value), repr(text)))
+    return value
+
+
+def _as_typed(reason: str, seen: str, typed: str) -> str:
+    """The check's reason naming the text the user typed instead of the parsed value."""
+    if reason.endswith(f"got {seen}"):
+        return reason[: len(reason) - len(seen)] + typed
+    if reason.startswith(seen):
+        return typed + reason[len(seen) :]
+    return reason
+
+
+def positive_int(text: str) -> int:
+    """An integer >= 1.
+
+    Examples
+    --------
+    >>> positive_int("3")
+    3
+    >>> positive_int("0")
+    Traceback (most recent call last):
+    ...
+    argparse.ArgumentTypeError: must be a positive integer, got '0'
+    """
+    return _typed(text, int, "a positive integer", lambda v: integer_problem(v, minimum=1))
+
+
+def non_negative_int(text: str) -> int:
+    """An integer >= 0 (seeds).
+
+    Examples
+    --------
+    >>> non_negative_int("-1")
+    Traceback (most recent call last):
+    ...
+    argparse.ArgumentTypeError: must be an integer >= 0, got '-1'
+    """
+    return _typed(text, int, "an integer >= 0", lambda v: integer_problem(v, minimum=0))
+
+
+def max_points(text: str) -> int:
+    """Claim 1's largest d: a positive integer up to the limit of :mod:`viewinv.proofs.settings`.
+
+    Examples
+    --------
+    >>> max_points("100000")
+    Traceback (most recent call last):
+    ...
+    argparse.ArgumentTypeError: '100000' is more than the limit 400
+    """
+    return _typed(
+        text,
+        int,
+        "a positive integer",
+        lambda v: integer_problem(v, minimum=1, maximum=MAX_POINTS_LIMIT),
+    )
+
+
+def finite_float(text: str) -> float:
+    """A finite number.
+
+    Examples
+    --------
+    >>> finite_float("inf")
+    Traceback (most recent call last):
+    ...
+    argparse.ArgumentTypeError: must be finite, got 'inf'
+    """
+    return _typed(text, float, "a number", real_problem)
+
+
+def positive_float(text: str) -> float:
+    """A finite number > 0.
+
+    Examples
+    --------
+    >>> positive_float("0")
+    Traceback (most recent call last):
+    ...
+    argparse.ArgumentTypeError: must be finite and positive, got '0'
+    """
+    return _typed(text, float, "a number", lambda v: real_problem(v, positive=True))
+
+
+def probability(text: str) -> float:
+    """A probability in (0, 1].
+
+    Examples
+    --------
+    >>> probability("2")
+    Traceback (most recent call last):
+    ...
+    argparse.ArgumentTypeError: must be a probability in (0, 1], got '2'
+    """
+    return _typed(text, float, "a probability in (0, 1]", probability_problem)
+
+
+def floats(count: int) -> Callable[[str], tuple[float, ...]]:
+    """A type for ``count`` comma-separated finite numbers (``X,Y,Z`` for three).
+
+    Examples
+    --------
+    >>> floats(3)("0,0,1")
+    (0.0, 0.0, 1.0)
+    >>> floats(3)("0,0")
+    Traceback (most recent call last):
+    ...
+    argparse.ArgumentTypeError: must be 3 finite numbers X,Y,Z, got '0,0'
+    """
+    shape = "X,Y,Z" if count == 3 else ",".join(["N"] * count)
+    what = f"{count} finite numbers {shape}"
+
+    def parse(text: str) -> tuple[float, ...]:
+        values = tuple(float(p) for p in text.split(","))
+        if len(values) != count:
+            raise ValueError(text)
+        return values
+
+    def problem(values) -> str | None:
+        bad = any(real_problem(v) is not None for v in values)
+        return f"must be {what}, got {values!r}" if bad else None
+
+    def convert(text: str) -> tuple[float, ...]:
+        return _typed(text, parse, what, problem)
+
+    convert.__name__ = f"floats({count})"
+    return convert
