@@ -41,9 +41,7 @@ def test_readme_layout_table_lists_exactly_the_top_level_folders():
 
 def test_every_installed_package_sits_in_a_layer():
     layers = next(
-        c["layers"]
-        for c in PYPROJECT["tool"]["importlinter"]["contracts"]
-        if c["type"] == "layers"
+        c["layers"] for c in PYPROJECT["tool"]["importlinter"]["contracts"] if c["type"] == "layers"
     )
     named = {m.strip() for layer in layers for m in layer.split("|")}
     packages = set(PYPROJECT["tool"]["setuptools"]["packages"]) - {"viewinv"}
