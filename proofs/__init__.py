@@ -1,37 +1,31 @@
 """Machine-checked claims of McKee, Derksen and Christian (JGCD 2022), one module each.
 
-=====  =================================  ====================  =========================================
-claim  module                             equations             what is certified
-=====  =================================  ====================  =========================================
-1      :mod:`.claim_lie_algebra`          Eqs. 17-20            rank 2d + 1 of the Lie algebra, n <= d
-2      :mod:`.claim_catalog_angle`        Eqs. 22-24            the catalog angle does not depend on r
-3      :mod:`.claim_bearing_angle`        Eqs. 25-27            the same angle from bearings and pixels
-4      :mod:`.claim_independence`         Sec. IV.C             the d angles are independent: n = d
-5      :mod:`.claim_viewpoints`           Eq. 21, Sec. III.C    three viewpoints: colinear or nothing
-6      :mod:`.claim_nonlinear_paths`      Sec. III.C            no invariants off a line
-7      :mod:`.claim_dlt`                  Eqs. 28-35            the DLT chain and its optimality
-8      :mod:`.claim_literature`           Sec. I, ref. 10       2d and 2d - 3 for a fixed camera
-=====  =================================  ====================  =========================================
+Each ``claim_*`` module defines exactly one :class:`~.claim.Claim` (number,
+key, title, the paper's equations and ``run``) and returns a
+:class:`~.certificate.Certificate` whose ``passed`` is computed from exact
+checks only.  :data:`CLAIMS` holds them in order of number; :func:`run_all`
+runs them; ``viewinv verify`` prints the result and ``viewinv derive``
+renders it as a document (:mod:`.document`).
 
-Each module's function returns a :class:`~.certificate.Certificate` whose
-``passed`` is computed from exact checks only.  :func:`run_all` runs them in
-order; ``viewinv verify`` prints the result and ``viewinv derive`` renders
-it as a document (:mod:`.document`).
+The claim modules are found by name (:mod:`pkgutil`, every module whose name
+starts with ``claim_``) rather than listed here: adding a claim is one new
+module, with nothing to copy into this package.  A list would have to be
+kept in step with the modules by hand, which is what this registry replaces;
+:func:`~.claim.collect_claims` checks at import that each module defines one
+Claim, that the numbers are 1..N without gaps and that the keys are unique,
+so a missing or doubled claim is an error, never a silent gap.  The table
+below is generated from :data:`CLAIMS` when the package is imported.
+
 """
 
+import importlib
+import pkgutil
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
 
 from .certificate import Certificate, Check, Table
-from .claim_bearing_angle import bearing_angle_certificate
-from .claim_catalog_angle import catalog_angle_certificate
-from .claim_dlt import dlt_certificate
-from .claim_independence import independence_certificate
-from .claim_lie_algebra import lie_algebra_certificate
-from .claim_literature import literature_certificate
-from .claim_nonlinear_paths import nonlinear_paths_certificate
-from .claim_viewpoints import viewpoints_certificate
+from .claim import Claim, collect_claims
 from .settings import DEFAULT_MAX_POINTS, MAX_POINTS_LIMIT, validate_max_points
 
 __all__ = [
@@ -46,18 +40,40 @@ __all__ = [
     "run_all",
 ]
 
+#: The prefix that makes a module of this package a claim module.
+CLAIM_MODULE_PREFIX = "claim_"
 
-@dataclass(frozen=True)
-class Claim:
-    """A registered claim: its number, key, the paper's equations and how to certify it."""
 
-    number: int
-    key: str
-    equations: str
-    certify: Callable[[int], Certificate]
+def _claim_modules() -> list:
+    """Every ``claim_*`` module of this package, imported, in order of name."""
+    names = sorted(
+        m.name
+        for m in pkgutil.iter_modules(__path__)
+        if not m.ispkg and m.name.startswith(CLAIM_MODULE_PREFIX)
+    )
+    return [importlib.import_module(f"{__name__}.{name}") for name in names]
 
-    def run(self, max_points: int = DEFAULT_MAX_POINTS) -> Certificate:
-        return self.certify(max_points)
+
+#: Every claim, in order of number (1..N), one per ``claim_*`` module.
+CLAIMS: tuple[Claim, ...] = collect_claims(_claim_modules())
+
+
+def _claims_table(claims: tuple[Claim, ...]) -> str:
+    """The reST table of ``claims`` for this package's docstring."""
+    rows = [("claim", "module", "equations", "title")] + [
+        (str(c.number), f":mod:`{c.run.__module__}`", c.equations, c.title) for c in claims
+    ]
+    widths = [max(len(row[k]) for row in rows) for k in range(4)]
+    rule = "  ".join("=" * w for w in widths)
+
+    def line(row) -> str:
+        return "  ".join(cell.ljust(w) for cell, w in zip(row, widths, strict=True)).rstrip()
+
+    return "\n".join([rule, line(rows[0]), rule, *(line(r) for r in rows[1:]), rule, ""])
+
+
+if __doc__:  # None under python -OO
+    __doc__ += _claims_table(CLAIMS)
 
 
 @dataclass(frozen=True)
@@ -80,26 +96,6 @@ class Run:
             "seconds": round(self.seconds, 4),
             "claims": [c.to_json() for c in self.certificates],
         }
-
-
-def _ignore_points(function: Callable[[], Certificate]) -> Callable[[int], Certificate]:
-    def certify(max_points: int) -> Certificate:
-        validate_max_points(max_points)
-        return function()
-
-    return certify
-
-
-CLAIMS: tuple[Claim, ...] = (
-    Claim(1, "lie-algebra", "Eqs. 17-20", lie_algebra_certificate),
-    Claim(2, "catalog-angle", "Eqs. 22-24", _ignore_points(catalog_angle_certificate)),
-    Claim(3, "bearing-angle", "Eqs. 25-27", _ignore_points(bearing_angle_certificate)),
-    Claim(4, "independence", "Sec. IV.C, Eq. 20", independence_certificate),
-    Claim(5, "viewpoints", "Eq. 21, Sec. III.C", viewpoints_certificate),
-    Claim(6, "nonlinear-paths", "Sec. III.C", nonlinear_paths_certificate),
-    Claim(7, "dlt", "Eqs. 28-35", dlt_certificate),
-    Claim(8, "literature", "Sec. I, ref. 10", literature_certificate),
-)
 
 
 def run_all(

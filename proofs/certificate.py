@@ -1,12 +1,14 @@
 """Certificates: what a machine-checked claim of the paper carries.
 
-A :class:`Certificate` is the outcome of one claim module of
-:mod:`viewinv.proofs`: the claim in one sentence, the equations of the paper
-it covers, how it was checked, and the exact evidence, as a tuple of
-:class:`Check` (each an exact comparison that came out true or false) and
-of :class:`Table` (rank tables and the like).  ``passed`` is not an input:
-it is computed from the checks, so a certificate cannot claim more than its
-evidence shows.  A certificate with no checks does not pass.
+A :class:`Certificate` is the outcome of one claim of :mod:`viewinv.proofs`
+(built by :meth:`.claim.Claim.certificate`, which takes the claim's number,
+key, title and equations from its registry entry): the claim in one
+sentence, the equations of the paper it covers, how it was checked, and
+the exact evidence, as a tuple of :class:`Check` (each an exact comparison
+that came out true or false) and of :class:`Table` (rank tables and the
+like).  ``passed`` is not an input: it is computed from the checks, so a
+certificate cannot claim more than its evidence shows.  A certificate with
+no checks does not pass.
 
 Everything in a certificate except ``seconds`` is deterministic (the
 evaluation points are drawn from recorded seeds), so the derivations
@@ -17,7 +19,7 @@ reproducible text.
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
-from viewinv.errors import ViewinvError
+from viewinv.errors import ClaimError, ViewinvError
 
 __all__ = ["Certificate", "Check", "Table", "illustrate"]
 
@@ -60,7 +62,10 @@ class Check:
 
 @dataclass(frozen=True)
 class Table:
-    """A small table of exact values (ranks, counts) computed by a claim."""
+    """A small table of exact values (ranks, counts) computed by a claim.
+
+    Every row has one entry per column, or :class:`~viewinv.errors.ClaimError`.
+    """
 
     title: str
     columns: tuple[str, ...]
@@ -69,7 +74,7 @@ class Table:
     def __post_init__(self):
         for row in self.rows:
             if len(row) != len(self.columns):
-                raise ValueError(
+                raise ClaimError(
                     f"table {self.title!r}: a row has {len(row)} entries for "
                     f"{len(self.columns)} columns: {row!r}"
                 )
@@ -89,7 +94,7 @@ class Certificate:
     Parameters
     ----------
     number : int
-        The claim's number in :data:`viewinv.proofs.CLAIMS` (1-8).
+        The claim's number in :data:`viewinv.proofs.CLAIMS` (1..N).
     key : str
         A short stable identifier, e.g. ``"lie-algebra"``.
     title : str

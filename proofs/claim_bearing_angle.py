@@ -32,10 +32,12 @@ import time
 import sympy
 
 from .certificate import Certificate, illustrate
+from .claim import Claim, without_max_points
 from .claim_catalog_angle import eq24_tan_theta
 from .exact import identity_check, vector_identity_check
 
 __all__ = [
+    "CLAIM",
     "bearing_angle_certificate",
     "calibration_matrix",
     "cayley_attitude",
@@ -49,7 +51,7 @@ k = sympy.Matrix([0, 0, 1])
 e_i = sympy.Matrix([1, 0, 0])
 e_j = sympy.Matrix([0, 1, 0])
 
-CLAIM = (
+STATEMENT = (
     "The clocking angle computed from a bearing (Eq. 26), and from pixels through H = KT with "
     "a symbolic calibration K and rotation T (Eq. 27), is the catalog angle -x/y of Eq. 24, "
     "and so is its four-quadrant form for a bearing of known sign."
@@ -212,12 +214,8 @@ def bearing_angle_certificate(*, attitude: sympy.Matrix | None = None) -> Certif
     ]
     n_ok = sum(ch.passed for ch in checks)
     illustration = illustrate(numeric_illustration)
-    return Certificate(
-        number=3,
-        key="bearing-angle",
-        title="bearing and pixel clocking angle",
-        claim=CLAIM,
-        equations="Eqs. 25-27",
+    return CLAIM.certificate(
+        statement=STATEMENT,
         method=METHOD,
         checks=tuple(checks),
         summary=f"bearing, pixels (symbolic K, Cayley T) and four-quadrant: {n_ok}/{len(checks)} "
@@ -252,3 +250,12 @@ def numeric_illustration(seed: int = 0) -> str:
         f"max |pixel2invariant - catalog2invariant| = {worst:.1e} rad "
         "(5 points, 3 positions, rotated camera)"
     )
+
+
+CLAIM = Claim(
+    3,
+    "bearing-angle",
+    "bearing and pixel clocking angle",
+    "Eqs. 25-27",
+    run=without_max_points(bearing_angle_certificate),
+)

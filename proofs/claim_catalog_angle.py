@@ -23,16 +23,17 @@ import time
 import sympy
 
 from .certificate import Certificate
+from .claim import Claim, without_max_points
 from .exact import identity_check, reduced, value_check, vector_identity_check
 
-__all__ = ["catalog_angle_certificate", "eq24_tan_theta"]
+__all__ = ["CLAIM", "catalog_angle_certificate", "eq24_tan_theta"]
 
 x, y, z, r = sympy.symbols("x y z r")
 k = sympy.Matrix([0, 0, 1])
 e_i = sympy.Matrix([1, 0, 0])
 e_j = sympy.Matrix([0, 1, 0])
 
-CLAIM = (
+STATEMENT = (
     "The clocking angle of the plane through the observer's line and a catalog point, "
     "tan(theta) = -x/y, depends only on the point and not on the observer's position r."
 )
@@ -166,14 +167,19 @@ def catalog_angle_certificate(*, tan_theta: sympy.Expr | None = None) -> Certifi
         )
     )
     n_ok = sum(c.passed for c in checks)
-    return Certificate(
-        number=2,
-        key="catalog-angle",
-        title="catalog clocking angle",
-        claim=CLAIM,
-        equations="Eqs. 22-24",
+    return CLAIM.certificate(
+        statement=STATEMENT,
         method=METHOD,
         checks=tuple(checks),
         summary=f"tan(theta) = {formula}; {n_ok}/{len(checks)} exact identities (r cancels)",
         seconds=time.perf_counter() - start,
     )
+
+
+CLAIM = Claim(
+    2,
+    "catalog-angle",
+    "catalog clocking angle",
+    "Eqs. 22-24",
+    run=without_max_points(catalog_angle_certificate),
+)

@@ -36,10 +36,12 @@ from collections.abc import Callable
 import sympy
 
 from .certificate import Certificate, Check, illustrate
+from .claim import Claim
 from .exact import identity_check, vector_identity_check
 from .settings import DEFAULT_MAX_POINTS, validate_max_points
 
 __all__ = [
+    "CLAIM",
     "EXPLICIT_POINTS",
     "dlt_certificate",
     "eq33_b_terms",
@@ -58,7 +60,7 @@ S = sympy.Matrix([[1, 0, 0], [0, 1, 0]])  # Eq. 31
 B = sympy.diag(1, 1, 0)
 r, r0 = sympy.symbols("r r_0")
 
-CLAIM = (
+STATEMENT = (
     "Each step of the DLT derivation is an exact identity (Eq. 33 = Eq. 34 = Eq. 35), Eq. 35 "
     "minimises the stacked least-squares cost of Eq. 32, and it returns the true position "
     "exactly for noise-free bearings."
@@ -367,12 +369,8 @@ def dlt_certificate(
     ]
     n_ok = sum(c.passed for c in checks)
     illustration = illustrate(numeric_illustration)
-    return Certificate(
-        number=7,
-        key="dlt",
-        title="DLT position, Eqs. 33 = 34 = 35",
-        claim=CLAIM,
-        equations="Eqs. 28-35",
+    return CLAIM.certificate(
+        statement=STATEMENT,
         method=METHOD,
         checks=tuple(checks),
         summary=f"term-wise chain (all d) and ratios for d = 1..{d_max}: {n_ok}/{len(checks)} "
@@ -390,3 +388,6 @@ def dlt_certificate(
         ),
         illustration=illustration,
     )
+
+
+CLAIM = Claim(7, "dlt", "DLT position, Eqs. 33 = 34 = 35", "Eqs. 28-35", run=dlt_certificate)

@@ -31,17 +31,18 @@ from viewinv.symbolic.rank import PRIME, CompiledRational, dense_rank
 from viewinv.symbolic.scenario import scenario_from_dict
 
 from .certificate import Certificate, Check, Table
+from .claim import Claim
 from .claim_catalog_angle import eq24_tan_theta
 from .exact import identity_check, rank_check
 from .settings import DEFAULT_MAX_POINTS, validate_max_points
 
-__all__ = ["eq26_image_formula", "independence_certificate", "jacobian_rank"]
+__all__ = ["CLAIM", "eq26_image_formula", "independence_certificate", "jacobian_rank"]
 
 x, y, z, r = sympy.symbols("x y z r")
 u, v = sympy.symbols("u v")
 POINT = (x, y, z)
 
-CLAIM = (
+STATEMENT = (
     "The d clocking angles tan(theta_i) = -x_i/y_i are invariants and algebraically independent "
     "(Jacobian rank d), so with Eq. 20 there are exactly d fundamental invariants."
 )
@@ -161,12 +162,8 @@ def independence_certificate(
         ("d", "dense Jacobian rank", "lower bound", "upper bound", "count", "certified"),
         tuple(rows),
     )
-    return Certificate(
-        number=4,
-        key="independence",
-        title="d independent invariants, n = d",
-        claim=CLAIM,
-        equations="Sec. IV.C, Eq. 20",
+    return CLAIM.certificate(
+        statement=STATEMENT,
         method=METHOD,
         checks=tuple(checks),
         summary=f"gradient rank 1 per point (all d); d = 1..{max_points}: {n_ok}/{max_points} "
@@ -181,3 +178,12 @@ def independence_certificate(
             "With n <= d (claim 1, Eq. 20), n = d: each point carries exactly one invariant.",
         ),
     )
+
+
+CLAIM = Claim(
+    4,
+    "independence",
+    "d independent invariants, n = d",
+    "Sec. IV.C, Eq. 20",
+    run=independence_certificate,
+)

@@ -21,9 +21,10 @@ from viewinv.symbolic.count import count_invariants, recheck_rank
 from viewinv.symbolic.presets import PRESETS, get_preset
 
 from .certificate import Certificate, Check, Table
+from .claim import Claim
 from .settings import DEFAULT_MAX_POINTS, validate_max_points
 
-__all__ = ["ENGINE_POINTS", "LITERATURE", "literature_certificate"]
+__all__ = ["CLAIM", "ENGINE_POINTS", "LITERATURE", "literature_certificate"]
 
 #: Largest d at which the counts are checked.
 ENGINE_POINTS = 4
@@ -34,7 +35,7 @@ LITERATURE = {
     "fixed-camera-unknown-attitude": "Christian and Crassidis 2021 (ref. 10)",
 }
 
-CLAIM = (
+STATEMENT = (
     "The engine reproduces the literature: a fixed calibrated camera of known attitude has 2d "
     "invariants, and of unknown attitude 2d - 3."
 )
@@ -116,15 +117,16 @@ def literature_certificate(
         tuple(rows),
     )
     n_pass = sum(c.passed for c in checks)
-    return Certificate(
-        number=8,
-        key="literature",
-        title="literature: 2d and 2d - 3",
-        claim=CLAIM,
-        equations="Sec. I, ref. 10",
+    return CLAIM.certificate(
+        statement=STATEMENT,
         method=METHOD,
         checks=tuple(checks),
         summary=f"fixed camera 2d, unknown attitude 2d - 3 for d = 1..{top}: {n_pass}/{len(checks)}",
         seconds=time.perf_counter() - start,
         tables=(table,),
     )
+
+
+CLAIM = Claim(
+    8, "literature", "literature: 2d and 2d - 3", "Sec. I, ref. 10", run=literature_certificate
+)

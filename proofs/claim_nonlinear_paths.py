@@ -28,10 +28,12 @@ from viewinv.symbolic.count import count_invariants, recheck_rank
 from viewinv.symbolic.scenario import scenario_from_dict
 
 from .certificate import Certificate, Check, Table
+from .claim import Claim
 from .exact import residual
 from .settings import DEFAULT_MAX_POINTS, validate_max_points
 
 __all__ = [
+    "CLAIM",
     "CLOCKING",
     "CONTRAST",
     "ENGINE_POINTS",
@@ -53,7 +55,7 @@ PATHS: dict[str, tuple[tuple[str, ...], tuple[str, str, str]]] = {
 #: The line, run the same way: it must have d invariants.
 CONTRAST = {"line": (("r",), ("0", "0", "r"))}
 
-CLAIM = (
+STATEMENT = (
     "An observer on a circle, on a parabola, on a plane, or free in 3-D has no view "
     "invariants: only the line has them."
 )
@@ -160,15 +162,16 @@ def nonlinear_paths_certificate(
         tuple(rows),
     )
     n_pass = sum(c.passed for c in checks)
-    return Certificate(
-        number=6,
-        key="nonlinear-paths",
-        title="no invariants off a line",
-        claim=CLAIM,
-        equations="Sec. III.C",
+    return CLAIM.certificate(
+        statement=STATEMENT,
         method=METHOD,
         checks=tuple(checks),
         summary=f"{', '.join(chosen)}: 0 invariants; line: d; {n_pass}/{len(checks)} checks",
         seconds=time.perf_counter() - start,
         tables=(table,),
     )
+
+
+CLAIM = Claim(
+    6, "nonlinear-paths", "no invariants off a line", "Sec. III.C", run=nonlinear_paths_certificate
+)

@@ -39,10 +39,17 @@ from viewinv.symbolic.rank import symbolic_rank
 from viewinv.symbolic.viewpoints import viewpoint_determinant
 
 from .certificate import Certificate, Check, Table
+from .claim import Claim
 from .exact import field_name, identity_check, vector_identity_check
 from .settings import DEFAULT_MAX_POINTS, validate_max_points
 
-__all__ = ["ENGINE_POINTS", "colinear_viewpoints", "generic_viewpoints", "viewpoints_certificate"]
+__all__ = [
+    "CLAIM",
+    "ENGINE_POINTS",
+    "colinear_viewpoints",
+    "generic_viewpoints",
+    "viewpoints_certificate",
+]
 
 #: Largest d at which the engine's counts of the two presets are checked.
 ENGINE_POINTS = 5
@@ -50,7 +57,7 @@ ENGINE_POINTS = 5
 x, y, z = sympy.symbols("x y z")
 POINT = (x, y, z)
 
-CLAIM = (
+STATEMENT = (
     "For three camera positions q, q', q'' the derivations D_i, D_i', D_i'' (Eq. 21) have full "
     "rank unless the positions are colinear; colinear positions leave d invariants, "
     "non-colinear ones none."
@@ -258,12 +265,8 @@ def viewpoints_certificate(max_points: int = DEFAULT_MAX_POINTS, *, viewpoints=N
         )
     )
     exact = sum(ch.passed for ch in checks[:-1])
-    return Certificate(
-        number=5,
-        key="viewpoints",
-        title="three viewpoints: colinear or none",
-        claim=CLAIM,
-        equations="Eq. 21, Sec. III.C",
+    return CLAIM.certificate(
+        statement=STATEMENT,
         method=METHOD,
         checks=tuple(checks),
         summary=f"Delta = (p - q).((q'-q)x(q''-q)); {exact}/{len(checks) - 1} exact checks; "
@@ -280,3 +283,12 @@ def viewpoints_certificate(max_points: int = DEFAULT_MAX_POINTS, *, viewpoints=N
             "the common line (claims 2-4) give exactly d.",
         ),
     )
+
+
+CLAIM = Claim(
+    5,
+    "viewpoints",
+    "three viewpoints: colinear or none",
+    "Eq. 21, Sec. III.C",
+    run=viewpoints_certificate,
+)

@@ -1,5 +1,6 @@
 """``viewinv verify``: table, JSON schema, progress on a terminal only, exit status."""
 
+import dataclasses
 import io
 import json
 
@@ -8,7 +9,7 @@ import sympy
 
 from viewinv import proofs
 from viewinv.cli import main
-from viewinv.proofs import CLAIMS, Claim
+from viewinv.proofs import CLAIMS
 from viewinv.proofs.claim_catalog_angle import catalog_angle_certificate
 
 REDUCED = 3  # the default claims, with claim 1 checked for d = 1..3 only
@@ -46,7 +47,7 @@ def test_verify_json_schema(capsys):
         "claims",
     }
     assert data["passed"] is True and data["max_points"] == 2
-    assert data["claims_registered"] == len(data["claims"]) == 8
+    assert data["claims_registered"] == len(data["claims"]) == len(CLAIMS)
     keys = {
         "number": int,
         "key": str,
@@ -72,14 +73,13 @@ def test_verify_json_schema(capsys):
         for table in claim["tables"]:
             assert set(table) == {"title", "columns", "rows"}
             assert all(len(row) == len(table["columns"]) for row in table["rows"])
-    assert [c["number"] for c in data["claims"]] == list(range(1, 9))
+    assert [c["number"] for c in data["claims"]] == list(range(1, len(CLAIMS) + 1))
 
 
 def test_verify_exits_non_zero_when_a_claim_fails(capsys, monkeypatch):
     x, y = sympy.symbols("x y")
-    wrong = Claim(
-        2, "catalog-angle", "Eqs. 22-24", lambda d: catalog_angle_certificate(tan_theta=x / y)
-    )
+    (catalog,) = [c for c in CLAIMS if c.key == "catalog-angle"]
+    wrong = dataclasses.replace(catalog, run=lambda d: catalog_angle_certificate(tan_theta=x / y))
     monkeypatch.setattr(proofs, "CLAIMS", (wrong,))
     assert main(["verify", "--max-points", "1"]) == 1
     out, _ = capsys.readouterr()
@@ -107,16 +107,20 @@ def test_progress_bar_goes_to_a_terminal_only(capsys, monkeypatch):
     assert terminal.getvalue() == ""
 
 
+@pytest.mark.parametrize("command", ["verify", "derive"])
 @pytest.mark.parametrize(
     ("value", "message"),
     [
-        ("0", "viewinv verify: error: --max-points must be a positive integer, got '0'"),
-        ("many", "viewinv verify: error: --max-points must be a positive integer, got 'many'"),
-        ("100000", "viewinv verify: error: --max-points 100000 is more than the limit 400"),
+        ("0", "argument --max-points: must be a positive integer, got '0'"),
+        ("many", "argument --max-points: must be a positive integer, got 'many'"),
+        ("100000", "argument --max-points: '100000' is more than the limit 400"),
     ],
 )
-def test_bad_max_points_is_one_line_and_exit_2(capsys, value, message):
-    assert main(["verify", "--max-points", value]) == 2
+def test_bad_max_points_is_one_line_and_exit_2(capsys, tmp_path, command, value, message):
+    with pytest.raises(SystemExit) as exit_info:
+        main([command, "--max-points", value, *(["--out", str(tmp_path)] * (command == "derive"))])
+    assert exit_info.value.code == 2
     out, err = capsys.readouterr()
     assert out == ""
-    assert err == message + "\n"
+    assert err == f"viewinv {command}: error: {message}\n"
+    assert not any(tmp_path.iterdir())  # refused before anything ran or was written

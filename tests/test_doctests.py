@@ -23,12 +23,12 @@ FLAGS = doctest.ELLIPSIS | doctest.NORMALIZE_WHITESPACE
 WITH_EXAMPLES = {
     f"viewinv.{name}"
     for name in (
-        "commands.verify",
+        "commands._args",
         *(f"numeric.{m}" for m in ("_validate", "camera", "identify", "index", "invariant")),
         *(f"numeric.{m}" for m in ("line", "position")),
         *(f"applications.{m}" for m in ("scenes", "scoring", "stars")),
         *(f"proofs.{m}" for m in ("exact", "formal", "claim_lie_algebra", "claim_dlt")),
-        *(f"proofs.{m}" for m in ("claim_catalog_angle", "claim_independence")),
+        *(f"proofs.{m}" for m in ("claim", "claim_catalog_angle", "claim_independence")),
         *(f"symbolic.{m}" for m in ("expr", "derivation", "count", "viewpoints")),
     )
 }

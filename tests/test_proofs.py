@@ -1,15 +1,21 @@
 """Every claim of viewinv.proofs passes, and every claim fails when fed a wrong input."""
 
+import ast
 import dataclasses
 import gc
 import importlib
+import re
+import types
 import weakref
+from pathlib import Path
 
 import pytest
 import sympy
 
-from viewinv.errors import TooLargeError, ViewinvError
-from viewinv.proofs import CLAIMS, Certificate, Check, Table, run_all
+from viewinv import proofs
+from viewinv.errors import ClaimError, TooLargeError, ViewinvError
+from viewinv.proofs import CLAIMS, Certificate, Check, Claim, Table, run_all, settings
+from viewinv.proofs.claim import collect_claims
 from viewinv.proofs.claim_bearing_angle import bearing_angle_certificate
 from viewinv.proofs.claim_catalog_angle import catalog_angle_certificate
 from viewinv.proofs.claim_dlt import dlt_certificate, eq35_terms
@@ -27,6 +33,7 @@ from viewinv.symbolic.derivation import Derivation
 from viewinv.symbolic.model import build_model
 from viewinv.symbolic.presets import get_preset
 
+ROOT = Path(__file__).resolve().parents[1]
 x, y, z, r = sympy.symbols("x y z r")
 SMALL = 4  # points checked one by one in these tests; the default run uses 50
 
@@ -41,12 +48,16 @@ def test_every_claim_passes_at_small_max_points(small_run):
     assert (
         [c.number for c in small_run.certificates]
         == [c.number for c in CLAIMS]
-        == list(range(1, 9))
+        == list(range(1, len(CLAIMS) + 1))
     )
     for cert, claim in zip(small_run.certificates, CLAIMS, strict=True):
         assert cert.passed, [(c.name, c.evidence) for c in cert.failed]
-        assert cert.key == claim.key
-        assert cert.equations == claim.equations
+        assert (cert.number, cert.key, cert.title, cert.equations) == (
+            claim.number,
+            claim.key,
+            claim.title,
+            claim.equations,
+        )
         assert cert.checks and all(isinstance(c, Check) for c in cert.checks)
         assert cert.seconds >= 0
         assert cert.claim.endswith(".")
@@ -121,6 +132,11 @@ WRONG_INPUTS = {
 }
 
 
+def test_every_claim_has_a_wrong_input():
+    numbers = {int(re.match(r"claim (\d+), ", case).group(1)) for case in WRONG_INPUTS}
+    assert numbers == {c.number for c in CLAIMS}
+
+
 @pytest.mark.parametrize("case", list(WRONG_INPUTS), ids=list(WRONG_INPUTS))
 def test_claim_fails_on_a_wrong_input(case):
     make, failing = WRONG_INPUTS[case]
@@ -174,8 +190,9 @@ def test_certificate_passed_is_computed_from_its_checks():
 
 
 def test_table_rows_must_match_the_columns():
-    with pytest.raises(ValueError, match="a row has 1 entries for 2 columns"):
+    with pytest.raises(ClaimError) as info:
         Table("t", ("a", "b"), ((1,),))
+    assert str(info.value) == "table 't': a row has 1 entries for 2 columns: (1,)"
 
 
 @pytest.mark.parametrize(
@@ -191,6 +208,123 @@ def test_max_points_is_validated(value, error, message):
     with pytest.raises(error) as info:
         validate_max_points(value)
     assert str(info.value) == message
+
+
+# -- the registry: one Claim per claim_* module -----------------------------
+
+
+def _claim_module(name: str, *claims: Claim) -> types.ModuleType:
+    module = types.ModuleType(f"viewinv.proofs.{name}")
+    for k, claim in enumerate(claims):
+        setattr(module, "CLAIM" if k == 0 else f"ALSO_{k}", claim)
+    return module
+
+
+def _entry(number: int, key: str) -> Claim:
+    return Claim(number, key, f"title of {key}", "Eq. 1", lambda max_points: None)
+
+
+def test_every_claim_module_is_found_and_registers_its_claim():
+    folder = Path(proofs.__path__[0])
+    names = sorted(p.stem for p in folder.glob("claim_*.py"))
+    assert len(names) == len(CLAIMS)
+    for name in names:
+        module = importlib.import_module(f"viewinv.proofs.{name}")
+        assert module.CLAIM in CLAIMS and module.CLAIM.run.__module__ == module.__name__
+        assert f":mod:`{module.__name__}`" in proofs.__doc__  # the generated table
+
+
+def test_collect_claims_orders_the_claims_by_number():
+    claims = collect_claims(
+        [_claim_module("claim_b", _entry(2, "b")), _claim_module("claim_a", _entry(1, "a"))]
+    )
+    assert [c.key for c in claims] == ["a", "b"]
+
+
+BROKEN_REGISTRIES = {
+    "a gap in the numbers": (
+        [_claim_module("claim_a", _entry(1, "a")), _claim_module("claim_c", _entry(3, "c"))],
+        "claim numbers must be 1..2 without gaps, got [1, 3] (missing [2])",
+    ),
+    "a number twice": (
+        [_claim_module("claim_a", _entry(1, "a")), _claim_module("claim_b", _entry(1, "b"))],
+        "claim number 1 is defined by 2 modules: viewinv.proofs.claim_a, viewinv.proofs.claim_b",
+    ),
+    "a key twice": (
+        [_claim_module("claim_a", _entry(1, "a")), _claim_module("claim_b", _entry(2, "a"))],
+        "claim key 'a' is defined by 2 modules: viewinv.proofs.claim_a, viewinv.proofs.claim_b",
+    ),
+    "a module without a claim": (
+        [_claim_module("claim_a", _entry(1, "a")), _claim_module("claim_b")],
+        "claim module viewinv.proofs.claim_b must define exactly one Claim, found 0 (none)",
+    ),
+    "a module with two claims": (
+        [_claim_module("claim_a", _entry(1, "a"), _entry(2, "b"))],
+        "claim module viewinv.proofs.claim_a must define exactly one Claim, found 2 "
+        "(CLAIM, ALSO_1)",
+    ),
+}
+
+
+@pytest.mark.parametrize("case", list(BROKEN_REGISTRIES), ids=list(BROKEN_REGISTRIES))
+def test_a_broken_registry_is_a_claim_error_naming_the_modules(case):
+    modules, message = BROKEN_REGISTRIES[case]
+    with pytest.raises(ClaimError) as info:
+        collect_claims(modules)
+    assert str(info.value) == message
+
+
+@pytest.mark.parametrize(
+    ("fields", "message"),
+    [
+        ((0, "k", "t", "Eq. 1"), "claim 'k': number must be a positive integer, got 0"),
+        ((True, "k", "t", "Eq. 1"), "claim 'k': number must be a positive integer, got True"),
+        (
+            (1, "Lie algebra", "t", "Eq. 1"),
+            "claim 'Lie algebra': key must be lower-case words joined by hyphens, "
+            "got 'Lie algebra'",
+        ),
+        ((1, "k", " ", "Eq. 1"), "claim 'k': title must be a non-empty string, got ' '"),
+        ((1, "k", "t", ""), "claim 'k': equations must be a non-empty string, got ''"),
+    ],
+)
+def test_a_malformed_claim_entry_is_refused(fields, message):
+    with pytest.raises(ClaimError) as info:
+        Claim(*fields, run=lambda max_points: None)
+    assert str(info.value) == message
+    with pytest.raises(ClaimError, match="run must be callable, got 'no'"):
+        Claim(1, "k", "t", "Eq. 1", run="no")
+
+
+def test_claim_modules_build_certificates_from_their_entry_and_settings_from_settings():
+    shared = set(settings.__all__)
+    for claim in CLAIMS:
+        module = importlib.import_module(claim.run.__module__)
+        tree = ast.parse(Path(module.__file__).read_text(encoding="utf-8"))
+        for node in ast.walk(tree):
+            if isinstance(node, ast.ImportFrom) and (node.module or "").startswith("claim_"):
+                names = {a.name for a in node.names}
+                assert not names & shared, (
+                    f"{module.__name__} imports {names & shared} from {node.module}"
+                )
+            if isinstance(node, ast.Call) and isinstance(node.func, ast.Name):
+                assert node.func.id != "Certificate", (
+                    f"{module.__name__}: use CLAIM.certificate(...)"
+                )
+
+
+def test_a_claim_without_per_d_instances_still_checks_max_points():
+    (catalog,) = [c for c in CLAIMS if c.key == "catalog-angle"]
+    assert catalog.run(1).passed
+    with pytest.raises(TooLargeError, match="max_points 10000 is more than the limit 400"):
+        catalog.run(10_000)
+
+
+def test_readme_describes_every_claim_in_order():
+    readme = (ROOT / "README.md").read_text(encoding="utf-8")
+    section = readme.split("## What `viewinv verify` checks", 1)[1].split("\n## ", 1)[0]
+    numbers = [int(n) for n in re.findall(r"^(\d+)\. \*\*", section, re.M)]
+    assert numbers == [c.number for c in CLAIMS]
 
 
 # -- the document ----------------------------------------------------------

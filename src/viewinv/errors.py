@@ -6,6 +6,7 @@ the condition that failed and the value seen.
 """
 
 __all__ = [
+    "ClaimError",
     "DegenerateGeometryError",
     "InputFileError",
     "ScenarioError",
@@ -32,3 +33,7 @@ class InputFileError(ViewinvError):
 
 class DegenerateGeometryError(ViewinvError):
     """The geometry has no well-defined answer (point on the line, parallel bearings, ...)."""
+
+
+class ClaimError(ViewinvError):
+    """A claim of :mod:`viewinv.proofs`, its certificate or the collection of claims is malformed."""

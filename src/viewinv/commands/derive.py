@@ -20,7 +20,8 @@ from pathlib import Path
 from viewinv.proofs import DEFAULT_MAX_POINTS, run_all
 from viewinv.proofs.document import render_markdown, render_tex
 
-from .verify import EXIT_FAILED, parse_max_points
+from ._args import max_points
+from .verify import EXIT_FAILED
 
 __all__ = [
     "HELP",
@@ -59,7 +60,8 @@ def add_arguments(parser) -> None:
     parser.add_argument(
         "--max-points",
         metavar="D",
-        default=str(DEFAULT_MAX_POINTS),
+        type=max_points,
+        default=DEFAULT_MAX_POINTS,
         help=f"claim 1's largest d (default {DEFAULT_MAX_POINTS}, as for verify and docs/)",
     )
 
@@ -107,9 +109,8 @@ def build_pdf(tex: Path, out: Path, pdflatex: str) -> tuple[Path, list[float]]:
 
 
 def run(args) -> int:
-    max_points = parse_max_points(args.max_points)
     pdflatex = shutil.which("pdflatex") if args.pdf else None
-    written, passed = write_documents(Path(args.out), max_points, args.tex or args.pdf)
+    written, passed = write_documents(Path(args.out), args.max_points, args.tex or args.pdf)
     for path in written:
         print(path)
     if args.pdf and pdflatex is None:

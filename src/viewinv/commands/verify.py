@@ -17,11 +17,10 @@ import sys
 import time
 
 from viewinv import __version__
-from viewinv.errors import TooLargeError
-from viewinv.proofs import CLAIMS, DEFAULT_MAX_POINTS, MAX_POINTS_LIMIT, Run, run_all
+from viewinv.proofs import CLAIMS, DEFAULT_MAX_POINTS, Run, run_all
 from viewinv.proofs.formal import FormalRun, find_coqc, run_formal
 
-from ._terminal import positive_int
+from ._args import max_points
 
 __all__ = [
     "EXIT_FAILED",
@@ -29,7 +28,6 @@ __all__ = [
     "add_arguments",
     "format_formal",
     "format_table",
-    "parse_max_points",
     "run",
 ]
 
@@ -41,26 +39,13 @@ EXIT_FAILED = 1
 _BAR_WIDTH = 24
 
 
-def parse_max_points(text: str) -> int:
-    """``--max-points`` as a positive integer, or a :class:`ViewinvError` naming the value.
-
-    Examples
-    --------
-    >>> parse_max_points("7")
-    7
-    """
-    value = positive_int(text, "--max-points")
-    if value > MAX_POINTS_LIMIT:
-        raise TooLargeError(f"--max-points {value} is more than the limit {MAX_POINTS_LIMIT}")
-    return value
-
-
 def add_arguments(parser) -> None:
     parser.add_argument("--json", action="store_true", help="print one JSON object")
     parser.add_argument(
         "--max-points",
         metavar="D",
-        default=str(DEFAULT_MAX_POINTS),
+        type=max_points,
+        default=DEFAULT_MAX_POINTS,
         help=f"check claim 1 for d = 1..D points, one by one (default {DEFAULT_MAX_POINTS})",
     )
     parser.add_argument(
@@ -188,10 +173,9 @@ def format_formal(formal: FormalRun) -> str:
 
 
 def run(args) -> int:
-    max_points = parse_max_points(args.max_points)
     coqc = find_coqc() if args.formal else None  # before the long run: says how to install it
     progress = _Progress(sys.stderr, enabled=not args.json and sys.stderr.isatty())
-    result = run_all(max_points, progress=progress)
+    result = run_all(args.max_points, progress=progress)
     formal = run_formal(coqc=coqc) if coqc is not None else None
     if args.json:
         payload = {"viewinv": __version__, "claims_registered": len(CLAIMS), **result.to_json()}
