@@ -25,7 +25,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 from .certificate import Certificate, Check, Table
-from .claim import Claim, collect_claims
+from .claim import Claim, collect_claims, module_claim
 from .settings import DEFAULT_MAX_POINTS, MAX_POINTS_LIMIT, validate_max_points
 
 __all__ = [
@@ -54,14 +54,16 @@ def _claim_modules() -> list:
     return [importlib.import_module(f"{__name__}.{name}") for name in names]
 
 
+_CLAIM_MODULES = _claim_modules()
 #: Every claim, in order of number (1..N), one per ``claim_*`` module.
-CLAIMS: tuple[Claim, ...] = collect_claims(_claim_modules())
+CLAIMS: tuple[Claim, ...] = collect_claims(_CLAIM_MODULES)
 
 
-def _claims_table(claims: tuple[Claim, ...]) -> str:
-    """The reST table of ``claims`` for this package's docstring."""
+def _claims_table(modules: list) -> str:
+    """The reST table of the claims of ``modules`` for this package's docstring."""
+    entries = sorted(((module_claim(m), m.__name__) for m in modules), key=lambda e: e[0].number)
     rows = [("claim", "module", "equations", "title")] + [
-        (str(c.number), f":mod:`{c.run.__module__}`", c.equations, c.title) for c in claims
+        (str(c.number), f":mod:`{name}`", c.equations, c.title) for c, name in entries
     ]
     widths = [max(len(row[k]) for row in rows) for k in range(4)]
     rule = "  ".join("=" * w for w in widths)
@@ -73,7 +75,7 @@ def _claims_table(claims: tuple[Claim, ...]) -> str:
 
 
 if __doc__:  # None under python -OO
-    __doc__ += _claims_table(CLAIMS)
+    __doc__ += _claims_table(_CLAIM_MODULES)
 
 
 @dataclass(frozen=True)

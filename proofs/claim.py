@@ -25,7 +25,7 @@ from viewinv.numeric._validate import integer_problem
 from .certificate import Certificate, Check, Table
 from .settings import validate_max_points
 
-__all__ = ["KEY_PATTERN", "Claim", "collect_claims", "without_max_points"]
+__all__ = ["KEY_PATTERN", "Claim", "collect_claims", "module_claim", "without_max_points"]
 
 #: A claim's key: lower-case words joined by hyphens, e.g. ``lie-algebra``.
 KEY_PATTERN = re.compile(r"[a-z0-9]+(?:-[a-z0-9]+)*")
@@ -145,7 +145,7 @@ def without_max_points(certify: Callable[[], Certificate]) -> Callable[[int], Ce
     return run
 
 
-def _module_claim(module: ModuleType) -> Claim:
+def module_claim(module: ModuleType) -> Claim:
     """The one :class:`Claim` a claim module defines, or a ClaimError saying why not."""
     found = [name for name, value in vars(module).items() if isinstance(value, Claim)]
     if len(found) != 1:
@@ -172,7 +172,7 @@ def collect_claims(modules: Iterable[ModuleType]) -> tuple[Claim, ...]:
         1..N without gaps (N the number of modules), or when a key is used
         twice.
     """
-    owners = {module.__name__: _module_claim(module) for module in modules}
+    owners = {module.__name__: module_claim(module) for module in modules}
     by_number: dict[int, list[str]] = {}
     by_key: dict[str, list[str]] = {}
     for name, claim in owners.items():

@@ -224,14 +224,18 @@ def _entry(number: int, key: str) -> Claim:
     return Claim(number, key, f"title of {key}", "Eq. 1", lambda max_points: None)
 
 
-def test_every_claim_module_is_found_and_registers_its_claim():
+def _claim_module_names() -> list[str]:
     folder = Path(proofs.__path__[0])
-    names = sorted(p.stem for p in folder.glob("claim_*.py"))
+    return sorted(f"viewinv.proofs.{p.stem}" for p in folder.glob("claim_*.py"))
+
+
+def test_every_claim_module_is_found_and_registers_its_claim():
+    names = _claim_module_names()
     assert len(names) == len(CLAIMS)
     for name in names:
-        module = importlib.import_module(f"viewinv.proofs.{name}")
-        assert module.CLAIM in CLAIMS and module.CLAIM.run.__module__ == module.__name__
-        assert f":mod:`{module.__name__}`" in proofs.__doc__  # the generated table
+        module = importlib.import_module(name)
+        assert module.CLAIM in CLAIMS
+        assert f":mod:`{name}`" in proofs.__doc__  # the generated table
 
 
 def test_collect_claims_orders_the_claims_by_number():
@@ -298,8 +302,8 @@ def test_a_malformed_claim_entry_is_refused(fields, message):
 
 def test_claim_modules_build_certificates_from_their_entry_and_settings_from_settings():
     shared = set(settings.__all__)
-    for claim in CLAIMS:
-        module = importlib.import_module(claim.run.__module__)
+    for name in _claim_module_names():
+        module = importlib.import_module(name)
         tree = ast.parse(Path(module.__file__).read_text(encoding="utf-8"))
         for node in ast.walk(tree):
             if isinstance(node, ast.ImportFrom) and (node.module or "").startswith("claim_"):
