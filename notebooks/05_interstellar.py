@@ -29,6 +29,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from viewinv.applications.hipparcos import load_star_catalog, read_hip2
+from viewinv.applications.plotting import label_cuts
 from viewinv.applications.scenes import (
     AU_PER_PARSEC,
     VOYAGER1_RADEC,
@@ -109,18 +110,8 @@ fig, ax = plt.subplots(figsize=(6, 3.6))
 n = np.array([r[1] for r in rows])
 ax.loglog(n, [r[3] - 1 for r in rows], "k-", label="predicted (N - 1) 2h / 2π")
 ax.loglog(n, np.maximum([r[2] - 1 for r in rows], 1e-4), "C0o", label="measured")
-for k, (cut, x, y) in enumerate(
-    zip([r[0] for r in rows], n, [r[2] - 1 for r in rows], strict=True)
-):
-    below = k % 2 == 0  # alternate sides of the curve: neighbouring labels never overlap
-    ax.annotate(
-        "all" if cut is None else f"Hp ≤ {cut:g}",
-        (x, max(y, 1e-4)),
-        fontsize=8,
-        textcoords="offset points",
-        xytext=(6, -11) if below else (-6, 5),
-        ha="left" if below else "right",
-    )
+# each point labelled by its cut, alternately below and above the curve
+label_cuts(ax, [r[0] for r in rows], n, [max(r[2] - 1, 1e-4) for r in rows], fontsize=8)
 ax.set_xlabel("catalog size N")
 ax.set_ylabel("wrong candidates per bearing")
 ax.set_title("Brighter cut, smaller catalog, fewer ambiguities")

@@ -6,18 +6,38 @@ import sys
 import numpy as np
 import pytest
 
-from viewinv.applications.demos import format_table, run_interstellar, run_runway, run_train
+from viewinv.applications import demos
+from viewinv.applications.demos import (
+    OPTION_KINDS,
+    Demo,
+    DemoOption,
+    format_table,
+    run_interstellar,
+    run_runway,
+    run_train,
+)
 from viewinv.cli import main
+from viewinv.commands import demo as demo_command
+from viewinv.commands.demo import OPTION_TYPES
+from viewinv.errors import ViewinvError
 
 FIX_SIGMAS = 5.0  # a located fix must be within this many of its own sigma of the truth
 LIGHT_SPACING = 60.0  # m, runway_scene's default edge-light spacing
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
-DEMOS = ["train", "runway", pytest.param("interstellar", marks=pytest.mark.catalogue)]
-"""The interstellar demo reads the Hipparcos catalogue; the other two run without it."""
+NEEDS_CATALOGUE = {"interstellar"}
+"""Demos that read the Hipparcos catalogue; the others run without it."""
+DEMOS = [
+    pytest.param(name, marks=pytest.mark.catalogue) if name in NEEDS_CATALOGUE else name
+    for name in demos.DEMOS
+]
+"""Every registered demo, marked when it needs the catalogue."""
 
 
 def _run(capsys, *argv):
-    status = main(["demo", *argv])
+    try:
+        status = main(["demo", *argv])
+    except SystemExit as exc:  # argparse refused an argument (its own one-line error)
+        status = exc.code
     out, err = capsys.readouterr()
     return status, out, err
 
@@ -103,16 +123,19 @@ def test_plot_saves_a_png(capsys, tmp_path, name):
     [
         (
             ["train", "--plot", "figure.txt"],
-            "--plot must name a .png, .svg, .pdf file, got 'figure.txt'",
+            "--plot must name a .png, .svg or .pdf file, got 'figure.txt'",
         ),
-        (["train", "--seed", "x"], "--seed must be an integer, got 'x'"),
-        (["train", "--seed", "-1"], "--seed must be non-negative, got '-1'"),
+        (["train", "--seed", "x"], "argument --seed: must be an integer >= 0, got 'x'"),
+        (["train", "--seed", "-1"], "argument --seed: must be an integer >= 0, got '-1'"),
         (
             ["runway", "--catalog", "hip2.dat"],
             "--catalog applies to the interstellar demo, not to runway",
         ),
-        (["interstellar", "--magnitude", "bright"], "--magnitude must be a number, got 'bright'"),
-        (["interstellar", "--magnitude", "nan"], "--magnitude must be finite, got 'nan'"),
+        (
+            ["interstellar", "--magnitude", "bright"],
+            "argument --magnitude: must be a number, got 'bright'",
+        ),
+        (["interstellar", "--magnitude", "nan"], "argument --magnitude: must be finite, got 'nan'"),
         (
             ["train", "--magnitude", "5"],
             "--magnitude applies to the interstellar demo, not to train",
@@ -174,3 +197,71 @@ def test_demo_without_plot_never_imports_matplotlib():
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     assert done.returncode == 0, done.stderr
     assert "runway remaining" in done.stdout
+
+
+def test_every_option_kind_has_an_argument_type():
+    assert set(OPTION_TYPES) == set(OPTION_KINDS)
+
+
+def _refusals():
+    """(demo, flag, value, owner) for each demo option given to a demo that does not take it."""
+    cases = []
+    for owner in demos.DEMO_ENTRIES:
+        for option in owner.options:
+            value = "5" if option.kind == "number" else "file.dat"
+            cases += [
+                (name, option.flag, value, owner.name) for name in demos.DEMOS if name != owner.name
+            ]
+    return cases
+
+
+@pytest.mark.parametrize(("name", "flag", "value", "owner"), _refusals())
+def test_an_option_of_another_demo_is_refused(capsys, name, flag, value, owner):
+    status, out, err = _run(capsys, name, flag, value)
+    assert status == 2 and out == ""
+    assert err == f"viewinv demo: error: {flag} applies to the {owner} demo, not to {name}\n"
+
+
+def test_the_command_line_reads_a_new_demo_and_its_options_from_its_entry(capsys, monkeypatch):
+    seen = {}
+
+    def run_shifted(seed=0, *, shift=1.0):
+        seen.update(seed=seed, shift=shift)
+        return run_train(seed)
+
+    option = DemoOption("--shift", "shift", "M", "how far (default 1)", "number")
+    monkeypatch.setitem(
+        demos.DEMOS, "shifted", Demo("shifted", run_shifted, demos.DEMOS["train"].plot, (option,))
+    )
+    status, out, _ = _run(capsys, "shifted", "--seed", "2", "--shift", "2.5")
+    assert status == 0 and seen == {"seed": 2, "shift": 2.5}
+    assert out.startswith("viewinv demo train (seed 2): ")
+    status, _, err = _run(capsys, "shifted", "--shift", "far")
+    assert status == 2 and err == (
+        "viewinv demo: error: argument --shift: must be a number, got 'far'\n"
+    )
+    status, _, err = _run(capsys, "runway", "--shift", "2")
+    assert status == 2
+    assert err == "viewinv demo: error: --shift applies to the shifted demo, not to runway\n"
+    status, _, err = _run(capsys, "shifted", "--magnitude", "2")
+    assert (
+        err == "viewinv demo: error: --magnitude applies to the interstellar demo, not to shifted\n"
+    )
+
+
+def test_two_demos_may_share_a_flag_only_if_they_define_it_alike(capsys, monkeypatch):
+    catalog = demos.DEMOS["interstellar"].options[0]
+    twin = Demo("twin", run_train, demos.DEMOS["train"].plot, (catalog,))
+    monkeypatch.setitem(demos.DEMOS, "twin", twin)
+    option, names = demo_command._demo_options()["--catalog"]
+    assert option == catalog and names == ("interstellar", "twin")
+    status, _, err = _run(capsys, "train", "--catalog", "hip2.dat")
+    assert status == 2
+    assert err == (
+        "viewinv demo: error: --catalog applies to the interstellar and twin demos, not to train\n"
+    )
+    other = DemoOption("--catalog", "stars", "FILE", "another file", "path")
+    monkeypatch.setitem(demos.DEMOS, "twin", Demo("twin", run_train, twin.plot, (other,)))
+    with pytest.raises(ViewinvError) as err:
+        demo_command._demo_options()
+    assert str(err.value) == "the interstellar and twin demos define --catalog differently"

@@ -27,6 +27,7 @@ WITH_EXAMPLES = {
         *(f"numeric.{m}" for m in ("_validate", "camera", "identify", "index", "invariant")),
         *(f"numeric.{m}" for m in ("line", "position")),
         *(f"applications.{m}" for m in ("scenes", "scoring", "stars")),
+        *(f"applications.{m}" for m in ("demos", "plotting")),
         *(f"proofs.{m}" for m in ("exact", "formal", "claim_lie_algebra", "claim_dlt")),
         *(f"proofs.{m}" for m in ("claim_catalog_angle", "claim_independence")),
         *(f"symbolic.{m}" for m in ("expr", "derivation", "count", "viewpoints")),

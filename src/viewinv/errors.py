@@ -8,6 +8,7 @@ the condition that failed and the value seen.
 __all__ = [
     "DegenerateGeometryError",
     "InputFileError",
+    "OptionalDependencyError",
     "ScenarioError",
     "TooLargeError",
     "ViewinvError",
@@ -32,3 +33,7 @@ class InputFileError(ViewinvError):
 
 class DegenerateGeometryError(ViewinvError):
     """The geometry has no well-defined answer (point on the line, parallel bearings, ...)."""
+
+
+class OptionalDependencyError(ViewinvError):
+    """An optional package that a feature needs is not installed (matplotlib for figures)."""
