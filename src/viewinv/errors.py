@@ -9,6 +9,7 @@ __all__ = [
     "ClaimError",
     "DegenerateGeometryError",
     "InputFileError",
+    "OptionalDependencyError",
     "ScenarioError",
     "TooLargeError",
     "ViewinvError",
@@ -37,3 +38,7 @@ class DegenerateGeometryError(ViewinvError):
 
 class ClaimError(ViewinvError):
     """A claim of :mod:`viewinv.proofs`, its certificate or the collection of claims is malformed."""
+
+
+class OptionalDependencyError(ViewinvError):
+    """An optional package that a feature needs is not installed (matplotlib for figures)."""
