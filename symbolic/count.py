@@ -21,7 +21,7 @@ from dataclasses import dataclass
 import flint
 import sympy
 
-from viewinv.errors import ScenarioError, TooLargeError
+from viewinv.errors import ScenarioError, TooLargeError, ViewinvError
 
 from .closure import Closure, lie_closure
 from .jacobian import JacobianBound, jacobian_bound
@@ -227,7 +227,7 @@ def count_invariants(
     if d > LIMITS["points"]:
         raise TooLargeError(f"{d} points is more than the limit {LIMITS['points']}")
     if not (isinstance(prime, int) and prime > 2**31 and flint.fmpz(prime).is_prime()):
-        raise ValueError(f"prime must be a prime larger than 2**31, got {prime!r}")
+        raise ViewinvError(f"prime must be a prime larger than 2**31, got {prime!r}")
     report = progress or (lambda stage: None)
     start = time.perf_counter()
     report("kernel derivations of the measurements")

@@ -17,6 +17,8 @@ from dataclasses import dataclass, field
 
 import sympy
 
+from viewinv.errors import ViewinvError
+
 from .flintfield import canonical, flint_context, ordered_generators, to_flint
 
 __all__ = ["Derivation", "d_by"]
@@ -83,7 +85,7 @@ class Derivation:
         canon = {}
         for var, coeff in self.coefficients.items():
             if not isinstance(var, sympy.Symbol):
-                raise TypeError(f"derivation variables must be sympy Symbols, got {var!r}")
+                raise ViewinvError(f"derivation variables must be sympy Symbols, got {var!r}")
             c = canonical(coeff)
             if c != 0:
                 canon[var] = c

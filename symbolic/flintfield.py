@@ -19,6 +19,8 @@ from dataclasses import dataclass
 import flint
 import sympy
 
+from viewinv.errors import ViewinvError
+
 __all__ = [
     "FlintRational",
     "canonical",
@@ -178,7 +180,7 @@ def to_flint(
             return cache[e]
         if e.is_Symbol:
             if e not in index:
-                raise ValueError(f"symbol {e} is not among {tuple(symbols)}")
+                raise ViewinvError(f"symbol {e} is not among {tuple(symbols)}")
             out = FlintRational(gens[index[e]], one)
         elif e.is_Rational:
             out = FlintRational(ctx.constant(flint.fmpq(int(e.p), int(e.q))), one)
@@ -193,7 +195,7 @@ def to_flint(
         elif e.is_Pow and e.exp.is_Integer:
             out = walk(e.base) ** int(e.exp)
         else:
-            raise ValueError(f"not a rational function: {e}")
+            raise ViewinvError(f"not a rational function: {e}")
         cache[e] = out
         return out
 

@@ -38,6 +38,8 @@ import sympy
 from sympy.polys.domains import QQ
 from sympy.polys.matrices import DomainMatrix
 
+from viewinv.errors import ViewinvError
+
 from .flintfield import FlintRational, flint_context, to_flint
 
 __all__ = [
@@ -93,7 +95,7 @@ class CompiledRational:
         expr = sympy.sympify(expr)
         extra = expr.free_symbols - set(gens)
         if extra:
-            raise ValueError(
+            raise ViewinvError(
                 f"expression {expr} has symbols {sorted(map(str, extra))} outside {gens}"
             )
         return cls(gens, to_flint(expr, flint_context(gens), gens))
@@ -101,7 +103,7 @@ class CompiledRational:
     def at(self, values: Sequence[int], p: int = PRIME) -> int:
         """Value at ``values`` (one integer per generator) modulo ``p``."""
         if len(values) != len(self.gens):
-            raise ValueError(f"expected {len(self.gens)} values, got {len(values)}")
+            raise ViewinvError(f"expected {len(self.gens)} values, got {len(values)}")
         # A context without generators has the placeholder "_" (flint_context).
         return flint_at(self.value, values if self.gens else (0,), p)
 
@@ -142,7 +144,7 @@ def block_rank(
         The prime.
     """
     if len(local_blocks) != len(global_blocks):
-        raise ValueError("local and global blocks must cover the same points")
+        raise ViewinvError("local and global blocks must cover the same points")
     b = (
         len(global_shared[0])
         if global_shared

@@ -54,6 +54,8 @@ import flint
 import numpy as np
 import sympy
 
+from viewinv.errors import TooLargeError
+
 from .flintfield import flint_context, to_flint
 from .lower import LowerBound, lower_bound, prove_invariance
 from .model import OnePointModel
@@ -184,7 +186,7 @@ def _matmul(a: np.ndarray, b: np.ndarray, p: int) -> np.ndarray:
     and a sum of up to 2**16 of them stays below 2**63.
     """
     if a.shape[-1] > 2**16:  # pragma: no cover - far beyond MAX_UNKNOWNS
-        raise ValueError("inner dimension too large for the split product")
+        raise TooLargeError("inner dimension too large for the split product")
     lo, hi = a & 0xFFFF, a >> 16
     return ((hi @ b % p) * 0x10000 + lo @ b) % p
 

@@ -5,7 +5,7 @@ import sympy
 from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
-from viewinv.errors import ScenarioError, TooLargeError
+from viewinv.errors import ScenarioError, TooLargeError, ViewinvError
 from viewinv.symbolic import expr as expr_module
 from viewinv.symbolic import parse_expression
 from viewinv.symbolic.expr import MAX_EXPRESSION_CHARS, expansion_bound
@@ -203,5 +203,5 @@ def test_count_refuses_a_modulus_that_is_not_a_large_prime():
     from viewinv.symbolic import count_invariants, get_preset
 
     for bad in (6, 2**61, 2**64 - 1, 3):
-        with pytest.raises(ValueError, match="prime must be a prime larger than 2\\*\\*31"):
+        with pytest.raises(ViewinvError, match="prime must be a prime larger than 2\\*\\*31"):
             count_invariants(get_preset("line"), 2, prime=bad)

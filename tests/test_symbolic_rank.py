@@ -3,12 +3,15 @@
 import functools
 import random
 
+import pytest
 import sympy
 from hypothesis import assume, example, given, settings
 from hypothesis import strategies as st
 
+from viewinv.errors import ViewinvError
 from viewinv.symbolic import (
     PRIME,
+    Derivation,
     build_model,
     count_invariants,
     get_preset,
@@ -17,6 +20,7 @@ from viewinv.symbolic import (
     symbolic_rank,
 )
 from viewinv.symbolic.count import instance_derivations
+from viewinv.symbolic.flintfield import flint_context, to_flint
 from viewinv.symbolic.rank import CompiledRational, block_rank, dense_rank
 
 residues = functools.partial(st.integers, min_value=0, max_value=6)
@@ -121,3 +125,24 @@ def test_closure_never_ranks_below_first_order_span(seed, d):
         assume(False)  # dependent measurements: refused with a message, tested elsewhere
     closure = lie_closure(model, d)
     assert closure.first_order_rank <= closure.rank <= closure.n_variables
+
+
+def _misuses():
+    """Calls of the engine's building blocks with wrong arguments, and the message each gives."""
+    x, y = sympy.symbols("x y")
+    return [
+        (lambda: Derivation({sympy.Integer(2): x}), "derivation variables must be sympy Symbols"),
+        (lambda: CompiledRational.compile(x + y, [x]), "has symbols ['y'] outside (x,)"),
+        (lambda: CompiledRational.compile(x, [x]).at([1, 2]), "expected 1 values, got 2"),
+        (lambda: block_rank([[[1]]], [], [[1]]), "must cover the same points"),
+        (lambda: to_flint(sympy.sin(x), flint_context((x,)), (x,)), "not a rational function"),
+        (lambda: to_flint(y, flint_context((x,)), (x,)), "symbol y is not among (x,)"),
+    ]
+
+
+@pytest.mark.parametrize("k", range(len(_misuses())))
+def test_misused_building_blocks_raise_viewinv_errors_naming_the_problem(k):
+    call, message = _misuses()[k]
+    with pytest.raises(ViewinvError) as info:
+        call()
+    assert message in str(info.value)
