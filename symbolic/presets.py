@@ -1,19 +1,15 @@
-"""The preset scenarios: the paper's cases and two from the literature.
+r"""The preset scenarios: the paper's cases and some from the literature, one entry each.
 
-Each preset is written in the same scenario format a user would write (and
-goes through the same parser), with its known invariants as candidates so
-that its count comes out certified, and the formula the count must match.
-
-==============================  =====================  ==========================================
-name                            invariants for d pts   source
-==============================  =====================  ==========================================
-``line``                        d                      the paper, Secs. III.B and IV.C
-``free-observer``               0                      observer anywhere in 3-D (Sec. III.C)
-``three-views``                 0                      three non-colinear viewpoints (Sec. III.C)
-``three-views-colinear``        d                      three colinear viewpoints (Sec. III.C)
-``fixed-camera``                2d                     known position and attitude
-``fixed-camera-unknown-attitude``  max(2d - 3, 0)      Christian & Crassidis 2021 (paper ref. 10)
-==============================  =====================  ==========================================
+Each preset is one :class:`Preset` in :data:`ENTRIES`: its name, the number
+of invariants it must have for ``d`` points (:attr:`Preset.formula` as text
+and :attr:`Preset.expected` as a function of ``d``), where that number comes
+from, how its scenario is built (the same table a user writes in a TOML file,
+through the same parser) and its known invariants as candidates, so that its
+count comes out certified.  The registry :data:`PRESETS` and
+:func:`get_preset` are derived from that one tuple, and so are the tests
+(every preset's count is checked against its own formula) and
+``viewinv count --list``, which prints the table of names, formulas and
+descriptions.
 """
 
 from collections.abc import Callable
@@ -26,9 +22,52 @@ from viewinv.errors import ScenarioError
 
 from .scenario import Scenario, scenario_from_dict
 
-__all__ = ["PRESETS", "Preset", "cayley_rotation", "get_preset", "preset_names"]
+__all__ = ["ENTRIES", "PRESETS", "Preset", "cayley_rotation", "get_preset", "preset_names"]
+
+
+@dataclass(frozen=True)
+class Preset:
+    r"""A named scenario and the number of invariants it must have for ``d`` points.
+
+    Parameters
+    ----------
+    name : str
+        The name ``viewinv count NAME`` takes; also the scenario's name.
+    formula : str
+        The expected number of invariants for ``d`` points, as text (``"2d"``).
+    expected : callable of int to int
+        The same number as a function of ``d``; the tests compare the
+        engine's certified count with it for several ``d``.
+    source : str
+        Where the formula comes from: an equation or section of the paper, or
+        a reference.
+    build : callable of no arguments to dict
+        The scenario as a table of the scenario-file format (``description``,
+        ``coordinates``, ``points``, ``view``), without ``name`` and
+        ``invariant``, which come from :attr:`name` and :attr:`candidates`.
+    candidates : tuple of dict
+        The known invariants, as ``[[invariant]]`` tables (``name``,
+        ``catalog``, ``measured``); empty when there are none (a count of 0).
+    """
+
+    name: str
+    formula: str
+    expected: Callable[[int], int]
+    source: str
+    build: Callable[[], dict]
+    candidates: tuple[dict, ...] = ()
+
+    def table(self) -> dict:
+        """The whole scenario table: :attr:`build`'s, with the name and the candidates."""
+        data = {"name": self.name, **self.build()}
+        if self.candidates:
+            data["invariant"] = [dict(c) for c in self.candidates]
+        return data
+
 
 _XYZ = ["x", "y", "z"]
+
+#: The clocking angle about the z axis: the invariant of Eqs. 24 and 27.
 _CLOCKING = {
     "name": "clocking angle tan(theta) (Eqs. 24, 27)",
     "catalog": "-x/y",
@@ -37,6 +76,7 @@ _CLOCKING = {
 
 
 def _camera_at(q: tuple[int, int, int]) -> dict:
+    """A view from a calibrated camera of known attitude at the known position ``q`` (Eq. 21)."""
     a, b, c = q
     return {
         "unknowns": [],
@@ -45,7 +85,7 @@ def _camera_at(q: tuple[int, int, int]) -> dict:
 
 
 def cayley_rotation(a, b, c) -> sympy.Matrix:
-    """The rotation :math:`(I - A)^{-1}(I + A)` of the skew matrix of ``(a, b, c)``.
+    r"""The rotation :math:`(I - A)^{-1}(I + A)` of the skew matrix of ``(a, b, c)``.
 
     A rational parametrisation of (almost all of) SO(3); used for an unknown
     attitude so that the measurement model stays rational.
@@ -55,14 +95,70 @@ def cayley_rotation(a, b, c) -> sympy.Matrix:
     return ((eye - A).adjugate() * (eye + A)) / (eye - A).det()
 
 
-def _unknown_attitude_dict() -> dict:
+def _line() -> dict:
+    return {
+        "description": "calibrated camera of known attitude on a known line (the z axis); "
+        "unknown: the position r along it",
+        "coordinates": _XYZ,
+        "points": 3,
+        "view": [{"unknowns": ["r"], "measurements": ["x/(z - r)", "y/(z - r)"]}],
+    }
+
+
+def _free_observer() -> dict:
+    return {
+        "description": "calibrated camera of known attitude anywhere in 3-D; unknowns: its position",
+        "coordinates": _XYZ,
+        "points": 3,
+        "view": [
+            {"unknowns": ["a", "b", "c"], "measurements": ["(x - a)/(z - c)", "(y - b)/(z - c)"]}
+        ],
+    }
+
+
+def _three_views() -> dict:
+    return {
+        "description": "three known viewpoints that are not colinear: (0,0,0), (1,0,2), (0,3,1)",
+        "coordinates": _XYZ,
+        "points": 3,
+        "view": [_camera_at((0, 0, 0)), _camera_at((1, 0, 2)), _camera_at((0, 3, 1))],
+    }
+
+
+def _three_views_colinear() -> dict:
+    return {
+        "description": "three known viewpoints on the z axis: (0,0,0), (0,0,1), (0,0,3)",
+        "coordinates": _XYZ,
+        "points": 3,
+        "view": [_camera_at((0, 0, 0)), _camera_at((0, 0, 1)), _camera_at((0, 0, 3))],
+    }
+
+
+def _two_views() -> dict:
+    return {
+        "description": "two known viewpoints off the axes: (0,0,0) and (1,1,1), always colinear",
+        "coordinates": _XYZ,
+        "points": 3,
+        "view": [_camera_at((0, 0, 0)), _camera_at((1, 1, 1))],
+    }
+
+
+def _fixed_camera() -> dict:
+    return {
+        "description": "calibrated camera of known position and attitude: every measurement is invariant",
+        "coordinates": _XYZ,
+        "points": 3,
+        "view": [{"unknowns": [], "measurements": ["x/z", "y/z"]}],
+    }
+
+
+def _fixed_camera_unknown_attitude() -> dict:
     a, b, c, x, y, z = sympy.symbols("a b c x y z")
     # The determinant cancels in the ratios; keep the polynomial numerators.
     A = sympy.Matrix([[0, -c, b], [c, 0, -a], [-b, a, 0]])
     eye = sympy.eye(3)
     Rp = sympy.expand((eye - A).adjugate() * (eye + A) * sympy.Matrix([x, y, z]))
     return {
-        "name": "fixed-camera-unknown-attitude",
         "description": "calibrated camera at a known position (the origin), unknown attitude "
         "(Cayley parameters a, b, c); invariants: the angles between lines of sight",
         "coordinates": _XYZ,
@@ -73,102 +169,112 @@ def _unknown_attitude_dict() -> dict:
                 "measurements": [f"({Rp[0]})/({Rp[2]})", f"({Rp[1]})/({Rp[2]})"],
             }
         ],
-        "invariant": [
+    }
+
+
+#: Every preset, in the order ``viewinv count --list`` shows them.
+ENTRIES: tuple[Preset, ...] = (
+    Preset(
+        "line",
+        "d",
+        lambda d: d,
+        "the paper, Eq. 20 and Sec. IV.C",
+        _line,
+        (_CLOCKING,),
+    ),
+    Preset("free-observer", "0", lambda d: 0, "the paper, Sec. III.C", _free_observer),
+    Preset("three-views", "0", lambda d: 0, "the paper, Sec. III.C", _three_views),
+    Preset(
+        "three-views-colinear",
+        "d",
+        lambda d: d,
+        "the paper, Sec. III.C",
+        _three_views_colinear,
+        (_CLOCKING,),
+    ),
+    Preset(
+        # Two viewpoints always lie on a line, so Sec. III.C's converse applies:
+        # the derivations of Eq. 21 for q and q' differ by the constant field
+        # (q' - q) . grad, and with it span 2 directions per point, closed
+        # under brackets; 3d - 2d = d invariants, the clocking angle about the
+        # line through q = 0 and q' = (1, 1, 1), which the normal
+        # (p - q) x (q' - q) = (y - z, z - x, x - y) of the plane through the
+        # line and the point gives from either view.
+        "two-views",
+        "d",
+        lambda d: d,
+        "the paper, Sec. III.C (Eq. 21): two viewpoints are colinear",
+        _two_views,
+        (
+            {
+                "name": "clocking angle about the line through the viewpoints",
+                "catalog": "(y - z)/(z - x)",
+                "measured": "(m2 - 1)/(1 - m1)",
+            },
+        ),
+    ),
+    Preset(
+        "fixed-camera",
+        "2d",
+        lambda d: 2 * d,
+        "known position and attitude",
+        _fixed_camera,
+        (
+            {"name": "image x", "catalog": "x/z", "measured": "m1"},
+            {"name": "image y", "catalog": "y/z", "measured": "m2"},
+        ),
+    ),
+    Preset(
+        "fixed-camera-unknown-attitude",
+        "max(2d - 3, 0)",
+        lambda d: max(2 * d - 3, 0),
+        "Christian & Crassidis 2021 (paper ref. 10)",
+        _fixed_camera_unknown_attitude,
+        (
             {
                 "name": "squared cosine of the angle between two lines of sight",
                 "catalog": "(x_1*x_2 + y_1*y_2 + z_1*z_2)**2"
                 "/((x_1**2 + y_1**2 + z_1**2)*(x_2**2 + y_2**2 + z_2**2))",
                 "measured": "(m1_1*m1_2 + m2_1*m2_2 + 1)**2"
                 "/((m1_1**2 + m2_1**2 + 1)*(m1_2**2 + m2_2**2 + 1))",
-            }
-        ],
-    }
-
-
-_DICTS: dict[str, Callable[[], dict]] = {
-    "line": lambda: {
-        "name": "line",
-        "description": "calibrated camera of known attitude on a known line (the z axis); "
-        "unknown: the position r along it",
-        "coordinates": _XYZ,
-        "points": 3,
-        "view": [{"unknowns": ["r"], "measurements": ["x/(z - r)", "y/(z - r)"]}],
-        "invariant": [_CLOCKING],
-    },
-    "free-observer": lambda: {
-        "name": "free-observer",
-        "description": "calibrated camera of known attitude anywhere in 3-D; unknowns: its position",
-        "coordinates": _XYZ,
-        "points": 3,
-        "view": [
-            {"unknowns": ["a", "b", "c"], "measurements": ["(x - a)/(z - c)", "(y - b)/(z - c)"]}
-        ],
-    },
-    "three-views": lambda: {
-        "name": "three-views",
-        "description": "three known viewpoints that are not colinear: (0,0,0), (1,0,2), (0,3,1)",
-        "coordinates": _XYZ,
-        "points": 3,
-        "view": [_camera_at((0, 0, 0)), _camera_at((1, 0, 2)), _camera_at((0, 3, 1))],
-    },
-    "three-views-colinear": lambda: {
-        "name": "three-views-colinear",
-        "description": "three known viewpoints on the z axis: (0,0,0), (0,0,1), (0,0,3)",
-        "coordinates": _XYZ,
-        "points": 3,
-        "view": [_camera_at((0, 0, 0)), _camera_at((0, 0, 1)), _camera_at((0, 0, 3))],
-        "invariant": [_CLOCKING],
-    },
-    "fixed-camera": lambda: {
-        "name": "fixed-camera",
-        "description": "calibrated camera of known position and attitude: every measurement is invariant",
-        "coordinates": _XYZ,
-        "points": 3,
-        "view": [{"unknowns": [], "measurements": ["x/z", "y/z"]}],
-        "invariant": [
-            {"name": "image x", "catalog": "x/z", "measured": "m1"},
-            {"name": "image y", "catalog": "y/z", "measured": "m2"},
-        ],
-    },
-    "fixed-camera-unknown-attitude": _unknown_attitude_dict,
-}
-
-
-@dataclass(frozen=True)
-class Preset:
-    """A named scenario and the number of invariants it must have for ``d`` points."""
-
-    name: str
-    formula: str
-    expected: Callable[[int], int]
-    source: str
-
-
-PRESETS: dict[str, Preset] = {
-    p.name: p
-    for p in (
-        Preset("line", "d", lambda d: d, "the paper, Eq. 20 and Sec. IV.C"),
-        Preset("free-observer", "0", lambda d: 0, "the paper, Sec. III.C"),
-        Preset("three-views", "0", lambda d: 0, "the paper, Sec. III.C"),
-        Preset("three-views-colinear", "d", lambda d: d, "the paper, Sec. III.C"),
-        Preset("fixed-camera", "2d", lambda d: 2 * d, "known position and attitude"),
-        Preset(
-            "fixed-camera-unknown-attitude",
-            "max(2d - 3, 0)",
-            lambda d: max(2 * d - 3, 0),
-            "Christian & Crassidis 2021 (paper ref. 10)",
+            },
         ),
-    )
-}
+    ),
+)
+
+
+def _registry(entries: tuple[Preset, ...]) -> dict[str, Preset]:
+    """The entries by name; a repeated name is an error, not a silent overwrite."""
+    registry: dict[str, Preset] = {}
+    for entry in entries:
+        if entry.name in registry:
+            raise ScenarioError(f"preset name {entry.name!r} is used twice")
+        registry[entry.name] = entry
+    return registry
+
+
+#: The presets by name, from :data:`ENTRIES`.
+PRESETS: dict[str, Preset] = _registry(ENTRIES)
 
 
 def preset_names() -> tuple[str, ...]:
+    """The names of the presets, in the order of :data:`ENTRIES`."""
     return tuple(PRESETS)
 
 
 @cache
 def get_preset(name: str) -> Scenario:
-    """The preset scenario ``name`` (see :data:`PRESETS`)."""
-    if name not in _DICTS:
+    """The preset scenario ``name`` (see :data:`PRESETS`), parsed like a scenario file.
+
+    Examples
+    --------
+    >>> get_preset("line").candidates[0].name
+    'clocking angle tan(theta) (Eqs. 24, 27)'
+    >>> get_preset("lines")
+    Traceback (most recent call last):
+    ...
+    viewinv.errors.ScenarioError: unknown preset 'lines'; presets: line, free-observer, ...
+    """
+    if name not in PRESETS:
         raise ScenarioError(f"unknown preset {name!r}; presets: {', '.join(PRESETS)}")
-    return scenario_from_dict(_DICTS[name](), f"preset:{name}")
+    return scenario_from_dict(PRESETS[name].table(), f"preset:{name}")

@@ -5,10 +5,15 @@ import json
 import pytest
 
 from viewinv.cli import main
+from viewinv.symbolic.presets import PRESETS, get_preset
 
 
 def run(capsys, *argv):
-    code = main(["count", *argv])
+    """Exit status, stdout and stderr of ``viewinv count ARGV`` (argparse's refusals exit)."""
+    try:
+        code = main(["count", *argv])
+    except SystemExit as exc:
+        code = exc.code
     out, err = capsys.readouterr()
     return code, out, err
 
@@ -63,15 +68,12 @@ def test_human_output_names_count_bounds_method_and_certificate(capsys):
 def test_list_names_every_preset(capsys):
     code, out, _ = run(capsys, "--list")
     assert code == 0
-    for name in (
-        "line",
-        "free-observer",
-        "three-views",
-        "three-views-colinear",
-        "fixed-camera",
-        "fixed-camera-unknown-attitude",
-    ):
-        assert name in out
+    lines = out.splitlines()
+    assert len(lines) == len(PRESETS)
+    for line, (name, preset) in zip(lines, PRESETS.items(), strict=True):
+        assert line.split()[0] == name
+        assert f"  {preset.formula}  " in line
+        assert line.endswith(get_preset(name).description)
 
 
 NEW_USER_FILE = """

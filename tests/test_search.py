@@ -143,6 +143,14 @@ def test_every_example_is_certified_with_its_candidates_removed(name, d):
         check_exactly_with_fractions(scenario, cand, rng)
 
 
+@pytest.mark.parametrize("name", list(PRESETS))
+def test_every_preset_candidate_holds_exactly_in_fractions(name):
+    scenario = get_preset(name)
+    rng = random.Random(0)
+    for cand in scenario.candidates:
+        check_exactly_with_fractions(scenario, cand, rng, trials=5)
+
+
 def test_invariants_json_has_the_documented_keys(capsys):
     assert main(["invariants", "line", "-d", "3", "--json"]) == 0
     data = json.loads(capsys.readouterr().out)

@@ -4,7 +4,10 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from viewinv.symbolic import PRESETS, count_invariants, get_preset, recheck_rank
+from viewinv.errors import ScenarioError
+from viewinv.symbolic import PRESETS, count_invariants, get_preset, preset_names, recheck_rank
+from viewinv.symbolic.invariants import find_invariants
+from viewinv.symbolic.presets import ENTRIES, _registry
 
 CASES = [(name, d) for name in PRESETS for d in range(1, 9)]
 
@@ -56,7 +59,7 @@ def test_jacobian_method_can_be_weaker_and_is_reported_separately():
 
 @settings(max_examples=20, deadline=None)
 @given(
-    st.sampled_from(["line", "free-observer", "three-views-colinear", "fixed-camera"]),
+    st.sampled_from(list(PRESETS)),
     st.integers(1, 4),
     st.integers(0, 2**32),
 )
@@ -65,3 +68,38 @@ def test_any_certificate_rechecks_from_its_recorded_point(name, d, seed):
     assert result.closure.point.seed >= seed  # the recorded seed is the one that was used
     assert recheck_rank(result) == result.closure.rank
     assert result.count == PRESETS[name].expected(d)
+
+
+def test_the_registry_is_the_list_of_entries_by_name():
+    assert tuple(PRESETS) == preset_names() == tuple(p.name for p in ENTRIES)
+    assert all(PRESETS[p.name] is p for p in ENTRIES)
+    with pytest.raises(ScenarioError, match="preset name 'line' is used twice"):
+        _registry((PRESETS["line"], PRESETS["line"]))
+    with pytest.raises(ScenarioError, match="unknown preset 'nope'; presets: line, "):
+        get_preset("nope")
+
+
+@pytest.mark.parametrize("name", list(PRESETS))
+def test_each_entry_builds_its_scenario_with_its_candidates(name):
+    preset, scenario = PRESETS[name], get_preset(name)
+    assert scenario.name == name and scenario.source == f"preset:{name}"
+    assert [c.name for c in scenario.candidates] == [c["name"] for c in preset.candidates]
+    assert preset.source and preset.formula and scenario.description
+    # A preset with invariants certifies its count from its own candidates, no search needed.
+    for d in (1, 2, 3, 4):
+        result = count_invariants(get_preset(name), d, search=False, second_method=False)
+        assert result.certified and result.count == preset.expected(d)
+        assert bool(preset.candidates) == (result.lower_bound is not None)
+
+
+@pytest.mark.parametrize("d", [1, 2, 3, 5, 8])
+def test_two_views_have_d_invariants_the_clocking_angle_about_their_line(d):
+    # Sec. III.C: two viewpoints always lie on a line, so the count is the line's d.
+    result = count_invariants(get_preset("two-views"), d)
+    assert (result.count, result.lower_bound, result.certified) == (d, d, True)
+    assert result.closure.rank == 2 * d and result.n_variables == 3 * d
+    # The search alone finds a one-point invariant of degree 1 seen the same from both views.
+    found = find_invariants(get_preset("two-views"), d)
+    assert found.certified and len(found.invariants) == 1
+    (row,) = found.rows()
+    assert row["points"] == [1] and row["degree"] == 1
