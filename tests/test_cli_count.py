@@ -160,7 +160,10 @@ def test_bad_files_give_one_line_naming_file_field_and_text(tmp_path, capsys, bo
 
 def test_points_zero_and_huge_are_refused(capsys):
     code, _, err = run(capsys, "line", "--points", "0")
-    assert code == 2 and "--points must be a positive integer, got '0'" in err
+    assert code == 2
+    assert (
+        err == "viewinv count: error: argument --points/-d: must be a positive integer, got '0'\n"
+    )
     code, _, err = run(capsys, "line", "--points", "100000000")
     assert code == 2 and "more than the limit" in err
 

@@ -196,11 +196,16 @@ def test_a_search_that_cannot_reach_the_bound_says_so(capsys):
     assert "limit         the search reached 0 of 2" in out
 
 
-@pytest.mark.parametrize("option", ["--max-degree", "--max-points-per-invariant", "--points"])
-def test_bad_search_options_are_one_line_errors(capsys, option):
-    assert main(["invariants", "line", option, "0"]) == 2
+@pytest.mark.parametrize("option", ["--max-degree", "--max-points-per-invariant", "--points/-d"])
+@pytest.mark.parametrize("command", ["invariants", "count"])
+def test_bad_search_options_are_one_line_errors(capsys, command, option):
+    with pytest.raises(SystemExit) as exit_:
+        main([command, "line", option.split("/")[0], "0"])
+    assert exit_.value.code == 2
     err = capsys.readouterr().err
-    assert err == f"viewinv invariants: error: {option} must be a positive integer, got '0'\n"
+    assert err == (
+        f"viewinv {command}: error: argument {option}: must be a positive integer, got '0'\n"
+    )
 
 
 # Random rational models: a projective camera whose matrix has random integer entries, some of
@@ -268,9 +273,19 @@ def test_views_with_different_numbers_of_measurements_are_searched():
         assert result.count == 3 and result.certified
 
 
-def test_a_negative_seed_is_fine(capsys):
-    assert main(["invariants", "line", "-d", "2", "--seed", "-500", "--json"]) == 0
+@pytest.mark.parametrize("command", ["invariants", "count"])
+def test_a_negative_seed_is_fine(capsys, command):
+    assert main([command, "line", "-d", "2", "--seed", "-500", "--json"]) == 0
     assert json.loads(capsys.readouterr().out)["certified"] is True
+
+
+@pytest.mark.parametrize("command", ["invariants", "count"])
+def test_a_seed_that_is_not_an_integer_is_a_one_line_error(capsys, command):
+    with pytest.raises(SystemExit) as exit_:
+        main([command, "line", "--seed", "1.5"])
+    assert exit_.value.code == 2
+    err = capsys.readouterr().err
+    assert err == f"viewinv {command}: error: argument --seed: must be an integer, got '1.5'\n"
 
 
 @pytest.mark.parametrize(

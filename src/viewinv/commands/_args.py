@@ -18,6 +18,7 @@ from viewinv.proofs.settings import MAX_POINTS_LIMIT
 __all__ = [
     "finite_float",
     "floats",
+    "integer",
     "max_points",
     "non_negative_int",
     "positive_float",
@@ -45,6 +46,21 @@ def _as_typed(reason: str, seen: str, typed: str) -> str:
     if reason.startswith(seen):
         return typed + reason[len(seen) :]
     return reason
+
+
+def integer(text: str) -> int:
+    """Any integer, negative ones included (seeds of the symbolic commands).
+
+    Examples
+    --------
+    >>> integer("-500")
+    -500
+    >>> integer("x")
+    Traceback (most recent call last):
+    ...
+    argparse.ArgumentTypeError: must be an integer, got 'x'
+    """
+    return _typed(text, int, "an integer", integer_problem)
 
 
 def positive_int(text: str) -> int:

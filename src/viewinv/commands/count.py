@@ -10,7 +10,8 @@ from viewinv.symbolic.presets import PRESETS, get_preset
 from viewinv.symbolic.scenario import load_scenario
 from viewinv.symbolic.search import DEFAULT_MAX_DEGREE, DEFAULT_MAX_POINTS
 
-from ._terminal import DelayedProgress, positive_int
+from ._args import integer, positive_int
+from ._terminal import DelayedProgress
 
 HELP = "count the view invariants of a preset or a scenario file, with certified bounds"
 
@@ -19,14 +20,10 @@ def add_arguments(parser) -> None:
     parser.add_argument(
         "scenario", nargs="?", help="a preset name (see --list) or a path to a .toml file"
     )
-    parser.add_argument(
-        "--points", "-d", metavar="D", help="number of points (default: the scenario's)"
-    )
+    add_points_argument(parser)
     parser.add_argument("--json", action="store_true", help="print one JSON object")
     parser.add_argument("--list", action="store_true", help="list the presets and exit")
-    parser.add_argument(
-        "--seed", type=int, default=0, help="seed of the evaluation points (default 0)"
-    )
+    add_seed_argument(parser, "seed of the evaluation points (default 0)")
     add_search_arguments(parser)
     parser.add_argument(
         "--no-search",
@@ -40,28 +37,44 @@ def add_arguments(parser) -> None:
     )
 
 
+def add_points_argument(parser) -> None:
+    """``--points D`` (shared with ``viewinv invariants``); absent, the scenario's own."""
+    parser.add_argument(
+        "--points",
+        "-d",
+        metavar="D",
+        type=positive_int,
+        help="number of points (default: the scenario's)",
+    )
+
+
+def add_seed_argument(parser, help_text: str) -> None:
+    """``--seed N`` (shared with ``viewinv invariants``): any integer, negative ones too."""
+    parser.add_argument("--seed", metavar="N", type=integer, default=0, help=help_text)
+
+
 def add_search_arguments(parser) -> None:
     """The options bounding the invariant search (shared with ``viewinv invariants``)."""
     parser.add_argument(
         "--max-points-per-invariant",
         metavar="K",
-        default=str(DEFAULT_MAX_POINTS),
+        type=positive_int,
+        default=DEFAULT_MAX_POINTS,
         help=f"search: most points one invariant involves (default {DEFAULT_MAX_POINTS})",
     )
     parser.add_argument(
         "--max-degree",
         metavar="N",
-        default=str(DEFAULT_MAX_DEGREE),
+        type=positive_int,
+        default=DEFAULT_MAX_DEGREE,
         help="search: largest degree of the measured numerator and denominator "
         f"(default {DEFAULT_MAX_DEGREE})",
     )
 
 
 def search_options(args) -> dict:
-    return {
-        "max_points": positive_int(args.max_points_per_invariant, "--max-points-per-invariant"),
-        "max_degree": positive_int(args.max_degree, "--max-degree"),
-    }
+    """The search bounds of :func:`add_search_arguments` as keyword arguments of the engine."""
+    return {"max_points": args.max_points_per_invariant, "max_degree": args.max_degree}
 
 
 def lower_text(result) -> str:
@@ -117,13 +130,12 @@ def run(args) -> int:
         raise ScenarioError(
             "name a preset or a scenario file (viewinv count --list shows the presets)"
         )
-    points = None if args.points is None else positive_int(args.points, "--points")
     progress = DelayedProgress("count", enabled=None if not args.json else False)
     try:
         scenario = resolve(args.scenario, progress=progress)
         result = count_invariants(
             scenario,
-            points,
+            args.points,
             seed=args.seed,
             search=not args.no_search,
             progress=progress,

@@ -5,21 +5,23 @@ import sys
 
 from viewinv.symbolic.invariants import find_invariants
 
-from ._terminal import DelayedProgress, positive_int
-from .count import add_search_arguments, resolve, search_options
+from ._terminal import DelayedProgress
+from .count import (
+    add_points_argument,
+    add_search_arguments,
+    add_seed_argument,
+    resolve,
+    search_options,
+)
 
 HELP = "find the view invariants of a preset or a scenario file: catalog and measured forms, proven"
 
 
 def add_arguments(parser) -> None:
     parser.add_argument("scenario", help="a preset name (viewinv count --list) or a .toml file")
-    parser.add_argument(
-        "--points", "-d", metavar="D", help="number of points (default: the scenario's)"
-    )
+    add_points_argument(parser)
     parser.add_argument("--json", action="store_true", help="print one JSON object")
-    parser.add_argument(
-        "--seed", type=int, default=0, help="seed of the samples and evaluation points (default 0)"
-    )
+    add_seed_argument(parser, "seed of the samples and evaluation points (default 0)")
     add_search_arguments(parser)
 
 
@@ -41,12 +43,11 @@ def _table(rows: list[dict]) -> list[str]:
 
 
 def run(args) -> int:
-    points = None if args.points is None else positive_int(args.points, "--points")
     progress = DelayedProgress("invariants", enabled=False if args.json else None)
     try:
         scenario = resolve(args.scenario, progress=progress)
         found = find_invariants(
-            scenario, points, seed=args.seed, progress=progress, **search_options(args)
+            scenario, args.points, seed=args.seed, progress=progress, **search_options(args)
         )
     finally:
         progress.close()
