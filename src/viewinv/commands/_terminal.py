@@ -1,11 +1,9 @@
-"""Helpers shared by the commands: progress on a terminal, argument types."""
+"""Progress on a terminal, shared by the long-running commands."""
 
 import sys
 import time
 
-from viewinv.errors import ScenarioError
-
-__all__ = ["PROGRESS_DELAY", "DelayedProgress", "positive_int"]
+__all__ = ["PROGRESS_DELAY", "DelayedProgress"]
 
 #: Seconds a command runs before its progress line appears (quick runs print nothing).
 PROGRESS_DELAY = 1.0
@@ -41,14 +39,3 @@ class DelayedProgress:
         if self.shown:
             self.stream.write("\r\033[K")
             self.stream.flush()
-
-
-def positive_int(text: str, option: str) -> int:
-    """``text`` as a positive integer, or a ScenarioError naming ``option``."""
-    try:
-        value = int(text)
-    except (TypeError, ValueError):
-        raise ScenarioError(f"{option} must be a positive integer, got {text!r}") from None
-    if value < 1:
-        raise ScenarioError(f"{option} must be a positive integer, got {text!r}")
-    return value
