@@ -53,3 +53,15 @@ def test_every_installed_package_sits_in_a_layer():
 def test_package_dirs_are_the_layout_folders():
     package_dir = PYPROJECT["tool"]["setuptools"]["package-dir"]
     assert {d.rstrip("/") for d in package_dir.values()} <= _layout_folders() | {"src/viewinv"}
+
+
+def test_every_path_contributing_names_exists():
+    text = (ROOT / "CONTRIBUTING.md").read_text()
+    paths = set(re.findall(r"`((?:[\w.]+/)+[\w.*<>]*)`", text))
+    assert len(paths) > 20, "the table of where each concept lives went missing"
+    missing = []
+    for path in sorted(paths):
+        pattern = re.sub(r"<[^>]+>", "*", path).rstrip("/")
+        if not list(ROOT.glob(pattern)):
+            missing.append(path)
+    assert not missing, f"CONTRIBUTING.md names paths that do not exist: {missing}"
