@@ -34,7 +34,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from viewinv.errors import ViewinvError
-from viewinv.numeric._validate import as_vectors, coerce_real
+from viewinv.numeric._validate import as_integer, as_interval, as_real, as_vectors, as_weights
 from viewinv.numeric.invariant import catalog2invariant
 from viewinv.numeric.line import Line, orthonormal_basis
 
@@ -183,10 +183,7 @@ def perturb_bearings(bearings, sigma, rng: np.random.Generator) -> np.ndarray:
     """
     u = as_vectors(bearings, "bearings")
     u = u / np.linalg.norm(u, axis=-1, keepdims=True)
-    s = coerce_real(sigma, "sigma")
-    if not (np.isfinite(s).all() and (s >= 0).all()):
-        raise ViewinvError(f"sigma must be finite and non-negative, got {sigma!r}")
-    s = np.broadcast_to(s, u.shape[:-1])
+    s = as_weights(sigma, "sigma", u.shape[:-1])
     t1, t2 = orthonormal_basis(u)
     a = rng.standard_normal(u.shape[:-1]) * s
     b = rng.standard_normal(u.shape[:-1]) * s
@@ -214,26 +211,6 @@ def _simulate(
     return Scene(
         name, line, catalog, tuple(labels), tuple(kinds), float(position), b, t, float(sigma), unit
     )
-
-
-def _check_positive(value, name: str) -> float:
-    v = float(value)
-    if not (np.isfinite(v) and v > 0):
-        raise ViewinvError(f"{name} must be finite and positive, got {value!r}")
-    return v
-
-
-def _check_count(value, name: str, minimum: int = 0) -> int:
-    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < minimum:
-        raise ViewinvError(f"{name} must be an integer >= {minimum}, got {value!r}")
-    return int(value)
-
-
-def _check_view(view, name: str = "view") -> tuple[float, float]:
-    near, far = (float(v) for v in view)
-    if not (np.isfinite(near) and np.isfinite(far) and 0 <= near < far):
-        raise ViewinvError(f"{name} must be (near, far) with 0 <= near < far, got {view!r}")
-    return near, far
 
 
 def _stride_permutation(n: int) -> np.ndarray:
@@ -320,20 +297,19 @@ def train_beacons(
     >>> bool(np.diff(th).min() > 0.1)  # all clocking angles well apart
     True
     """
-    n_poles = _check_count(n_poles, "n_poles", 2)
-    bpp = _check_count(beacons_per_pole, "beacons_per_pole", 1)
-    spacing = _check_positive(pole_spacing, "pole_spacing")
-    hc = _check_positive(camera_height, "camera_height")
-    h_lo, h_hi = (float(h) for h in heights)
-    if not (0 <= h_lo < h_hi):
-        raise ViewinvError(f"heights must be (low, high) with 0 <= low < high, got {heights!r}")
-    along, left = _track_frame(float(heading))
+    n_poles = as_integer(n_poles, "n_poles", minimum=2)
+    bpp = as_integer(beacons_per_pole, "beacons_per_pole", minimum=1)
+    spacing = as_real(pole_spacing, "pole_spacing", positive=True)
+    hc = as_real(camera_height, "camera_height", positive=True)
+    h_lo, h_hi = as_interval(heights, "heights", low="low", high="high")
+    first_pole = as_real(first_pole, "first_pole")
+    along, left = _track_frame(as_real(heading, "heading"))
     line = Line(origin=(0.0, 0.0, hc), direction=along)
     poles_on = [np.arange(side, n_poles, 2) for side in (0, 1)]  # left: even poles
     points = np.zeros((n_poles * bpp, 3))
     labels = [""] * (n_poles * bpp)
     for side, poles in enumerate(poles_on):
-        d = _check_positive(pole_offsets[side], "pole_offsets")
+        d = as_real(pole_offsets[side], f"pole_offsets[{side}]", positive=True)
         lo, hi = np.arctan2(h_lo - hc, d), np.arctan2(h_hi - hc, d)
         n_side = poles.size * bpp
         elevation = lo + (np.arange(n_side) + 0.5) * (hi - lo) / n_side
@@ -399,9 +375,9 @@ def train_scene(
     (300.0, 2, True)
     """
     rng = np.random.default_rng(seed)
-    near, far = _check_view(view)
-    sigma = _check_positive(sigma, "sigma")
-    n_spurious = _check_count(n_spurious, "n_spurious")
+    near, far = as_interval(view, "view")
+    sigma = as_real(sigma, "sigma", positive=True)
+    n_spurious = as_integer(n_spurious, "n_spurious", minimum=0)
     first = 40.0
     line, catalog, labels = train_beacons(
         n_poles=n_poles,
@@ -414,9 +390,7 @@ def train_scene(
     last = first + (n_poles - 1) * pole_spacing
     if position is None:
         position = rng.uniform(first, max(first, last - far))
-    s = float(position)
-    if not np.isfinite(s):
-        raise ViewinvError(f"position must be finite, got {position!r}")
+    s = as_real(position, "position")
     ahead = line.position_of(catalog) - s
     visible = (ahead >= near) & (ahead <= far)
     spurious = _unit_vectors_in_cone(n_spurious, line.direction, np.deg2rad(30.0), rng)
@@ -455,9 +429,10 @@ def runway_lights(
     >>> cat.shape, labels[-1]
     ((6, 3), 'right edge light 3')
     """
-    length = _check_positive(length, "length")
-    width = _check_positive(width, "width")
-    spacing = _check_positive(spacing, "spacing")
+    length = as_real(length, "length", positive=True)
+    width = as_real(width, "width", positive=True)
+    spacing = as_real(spacing, "spacing", positive=True)
+    light_height = as_real(light_height, "light_height")
     x = np.arange(0.0, length + 0.5 * spacing, spacing)
     rows, labels = [], []
     for side, y in (("left", 0.5 * width), ("right", -0.5 * width)):
@@ -497,8 +472,8 @@ def runway_beacons(
     >>> cat.shape, bool((cat[:, 2] > 0).all())
     ((4, 3), True)
     """
-    n = _check_count(n_beacons, "n_beacons")
-    hc = _check_positive(camera_height, "camera_height")
+    n = as_integer(n_beacons, "n_beacons", minimum=0)
+    hc = as_real(camera_height, "camera_height", positive=True)
     if n == 0:
         return np.zeros((0, 3)), ()
     lo, hi = elevations
@@ -571,10 +546,10 @@ def runway_scene(
     (['beacon', 'edge light'], 2)
     """
     rng = np.random.default_rng(seed)
-    near, far = _check_view(view)
-    sigma = _check_positive(sigma, "sigma")
-    n_spurious = _check_count(n_spurious, "n_spurious")
-    hc = _check_positive(camera_height, "camera_height")
+    near, far = as_interval(view, "view")
+    sigma = as_real(sigma, "sigma", positive=True)
+    n_spurious = as_integer(n_spurious, "n_spurious", minimum=0)
+    hc = as_real(camera_height, "camera_height", positive=True)
     lights, light_labels = runway_lights(length=length, width=width, spacing=light_spacing)
     beacons, beacon_labels = runway_beacons(n_beacons=n_beacons, length=length, camera_height=hc)
     catalog = np.concatenate([lights, beacons])
@@ -583,9 +558,7 @@ def runway_scene(
     line = Line(origin=(0.0, 0.0, hc), direction=(1.0, 0.0, 0.0))
     if position is None:
         position = rng.uniform(0.0, max(0.0, length - 1000.0))
-    s = float(position)
-    if not np.isfinite(s):
-        raise ViewinvError(f"position must be finite, got {position!r}")
+    s = as_real(position, "position")
     ahead = catalog[:, 0] - s
     visible = (ahead >= near) & (ahead <= far)
     spurious = _unit_vectors_in_cone(n_spurious, line.direction, np.deg2rad(30.0), rng)
@@ -644,18 +617,16 @@ def interstellar_scene(
     if len(stars) == 0:
         raise ViewinvError("stars must hold at least one star, got an empty catalog")
     rng = np.random.default_rng(seed)
-    sigma = _check_positive(sigma, "sigma")
-    n_spurious = _check_count(n_spurious, "n_spurious")
-    dist = float(distance_au)
-    if not (np.isfinite(dist) and dist >= 0):
-        raise ViewinvError(f"distance_au must be finite and non-negative, got {distance_au!r}")
+    sigma = as_real(sigma, "sigma", positive=True)
+    n_spurious = as_integer(n_spurious, "n_spurious", minimum=0)
+    dist = as_real(distance_au, "distance_au", non_negative=True)
     d = np.asarray(direction, dtype=np.float64)
     if d.shape == (2,):
         d = radec2unit(d[0], d[1])
     line = Line(origin=(0.0, 0.0, 0.0), direction=d)
     visible = np.ones(len(stars), bool)
     if sensor_magnitude is not None:
-        visible = stars.magnitude <= float(sensor_magnitude)
+        visible = stars.magnitude <= as_real(sensor_magnitude, "sensor_magnitude")
     labels = tuple(f"HIP {h}" for h in stars.hip.tolist())
     kinds = ("star",) * len(stars)
     spurious = random_unit_vectors(n_spurious, rng)

@@ -35,7 +35,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from viewinv.errors import ViewinvError
-from viewinv.numeric._validate import coerce_real
+from viewinv.numeric._validate import as_real, coerce_real, first_bad_entry, readonly
 
 __all__ = [
     "DEFAULT_MIN_PARALLAX_SNR",
@@ -125,25 +125,12 @@ def parallax2position(ra, dec, parallax) -> np.ndarray:
     viewinv.errors.ViewinvError: parallax must be finite and positive (a star with no distance), got parallax[0] = -1.2 mas
     """
     plx = coerce_real(parallax, "parallax")
-    bad = ~(np.isfinite(plx) & (plx > 0))
-    if bad.any():
-        flat = np.flatnonzero(bad.ravel())[0]
-        where = (
-            f"parallax[{', '.join(str(int(i)) for i in np.unravel_index(flat, plx.shape))}]"
-            if plx.ndim
-            else "parallax"
-        )
+    bad = first_bad_entry(plx, np.isfinite(plx) & (plx > 0), "parallax")
+    if bad is not None:
         raise ViewinvError(
-            "parallax must be finite and positive (a star with no distance), "
-            f"got {where} = {plx.ravel()[flat]:g} mas"
+            f"parallax must be finite and positive (a star with no distance), got {bad} mas"
         )
     return radec2unit(ra, dec) * (MAS_PARSEC / plx)[..., np.newaxis]
-
-
-def _readonly(a, dtype=None) -> np.ndarray:
-    a = np.array(a, dtype=dtype)
-    a.flags.writeable = False
-    return a
 
 
 @dataclass(frozen=True, eq=False)
@@ -175,8 +162,7 @@ class StarTable:
     def __post_init__(self) -> None:
         n = None
         for name in ("hip", "ra", "dec", "parallax", "parallax_error", "magnitude"):
-            dtype = np.int64 if name == "hip" else np.float64
-            a = _readonly(getattr(self, name), dtype)
+            a = _column(getattr(self, name), name)
             if a.ndim != 1:
                 raise ViewinvError(f"star table column {name} must be 1-D, got shape {a.shape}")
             if n is None:
@@ -190,6 +176,17 @@ class StarTable:
 
     def __len__(self) -> int:
         return int(self.hip.shape[0])
+
+
+def _column(values, name: str) -> np.ndarray:
+    """A read-only copy of star table column ``name``: int64 identifiers or float64 numbers."""
+    what = f"star table column {name}"
+    if name != "hip":
+        return readonly(coerce_real(values, what))
+    a = np.asarray(values)
+    if a.size and a.dtype.kind not in "iu":
+        raise ViewinvError(f"{what} must be an array of integers, got dtype {a.dtype}")
+    return readonly(a, np.int64)
 
 
 @dataclass(frozen=True, eq=False)
@@ -237,6 +234,7 @@ class StarCatalog:
 
         The extra stars removed are added to the magnitude count of ``dropped``.
         """
+        max_magnitude = as_real(max_magnitude, "max_magnitude")
         keep = self.magnitude <= max_magnitude
         dropped = dict(self.dropped)
         dropped[DROP_REASONS[2]] = dropped.get(DROP_REASONS[2], 0) + int((~keep).sum())
@@ -244,10 +242,10 @@ class StarCatalog:
         old = cuts.get("max_magnitude")
         cuts["max_magnitude"] = max_magnitude if old is None else min(old, max_magnitude)
         return StarCatalog(
-            _readonly(self.hip[keep]),
-            _readonly(self.positions[keep]),
-            _readonly(self.magnitude[keep]),
-            _readonly(self.distance[keep]),
+            readonly(self.hip[keep]),
+            readonly(self.positions[keep]),
+            readonly(self.magnitude[keep]),
+            readonly(self.distance[keep]),
             self.n_input,
             dropped,
             cuts,
@@ -313,10 +311,10 @@ def select_stars(
       dropped      1: fainter than the magnitude cut
       dropped      0: farther than the distance cut
     """
-    snr_min = _threshold(min_parallax_snr, "min_parallax_snr", positive=True)
-    mag_max = None if max_magnitude is None else _threshold(max_magnitude, "max_magnitude")
+    snr_min = as_real(min_parallax_snr, "min_parallax_snr", positive=True)
+    mag_max = None if max_magnitude is None else as_real(max_magnitude, "max_magnitude")
     dist_max = (
-        None if max_distance is None else _threshold(max_distance, "max_distance", positive=True)
+        None if max_distance is None else as_real(max_distance, "max_distance", positive=True)
     )
     plx, err = table.parallax, table.parallax_error
     with np.errstate(invalid="ignore", divide="ignore"):
@@ -335,10 +333,10 @@ def select_stars(
     keep = ~gone
     positions = parallax2position(table.ra[keep], table.dec[keep], plx[keep])
     return StarCatalog(
-        hip=_readonly(table.hip[keep]),
-        positions=_readonly(positions),
-        magnitude=_readonly(table.magnitude[keep]),
-        distance=_readonly(MAS_PARSEC / plx[keep]),
+        hip=readonly(table.hip[keep]),
+        positions=readonly(positions),
+        magnitude=readonly(table.magnitude[keep]),
+        distance=readonly(MAS_PARSEC / plx[keep]),
         n_input=len(table),
         dropped=dropped,
         cuts={
@@ -347,14 +345,3 @@ def select_stars(
             "max_distance": dist_max,
         },
     )
-
-
-def _threshold(value, name: str, *, positive: bool = False) -> float:
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        raise ViewinvError(f"{name} must be a number, got {value!r}") from None
-    if not np.isfinite(v) or (positive and not v > 0):
-        kind = "finite and positive" if positive else "finite"
-        raise ViewinvError(f"{name} must be {kind}, got {value!r}")
-    return v

@@ -1,12 +1,25 @@
-"""Validation shared by the numeric core.
+"""Validation shared by the numeric core and its applications: the one place a check is written.
 
-Every public function of :mod:`viewinv.numeric` checks its inputs once, at
-the edge, with the helpers below, and then trusts them.  The checks are
-written so that the common case costs one pass over the data: a squared norm
-per row, then a minimum and a maximum.  Only when that pass sees something
-suspicious (a non-finite or zero norm, which may also be an overflow or an
-underflow of perfectly good input) does a slow path look at the rows one by
-one and name the first bad one.
+Every public function of :mod:`viewinv.numeric` and
+:mod:`viewinv.applications` checks its inputs once, at the edge, with the
+helpers below, and then trusts them; every refusal is a
+:class:`~viewinv.errors.ViewinvError` (a ``ValueError``).  Three kinds:
+
+* arrays of 3-vectors (:func:`as_vectors`), matrices (:func:`as_matrix3`);
+* arrays of numbers checked entry by entry (:func:`as_finite`,
+  :func:`as_positive`, :func:`as_weights`), which name the first bad entry
+  (``sigma[1] = 0``, or ``0.0 at bearing 1`` for one value per bearing);
+* scalars and small tuples, each a pure ``*_problem`` function saying what
+  is wrong (or None) and an ``as_*`` function raising it with the
+  argument's name; the command line's argument types
+  (``viewinv.commands._args``) reuse the ``*_problem`` functions.
+
+For arrays of vectors the checks are written so that the common case costs
+one pass over the data: a squared norm per row, then a minimum and a
+maximum.  Only when that pass sees something suspicious (a non-finite or
+zero norm, which may also be an overflow or an underflow of perfectly good
+input) does a slow path look at the rows one by one and name the first bad
+one.
 
 Messages state the condition, the offending row and the value seen, e.g.
 ``"bearings[3] must be finite, got [nan, 1, 2]"``.
@@ -21,19 +34,29 @@ from viewinv.errors import TooLargeError, ViewinvError
 
 __all__ = [
     "EPS",
+    "as_choice",
+    "as_finite",
     "as_integer",
+    "as_interval",
     "as_matrix3",
     "as_positive",
+    "as_prior",
     "as_probability",
     "as_real",
     "as_vectors",
     "as_weights",
+    "choice_problem",
     "coerce_real",
     "coerce_vectors",
+    "entry_label",
+    "first_bad_entry",
     "first_bad_row",
     "format_vector",
     "integer_problem",
+    "interval_problem",
+    "prior_problem",
     "probability_problem",
+    "readonly",
     "real_problem",
     "row_label",
 ]
@@ -151,9 +174,46 @@ def as_vectors(a, name: str, *, allow_zero: bool = False) -> np.ndarray:
     return v
 
 
-def _entry(name: str, index: tuple) -> str:
-    """``name[i, j]``, or just ``name`` for a scalar."""
+def entry_label(name: str, index: tuple) -> str:
+    """Name one entry of an array: ``name[i, j]``, or just ``name`` for a scalar.
+
+    Examples
+    --------
+    >>> entry_label("K", (1, 0)), entry_label("sigma", ())
+    ('K[1, 0]', 'sigma')
+    """
     return f"{name}[{', '.join(str(int(k)) for k in index)}]" if index else name
+
+
+def first_bad_entry(x: np.ndarray, ok: np.ndarray, name: str) -> str | None:
+    """``name[i, j] = value`` of the first entry of ``x`` where ``ok`` is false, or None.
+
+    Examples
+    --------
+    >>> x = np.array([[1.0, 2.0], [3.0, -4.0]])
+    >>> first_bad_entry(x, x > 0, "w")
+    'w[1, 1] = -4'
+    >>> first_bad_entry(x, np.isfinite(x), "w") is None
+    True
+    """
+    if ok.all():
+        return None
+    i = np.unravel_index(int(np.flatnonzero(~ok)[0]), x.shape)
+    return f"{entry_label(name, i)} = {x[i]:g}"
+
+
+def readonly(a, dtype=None) -> np.ndarray:
+    """A read-only copy of ``a`` (as ``dtype`` if given), for the arrays of a frozen result.
+
+    Examples
+    --------
+    >>> r = readonly([1, 2], np.float64)
+    >>> r.dtype, r.flags.writeable
+    (dtype('float64'), False)
+    """
+    a = np.array(a, dtype=dtype)
+    a.flags.writeable = False
+    return a
 
 
 def as_matrix3(a, name: str) -> np.ndarray:
@@ -161,38 +221,114 @@ def as_matrix3(a, name: str) -> np.ndarray:
     m = coerce_real(a, name)
     if m.shape != (3, 3):
         raise ViewinvError(f"{name} must have shape (3, 3), got shape {m.shape}")
-    bad = ~np.isfinite(m)
-    if bad.any():
-        i, j = (int(k) for k in np.argwhere(bad)[0])
-        raise ViewinvError(f"{name} must be finite, got {name}[{i}, {j}] = {m[i, j]:g}")
+    bad = first_bad_entry(m, np.isfinite(m), name)
+    if bad is not None:
+        raise ViewinvError(f"{name} must be finite, got {bad}")
     return m
 
 
-def as_positive(a, name: str, shape: tuple[int, ...]) -> np.ndarray:
-    """Validate finite, strictly positive values broadcastable to ``shape``."""
-    return _as_sign_checked(a, name, shape, allow_zero=False)
+def as_finite(a, name: str) -> np.ndarray:
+    """Validate an array of finite real numbers, any shape; the message names the first bad entry.
 
-
-def as_weights(a, name: str, shape: tuple[int, ...]) -> np.ndarray:
-    """Validate finite, non-negative weights broadcastable to ``shape``."""
-    return _as_sign_checked(a, name, shape, allow_zero=True)
-
-
-def _as_sign_checked(a, name: str, shape: tuple[int, ...], *, allow_zero: bool) -> np.ndarray:
-    """Broadcast to ``shape`` and require finite values ``> 0`` (``>= 0`` with ``allow_zero``)."""
+    Examples
+    --------
+    >>> as_finite([0.5, float("inf")], "s0")
+    Traceback (most recent call last):
+    ...
+    viewinv.errors.ViewinvError: s0 must be finite, got s0[1] = inf
+    """
     x = coerce_real(a, name)
+    return _as_checked(x, name, x.shape, sign=None)
+
+
+def as_positive(
+    a, name: str, shape: tuple[int, ...], *, per: str | None = None, at: str | None = None
+) -> np.ndarray:
+    """Validate finite, strictly positive values broadcastable to ``shape``.
+
+    With ``per`` (and ``at``), ``shape`` is ``(n,)`` and the messages speak of
+    "a scalar or one value per {per}" and "at {at} k" (see :func:`as_weights`).
+
+    Examples
+    --------
+    >>> as_positive([1e-4, 0.0], "sigma", (2,), per="bearing", at="bearing")
+    Traceback (most recent call last):
+    ...
+    viewinv.errors.ViewinvError: sigma must be finite and positive, got 0.0 at bearing 1
+    """
+    return _as_checked(a, name, shape, sign="positive", per=per, at=at)
+
+
+def as_weights(
+    a, name: str, shape: tuple[int, ...], *, per: str | None = None, at: str | None = None
+) -> np.ndarray:
+    """Validate finite, non-negative weights broadcastable to ``shape``.
+
+    Parameters
+    ----------
+    a : array_like
+        The values: a scalar, or an array broadcastable to ``shape``.
+    name : str
+        Name of the argument, used in error messages.
+    shape : tuple of int
+        The shape the values are broadcast to.
+    per, at : str, optional
+        For one value per entry of a table (``shape == (n,)``): what an entry
+        is ("point") and how a bad one is named ("row"); without them the
+        message names the bad entry as an index, ``weights[1] = -1``.
+
+    Examples
+    --------
+    >>> as_weights([1.0, -1.0], "weights", (2,))
+    Traceback (most recent call last):
+    ...
+    viewinv.errors.ViewinvError: weights must be finite and non-negative, got weights[1] = -1
+    >>> as_weights(-1.0, "point_sigma", (4,), per="point", at="row")
+    Traceback (most recent call last):
+    ...
+    viewinv.errors.ViewinvError: point_sigma must be finite and non-negative, got -1.0 at row 0
+    >>> as_weights([0.1, 0.2], "point_sigma", (4,), per="point", at="row")
+    Traceback (most recent call last):
+    ...
+    viewinv.errors.ViewinvError: point_sigma must be a scalar or one value per point (4), got shape (2,)
+    """
+    return _as_checked(a, name, shape, sign="non-negative", per=per, at=at)
+
+
+def _as_checked(
+    a, name: str, shape: tuple[int, ...], *, sign: str | None, per=None, at=None
+) -> np.ndarray:
+    """Broadcast to ``shape``; require finite values, ``> 0`` or ``>= 0`` as ``sign`` says.
+
+    The one check behind :func:`as_finite`, :func:`as_positive` and
+    :func:`as_weights`.  A bad value is named as an entry (``sigma[1] = 0``),
+    as itself for a scalar argument (``-1.0``), or ``at {at} k`` with ``at``.
+    """
+    x = coerce_real(a, name)
+    given = x.ndim
     try:
         x = np.broadcast_to(x, shape)
     except ValueError:
-        raise ViewinvError(
-            f"{name} must be broadcastable to shape {shape}, got shape {x.shape}"
-        ) from None
-    ok = np.isfinite(x) & ((x >= 0) if allow_zero else (x > 0))
-    if not ok.all():
-        i = np.unravel_index(int(np.flatnonzero(~ok)[0]), shape)
-        what = "non-negative" if allow_zero else "positive"
-        raise ViewinvError(f"{name} must be finite and {what}, got {_entry(name, i)} = {x[i]:g}")
-    return x
+        expected = (
+            f"broadcastable to shape {shape}"
+            if per is None
+            else f"a scalar or one value per {per} ({shape[0]})"
+        )
+        raise ViewinvError(f"{name} must be {expected}, got shape {x.shape}") from None
+    ok = np.isfinite(x)
+    if sign is not None:
+        ok &= (x > 0) if sign == "positive" else (x >= 0)
+    if ok.all():
+        return x
+    what = "finite" if sign is None else f"finite and {sign}"
+    k = int(np.flatnonzero(~ok)[0])
+    if at is not None:
+        seen = f"{float(x.flat[k])!r} at {at} {k}"
+    elif given == 0:
+        seen = repr(float(x.flat[k]))
+    else:
+        seen = first_bad_entry(x, ok, name)
+    raise ViewinvError(f"{name} must be {what}, got {seen}")
 
 
 # --------------------------------------------------------------------------- scalars
@@ -202,6 +338,18 @@ def _as_sign_checked(a, name: str, shape: tuple[int, ...], *, allow_zero: bool) 
 # function raising it with the argument's name.  The command line's argument
 # types (viewinv.commands._args) reuse the ``*_problem`` functions, so a
 # condition and its wording are written once.
+
+
+def _scalar(value):
+    """A 0-d numpy array as its scalar; anything else as it is."""
+    if isinstance(value, np.ndarray) and value.ndim == 0:
+        return value[()]
+    return value
+
+
+def _shown(value) -> str:
+    """``repr`` of a value for a message, numpy scalars as the Python number they hold."""
+    return repr(value.item() if isinstance(value, np.generic) else value)
 
 
 def integer_problem(value, *, minimum: int | None = None, maximum: int | None = None) -> str | None:
@@ -220,15 +368,16 @@ def integer_problem(value, *, minimum: int | None = None, maximum: int | None = 
     >>> integer_problem(3, minimum=1) is None
     True
     """
+    value = _scalar(value)
     kind = "a positive integer" if minimum == 1 else "an integer"
     if minimum is not None and minimum != 1:
         kind += f" >= {minimum}"
-    if isinstance(value, bool) or not isinstance(value, Integral):
-        return f"must be {kind}, got {value!r}"
+    if isinstance(value, bool | np.bool_) or not isinstance(value, Integral):
+        return f"must be {kind}, got {_shown(value)}"
     if minimum is not None and value < minimum:
-        return f"must be {kind}, got {value!r}"
+        return f"must be {kind}, got {_shown(value)}"
     if maximum is not None and value > maximum:
-        return f"{value!r} is more than the limit {maximum}"
+        return f"{_shown(value)} is more than the limit {maximum}"
     return None
 
 
@@ -252,10 +401,12 @@ def as_integer(value, name: str, *, minimum: int | None = None, maximum: int | N
     raise TooLargeError(f"{name} {problem}")
 
 
-def real_problem(value, *, positive: bool = False) -> str | None:
-    """What is wrong with ``value`` as a finite real number (``> 0`` with ``positive``), or None.
+def real_problem(value, *, positive: bool = False, non_negative: bool = False) -> str | None:
+    """What is wrong with ``value`` as a finite real number, or None.
 
-    Strings and booleans are not numbers here (a command line parses its text first).
+    With ``positive`` the number must be ``> 0``, with ``non_negative``
+    ``>= 0``.  Strings and booleans are not numbers here (a command line
+    parses its text first); numpy scalars and 0-d arrays are.
 
     Examples
     --------
@@ -263,19 +414,25 @@ def real_problem(value, *, positive: bool = False) -> str | None:
     'must be finite, got nan'
     >>> real_problem(0.0, positive=True)
     'must be finite and positive, got 0.0'
+    >>> real_problem(-1, non_negative=True)
+    'must be finite and non-negative, got -1'
     >>> real_problem("1")
     "must be a number, got '1'"
     """
-    if isinstance(value, bool) or not isinstance(value, Real):
-        return f"must be a number, got {value!r}"
+    value = _scalar(value)
+    if isinstance(value, bool | np.bool_) or not isinstance(value, Real):
+        return f"must be a number, got {_shown(value)}"
     v = float(value)
-    if not math.isfinite(v) or (positive and not v > 0):
-        return f"must be {'finite and positive' if positive else 'finite'}, got {value!r}"
+    what = "finite and positive" if positive else "finite and non-negative" if non_negative else ""
+    if not math.isfinite(v) or (positive and not v > 0) or (non_negative and not v >= 0):
+        return f"must be {what or 'finite'}, got {_shown(value)}"
     return None
 
 
-def as_real(value, name: str, *, positive: bool = False) -> float:
-    """``value`` as a finite float (``> 0`` with ``positive``), or a ViewinvError naming it.
+def as_real(value, name: str, *, positive: bool = False, non_negative: bool = False) -> float:
+    """``value`` as a finite float (``> 0`` with ``positive``, ``>= 0`` with ``non_negative``).
+
+    Raises a ViewinvError naming the argument otherwise.
 
     Examples
     --------
@@ -286,7 +443,7 @@ def as_real(value, name: str, *, positive: bool = False) -> float:
     ...
     viewinv.errors.ViewinvError: sigma must be finite and positive, got -1.0
     """
-    problem = real_problem(value, positive=positive)
+    problem = real_problem(value, positive=positive, non_negative=non_negative)
     if problem is not None:
         raise ViewinvError(f"{name} {problem}")
     return float(value)
@@ -303,13 +460,114 @@ def probability_problem(value) -> str | None:
     True
     """
     if real_problem(value) is not None or not 0 < float(value) <= 1:
-        return f"must be a probability in (0, 1], got {value!r}"
+        return f"must be a probability in (0, 1], got {_shown(value)}"
     return None
 
 
 def as_probability(value, name: str) -> float:
-    """``value`` as a probability in (0, 1], or a ViewinvError naming it."""
+    """``value`` as a probability in (0, 1], or a ViewinvError naming it.
+
+    Examples
+    --------
+    >>> as_probability(1.5, "max_false_match")
+    Traceback (most recent call last):
+    ...
+    viewinv.errors.ViewinvError: max_false_match must be a probability in (0, 1], got 1.5
+    """
     problem = probability_problem(value)
     if problem is not None:
         raise ViewinvError(f"{name} {problem}")
     return float(value)
+
+
+def interval_problem(value, *, low: str = "near", high: str = "far") -> str | None:
+    """What is wrong with ``value`` as a pair of finite numbers ``0 <= low < high``, or None.
+
+    ``low`` and ``high`` name the two ends in the message.
+
+    Examples
+    --------
+    >>> interval_problem((50.0, 10.0))
+    'must be (near, far) with 0 <= near < far, got (50.0, 10.0)'
+    >>> interval_problem((0.8, 12.0), low="low", high="high") is None
+    True
+    """
+    refused = f"must be ({low}, {high}) with 0 <= {low} < {high}, got {_shown(value)}"
+    try:
+        a, b = value
+    except (TypeError, ValueError):
+        return refused
+    if real_problem(a) is not None or real_problem(b) is not None or not 0 <= a < b:
+        return refused
+    return None
+
+
+def as_interval(value, name: str, *, low: str = "near", high: str = "far") -> tuple[float, float]:
+    """``value`` as ``(low, high)`` floats with ``0 <= low < high``, or a ViewinvError naming it.
+
+    Examples
+    --------
+    >>> as_interval([10, 200], "view")
+    (10.0, 200.0)
+    >>> as_interval((1.0, 2.0, 3.0), "heights", low="low", high="high")
+    Traceback (most recent call last):
+    ...
+    viewinv.errors.ViewinvError: heights must be (low, high) with 0 <= low < high, got (1.0, 2.0, 3.0)
+    """
+    problem = interval_problem(value, low=low, high=high)
+    if problem is not None:
+        raise ViewinvError(f"{name} {problem}")
+    a, b = value
+    return float(a), float(b)
+
+
+def prior_problem(value) -> str | None:
+    """What is wrong with ``value`` as a prior ``(position, sigma)``, or None.
+
+    A prior is a finite position and a finite positive standard deviation
+    (identification's tracking mode, :func:`viewinv.numeric.identify_and_locate`).
+
+    Examples
+    --------
+    >>> prior_problem(5.0)
+    'must be a pair (position, sigma), got 5.0'
+    >>> prior_problem((1.0, 0.0))
+    'must be a finite position and a finite positive sigma, got (1.0, 0.0)'
+    """
+    try:
+        position, sigma = value
+    except (TypeError, ValueError):
+        return f"must be a pair (position, sigma), got {_shown(value)}"
+    if real_problem(position) is not None or real_problem(sigma, positive=True) is not None:
+        return f"must be a finite position and a finite positive sigma, got {_shown(value)}"
+    return None
+
+
+def as_prior(value, name: str = "prior") -> tuple[float, float]:
+    """``value`` as a ``(position, sigma)`` pair of floats, or a ViewinvError naming it."""
+    problem = prior_problem(value)
+    if problem is not None:
+        raise ViewinvError(f"{name} {problem}")
+    position, sigma = value
+    return float(position), float(sigma)
+
+
+def choice_problem(value, choices) -> str | None:
+    """What is wrong with ``value`` as one of the names ``choices``, or None.
+
+    Examples
+    --------
+    >>> choice_problem("tree", ["k-vector", "sorted"])
+    "must be one of ['k-vector', 'sorted'], got 'tree'"
+    """
+    if isinstance(value, str) and value in choices:
+        return None
+    return f"must be one of {choices!r}, got {_shown(value)}"
+
+
+def as_choice(value, name: str, choices) -> str:
+    """``value`` if it is one of the names ``choices``, or a ViewinvError naming it."""
+    problem = choice_problem(value, choices)
+    if problem is not None:
+        raise ViewinvError(f"{name} {problem}")
+    return value

@@ -27,7 +27,15 @@ import numpy as np
 
 from viewinv.errors import ViewinvError
 
-from ._validate import EPS, as_matrix3, as_vectors, coerce_real, format_vector, row_label
+from ._validate import (
+    EPS,
+    as_matrix3,
+    as_vectors,
+    coerce_real,
+    first_bad_entry,
+    format_vector,
+    row_label,
+)
 
 __all__ = [
     "ATTITUDE_ATOL",
@@ -86,9 +94,9 @@ def validate_calibration(K) -> np.ndarray:
     viewinv.errors.ViewinvError: K must be upper triangular (Eq. 7), got K[1, 0] = 1
     """
     K = as_matrix3(K, "K")
-    for i, j in ((1, 0), (2, 0), (2, 1)):
-        if K[i, j] != 0:
-            raise ViewinvError(f"K must be upper triangular (Eq. 7), got K[{i}, {j}] = {K[i, j]:g}")
+    below = first_bad_entry(K, np.triu(np.ones((3, 3), bool)) | (K == 0), "K")
+    if below is not None:
+        raise ViewinvError(f"K must be upper triangular (Eq. 7), got {below}")
     if abs(K[2, 2] - 1.0) > CALIBRATION_SCALE_TOL:
         raise ViewinvError(f"K[2, 2] must be 1 (Eq. 7), got {float(K[2, 2])!r}")
     for i, sym in ((0, "d_x"), (1, "d_y")):

@@ -79,7 +79,17 @@ import numpy as np
 
 from viewinv.errors import DegenerateGeometryError, ViewinvError
 
-from ._validate import as_vectors, coerce_real
+from ._validate import (
+    as_choice,
+    as_integer,
+    as_positive,
+    as_prior,
+    as_probability,
+    as_real,
+    as_vectors,
+    as_weights,
+    readonly,
+)
 from .index import TWO_PI, BruteForceIndex, CircularIndex, KVectorIndex
 from .invariant import ON_LINE_SIN, angle_difference, bearing2invariant, catalog2invariant
 from .line import Z_AXIS, Line
@@ -256,12 +266,6 @@ class Identification:
         return dict(zip(self.observations.tolist(), self.catalog_ids, strict=True))
 
 
-def _readonly(a: np.ndarray) -> np.ndarray:
-    a = np.array(a)
-    a.flags.writeable = False
-    return a
-
-
 def prepare_catalog(
     points,
     line: Line = Z_AXIS,
@@ -308,15 +312,14 @@ def prepare_catalog(
     if p.ndim != 2:
         raise ViewinvError(f"catalog points must have shape (N, 3), got shape {p.shape}")
     n = p.shape[0]
-    if index not in INDEX_KINDS:
-        raise ViewinvError(f"index must be one of {sorted(INDEX_KINDS)}, got {index!r}")
+    as_choice(index, "index", sorted(INDEX_KINDS))
     ids = np.arange(n) if ids is None else np.asarray(ids)
     if ids.shape != (n,):
         raise ViewinvError(
             f"catalog ids must have one entry per point ({n}), got shape {ids.shape}"
         )
     _check_unique(ids)
-    sig_p = _per_entry(point_sigma, "point_sigma", n, per="point", at="row", allow_zero=True)
+    sig_p = as_weights(point_sigma, "point_sigma", (n,), per="point", at="row")
     theta = catalog2invariant(p, line, signed=signed)
     q = line.to_line_frame(p)
     rho = np.hypot(q[:, 0], q[:, 1])
@@ -326,16 +329,16 @@ def prepare_catalog(
     indexed = off[np.argsort(theta[off], kind="stable")]
     idx = INDEX_KINDS[index](theta[indexed], TWO_PI if signed else np.pi)
     return Catalog(
-        points=_readonly(p),
-        ids=_readonly(ids),
+        points=readonly(p),
+        ids=readonly(ids),
         line=line,
         signed=bool(signed),
-        invariants=_readonly(theta),
-        invariant_sigma=_readonly(theta_sigma),
-        point_sigma=_readonly(sig_p),
-        distance_to_line=_readonly(rho),
+        invariants=readonly(theta),
+        invariant_sigma=readonly(theta_sigma),
+        point_sigma=readonly(sig_p),
+        distance_to_line=readonly(rho),
         index=idx,
-        indexed=_readonly(indexed.astype(np.intp)),
+        indexed=readonly(indexed.astype(np.intp)),
     )
 
 
@@ -382,6 +385,7 @@ def invariant_windows(bearings, catalog: Catalog, sigma, n_sigma: float = GATE_S
     """
     ell = _as_bearings(bearings)
     sig = _as_sigma(sigma, ell.shape[0])
+    n_sigma = as_real(n_sigma, "n_sigma", positive=True)
     theta, sin_beta = _invariants(ell, catalog)
     return theta, _half_widths(sig, sin_beta, catalog, n_sigma)
 
@@ -394,24 +398,7 @@ def _as_bearings(bearings) -> np.ndarray:
 
 
 def _as_sigma(sigma, m: int) -> np.ndarray:
-    return _per_entry(sigma, "sigma", m, per="bearing", at="bearing", allow_zero=False)
-
-
-def _per_entry(a, name: str, n: int, *, per: str, at: str, allow_zero: bool) -> np.ndarray:
-    """A scalar or one finite value per entry, ``> 0`` (``>= 0`` with ``allow_zero``)."""
-    x = coerce_real(a, name)
-    try:
-        x = np.broadcast_to(x, (n,))
-    except ValueError:
-        raise ViewinvError(
-            f"{name} must be a scalar or one value per {per} ({n}), got shape {x.shape}"
-        ) from None
-    bad = np.flatnonzero(~(np.isfinite(x) & ((x >= 0) if allow_zero else (x > 0))))
-    if bad.size:
-        k = int(bad[0])
-        what = "non-negative" if allow_zero else "positive"
-        raise ViewinvError(f"{name} must be finite and {what}, got {float(x[k])!r} at {at} {k}")
-    return x
+    return as_positive(sigma, "sigma", (m,), per="bearing", at="bearing")
 
 
 def _invariants(ell: np.ndarray, catalog: Catalog) -> tuple[np.ndarray, np.ndarray]:
@@ -501,17 +488,10 @@ def identify_and_locate(
     (True, 12.5)
     """
     catalog = _as_catalog(catalog, line, catalog_ids, signed)
-    if not (np.isfinite(n_sigma) and n_sigma > 0):
-        raise ViewinvError(f"n_sigma must be finite and positive, got {n_sigma!r}")
-    if (
-        isinstance(min_matches, bool)
-        or not isinstance(min_matches, (int, np.integer))
-        or min_matches < 1
-    ):
-        raise ViewinvError(f"min_matches must be an integer >= 1, got {min_matches!r}")
-    if not (np.isfinite(max_false_match) and 0 < max_false_match <= 1):
-        raise ViewinvError(f"max_false_match must be in (0, 1], got {max_false_match!r}")
-    prior = _as_prior(prior)
+    n_sigma = as_real(n_sigma, "n_sigma", positive=True)
+    min_matches = as_integer(min_matches, "min_matches", minimum=1)
+    max_false_match = as_probability(max_false_match, "max_false_match")
+    prior = None if prior is None else as_prior(prior, "prior")
     ell = _as_bearings(bearings)
     m = ell.shape[0]
     sig = _as_sigma(sigma, m)
@@ -556,15 +536,15 @@ def identify_and_locate(
     taken[match_obs] = True
     taken[list(ambiguous)] = True
     return Identification(
-        observations=_readonly(match_obs),
-        catalog_index=_readonly(match_rows),
+        observations=readonly(match_obs),
+        catalog_index=readonly(match_rows),
         catalog_ids=tuple(catalog.ids[match_rows].tolist()),
-        unmatched=_readonly(np.flatnonzero(~taken)),
+        unmatched=readonly(np.flatnonzero(~taken)),
         ambiguous=types.MappingProxyType(ambiguous),
         position=float(estimate.position),
-        point=_readonly(estimate.point),
+        point=readonly(estimate.point),
         sigma=float(estimate.sigma),
-        residuals=_readonly(residuals),
+        residuals=readonly(residuals),
         converged=bool(estimate.converged),
         candidates=int(n_candidates),
         false_match_probability=float(chance),
@@ -650,33 +630,19 @@ def _drop_worst_deleted(ell, sig, catalog: Catalog, obs, rows, n_sigma: float):
     return obs[keep], rows[keep]
 
 
-def _as_prior(prior):
-    if prior is None:
-        return None
-    try:
-        value, spread = (float(x) for x in prior)
-    except (TypeError, ValueError):
-        raise ViewinvError(f"prior must be a pair (position, sigma), got {prior!r}") from None
-    if not (np.isfinite(value) and np.isfinite(spread) and spread > 0):
-        raise ViewinvError(
-            f"prior must be a finite position and a finite positive sigma, got {prior!r}"
-        )
-    return value, spread
-
-
 def _not_located(m: int, n_candidates: int, reason: str, chance=np.nan) -> Identification:
     nan3 = np.full(3, np.nan)
     empty = np.zeros(0, dtype=np.intp)
     return Identification(
-        observations=_readonly(empty),
-        catalog_index=_readonly(empty),
+        observations=readonly(empty),
+        catalog_index=readonly(empty),
         catalog_ids=(),
-        unmatched=_readonly(np.arange(m)),
+        unmatched=readonly(np.arange(m)),
         ambiguous=types.MappingProxyType({}),
         position=float("nan"),
-        point=_readonly(nan3),
+        point=readonly(nan3),
         sigma=float("nan"),
-        residuals=_readonly(np.full(m, np.nan)),
+        residuals=readonly(np.full(m, np.nan)),
         converged=False,
         candidates=int(n_candidates),
         false_match_probability=float(chance),

@@ -51,6 +51,8 @@ import numpy as np
 
 from viewinv.errors import TooLargeError, ViewinvError
 
+from ._validate import as_real, coerce_real, readonly
+
 __all__ = [
     "MAX_BOUND_PERIODS",
     "TWO_PI",
@@ -123,14 +125,11 @@ class RangeQueryResult:
 
 
 def _check_period(period) -> float:
-    period = float(period)
-    if not (np.isfinite(period) and period > 0.0):
-        raise ViewinvError(f"index period must be finite and positive, got {period!r}")
-    return period
+    return as_real(period, "index period", positive=True)
 
 
 def _as_values(values, period: float) -> np.ndarray:
-    v = np.asarray(values, dtype=np.float64)
+    v = coerce_real(values, "index values")
     if v.ndim != 1:
         raise ViewinvError(f"index values must be a 1-D array, got shape {v.shape}")
     bad = np.flatnonzero(~((v >= 0.0) & (v < period)))
@@ -139,9 +138,7 @@ def _as_values(values, period: float) -> np.ndarray:
         raise ViewinvError(
             f"index values must be finite and in [0, {period!r}), got {float(v[k])!r} at position {k}"
         )
-    v = v.copy()
-    v.setflags(write=False)
-    return v
+    return readonly(v)
 
 
 def _as_bounds(lo, hi) -> tuple[np.ndarray, np.ndarray]:
@@ -612,11 +609,7 @@ class KVectorIndex(_SortedIndex):
     __slots__ = ("_padded", "_records", "_scale", "_v0", "n_buckets")
 
     def __init__(self, values, period: float = TWO_PI, *, buckets_per_entry: float = 2.0):
-        bpe = float(buckets_per_entry)
-        if not (np.isfinite(bpe) and bpe > 0.0):
-            raise ViewinvError(
-                f"buckets_per_entry must be finite and positive, got {buckets_per_entry!r}"
-            )
+        bpe = as_real(buckets_per_entry, "buckets_per_entry", positive=True)
         size = np.shape(values)[0] if np.ndim(values) else 0
         if size > KVECTOR_MAX_ENTRIES:
             raise TooLargeError(

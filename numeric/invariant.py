@@ -50,7 +50,9 @@ from viewinv.errors import DegenerateGeometryError, ViewinvError
 
 from ._validate import (
     EPS,
+    as_choice,
     as_positive,
+    as_real,
     as_vectors,
     coerce_real,
     coerce_vectors,
@@ -338,8 +340,7 @@ def angle_difference(a, b, period: float = TWO_PI) -> np.ndarray:
     >>> float(angle_difference(np.pi, 0.0))
     -3.141592653589793
     """
-    if not (np.isfinite(period) and period > 0):
-        raise ViewinvError(f"period must be finite and positive, got {period!r}")
+    period = as_real(period, "period", positive=True)
     d = np.subtract(coerce_real(a, "a"), coerce_real(b, "b"))
     half = 0.5 * period
     r = d - period * np.round(d / period)
@@ -360,9 +361,8 @@ def _invariant(
     allow_zero: bool,
 ) -> np.ndarray:
     """Check the options, run the block kernel, apply the on-line policy."""
-    if on_line not in _ON_LINE_POLICIES:
-        raise ViewinvError(f"on_line must be one of {_ON_LINE_POLICIES}, got {on_line!r}")
-    if not 0.0 <= min_sin < 1.0:
+    as_choice(on_line, "on_line", _ON_LINE_POLICIES)
+    if not 0.0 <= as_real(min_sin, "min_sin") < 1.0:
         raise ViewinvError(f"min_sin must be in [0, 1), got {min_sin!r}")
     flat = v.reshape(-1, 3)
     theta, on = _clocking_angle_blocks(

@@ -31,7 +31,7 @@ import numpy as np
 
 from viewinv.errors import ViewinvError
 
-from ._validate import as_vectors, coerce_real, coerce_vectors, format_vector
+from ._validate import as_vectors, coerce_real, coerce_vectors, format_vector, readonly
 
 __all__ = ["Z_AXIS", "Line", "orthonormal_basis"]
 
@@ -82,12 +82,6 @@ def _unit(direction: np.ndarray) -> np.ndarray:
     m = np.max(np.abs(direction))
     scaled = direction / m
     return scaled / np.sqrt(scaled @ scaled)
-
-
-def _readonly(a: np.ndarray) -> np.ndarray:
-    a = np.array(a, dtype=np.float64)
-    a.flags.writeable = False
-    return a
 
 
 @dataclass(frozen=True, eq=False, repr=False)
@@ -141,9 +135,9 @@ class Line:
             raise ViewinvError(f"line direction must be non-zero, got {format_vector(direction)}")
         k = _unit(direction)
         e1, e2 = orthonormal_basis(k)
-        object.__setattr__(self, "origin", _readonly(origin))
-        object.__setattr__(self, "direction", _readonly(k))
-        object.__setattr__(self, "rotation", _readonly(np.stack([e1, e2, k])))
+        object.__setattr__(self, "origin", readonly(origin, np.float64))
+        object.__setattr__(self, "direction", readonly(k, np.float64))
+        object.__setattr__(self, "rotation", readonly(np.stack([e1, e2, k]), np.float64))
         along_z = bool(k[0] == 0 and k[1] == 0 and k[2] == 1)
         object.__setattr__(self, "_is_along_z", along_z)
         object.__setattr__(self, "_is_z_axis", along_z and not (origin != 0).any())

@@ -30,7 +30,7 @@ import numpy as np
 
 from viewinv.errors import DegenerateGeometryError, ViewinvError
 
-from ._validate import EPS, as_positive, as_vectors, as_weights, coerce_real
+from ._validate import EPS, as_finite, as_positive, as_vectors, as_weights
 from .line import Z_AXIS, Line, orthonormal_basis
 
 __all__ = [
@@ -244,9 +244,7 @@ def refine_position(bearings, points, line: Line, sigma, s0=None) -> PositionEst
     if s0 is None:
         s = np.asarray(dlt_position(bearings, points, line), dtype=np.float64)
     else:
-        s = coerce_real(s0, "s0")
-        if not np.isfinite(s).all():
-            raise ViewinvError(f"s0 must be finite, got {s0!r}")
+        s = as_finite(s0, "s0")
     s = np.array(np.broadcast_to(s, lead), dtype=np.float64)
     inv_var = 1.0 / (sig * sig)
 
@@ -367,9 +365,7 @@ def position_crb(points, position, sigma, line: Line = Z_AXIS) -> float | np.nda
         raise ViewinvError(f"points must have shape (..., N, 3), got shape {p.shape}")
     if p.shape[-2] == 0:
         raise DegenerateGeometryError("the Cramer-Rao bound needs at least one point, got 0")
-    s = coerce_real(position, "position")
-    if not np.isfinite(s).all():
-        raise ViewinvError(f"position must be finite, got {position!r}")
+    s = as_finite(position, "position")
     lead = np.broadcast_shapes(p.shape[:-2], s.shape)
     q = np.broadcast_to(line.to_line_frame(p), (*lead, *p.shape[-2:]))
     sig = as_positive(sigma, "sigma", q.shape[:-1])

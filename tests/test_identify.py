@@ -316,8 +316,8 @@ good = functools.partial(identify_and_locate, [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]]
         ({"prior": 5.0}, r"prior must be a pair \(position, sigma\), got 5.0"),
         ({"prior": (1.0, 0.0)}, r"finite positive sigma, got \(1.0, 0.0\)"),
         ({"n_sigma": -1.0}, r"n_sigma must be finite and positive, got -1.0"),
-        ({"min_matches": 0}, r"min_matches must be an integer >= 1, got 0"),
-        ({"min_matches": True}, r"min_matches must be an integer >= 1, got True"),
+        ({"min_matches": 0}, r"min_matches must be a positive integer, got 0"),
+        ({"min_matches": True}, r"min_matches must be a positive integer, got True"),
     ],
 )
 def test_bad_arguments_are_refused(kwargs, message):
@@ -484,5 +484,7 @@ def test_a_single_bearing_says_why_it_is_not_a_fix():
 
 @pytest.mark.parametrize("value", [0.0, 1.5, np.nan])
 def test_max_false_match_must_be_a_probability(value):
-    with pytest.raises(ViewinvError, match=r"max_false_match must be in \(0, 1\], got"):
+    with pytest.raises(
+        ViewinvError, match=r"max_false_match must be a probability in \(0, 1\], got"
+    ):
         good(max_false_match=value)
