@@ -43,7 +43,10 @@ def _write(tmp_path, catalog, bearings, ids=None):
 
 
 def run_cli(capsys, *argv):
-    code = main(["locate", *argv])
+    try:
+        code = main(["locate", *argv])
+    except SystemExit as exc:  # an option refused by its argparse type
+        code = exc.code
     out, err = capsys.readouterr()
     return code, out, err
 
@@ -199,18 +202,30 @@ def test_missing_and_undecodable_files(tmp_path, capsys):
 @pytest.mark.parametrize(
     ("option", "value", "message"),
     [
-        ("--sigma", "0", "--sigma must be a finite positive number, got '0'"),
-        ("--sigma", "abc", "--sigma must be a finite positive number, got 'abc'"),
-        ("--line-origin", "1,2", "--line-origin must be 3 finite numbers X,Y,Z, got '1,2'"),
+        ("--sigma", "0", "argument --sigma: must be finite and positive, got '0'"),
+        ("--sigma", "abc", "argument --sigma: must be a number, got 'abc'"),
+        (
+            "--line-origin",
+            "1,2",
+            "argument --line-origin: must be 3 finite numbers X,Y,Z, got '1,2'",
+        ),
         ("--line-direction", "0,0,0", "line direction must be non-zero, got [0, 0, 0]"),
         (
             "--line-direction",
             "1,nan,0",
-            "--line-direction must be 3 finite numbers X,Y,Z, got '1,nan,0'",
+            "argument --line-direction: must be 3 finite numbers X,Y,Z, got '1,nan,0'",
         ),
-        ("--prior", "5", "--prior must be 2 finite numbers N,N, got '5'"),
-        ("--prior", "5,-1", "--prior sigma must be positive, got '5,-1'"),
-        ("--min-matches", "0", "--min-matches must be an integer >= 1, got '0'"),
+        ("--prior", "5", "argument --prior: must be 2 finite numbers N,N, got '5'"),
+        (
+            "--prior",
+            "5,-1",
+            "argument --prior: must be a finite position and a finite positive sigma, got '5,-1'",
+        ),
+        (
+            "--min-matches",
+            "0",
+            "argument --min-matches: must be a positive integer, got '0'",
+        ),
     ],
 )
 def test_bad_options(tmp_path, capsys, option, value, message):
@@ -294,7 +309,8 @@ def test_bad_max_false_match(tmp_path, capsys, value):
     assert code == 2 and out == ""
     assert (
         err
-        == f"viewinv locate: error: --max-false-match must be a probability in (0, 1], got {value!r}\n"
+        == "viewinv locate: error: argument --max-false-match: must be a probability in (0, 1], "
+        f"got {value!r}\n"
     )
 
 

@@ -12,7 +12,12 @@ integer, got '0'``, and exits with status 2.
 import argparse
 from collections.abc import Callable
 
-from viewinv.numeric._validate import integer_problem, probability_problem, real_problem
+from viewinv.numeric._validate import (
+    integer_problem,
+    prior_problem,
+    probability_problem,
+    real_problem,
+)
 from viewinv.proofs.settings import MAX_POINTS_LIMIT
 
 __all__ = [
@@ -22,6 +27,7 @@ __all__ = [
     "non_negative_int",
     "positive_float",
     "positive_int",
+    "prior",
     "probability",
 ]
 
@@ -162,3 +168,18 @@ def floats(count: int) -> Callable[[str], tuple[float, ...]]:
 
     convert.__name__ = f"floats({count})"
     return convert
+
+
+def prior(text: str) -> tuple[float, float]:
+    """Tracking mode's ``S,SIGMA``: a finite position and a finite positive standard deviation.
+
+    Examples
+    --------
+    >>> prior("5,0.5")
+    (5.0, 0.5)
+    >>> prior("5,-1")
+    Traceback (most recent call last):
+    ...
+    argparse.ArgumentTypeError: must be a finite position and a finite positive sigma, got '5,-1'
+    """
+    return _typed(text, floats(2), "S,SIGMA", prior_problem)

@@ -20,8 +20,9 @@ invariant: they are skipped, and said so on stderr.
 Exit status: 0 with a position, 1 when not located (fewer than
 ``--min-matches`` observations agree with the catalog, or the fix is too
 likely to be a chance one; the result is still printed, the reason on
-stderr), 2 for unreadable or malformed input (one line on stderr naming the
-file and line).
+stderr), 2 for a bad option (one line on stderr naming it; the checks are the
+argument types of :mod:`viewinv.commands._args`) or for unreadable or
+malformed input (one line on stderr naming the file and line).
 """
 
 import json
@@ -31,7 +32,6 @@ import sys
 import numpy as np
 
 from viewinv.applications.io_csv import read_catalog_csv, read_observations_csv
-from viewinv.errors import ViewinvError
 from viewinv.numeric import (
     DEFAULT_BEARING_SIGMA,
     DEFAULT_MAX_FALSE_MATCH,
@@ -40,6 +40,8 @@ from viewinv.numeric import (
     identify_and_locate,
     prepare_catalog,
 )
+
+from ._args import floats, positive_float, positive_int, prior, probability
 
 __all__ = ["EXIT_NOT_LOCATED", "HELP", "add_arguments", "format_table", "result_to_json", "run"]
 
@@ -64,83 +66,47 @@ def add_arguments(parser) -> None:
     parser.add_argument(
         "--line-origin",
         metavar="X,Y,Z",
-        default="0,0,0",
+        type=floats(3),
+        default=(0.0, 0.0, 0.0),
         help="a point of the line (default 0,0,0)",
     )
     parser.add_argument(
         "--line-direction",
         metavar="X,Y,Z",
-        default="0,0,1",
+        type=floats(3),
+        default=(0.0, 0.0, 1.0),
         help="direction of increasing position (default 0,0,1)",
     )
     parser.add_argument(
         "--sigma",
         metavar="RAD",
-        default=str(DEFAULT_BEARING_SIGMA),
+        type=positive_float,
+        default=DEFAULT_BEARING_SIGMA,
         help=f"bearing noise, radians per axis (default {DEFAULT_BEARING_SIGMA:g})",
     )
     parser.add_argument(
         "--prior",
         metavar="S,SIGMA",
+        type=prior,
         help="tracking mode: prior position along the line and its standard deviation",
     )
     parser.add_argument(
         "--min-matches",
         metavar="K",
-        default="2",
+        type=positive_int,
+        default=2,
         help="fewest agreeing observations that make a fix (default 2; 1 accepts a single "
         "match, best with --prior)",
     )
     parser.add_argument(
         "--max-false-match",
         metavar="P",
-        default=str(DEFAULT_MAX_FALSE_MATCH),
+        type=probability,
+        default=DEFAULT_MAX_FALSE_MATCH,
         help="largest false-match probability of a claimed fix, in (0, 1] "
         f"(default {DEFAULT_MAX_FALSE_MATCH:g})",
     )
     parser.add_argument("--json", action="store_true", help="print one JSON object")
-
-
-def _floats(text: str, option: str, count: int) -> tuple[float, ...]:
-    parts = text.split(",")
-    try:
-        values = tuple(float(p) for p in parts)
-    except ValueError:
-        values = ()
-    if len(values) != count or not all(math.isfinite(v) for v in values):
-        shape = "X,Y,Z" if count == 3 else ",".join(["N"] * count)
-        raise ViewinvError(f"{option} must be {count} finite numbers {shape}, got {text!r}")
-    return values
-
-
-def _positive(text: str, option: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        value = math.nan
-    if not (math.isfinite(value) and value > 0):
-        raise ViewinvError(f"{option} must be a finite positive number, got {text!r}")
-    return value
-
-
-def _probability(text: str, option: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        value = math.nan
-    if not 0 < value <= 1:
-        raise ViewinvError(f"{option} must be a probability in (0, 1], got {text!r}")
-    return value
-
-
-def _count(text: str, option: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        value = 0
-    if value < 1:
-        raise ViewinvError(f"{option} must be an integer >= 1, got {text!r}")
-    return value
 
 
 def _number(x: float):
@@ -241,15 +207,8 @@ def _option_names(reason: str) -> str:
 
 
 def run(args) -> int:
-    origin = _floats(args.line_origin, "--line-origin", 3)
-    direction = _floats(args.line_direction, "--line-direction", 3)
-    sigma = _positive(args.sigma, "--sigma")
-    prior = _floats(args.prior, "--prior", 2) if args.prior is not None else None
-    if prior is not None and not prior[1] > 0:
-        raise ViewinvError(f"--prior sigma must be positive, got {args.prior!r}")
-    min_matches = _count(args.min_matches, "--min-matches")
-    max_false_match = _probability(args.max_false_match, "--max-false-match")
-    line = Line(np.array(origin), np.array(direction))
+    sigma, min_matches, max_false_match = args.sigma, args.min_matches, args.max_false_match
+    line = Line(np.array(args.line_origin), np.array(args.line_direction))
     table = read_catalog_csv(args.catalog)
     bearings = read_observations_csv(args.observations)
     catalog = prepare_catalog(table.points, line, np.arange(len(table.ids)))
@@ -265,7 +224,7 @@ def run(args) -> int:
         bearings,
         catalog,
         sigma=sigma,
-        prior=prior,
+        prior=args.prior,
         min_matches=min_matches,
         n_sigma=GATE_SIGMAS,
         max_false_match=max_false_match,
