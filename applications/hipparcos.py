@@ -28,8 +28,15 @@ from pathlib import Path
 
 import numpy as np
 
-from viewinv.applications.stars import StarCatalog, StarTable, select_stars
+from viewinv.applications.stars import (
+    DEFAULT_MIN_PARALLAX_SNR,
+    StarCatalog,
+    StarTable,
+    select_stars,
+)
 from viewinv.errors import InputFileError
+
+from ._files import unreadable
 
 __all__ = [
     "HIP2_FIELDS",
@@ -51,6 +58,9 @@ HIP2_FIELDS = {
     "magnitude": ("Hpmag", 130, 136),
 }
 """Column name -> (catalogue label, first byte, last byte), 1-based inclusive."""
+
+_WHAT = "the Hipparcos catalogue hip2.dat"
+"""Which file a missing or unreadable catalogue was meant to be, for the error."""
 
 _RANGES = {
     "ra": (0.0, 2.0 * np.pi),
@@ -98,7 +108,7 @@ def read_hip2(path=None) -> StarTable:
     try:
         raw = path.read_bytes()
     except OSError as exc:
-        raise _unreadable(path, exc) from None
+        raise unreadable(path, exc, _WHAT) from None
     lines = raw.split(b"\n")
     if lines and lines[-1] == b"":
         lines.pop()
@@ -170,7 +180,7 @@ def _cached_table(path: str, mtime_ns: int, size: int) -> StarTable:
 def load_star_catalog(
     path=None,
     *,
-    min_parallax_snr: float = 5.0,
+    min_parallax_snr: float = DEFAULT_MIN_PARALLAX_SNR,
     max_magnitude: float | None = None,
     max_distance: float | None = None,
 ) -> StarCatalog:
@@ -195,7 +205,7 @@ def load_star_catalog(
     try:
         st = p.stat()
     except OSError as exc:
-        raise _unreadable(p, exc) from None
+        raise unreadable(p, exc, _WHAT) from None
     table = _cached_table(str(p), st.st_mtime_ns, st.st_size)
     return select_stars(
         table,
@@ -203,10 +213,3 @@ def load_star_catalog(
         max_magnitude=max_magnitude,
         max_distance=max_distance,
     )
-
-
-def _unreadable(path: Path, exc: OSError) -> InputFileError:
-    """The error for a catalogue file that cannot be opened or read."""
-    if isinstance(exc, FileNotFoundError):
-        return InputFileError(f"{path}: no such file (the Hipparcos catalogue hip2.dat)")
-    return InputFileError(f"{path}: cannot read the file: {exc.strerror or exc}")

@@ -23,6 +23,8 @@ import numpy as np
 
 from viewinv.errors import InputFileError
 
+from ._files import unreadable
+
 __all__ = [
     "CATALOG_HEADER",
     "OBSERVATIONS_HEADER",
@@ -132,12 +134,10 @@ def _rows(path: Path, header: tuple[str, ...], what: str):
     """``(line number, fields of the columns in header)`` of each data row, after the header."""
     try:
         text = path.read_text(encoding="utf-8-sig")
-    except FileNotFoundError:
-        raise InputFileError(f"{path}: no such file (the {what} CSV)") from None
     except UnicodeDecodeError as exc:
         raise InputFileError(f"{path}: not UTF-8 text: {exc.reason}") from None
     except OSError as exc:
-        raise InputFileError(f"{path}: cannot read the file: {exc.strerror or exc}") from None
+        raise unreadable(path, exc, f"the {what} CSV") from None
     expected = ",".join(header)
     reader = csv.reader(text.splitlines())
     columns = None

@@ -34,7 +34,14 @@ from dataclasses import dataclass
 import numpy as np
 
 from viewinv.errors import ViewinvError
-from viewinv.numeric._validate import as_integer, as_interval, as_real, as_vectors, as_weights
+from viewinv.numeric._validate import (
+    as_integer,
+    as_interval,
+    as_real,
+    as_vectors,
+    as_weights,
+    coerce_real,
+)
 from viewinv.numeric.invariant import catalog2invariant
 from viewinv.numeric.line import Line, orthonormal_basis
 
@@ -620,7 +627,7 @@ def interstellar_scene(
     sigma = as_real(sigma, "sigma", positive=True)
     n_spurious = as_integer(n_spurious, "n_spurious", minimum=0)
     dist = as_real(distance_au, "distance_au", non_negative=True)
-    d = np.asarray(direction, dtype=np.float64)
+    d = coerce_real(direction, "direction")
     if d.shape == (2,):
         d = radec2unit(d[0], d[1])
     line = Line(origin=(0.0, 0.0, 0.0), direction=d)
