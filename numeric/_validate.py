@@ -43,6 +43,7 @@ __all__ = [
     "as_prior",
     "as_probability",
     "as_real",
+    "as_vector_table",
     "as_vectors",
     "as_weights",
     "choice_problem",
@@ -171,6 +172,30 @@ def as_vectors(a, name: str, *, allow_zero: bool = False) -> np.ndarray:
     # NaN fails both comparisons; inf fails the second; a zero row the first.
     if not (q.max() < np.inf) or (not allow_zero and not q.min() > 0):
         first_bad_row(v, name, allow_zero=allow_zero)
+    return v
+
+
+def as_vector_table(
+    a, name: str, *, allow_zero: bool = False, rows: str = "N", stacked: bool = False
+) -> np.ndarray:
+    """Validate a table of 3-vectors, shape ``(N, 3)`` (``(..., N, 3)`` with ``stacked``).
+
+    :func:`as_vectors` and then the number of dimensions; ``rows`` names the
+    table's length in the message.
+
+    Examples
+    --------
+    >>> as_vector_table([1.0, 0.0, 0.0], "bearings", rows="M")
+    Traceback (most recent call last):
+    ...
+    viewinv.errors.ViewinvError: bearings must have shape (M, 3), got shape (3,)
+    >>> as_vector_table(np.ones((2, 4, 3)), "points", stacked=True).shape
+    (2, 4, 3)
+    """
+    v = as_vectors(a, name, allow_zero=allow_zero)
+    if (v.ndim < 2) if stacked else (v.ndim != 2):
+        expected = f"(..., {rows}, 3)" if stacked else f"({rows}, 3)"
+        raise ViewinvError(f"{name} must have shape {expected}, got shape {v.shape}")
     return v
 
 

@@ -86,7 +86,7 @@ from ._validate import (
     as_prior,
     as_probability,
     as_real,
-    as_vectors,
+    as_vector_table,
     as_weights,
     readonly,
 )
@@ -308,9 +308,7 @@ def prepare_catalog(
     >>> cat.invariants.round(6).tolist(), cat.indexed.tolist()
     ([1.570796, nan], [0])
     """
-    p = as_vectors(points, "catalog points", allow_zero=True)
-    if p.ndim != 2:
-        raise ViewinvError(f"catalog points must have shape (N, 3), got shape {p.shape}")
+    p = as_vector_table(points, "catalog points", allow_zero=True)
     n = p.shape[0]
     as_choice(index, "index", sorted(INDEX_KINDS))
     ids = np.arange(n) if ids is None else np.asarray(ids)
@@ -391,10 +389,7 @@ def invariant_windows(bearings, catalog: Catalog, sigma, n_sigma: float = GATE_S
 
 
 def _as_bearings(bearings) -> np.ndarray:
-    ell = as_vectors(bearings, "bearings")
-    if ell.ndim != 2:
-        raise ViewinvError(f"bearings must have shape (M, 3), got shape {ell.shape}")
-    return ell
+    return as_vector_table(bearings, "bearings", rows="M")
 
 
 def _as_sigma(sigma, m: int) -> np.ndarray:

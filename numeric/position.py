@@ -30,7 +30,7 @@ import numpy as np
 
 from viewinv.errors import DegenerateGeometryError, ViewinvError
 
-from ._validate import EPS, as_finite, as_positive, as_vectors, as_weights
+from ._validate import EPS, as_finite, as_positive, as_vector_table, as_weights
 from .line import Z_AXIS, Line, orthonormal_basis
 
 __all__ = [
@@ -360,9 +360,7 @@ def position_crb(points, position, sigma, line: Line = Z_AXIS) -> float | np.nda
     >>> round(position_crb([[10.0, 0.0, 0.0]], 0.0, 1e-3), 12)  # sigma D^2 / rho
     0.01
     """
-    p = as_vectors(points, "points", allow_zero=True)
-    if p.ndim < 2:
-        raise ViewinvError(f"points must have shape (..., N, 3), got shape {p.shape}")
+    p = as_vector_table(points, "points", allow_zero=True, stacked=True)
     if p.shape[-2] == 0:
         raise DegenerateGeometryError("the Cramer-Rao bound needs at least one point, got 0")
     s = as_finite(position, "position")
@@ -382,12 +380,8 @@ def position_crb(points, position, sigma, line: Line = Z_AXIS) -> float | np.nda
 
 def _line_frame(bearings, points, line: Line) -> tuple[np.ndarray, np.ndarray]:
     """Unit line-frame bearings and line-frame points, broadcast to one shape ``F + (N, 3)``."""
-    ell = as_vectors(bearings, "bearings")
-    p = as_vectors(points, "points", allow_zero=True)
-    if ell.ndim < 2:
-        raise ViewinvError(f"bearings must have shape (..., N, 3), got shape {ell.shape}")
-    if p.ndim < 2:
-        raise ViewinvError(f"points must have shape (..., N, 3), got shape {p.shape}")
+    ell = as_vector_table(bearings, "bearings", stacked=True)
+    p = as_vector_table(points, "points", allow_zero=True, stacked=True)
     if ell.shape[-2] != p.shape[-2]:
         raise ViewinvError(
             f"bearings and points must pair up, got {ell.shape[-2]} bearings and "
