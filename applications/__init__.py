@@ -15,6 +15,13 @@ module                       what it holds
 :mod:`.plotting`             their figures (matplotlib, imported only when a figure is asked for)
 ===========================  ==============================================================
 
+Why a package of its own, at the top of the repository beside ``symbolic/``,
+``numeric/`` and ``proofs/``: the core stays what the paper defines (Eqs.
+4-35) and installs with numpy alone, while simulation, scoring, catalogue
+reading, demos and figures, which change with the applications, sit one
+layer above it and may use everything below (import-linter's contracts in
+``pyproject.toml``); nothing in the core imports them.
+
 The modules are imported by name (``from viewinv.applications.scenes import
 train_scene``); importing this package imports none of them, so reading a CSV
 file never loads the star catalogue.

@@ -91,13 +91,16 @@ def build_pdf(tex: Path, out: Path, pdflatex: str) -> tuple[Path, list[float]]:
     with tempfile.TemporaryDirectory() as tmp:
         shutil.copy(tex, Path(tmp) / tex.name)
         for _ in range(2):  # the second pass settles the longtable column widths
-            done = subprocess.run(
-                [pdflatex, "-interaction=nonstopmode", "-halt-on-error", tex.name],
-                cwd=tmp,
-                capture_output=True,
-                text=True,
-                timeout=PDFLATEX_TIMEOUT,
-            )
+            try:
+                done = subprocess.run(
+                    [pdflatex, "-interaction=nonstopmode", "-halt-on-error", tex.name],
+                    cwd=tmp,
+                    capture_output=True,
+                    text=True,
+                    timeout=PDFLATEX_TIMEOUT,
+                )
+            except subprocess.TimeoutExpired:
+                raise RuntimeError(f"no result in {PDFLATEX_TIMEOUT} s") from None
             log_path = Path(tmp) / tex.with_suffix(".log").name
             log = log_path.read_text(errors="replace") if log_path.exists() else done.stdout
             if done.returncode != 0:
