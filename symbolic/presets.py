@@ -1,8 +1,9 @@
 r"""The preset scenarios: the paper's cases and some from the literature, one entry each.
 
 Each preset is one :class:`Preset` in :data:`ENTRIES`: its name, the number
-of invariants it must have for ``d`` points (:attr:`Preset.formula` as text
-and :attr:`Preset.expected` as a function of ``d``), where that number comes
+of invariants it must have for ``d`` points (:attr:`Preset.formula`, written
+once as text and read by :func:`count_formula`; :meth:`Preset.expected`
+evaluates it), where that number comes
 from, how its scenario is built (the same table a user writes in a TOML file,
 through the same parser) and its known invariants as candidates, so that its
 count comes out certified.  The registry :data:`PRESETS` and
@@ -12,6 +13,7 @@ count comes out certified.  The registry :data:`PRESETS` and
 descriptions.
 """
 
+import re
 from collections.abc import Callable
 from dataclasses import dataclass
 from functools import cache
@@ -22,7 +24,15 @@ from viewinv.errors import ScenarioError
 
 from .scenario import Scenario, scenario_from_dict
 
-__all__ = ["ENTRIES", "PRESETS", "Preset", "cayley_rotation", "get_preset", "preset_names"]
+__all__ = [
+    "ENTRIES",
+    "PRESETS",
+    "Preset",
+    "cayley_rotation",
+    "count_formula",
+    "get_preset",
+    "preset_names",
+]
 
 
 @dataclass(frozen=True)
@@ -34,10 +44,11 @@ class Preset:
     name : str
         The name ``viewinv count NAME`` takes; also the scenario's name.
     formula : str
-        The expected number of invariants for ``d`` points, as text (``"2d"``).
-    expected : callable of int to int
-        The same number as a function of ``d``; the tests compare the
-        engine's certified count with it for several ``d``.
+        The expected number of invariants for ``d`` points, as text:
+        integer combinations of ``d`` and ``max(a, b)`` (``"2d"``,
+        ``"max(2d - 3, 0)"``), read by :func:`count_formula`.
+        :meth:`expected` evaluates it; the tests compare the engine's
+        certified count with it for several ``d``.
     source : str
         Where the formula comes from: an equation or section of the paper, or
         a reference.
@@ -52,10 +63,16 @@ class Preset:
 
     name: str
     formula: str
-    expected: Callable[[int], int]
     source: str
     build: Callable[[], dict]
     candidates: tuple[dict, ...] = ()
+
+    def __post_init__(self):
+        count_formula(self.formula)  # a formula that does not read is an error at import
+
+    def expected(self, d: int) -> int:
+        """The number of invariants :attr:`formula` gives for ``d`` points."""
+        return count_formula(self.formula)(d)
 
     def table(self) -> dict:
         """The whole scenario table: :attr:`build`'s, with the name and the candidates."""
@@ -63,6 +80,86 @@ class Preset:
         if self.candidates:
             data["invariant"] = [dict(c) for c in self.candidates]
         return data
+
+
+_FORMULA_TOKEN = re.compile(r"\s*(?:(\d+)|(d)|(max)|([-+(),]))")
+
+
+def count_formula(text: str) -> Callable[[int], int]:
+    r"""Read a count formula such as ``"2d - 3"`` or ``"max(2d - 3, 0)"`` into a function of d.
+
+    The grammar is small on purpose: sums and differences of terms, each an
+    integer, ``d``, an integer times ``d`` (``2d``), a parenthesised formula,
+    or ``max(a, b)``.  Nothing is evaluated as Python.
+
+    Examples
+    --------
+    >>> count_formula("max(2d - 3, 0)")(1), count_formula("max(2d - 3, 0)")(4)
+    (0, 5)
+    >>> count_formula("3d - 1")(2)
+    5
+    >>> count_formula("d**2")
+    Traceback (most recent call last):
+    ...
+    viewinv.errors.ScenarioError: preset formula 'd**2' does not read at character 1
+    """
+    tokens, at = [], 0
+    while at < len(text.rstrip()):
+        m = _FORMULA_TOKEN.match(text, at)
+        if m is None:
+            raise ScenarioError(f"preset formula {text!r} does not read at character {at}")
+        tokens.append((m.lastindex, m.group(m.lastindex), m.start(m.lastindex)))
+        at = m.end()
+    pos = 0
+
+    def fail():
+        where = tokens[pos][2] if pos < len(tokens) else len(text)
+        raise ScenarioError(f"preset formula {text!r} does not read at character {where}")
+
+    def take(kind, value=None) -> bool:
+        nonlocal pos
+        if pos < len(tokens) and tokens[pos][0] == kind and value in (None, tokens[pos][1]):
+            pos += 1
+            return True
+        return False
+
+    def term():
+        if take(1):
+            n = int(tokens[pos - 1][1])
+            return (lambda d, n=n: n * d) if take(2) else (lambda d, n=n: n)
+        if take(2):
+            return lambda d: d
+        if take(3):
+            if not take(4, "("):
+                fail()
+            a = expr()
+            if not take(4, ","):
+                fail()
+            b = expr()
+            if not take(4, ")"):
+                fail()
+            return lambda d: max(a(d), b(d))
+        if take(4, "("):
+            inner = expr()
+            if not take(4, ")"):
+                fail()
+            return inner
+        fail()
+
+    def expr():
+        sign = -1 if take(4, "-") else 1
+        first = term()
+        parts = [(sign, first)]
+        while pos < len(tokens) and tokens[pos][1] in "+-" and tokens[pos][0] == 4:
+            sign = 1 if tokens[pos][1] == "+" else -1
+            take(4)
+            parts.append((sign, term()))
+        return lambda d: sum(s * f(d) for s, f in parts)
+
+    result = expr()
+    if pos != len(tokens):
+        fail()
+    return result
 
 
 _XYZ = ["x", "y", "z"]
@@ -177,17 +274,15 @@ ENTRIES: tuple[Preset, ...] = (
     Preset(
         "line",
         "d",
-        lambda d: d,
         "the paper, Eq. 20 and Sec. IV.C",
         _line,
         (_CLOCKING,),
     ),
-    Preset("free-observer", "0", lambda d: 0, "the paper, Sec. III.C", _free_observer),
-    Preset("three-views", "0", lambda d: 0, "the paper, Sec. III.C", _three_views),
+    Preset("free-observer", "0", "the paper, Sec. III.C", _free_observer),
+    Preset("three-views", "0", "the paper, Sec. III.C", _three_views),
     Preset(
         "three-views-colinear",
         "d",
-        lambda d: d,
         "the paper, Sec. III.C",
         _three_views_colinear,
         (_CLOCKING,),
@@ -202,7 +297,6 @@ ENTRIES: tuple[Preset, ...] = (
         # line and the point gives from either view.
         "two-views",
         "d",
-        lambda d: d,
         "the paper, Sec. III.C (Eq. 21): two viewpoints are colinear",
         _two_views,
         (
@@ -216,7 +310,6 @@ ENTRIES: tuple[Preset, ...] = (
     Preset(
         "fixed-camera",
         "2d",
-        lambda d: 2 * d,
         "known position and attitude",
         _fixed_camera,
         (
@@ -227,7 +320,6 @@ ENTRIES: tuple[Preset, ...] = (
     Preset(
         "fixed-camera-unknown-attitude",
         "max(2d - 3, 0)",
-        lambda d: max(2 * d - 3, 0),
         "Christian & Crassidis 2021 (paper ref. 10)",
         _fixed_camera_unknown_attitude,
         (

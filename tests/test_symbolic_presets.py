@@ -7,7 +7,7 @@ from hypothesis import strategies as st
 from viewinv.errors import ScenarioError
 from viewinv.symbolic import PRESETS, count_invariants, get_preset, preset_names, recheck_rank
 from viewinv.symbolic.invariants import find_invariants
-from viewinv.symbolic.presets import ENTRIES, _registry
+from viewinv.symbolic.presets import ENTRIES, _registry, count_formula
 
 CASES = [(name, d) for name in PRESETS for d in range(1, 9)]
 
@@ -103,3 +103,24 @@ def test_two_views_have_d_invariants_the_clocking_angle_about_their_line(d):
     assert found.certified and len(found.invariants) == 1
     (row,) = found.rows()
     assert row["points"] == [1] and row["degree"] == 1
+
+
+@pytest.mark.parametrize(
+    ("text", "values"),
+    [
+        ("0", [0, 0, 0]),
+        ("d", [1, 2, 3]),
+        ("2d", [2, 4, 6]),
+        ("3d - 1", [2, 5, 8]),
+        ("max(2d - 3, 0)", [0, 1, 3]),
+        ("-d + (2d + 1)", [2, 3, 4]),
+    ],
+)
+def test_count_formula_reads_the_preset_grammar(text, values):
+    assert [count_formula(text)(d) for d in (1, 2, 3)] == values
+
+
+@pytest.mark.parametrize("text", ["", "2x", "d**2", "max(d)", "d +", "(d", "d d", "__import__"])
+def test_count_formula_refuses_what_is_outside_the_grammar(text):
+    with pytest.raises(ScenarioError, match="does not read at character"):
+        count_formula(text)
