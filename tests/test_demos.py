@@ -1,7 +1,10 @@
 """The demo registry and the figure module, as the library sees them (no command line)."""
 
 import inspect
+import re
 import sys
+import tomllib
+from pathlib import Path
 
 import pytest
 
@@ -16,6 +19,8 @@ from viewinv.applications.demos import (
 )
 from viewinv.errors import OptionalDependencyError, ViewinvError
 
+PYPROJECT = Path(__file__).resolve().parent.parent / "pyproject.toml"
+
 
 def test_demos_are_the_entries_by_unique_name():
     assert list(DEMOS) == [demo.name for demo in DEMO_ENTRIES]
@@ -23,7 +28,7 @@ def test_demos_are_the_entries_by_unique_name():
 
 
 @pytest.mark.parametrize("demo", DEMO_ENTRIES, ids=lambda d: d.name)
-def test_each_entry_runs_draws_and_names_keywords_its_run_takes(demo):
+def test_each_entry_names_callables_and_keywords_its_run_takes(demo):
     assert isinstance(demo, Demo) and callable(demo.run) and callable(demo.plot)
     parameters = inspect.signature(demo.run).parameters
     assert next(iter(parameters)) == "seed"
@@ -31,6 +36,15 @@ def test_each_entry_runs_draws_and_names_keywords_its_run_takes(demo):
         assert parameters[keyword].kind is inspect.Parameter.KEYWORD_ONLY, keyword
     flags = [o.flag for o in demo.options]
     assert len(set(flags)) == len(flags)
+
+
+@pytest.mark.parametrize("demo", DEMO_ENTRIES, ids=lambda d: d.name)
+def test_each_required_package_is_an_optional_dependency(demo):
+    extras = tomllib.loads(PYPROJECT.read_text())["project"]["optional-dependencies"]
+    offered = {
+        re.split(r"[<>=!~ ]", dep)[0].replace("-", "_") for deps in extras.values() for dep in deps
+    }
+    assert set(demo.requires) <= offered
 
 
 def test_the_interstellar_options_as_today():

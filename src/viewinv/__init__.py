@@ -9,12 +9,20 @@ Subpackages
 -----------
 symbolic
     Derivations, Lie brackets and certified generic ranks (sympy, python-flint):
-    how many view invariants a measurement model has.
+    how many view invariants a measurement model has, and which they are.
 numeric
     The clocking-angle invariant, the circular index, the DLT and
-    identify-and-locate (numpy).
+    identify-and-locate (numpy only).
 proofs
-    One module per claim of the paper, each returning a certificate.
+    One module per claim of the paper, each returning a certificate; the Coq proofs.
+applications
+    The paper's Sec. VI scenes, scoring, star catalogues, CSV readers, the
+    demos and their figures, built on numeric.
+commands
+    One module per ``viewinv`` subcommand, run by :mod:`viewinv.cli`.
+
+:mod:`viewinv.errors` is the bottom layer every other imports; CONTRIBUTING.md
+draws the layers (enforced by import-linter).
 
 Units: radians, metres (or any consistent length), pixels; vectors are in
 the world frame unless a name says camera frame.

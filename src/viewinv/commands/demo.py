@@ -1,5 +1,6 @@
-"""``viewinv demo train|runway|interstellar [--seed N] [--plot FILE.png]``: the paper's applications.
+"""``viewinv demo NAME [--seed N] [--plot FILE.png] [options of NAME]``: the paper's applications.
 
+NAME is one of the registered demos (``viewinv demo --help`` lists them).
 Simulates one scene of Sec. VI, identifies its bearings by their clocking
 angles, locates the observer, and prints truth, estimate, sigma, the
 Cramer-Rao bound and the matches (:mod:`viewinv.applications.demos`).  ``--plot`` also
