@@ -306,15 +306,18 @@ def test_claim_modules_build_certificates_from_their_entry_and_settings_from_set
         module = importlib.import_module(name)
         tree = ast.parse(Path(module.__file__).read_text(encoding="utf-8"))
         for node in ast.walk(tree):
-            if isinstance(node, ast.ImportFrom) and (node.module or "").startswith("claim_"):
+            source = (
+                (node.module or "").rpartition(".")[2] if isinstance(node, ast.ImportFrom) else ""
+            )
+            if source.startswith("claim_"):  # relative or absolute: from a sibling claim
                 names = {a.name for a in node.names}
                 assert not names & shared, (
                     f"{module.__name__} imports {names & shared} from {node.module}"
                 )
-            if isinstance(node, ast.Call) and isinstance(node.func, ast.Name):
-                assert node.func.id != "Certificate", (
-                    f"{module.__name__}: use CLAIM.certificate(...)"
-                )
+            if isinstance(node, ast.Call):
+                called = node.func.id if isinstance(node.func, ast.Name) else ""
+                called = node.func.attr if isinstance(node.func, ast.Attribute) else called
+                assert called != "Certificate", f"{module.__name__}: use CLAIM.certificate(...)"
 
 
 def test_a_claim_without_per_d_instances_still_checks_max_points():
