@@ -26,8 +26,9 @@ reduced by :func:`wrap_interval` to three floats ``(a, b, c)``:
 
 * ``hi - lo >= period`` (the interval covers the circle): every entry, in
   ascending order;
-* ``lo`` or ``hi`` NaN, or ``inf - inf``: no entry;
-* ``hi < lo``: an error;
+* ``lo`` and ``hi`` both NaN (an observation without an invariant): no entry;
+* ``hi < lo``, one bound NaN without the other, ``lo = inf`` or
+  ``hi = -inf``: an error;
 * otherwise ``n = 0`` if ``0 <= lo < period``, ``n = -1`` if
   ``-period <= lo < 0``, else ``n = floor(lo / period)`` moved by one if
   ``lo - n * period`` falls outside ``[0, period)``; then
@@ -142,8 +143,8 @@ def _as_values(values, period: float) -> np.ndarray:
 
 
 def _as_bounds(lo, hi) -> tuple[np.ndarray, np.ndarray]:
-    lo = np.asarray(lo, dtype=np.float64)
-    hi = np.asarray(hi, dtype=np.float64)
+    lo = coerce_real(lo, "query bounds")
+    hi = coerce_real(hi, "query bounds")
     if lo.ndim > 1 or hi.ndim > 1:
         raise ViewinvError(
             f"query bounds must be scalars or 1-D arrays, got shapes {lo.shape} and {hi.shape}"
@@ -158,7 +159,7 @@ def _as_bounds(lo, hi) -> tuple[np.ndarray, np.ndarray]:
 
 
 def _scalar_bounds(lo, hi) -> tuple[np.ndarray, np.ndarray]:
-    lo, hi = np.asarray(lo, dtype=np.float64), np.asarray(hi, dtype=np.float64)
+    lo, hi = coerce_real(lo, "query bounds"), coerce_real(hi, "query bounds")
     if lo.ndim or hi.ndim:
         raise ViewinvError(
             f"query takes scalar bounds (use query_batch for arrays), "
@@ -186,14 +187,17 @@ def wrap_interval(lo, hi, period: float = TWO_PI) -> tuple[np.ndarray, np.ndarra
     Returns
     -------
     a, b, c : numpy.ndarray, shape (Q,)
-        Covering intervals come back as ``(-inf, inf, -inf)`` and empty ones
-        (NaN bounds) as ``(inf, -inf, -inf)``.  Always ``b >= c``.
+        Covering intervals (at least one period wide, ``lo = -inf`` or
+        ``hi = inf`` included) come back as ``(-inf, inf, -inf)`` and empty
+        ones (both bounds NaN: no interval) as ``(inf, -inf, -inf)``.
+        Always ``b >= c``.
 
     Raises
     ------
     ViewinvError
-        If ``hi < lo`` or a finite bound is farther than
-        :data:`MAX_BOUND_PERIODS` periods from zero.
+        If ``hi < lo``, a finite bound is farther than
+        :data:`MAX_BOUND_PERIODS` periods from zero, or a bound is
+        malformed: one NaN without the other, ``lo = inf`` or ``hi = -inf``.
 
     Examples
     --------
@@ -248,9 +252,26 @@ def _wrap(lo: np.ndarray, hi: np.ndarray, period: float, first: int):
             full = np.flatnonzero(width >= period)
         a[full], b[full], c[full] = -np.inf, np.inf, -np.inf
     if nonfinite:
+        _refuse_malformed_bounds(lo, hi, first)
         empty = np.flatnonzero(np.isnan(width))
         a[empty], b[empty], c[empty] = np.inf, -np.inf, -np.inf
     return a, b, c
+
+
+def _refuse_malformed_bounds(lo: np.ndarray, hi: np.ndarray, first: int) -> None:
+    """Raise for the first query with one NaN bound, ``lo = inf`` or ``hi = -inf``.
+
+    Both bounds NaN is an observation without an invariant (no interval, no
+    candidates); ``lo = -inf`` or ``hi = inf`` an interval covering the circle.
+    """
+    lo_nan, hi_nan = np.isnan(lo), np.isnan(hi)
+    bad = np.flatnonzero((lo_nan != hi_nan) | (lo == np.inf) | (hi == -np.inf))
+    if bad.size:
+        k = int(bad[0])
+        raise ViewinvError(
+            "interval bounds must be numbers with lo < inf and hi > -inf, or both NaN "
+            f"(no interval), got lo={float(lo[k])!r}, hi={float(hi[k])!r} at query {first + k}"
+        )
 
 
 def _shift_by_periods(lo, hi, period: float):
@@ -427,9 +448,10 @@ class _SortedIndex(ABC):
         Parameters
         ----------
         lo, hi : array_like, shape (Q,)
-            Closed intervals, radians.  NaN bounds give no candidates (an
-            observation without an invariant); an interval at least one
-            period wide gives every entry.
+            Closed intervals, radians.  A query whose two bounds are NaN
+            gives no candidates (an observation without an invariant); one
+            NaN bound, ``lo = inf`` or ``hi = -inf`` is refused; an interval
+            at least one period wide gives every entry.
 
         Returns
         -------

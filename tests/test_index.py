@@ -47,7 +47,7 @@ CASES = [
     ("hi-exactly-two-pi", [0.0, 1.0], TWO_PI, 6.0, TWO_PI, [0]),
     ("lo-zero-inclusive", [0.0, 1.0], TWO_PI, 0.0, 0.5, [0]),
     ("duplicates-in-position-order", [2.0, 1.0, 2.0, 2.0], TWO_PI, 2.0, 2.0, [0, 2, 3]),
-    ("nan-bound-is-empty", [0.0, 1.0], TWO_PI, np.nan, 1.0, []),
+    ("nan-bounds-are-no-interval", [0.0, 1.0], TWO_PI, np.nan, np.nan, []),
     ("infinite-width-is-everything", [1.0, 0.0], TWO_PI, -np.inf, 0.0, [1, 0]),
     ("empty-catalog", [], TWO_PI, 0.0, 1.0, []),
     ("empty-catalog-full-circle", [], TWO_PI, 0.0, 10.0, []),
@@ -188,9 +188,9 @@ def test_wrap_interval_reduces_lo_into_one_period(lo, w):
 
 
 def test_wrap_interval_marks_covering_and_empty_intervals():
-    a, b, c = wrap_interval([0.0, np.nan, -np.inf, np.inf], [TWO_PI, 1.0, np.inf, np.inf])
-    assert a.tolist() == [-np.inf, np.inf, -np.inf, np.inf]
-    assert b.tolist() == [np.inf, -np.inf, np.inf, -np.inf]
+    a, b, c = wrap_interval([0.0, np.nan, -np.inf, 1.0], [TWO_PI, np.nan, np.inf, np.inf])
+    assert a.tolist() == [-np.inf, np.inf, -np.inf, -np.inf]
+    assert b.tolist() == [np.inf, -np.inf, np.inf, np.inf]
     assert c.tolist() == [-np.inf] * 4
 
 
@@ -299,6 +299,34 @@ def test_reversed_interval_is_refused(impl):
         ViewinvError, match=r"must not be below its lower bound, got lo=2.0, hi=1.0 at query 1"
     ):
         idx.query_batch([0.0, 2.0], [1.0, 1.0])
+
+
+#: Bounds that are no interval: one NaN without the other, lo = inf, hi = -inf.
+MALFORMED_BOUNDS = [
+    (np.nan, 1.0, "lo=nan, hi=1.0"),
+    (0.5, np.nan, "lo=0.5, hi=nan"),
+    (np.inf, np.inf, "lo=inf, hi=inf"),
+    (-np.inf, -np.inf, "lo=-inf, hi=-inf"),
+]
+
+
+@pytest.mark.parametrize("impl", IMPLEMENTATIONS.values(), ids=IMPLEMENTATIONS.keys())
+@pytest.mark.parametrize(("lo", "hi", "seen"), MALFORMED_BOUNDS)
+def test_malformed_bounds_are_refused_by_every_query(impl, lo, hi, seen):
+    idx = impl([0.0, 1.0])
+    refused = (
+        f"interval bounds must be numbers with lo < inf and hi > -inf, or both NaN .* got {seen}"
+    )
+    with pytest.raises(ViewinvError, match=refused + " at query 0$"):
+        idx.query(lo, hi)
+    with pytest.raises(ViewinvError, match=refused + " at query 1$"):
+        idx.query_batch([0.0, lo], [1.0, hi])
+    with pytest.raises(ViewinvError, match=refused + " at query 1$"):
+        idx.count_batch([0.0, lo], [1.0, hi])
+    with pytest.raises(ViewinvError, match=refused + " at query 0$"):
+        brute_force_query([0.0, 1.0], lo, hi)
+    with pytest.raises(ViewinvError, match=refused + " at query 0$"):
+        wrap_interval(lo, hi)
 
 
 def test_reversed_interval_is_numbered_across_chunks(monkeypatch):
