@@ -33,6 +33,7 @@ __all__ = [
     "draw_interstellar",
     "draw_runway",
     "draw_train",
+    "figure_path_problem",
     "label_cuts",
     "plot_run",
     "require_pyplot",
@@ -75,8 +76,32 @@ def require_pyplot():
     return plt
 
 
+def figure_path_problem(path) -> str | None:
+    """What is wrong with ``path`` as where to save a figure, or None.
+
+    Its suffix must be a known type (:data:`PLOT_SUFFIXES`) and its
+    directory must exist, so that a bad path is refused before any work is
+    done rather than after the demo has run.
+
+    Examples
+    --------
+    >>> figure_path_problem("runway.gif")
+    "must end in .png, .svg or .pdf, got 'runway.gif'"
+    >>> figure_path_problem("/nonexistent/dir/x.png")
+    "must be in an existing directory, got '/nonexistent/dir/x.png'"
+    >>> figure_path_problem("runway.SVG") is None
+    True
+    """
+    path = Path(path)
+    if path.suffix.lower() not in PLOT_SUFFIXES:
+        return f"must end in {suffixes_text()}, got {str(path)!r}"
+    if not path.absolute().parent.is_dir():
+        return f"must be in an existing directory, got {str(path)!r}"
+    return None
+
+
 def check_plot_path(path) -> None:
-    """Refuse a figure path of an unknown type (:data:`PLOT_SUFFIXES`) before any work is done.
+    """Refuse a figure path that :func:`figure_path_problem` finds wrong.
 
     Examples
     --------
@@ -86,8 +111,9 @@ def check_plot_path(path) -> None:
     ...
     viewinv.errors.ViewinvError: a figure path must end in .png, .svg or .pdf, got 'runway.gif'
     """
-    if Path(path).suffix.lower() not in PLOT_SUFFIXES:
-        raise ViewinvError(f"a figure path must end in {suffixes_text()}, got {str(path)!r}")
+    problem = figure_path_problem(path)
+    if problem is not None:
+        raise ViewinvError(f"a figure path {problem}")
 
 
 def plot_run(run: DemoRun, draw: Callable, path, dpi: int = 90) -> None:

@@ -35,9 +35,12 @@ import numpy as np
 
 from viewinv.errors import ViewinvError
 from viewinv.numeric._validate import (
+    as_generator,
     as_integer,
     as_interval,
+    as_pair,
     as_real,
+    as_seed,
     as_vectors,
     as_weights,
     coerce_real,
@@ -139,7 +142,8 @@ def random_unit_vectors(n: int, rng: np.random.Generator) -> np.ndarray:
     >>> u.shape, bool(np.allclose(np.linalg.norm(u, axis=1), 1.0))
     ((4, 3), True)
     """
-    v = rng.standard_normal((int(n), 3))
+    n = as_integer(n, "n", minimum=0)
+    v = as_generator(rng).standard_normal((n, 3))
     return v / np.linalg.norm(v, axis=-1, keepdims=True)
 
 
@@ -191,6 +195,7 @@ def perturb_bearings(bearings, sigma, rng: np.random.Generator) -> np.ndarray:
     u = as_vectors(bearings, "bearings")
     u = u / np.linalg.norm(u, axis=-1, keepdims=True)
     s = as_weights(sigma, "sigma", u.shape[:-1])
+    rng = as_generator(rng)
     t1, t2 = orthonormal_basis(u)
     a = rng.standard_normal(u.shape[:-1]) * s
     b = rng.standard_normal(u.shape[:-1]) * s
@@ -310,13 +315,14 @@ def train_beacons(
     hc = as_real(camera_height, "camera_height", positive=True)
     h_lo, h_hi = as_interval(heights, "heights", low="low", high="high")
     first_pole = as_real(first_pole, "first_pole")
+    offsets = as_pair(pole_offsets, "pole_offsets", positive=True)
     along, left = _track_frame(as_real(heading, "heading"))
     line = Line(origin=(0.0, 0.0, hc), direction=along)
     poles_on = [np.arange(side, n_poles, 2) for side in (0, 1)]  # left: even poles
     points = np.zeros((n_poles * bpp, 3))
     labels = [""] * (n_poles * bpp)
     for side, poles in enumerate(poles_on):
-        d = as_real(pole_offsets[side], f"pole_offsets[{side}]", positive=True)
+        d = offsets[side]
         lo, hi = np.arctan2(h_lo - hc, d), np.arctan2(h_hi - hc, d)
         n_side = poles.size * bpp
         elevation = lo + (np.arange(n_side) + 0.5) * (hi - lo) / n_side
@@ -381,7 +387,7 @@ def train_scene(
     >>> sc.position, sc.n_spurious, bool((sc.truth >= 0).sum() >= 4)
     (300.0, 2, True)
     """
-    rng = np.random.default_rng(seed)
+    rng = np.random.default_rng(as_seed(seed))
     near, far = as_interval(view, "view")
     sigma = as_real(sigma, "sigma", positive=True)
     n_spurious = as_integer(n_spurious, "n_spurious", minimum=0)
@@ -480,10 +486,16 @@ def runway_beacons(
     ((4, 3), True)
     """
     n = as_integer(n_beacons, "n_beacons", minimum=0)
+    length = as_real(length, "length", positive=True)
     hc = as_real(camera_height, "camera_height", positive=True)
+    lo, hi = as_pair(elevations, "elevations")
+    if not -np.pi / 2 < lo < hi < np.pi / 2:
+        raise ViewinvError(
+            f"elevations must be (low, high) with -pi/2 < low < high < pi/2, got {(lo, hi)!r}"
+        )
+    lateral = as_pair(lateral, "lateral", positive=True)
     if n == 0:
         return np.zeros((0, 3)), ()
-    lo, hi = elevations
     points = np.zeros((n, 3))
     x_at = np.linspace(250.0, length + 250.0, n)[_stride_permutation(n)]
     for side in (0, 1):
@@ -552,7 +564,7 @@ def runway_scene(
     >>> sorted(set(sc.kinds)), sc.n_spurious
     (['beacon', 'edge light'], 2)
     """
-    rng = np.random.default_rng(seed)
+    rng = np.random.default_rng(as_seed(seed))
     near, far = as_interval(view, "view")
     sigma = as_real(sigma, "sigma", positive=True)
     n_spurious = as_integer(n_spurious, "n_spurious", minimum=0)
@@ -623,7 +635,7 @@ def interstellar_scene(
         raise ViewinvError(f"stars must be a StarCatalog, got {type(stars).__name__}")
     if len(stars) == 0:
         raise ViewinvError("stars must hold at least one star, got an empty catalog")
-    rng = np.random.default_rng(seed)
+    rng = np.random.default_rng(as_seed(seed))
     sigma = as_real(sigma, "sigma", positive=True)
     n_spurious = as_integer(n_spurious, "n_spurious", minimum=0)
     dist = as_real(distance_au, "distance_au", non_negative=True)

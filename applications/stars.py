@@ -35,7 +35,13 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from viewinv.errors import ViewinvError
-from viewinv.numeric._validate import as_real, coerce_real, first_bad_entry, readonly
+from viewinv.numeric._validate import (
+    as_real,
+    broadcast_shape,
+    coerce_real,
+    first_bad_entry,
+    readonly,
+)
 
 __all__ = [
     "DEFAULT_MIN_PARALLAX_SNR",
@@ -87,7 +93,8 @@ def radec2unit(ra, dec) -> np.ndarray:
     """
     a = coerce_real(ra, "ra")
     d = coerce_real(dec, "dec")
-    a, d = np.broadcast_arrays(a, d)
+    shape = broadcast_shape(ra=a.shape, dec=d.shape)
+    a, d = np.broadcast_to(a, shape), np.broadcast_to(d, shape)
     cd = np.cos(d)
     return np.stack([cd * np.cos(a), cd * np.sin(a), np.sin(d)], axis=-1)
 
@@ -311,6 +318,8 @@ def select_stars(
       dropped      1: fainter than the magnitude cut
       dropped      0: farther than the distance cut
     """
+    if not isinstance(table, StarTable):
+        raise ViewinvError(f"table must be a StarTable, got {type(table).__name__}")
     snr_min = as_real(min_parallax_snr, "min_parallax_snr", positive=True)
     mag_max = None if max_magnitude is None else as_real(max_magnitude, "max_magnitude")
     dist_max = (

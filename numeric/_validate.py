@@ -34,32 +34,43 @@ from viewinv.errors import TooLargeError, ViewinvError
 
 __all__ = [
     "EPS",
+    "as_bool",
     "as_choice",
     "as_finite",
+    "as_generator",
     "as_integer",
     "as_interval",
     "as_matrix3",
+    "as_pair",
     "as_positive",
     "as_prior",
     "as_probability",
     "as_real",
+    "as_seed",
     "as_vector_table",
     "as_vectors",
     "as_weights",
+    "bool_problem",
+    "broadcast_shape",
     "choice_problem",
     "coerce_real",
     "coerce_vectors",
+    "direction_problem",
     "entry_label",
     "first_bad_entry",
     "first_bad_row",
     "format_vector",
+    "generator_problem",
+    "integer_error",
     "integer_problem",
     "interval_problem",
+    "pair_problem",
     "prior_problem",
     "probability_problem",
     "readonly",
     "real_problem",
     "row_label",
+    "seed_problem",
 ]
 
 EPS = float(np.finfo(np.float64).eps)
@@ -419,11 +430,21 @@ def as_integer(value, name: str, *, minimum: int | None = None, maximum: int | N
     viewinv.errors.ViewinvError: n_poles must be an integer >= 2, got 1
     """
     problem = integer_problem(value, minimum=minimum, maximum=maximum)
-    if problem is None:
-        return int(value)
-    if problem.startswith("must"):
-        raise ViewinvError(f"{name} {problem}")
-    raise TooLargeError(f"{name} {problem}")
+    if problem is not None:
+        raise integer_error(name, problem)
+    return int(value)
+
+
+def integer_error(name: str, problem: str) -> ViewinvError:
+    """The error for an :func:`integer_problem`: :class:`~viewinv.errors.TooLargeError` above the limit.
+
+    Examples
+    --------
+    >>> integer_error("max_points", "500 is more than the limit 400")
+    TooLargeError('max_points 500 is more than the limit 400')
+    """
+    kind = ViewinvError if problem.startswith("must") else TooLargeError
+    return kind(f"{name} {problem}")
 
 
 def real_problem(value, *, positive: bool = False, non_negative: bool = False) -> str | None:
@@ -596,3 +617,190 @@ def as_choice(value, name: str, choices) -> str:
     if problem is not None:
         raise ViewinvError(f"{name} {problem}")
     return value
+
+
+def bool_problem(value) -> str | None:
+    """What is wrong with ``value`` as a flag (``True`` or ``False``), or None.
+
+    Only Python and numpy booleans are flags; ``"no"``, ``0`` and ``None`` are not.
+
+    Examples
+    --------
+    >>> bool_problem("no")
+    "must be True or False, got 'no'"
+    >>> bool_problem(np.bool_(False)) is None
+    True
+    """
+    if isinstance(_scalar(value), bool | np.bool_):
+        return None
+    return f"must be True or False, got {_shown(value)}"
+
+
+def as_bool(value, name: str) -> bool:
+    """``value`` as a bool, or a ViewinvError naming it (see :func:`bool_problem`).
+
+    Examples
+    --------
+    >>> as_bool(1, "signed")
+    Traceback (most recent call last):
+    ...
+    viewinv.errors.ViewinvError: signed must be True or False, got 1
+    """
+    problem = bool_problem(value)
+    if problem is not None:
+        raise ViewinvError(f"{name} {problem}")
+    return bool(_scalar(value))
+
+
+def seed_problem(value) -> str | None:
+    """What is wrong with ``value`` as a random seed (None or an integer >= 0), or None.
+
+    ``numpy.random.default_rng`` also takes generators and seed sequences;
+    the simulators document an ``int or None`` seed, so those are refused
+    here rather than half-supported.  None (fresh entropy) is the only
+    non-integer accepted, so the message names the integers; the command
+    line's ``--seed`` gives the same one.
+
+    Examples
+    --------
+    >>> seed_problem(-1)
+    'must be an integer >= 0, got -1'
+    >>> seed_problem(1.5)
+    'must be an integer >= 0, got 1.5'
+    >>> seed_problem(None) is None and seed_problem(np.int64(7)) is None
+    True
+    """
+    return None if value is None else integer_problem(value, minimum=0)
+
+
+def as_seed(value, name: str = "seed") -> int | None:
+    """``value`` as a seed for ``numpy.random.default_rng``, or a ViewinvError naming it.
+
+    Examples
+    --------
+    >>> as_seed(3), as_seed(None)
+    (3, None)
+    >>> as_seed(True)
+    Traceback (most recent call last):
+    ...
+    viewinv.errors.ViewinvError: seed must be an integer >= 0, got True
+    """
+    problem = seed_problem(value)
+    if problem is not None:
+        raise ViewinvError(f"{name} {problem}")
+    return None if value is None else int(value)
+
+
+def generator_problem(value) -> str | None:
+    """What is wrong with ``value`` as a ``numpy.random.Generator``, or None.
+
+    Examples
+    --------
+    >>> generator_problem(0)
+    'must be a numpy.random.Generator (numpy.random.default_rng(seed)), got int'
+    """
+    if isinstance(value, np.random.Generator):
+        return None
+    return (
+        "must be a numpy.random.Generator (numpy.random.default_rng(seed)), "
+        f"got {type(value).__name__}"
+    )
+
+
+def as_generator(value, name: str = "rng") -> np.random.Generator:
+    """``value`` if it is a ``numpy.random.Generator``, or a ViewinvError naming it."""
+    problem = generator_problem(value)
+    if problem is not None:
+        raise ViewinvError(f"{name} {problem}")
+    return value
+
+
+def pair_problem(value, *, positive: bool = False) -> str | None:
+    """What is wrong with ``value`` as a pair of finite (``positive``: and > 0) numbers, or None.
+
+    Examples
+    --------
+    >>> pair_problem((1.0,))
+    'must be a pair of finite numbers, got (1.0,)'
+    >>> pair_problem((4.0, 0.0), positive=True)
+    'must be a pair of finite positive numbers, got (4.0, 0.0)'
+    >>> pair_problem([-0.5, 2]) is None
+    True
+    """
+    refused = (
+        f"must be a pair of finite {'positive ' if positive else ''}numbers, got {_shown(value)}"
+    )
+    try:
+        pair = tuple(value)
+    except TypeError:
+        return refused
+    if len(pair) != 2 or any(real_problem(v, positive=positive) is not None for v in pair):
+        return refused
+    return None
+
+
+def as_pair(value, name: str, *, positive: bool = False) -> tuple[float, float]:
+    """``value`` as two floats (see :func:`pair_problem`), or a ViewinvError naming it.
+
+    Examples
+    --------
+    >>> as_pair((4, 4.5), "pole_offsets", positive=True)
+    (4.0, 4.5)
+    >>> as_pair((1,), "pole_offsets", positive=True)
+    Traceback (most recent call last):
+    ...
+    viewinv.errors.ViewinvError: pole_offsets must be a pair of finite positive numbers, got (1,)
+    """
+    problem = pair_problem(value, positive=positive)
+    if problem is not None:
+        raise ViewinvError(f"{name} {problem}")
+    a, b = value
+    return float(a), float(b)
+
+
+def direction_problem(value) -> str | None:
+    """What is wrong with ``value`` as a direction: three finite numbers, not all zero; or None.
+
+    The check of :class:`~viewinv.numeric.line.Line` (``line direction must
+    be non-zero``) and of the command line's ``--line-direction``.
+
+    Examples
+    --------
+    >>> direction_problem((0.0, 0.0, 0.0))
+    'must be non-zero, got [0, 0, 0]'
+    >>> direction_problem((1.0, float("nan"), 0.0))
+    'must be three finite numbers, got [1, nan, 0]'
+    >>> direction_problem([0, 0, 2]) is None
+    True
+    """
+    try:
+        v = coerce_real(value, "direction")
+    except ViewinvError:
+        return f"must be three finite numbers, got {_shown(value)}"
+    if v.shape != (3,):
+        return f"must be three finite numbers, got shape {v.shape}"
+    if not np.isfinite(v).all():
+        return f"must be three finite numbers, got {format_vector(v)}"
+    if not (v != 0).any():
+        return f"must be non-zero, got {format_vector(v)}"
+    return None
+
+
+def broadcast_shape(**shapes: tuple[int, ...]) -> tuple[int, ...]:
+    """The shape the named arrays' ``shapes`` broadcast to, or a ViewinvError naming them all.
+
+    Examples
+    --------
+    >>> broadcast_shape(ra=(2,), dec=(1,))
+    (2,)
+    >>> broadcast_shape(ra=(2,), dec=(3,))
+    Traceback (most recent call last):
+    ...
+    viewinv.errors.ViewinvError: ra and dec must have broadcastable shapes, got (2,) and (3,)
+    """
+    try:
+        return np.broadcast_shapes(*shapes.values())
+    except ValueError:
+        names = " and ".join(shapes)
+        seen = " and ".join(str(tuple(shape)) for shape in shapes.values())
+        raise ViewinvError(f"{names} must have broadcastable shapes, got {seen}") from None

@@ -80,6 +80,7 @@ import numpy as np
 from viewinv.errors import DegenerateGeometryError, ViewinvError
 
 from ._validate import (
+    as_bool,
     as_choice,
     as_integer,
     as_positive,
@@ -311,6 +312,7 @@ def prepare_catalog(
     p = as_vector_table(points, "catalog points", allow_zero=True)
     n = p.shape[0]
     as_choice(index, "index", sorted(INDEX_KINDS))
+    signed = as_bool(signed, "signed")
     ids = np.arange(n) if ids is None else np.asarray(ids)
     if ids.shape != (n,):
         raise ViewinvError(
@@ -381,6 +383,10 @@ def invariant_windows(bearings, catalog: Catalog, sigma, n_sigma: float = GATE_S
     >>> round(float(theta[0]), 6), round(float(h[0]), 9)
     (1.570796, 0.007071068)
     """
+    if not isinstance(catalog, Catalog):
+        raise ViewinvError(
+            f"catalog must be a Catalog (prepare_catalog), got {type(catalog).__name__}"
+        )
     ell = _as_bearings(bearings)
     sig = _as_sigma(sigma, ell.shape[0])
     n_sigma = as_real(n_sigma, "n_sigma", positive=True)
@@ -482,7 +488,7 @@ def identify_and_locate(
     >>> result.matches == {0: 5, 1: 17, 2: 42, 3: 99}, round(result.position, 3)
     (True, 12.5)
     """
-    catalog = _as_catalog(catalog, line, catalog_ids, signed)
+    catalog = _as_catalog(catalog, line, catalog_ids, as_bool(signed, "signed"))
     n_sigma = as_real(n_sigma, "n_sigma", positive=True)
     min_matches = as_integer(min_matches, "min_matches", minimum=1)
     max_false_match = as_probability(max_false_match, "max_false_match")

@@ -50,17 +50,19 @@ from viewinv.errors import DegenerateGeometryError, ViewinvError
 
 from ._validate import (
     EPS,
+    as_bool,
     as_choice,
     as_positive,
     as_real,
     as_vectors,
+    broadcast_shape,
     coerce_real,
     coerce_vectors,
     format_vector,
     row_label,
 )
 from .camera import pixel2bearing, validate_attitude
-from .line import Z_AXIS, Line
+from .line import Z_AXIS, Line, as_line
 
 __all__ = [
     "ON_LINE_SIN",
@@ -138,7 +140,7 @@ def catalog2invariant(
     [0.0, 1.5707963267948966, nan]
     """
     v = coerce_vectors(points, "points")
-    if line.is_z_axis:
+    if as_line(line).is_z_axis:
         origin = rotation = None
     else:
         origin = line.origin
@@ -204,7 +206,7 @@ def bearing2invariant(
     True
     """
     v = coerce_vectors(bearings, "bearings")
-    rotation = None if line.is_along_z else line.rotation
+    rotation = None if as_line(line).is_along_z else line.rotation
     return _invariant(v, "bearings", None, rotation, signed, on_line, min_sin, allow_zero=False)
 
 
@@ -253,7 +255,7 @@ def pixel2invariant(
     >>> round(float(pixel2invariant([1120.0, 240.0], K, np.eye(3))), 12)  # bearing [1, 0, 1]
     1.570796326795
     """
-    if line.is_along_z:
+    if as_line(line).is_along_z:
         return bearing2invariant(
             pixel2bearing(uv, K, T), line, signed=signed, on_line=on_line, min_sin=min_sin
         )
@@ -303,7 +305,7 @@ def invariant_sigma(bearings, sigma, line: Line = Z_AXIS) -> np.ndarray:
     """
     ell = as_vectors(bearings, "bearings")
     s = as_positive(sigma, "sigma", ell.shape[:-1])
-    xy = ell if line.is_along_z else ell @ line.rotation.T
+    xy = ell if as_line(line).is_along_z else ell @ line.rotation.T
     rho = np.hypot(xy[..., 0], xy[..., 1])
     norm = np.linalg.norm(ell, axis=-1)
     out = np.full(rho.shape, np.inf)
@@ -341,7 +343,9 @@ def angle_difference(a, b, period: float = TWO_PI) -> np.ndarray:
     -3.141592653589793
     """
     period = as_real(period, "period", positive=True)
-    d = np.subtract(coerce_real(a, "a"), coerce_real(b, "b"))
+    a, b = coerce_real(a, "a"), coerce_real(b, "b")
+    broadcast_shape(a=a.shape, b=b.shape)
+    d = np.subtract(a, b)
     half = 0.5 * period
     r = d - period * np.round(d / period)
     r = np.where(r >= half, r - period, r)
@@ -362,6 +366,7 @@ def _invariant(
 ) -> np.ndarray:
     """Check the options, run the block kernel, apply the on-line policy."""
     as_choice(on_line, "on_line", _ON_LINE_POLICIES)
+    signed = as_bool(signed, "signed")
     if not 0.0 <= as_real(min_sin, "min_sin") < 1.0:
         raise ViewinvError(f"min_sin must be in [0, 1), got {min_sin!r}")
     flat = v.reshape(-1, 3)

@@ -31,9 +31,16 @@ import numpy as np
 
 from viewinv.errors import ViewinvError
 
-from ._validate import as_vectors, coerce_real, coerce_vectors, format_vector, readonly
+from ._validate import (
+    as_vectors,
+    coerce_real,
+    coerce_vectors,
+    direction_problem,
+    format_vector,
+    readonly,
+)
 
-__all__ = ["Z_AXIS", "Line", "orthonormal_basis"]
+__all__ = ["Z_AXIS", "Line", "as_line", "orthonormal_basis"]
 
 
 def orthonormal_basis(n) -> tuple[np.ndarray, np.ndarray]:
@@ -67,7 +74,7 @@ def orthonormal_basis(n) -> tuple[np.ndarray, np.ndarray]:
     >>> bool((e1 == [1, 0, 0]).all() and (e2 == [0, -1, 0]).all())
     True
     """
-    n = np.asarray(n, dtype=np.float64)
+    n = coerce_vectors(n, "n")
     nx, ny, nz = n[..., 0], n[..., 1], n[..., 2]
     sigma = np.copysign(1.0, nz)
     a = -1.0 / (sigma + nz)
@@ -131,8 +138,9 @@ class Line:
     def __post_init__(self) -> None:
         origin = _as_line_vector(self.origin, "origin")
         direction = _as_line_vector(self.direction, "direction")
-        if not (direction != 0).any():
-            raise ViewinvError(f"line direction must be non-zero, got {format_vector(direction)}")
+        problem = direction_problem(direction)
+        if problem is not None:
+            raise ViewinvError(f"line direction {problem}")
         k = _unit(direction)
         e1, e2 = orthonormal_basis(k)
         object.__setattr__(self, "origin", readonly(origin, np.float64))
@@ -290,6 +298,21 @@ def _as_line_vector(a, what: str) -> np.ndarray:
     if not np.isfinite(v).all():
         raise ViewinvError(f"line {what} must be finite, got {format_vector(v)}")
     return v
+
+
+def as_line(value, name: str = "line") -> Line:
+    """``value`` if it is a :class:`Line`, or a ViewinvError naming the argument.
+
+    Examples
+    --------
+    >>> as_line("z")
+    Traceback (most recent call last):
+    ...
+    viewinv.errors.ViewinvError: line must be a viewinv Line, got str
+    """
+    if not isinstance(value, Line):
+        raise ViewinvError(f"{name} must be a viewinv Line, got {type(value).__name__}")
+    return value
 
 
 Z_AXIS = Line(origin=(0.0, 0.0, 0.0), direction=(0.0, 0.0, 1.0))

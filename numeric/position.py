@@ -30,8 +30,15 @@ import numpy as np
 
 from viewinv.errors import DegenerateGeometryError, ViewinvError
 
-from ._validate import EPS, as_finite, as_positive, as_vector_table, as_weights
-from .line import Z_AXIS, Line, orthonormal_basis
+from ._validate import (
+    EPS,
+    as_finite,
+    as_positive,
+    as_vector_table,
+    as_weights,
+    broadcast_shape,
+)
+from .line import Z_AXIS, Line, as_line, orthonormal_basis
 
 __all__ = [
     "DLT_DENOMINATOR_RTOL",
@@ -245,6 +252,11 @@ def refine_position(bearings, points, line: Line, sigma, s0=None) -> PositionEst
         s = np.asarray(dlt_position(bearings, points, line), dtype=np.float64)
     else:
         s = as_finite(s0, "s0")
+        if broadcast_shape(s0=s.shape, bearings=lead) != lead:
+            raise ViewinvError(
+                f"s0 must be a scalar or broadcastable to the frames' shape {lead}, "
+                f"got shape {s.shape}"
+            )
     s = np.array(np.broadcast_to(s, lead), dtype=np.float64)
     inv_var = 1.0 / (sig * sig)
 
@@ -364,8 +376,8 @@ def position_crb(points, position, sigma, line: Line = Z_AXIS) -> float | np.nda
     if p.shape[-2] == 0:
         raise DegenerateGeometryError("the Cramer-Rao bound needs at least one point, got 0")
     s = as_finite(position, "position")
-    lead = np.broadcast_shapes(p.shape[:-2], s.shape)
-    q = np.broadcast_to(line.to_line_frame(p), (*lead, *p.shape[-2:]))
+    lead = broadcast_shape(points=p.shape[:-2], position=s.shape)
+    q = np.broadcast_to(as_line(line).to_line_frame(p), (*lead, *p.shape[-2:]))
     sig = as_positive(sigma, "sigma", q.shape[:-1])
     rho2 = q[..., 0] ** 2 + q[..., 1] ** 2
     D2 = rho2 + (q[..., 2] - s[..., np.newaxis]) ** 2
@@ -395,7 +407,7 @@ def _line_frame(bearings, points, line: Line) -> tuple[np.ndarray, np.ndarray]:
         raise ViewinvError(
             f"bearings and points must broadcast, got shapes {ell.shape} and {p.shape}"
         ) from None
-    ell = line.vectors_to_line_frame(ell)
+    ell = as_line(line).vectors_to_line_frame(ell)
     ell = ell / np.linalg.norm(ell, axis=-1, keepdims=True)
     p = line.to_line_frame(p)
     shape = (*lead, *ell.shape[-2:])

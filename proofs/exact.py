@@ -19,6 +19,7 @@ from collections.abc import Sequence
 
 import sympy
 
+from viewinv.errors import ClaimError
 from viewinv.symbolic.derivation import Derivation
 from viewinv.symbolic.flintfield import flint_context, to_flint
 from viewinv.symbolic.rank import symbolic_rank
@@ -113,7 +114,10 @@ def vector_identity_check(
     """A :class:`Check` that two vectors of rational functions agree in every component."""
     lhs, rhs = list(lhs), list(rhs)
     if len(lhs) != len(rhs):
-        raise ValueError(f"{name}: vectors of lengths {len(lhs)} and {len(rhs)}")
+        raise ClaimError(
+            f"{name}: both sides must have the same number of components, "
+            f"got vectors of lengths {len(lhs)} and {len(rhs)}"
+        )
     res = [residual(a, b) for a, b in zip(lhs, rhs, strict=True)]
     ok = all(r == 0 for r in res)
     text = (

@@ -5,14 +5,30 @@ take ``max_points`` (D); its default and its limit live here, once, with the
 check every claim and the command line use.
 """
 
-from viewinv.numeric._validate import as_integer
+from viewinv.numeric._validate import integer_error, integer_problem
 
-__all__ = ["DEFAULT_MAX_POINTS", "MAX_POINTS_LIMIT", "validate_max_points"]
+__all__ = ["DEFAULT_MAX_POINTS", "MAX_POINTS_LIMIT", "max_points_problem", "validate_max_points"]
 
 #: Default largest number of points checked one by one (the issue asks for at least 50).
 DEFAULT_MAX_POINTS = 50
 #: Largest accepted ``max_points``; each d is a full Lie closure, so the cost grows with d^2.
 MAX_POINTS_LIMIT = 400
+
+
+def max_points_problem(max_points) -> str | None:
+    """What is wrong with ``max_points`` (a positive integer up to :data:`MAX_POINTS_LIMIT`), or None.
+
+    The one statement of the bounds, for :func:`validate_max_points` and the
+    command line's ``--max-points``.
+
+    Examples
+    --------
+    >>> max_points_problem(0)
+    'must be a positive integer, got 0'
+    >>> max_points_problem(401)
+    '401 is more than the limit 400'
+    """
+    return integer_problem(max_points, minimum=1, maximum=MAX_POINTS_LIMIT)
 
 
 def validate_max_points(max_points) -> int:
@@ -30,4 +46,7 @@ def validate_max_points(max_points) -> int:
     ...
     viewinv.errors.TooLargeError: max_points 10000 is more than the limit 400
     """
-    return as_integer(max_points, "max_points", minimum=1, maximum=MAX_POINTS_LIMIT)
+    problem = max_points_problem(max_points)
+    if problem is not None:
+        raise integer_error("max_points", problem)
+    return int(max_points)

@@ -123,7 +123,7 @@ def test_plot_saves_a_png(capsys, tmp_path, name):
     [
         (
             ["train", "--plot", "figure.txt"],
-            "--plot must name a .png, .svg or .pdf file, got 'figure.txt'",
+            "argument --plot: must end in .png, .svg or .pdf, got 'figure.txt'",
         ),
         (["train", "--seed", "x"], "argument --seed: must be an integer >= 0, got 'x'"),
         (["train", "--seed", "-1"], "argument --seed: must be an integer >= 0, got '-1'"),

@@ -209,7 +209,7 @@ def test_missing_and_undecodable_files(tmp_path, capsys):
             "1,2",
             "argument --line-origin: must be 3 finite numbers X,Y,Z, got '1,2'",
         ),
-        ("--line-direction", "0,0,0", "line direction must be non-zero, got [0, 0, 0]"),
+        ("--line-direction", "0,0,0", "argument --line-direction: must be non-zero, got [0, 0, 0]"),
         (
             "--line-direction",
             "1,nan,0",

@@ -101,7 +101,9 @@ def test_run_demo_refuses_an_unknown_demo_or_option(name, options, message):
 
 
 @pytest.mark.parametrize("path", ["fig.png", "fig.svg", "fig.pdf", "FIG.PNG", "out/fig.Pdf"])
-def test_figure_path_of_a_known_type_passes(path):
+def test_figure_path_of_a_known_type_passes(path, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "out").mkdir()  # the directory must exist too
     assert plotting.check_plot_path(path) is None
 
 

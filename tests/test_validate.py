@@ -12,11 +12,46 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from viewinv.applications.scenes import runway_lights, train_beacons, train_scene
-from viewinv.applications.stars import StarTable
+from viewinv.applications.demos import run_demo
+from viewinv.applications.plotting import check_plot_path, figure_path_problem
+from viewinv.applications.scenes import (
+    interstellar_scene,
+    perturb_bearings,
+    random_unit_vectors,
+    runway_beacons,
+    runway_lights,
+    runway_scene,
+    train_beacons,
+    train_scene,
+)
+from viewinv.applications.stars import (
+    StarCatalog,
+    StarTable,
+    parallax2position,
+    radec2unit,
+    select_stars,
+)
+from viewinv.cli import main
 from viewinv.commands import _args
-from viewinv.errors import ViewinvError
-from viewinv.numeric import prepare_catalog
+from viewinv.errors import ClaimError, TooLargeError, ViewinvError
+from viewinv.numeric import (
+    Z_AXIS,
+    BruteForceIndex,
+    CircularIndex,
+    KVectorIndex,
+    Line,
+    angle_difference,
+    bearing2invariant,
+    catalog2invariant,
+    identify_and_locate,
+    invariant_sigma,
+    invariant_windows,
+    orthonormal_basis,
+    position_crb,
+    prepare_catalog,
+    refine_position,
+    wrap_interval,
+)
 from viewinv.numeric._validate import (
     as_choice,
     as_finite,
@@ -25,14 +60,20 @@ from viewinv.numeric._validate import (
     as_positive,
     as_prior,
     as_real,
+    as_seed,
     as_weights,
+    bool_problem,
     choice_problem,
+    direction_problem,
     interval_problem,
     prior_problem,
     probability_problem,
     readonly,
     real_problem,
+    seed_problem,
 )
+from viewinv.proofs.exact import vector_identity_check
+from viewinv.proofs.settings import max_points_problem, validate_max_points
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -176,11 +217,255 @@ def _plain_raises(path: Path) -> list[str]:
         if isinstance(node, ast.Raise) and isinstance(node.exc, ast.Call):
             name = getattr(node.exc.func, "id", None)
             if name in {"ValueError", "TypeError"}:
-                found.append(f"{path.relative_to(ROOT)}:{node.lineno}")
+                where = path.relative_to(ROOT) if path.is_relative_to(ROOT) else path.name
+                found.append(f"{where}:{node.lineno}")
     return found
 
 
-def test_the_core_and_the_applications_raise_no_plain_value_or_type_error():
-    files = sorted((ROOT / "numeric").glob("*.py")) + sorted((ROOT / "applications").glob("*.py"))
-    assert len(files) > 10
+#: Every package whose refusals must be ViewinvErrors.  Errors of other kinds
+#: stay: AssertionError guards that cannot fire in symbolic/model.py and
+#: symbolic/closure.py; ZeroDivisionError for a division by zero in the exact
+#: arithmetic of symbolic/count.py and symbolic/flintfield.py (as Python's own
+#: numbers); RuntimeError in commands/derive.py (caught there, one line).
+PACKAGES = ("numeric", "applications", "symbolic", "proofs", "src/viewinv")
+
+
+def test_no_package_raises_a_plain_value_or_type_error():
+    files = [path for package in PACKAGES for path in sorted((ROOT / package).rglob("*.py"))]
+    assert len(files) > 40
+    assert all(any(p.is_relative_to(ROOT / package) for p in files) for package in PACKAGES)
     assert [hit for path in files for hit in _plain_raises(path)] == []
+
+
+def test_the_guard_sees_a_plain_raise(tmp_path):
+    path = tmp_path / "plain.py"
+    path.write_text("def f(x):\n    if x:\n        raise TypeError(x)\n    raise ValueError(x)\n")
+    assert sorted(_plain_raises(path)) == ["plain.py:3", "plain.py:4"]
+
+
+# --- the review's follow-up: inputs that escaped as numpy's errors or were silently wrong
+
+RNG_MESSAGE = "rng must be a numpy.random.Generator (numpy.random.default_rng(seed)), got int"
+SEED_MESSAGE = "seed must be an integer >= 0, got {}"
+BOUNDS_MESSAGE = (
+    "interval bounds must be numbers with lo < inf and hi > -inf, or both NaN (no interval), "
+    "got lo=nan, hi=1.0 at query 0"
+)
+SIGNED_MESSAGE = "signed must be True or False, got 'no'"
+POINTS = np.array([[1.0, 0.0, 5.0], [0.0, 2.0, 3.0], [-1.0, -1.0, 8.0]])
+
+
+def _one_star() -> StarCatalog:
+    table = StarTable(
+        hip=[1, 2], ra=[0.1, 2.0], dec=[0.2, -0.5], parallax=[100.0, 50.0],
+        parallax_error=[1.0, 1.0], magnitude=[1.0, 2.0],
+    )  # fmt: skip
+    return select_stars(table)
+
+
+REVIEW_CASES = [
+    (lambda: train_scene(seed=-1), SEED_MESSAGE.format(-1)),
+    (lambda: train_scene(seed=1.5), SEED_MESSAGE.format(1.5)),
+    (lambda: runway_scene(seed=-1), SEED_MESSAGE.format(-1)),
+    (lambda: runway_scene(seed="7"), SEED_MESSAGE.format("'7'")),
+    (lambda: interstellar_scene(_one_star(), seed=-1), SEED_MESSAGE.format(-1)),
+    (lambda: interstellar_scene(_one_star(), seed=True), SEED_MESSAGE.format(True)),
+    (lambda: run_demo("train", seed=-1), SEED_MESSAGE.format(-1)),
+    (lambda: run_demo("runway", seed=1.5), SEED_MESSAGE.format(1.5)),
+    (lambda: train_beacons(pole_offsets=(1,)), "pole_offsets must be a pair of finite positive numbers, got (1,)"),
+    (lambda: train_beacons(pole_offsets=(4.0, -1.0)), "pole_offsets must be a pair of finite positive numbers, got (4.0, -1.0)"),
+    (lambda: runway_beacons(elevations=(0.1,)), "elevations must be a pair of finite numbers, got (0.1,)"),
+    (lambda: runway_beacons(elevations=(0.0, 2.0)), "elevations must be (low, high) with -pi/2 < low < high < pi/2, got (0.0, 2.0)"),
+    (lambda: runway_beacons(lateral=(150.0, np.nan)), "lateral must be a pair of finite positive numbers, got (150.0, nan)"),
+    (lambda: runway_beacons(length=-1.0), "length must be finite and positive, got -1.0"),
+    (lambda: random_unit_vectors(-1, np.random.default_rng(0)), "n must be an integer >= 0, got -1"),
+    (lambda: random_unit_vectors(1.5, np.random.default_rng(0)), "n must be an integer >= 0, got 1.5"),
+    (lambda: random_unit_vectors(2, 0), RNG_MESSAGE),
+    (lambda: perturb_bearings([[0.0, 0.0, 1.0]], 1e-3, 0), RNG_MESSAGE),
+    (lambda: radec2unit([1, 2], [1, 2, 3]), "ra and dec must have broadcastable shapes, got (2,) and (3,)"),
+    (lambda: parallax2position([1, 2], [1, 2, 3], [1.0, 1.0]), "ra and dec must have broadcastable shapes, got (2,) and (3,)"),
+    (lambda: angle_difference([1, 2], [1, 2, 3]), "a and b must have broadcastable shapes, got (2,) and (3,)"),
+    (lambda: position_crb(np.ones((2, 3, 3)), [1.0, 2.0, 3.0], 1e-3), "points and position must have broadcastable shapes, got (2,) and (3,)"),
+    (lambda: refine_position(POINTS - [0.0, 0.0, 1.0], POINTS, Z_AXIS, 1e-3, s0=[1.0, 2.0]), "s0 must be a scalar or broadcastable to the frames' shape (), got shape (2,)"),
+    (lambda: wrap_interval(np.nan, 1.0), BOUNDS_MESSAGE),
+    (lambda: BruteForceIndex([0.5]).query(np.nan, 1.0), BOUNDS_MESSAGE),
+    (lambda: KVectorIndex([0.5]).query(np.nan, 1.0), BOUNDS_MESSAGE),
+    (lambda: identify_and_locate(POINTS - [0.0, 0.0, 1.0], POINTS, signed="no"), SIGNED_MESSAGE),
+    (lambda: identify_and_locate(POINTS - [0.0, 0.0, 1.0], prepare_catalog(POINTS), signed="no"), SIGNED_MESSAGE),
+    (lambda: prepare_catalog(POINTS, signed="no"), SIGNED_MESSAGE),
+    (lambda: catalog2invariant(POINTS, signed="no"), SIGNED_MESSAGE),
+    (lambda: bearing2invariant(POINTS, signed=1), "signed must be True or False, got 1"),
+    (lambda: vector_identity_check("Eq. 9", "(9)", [1], [1, 2]), "Eq. 9: both sides must have the same number of components, got vectors of lengths 1 and 2"),
+]  # fmt: skip
+
+
+@pytest.mark.parametrize(("call", "message"), REVIEW_CASES)
+def test_inputs_the_review_found_are_refused_by_name(call, message):
+    with pytest.raises(ViewinvError) as err:
+        call()
+    assert str(err.value) == message
+
+
+def test_the_proof_helpers_refuse_with_a_claim_error():
+    with pytest.raises(ClaimError):
+        vector_identity_check("Eq. 9", "(9)", [1], [1, 2])
+
+
+def test_what_the_new_checks_accept_still_works():
+    a = train_scene(seed=np.int64(3), position=300.0)
+    b = train_scene(seed=3, position=300.0)
+    assert np.array_equal(a.bearings, b.bearings)
+    assert train_scene(seed=None, position=300.0).position == 300.0
+    assert random_unit_vectors(np.int64(2), np.random.default_rng(0)).shape == (2, 3)
+    assert random_unit_vectors(0, np.random.default_rng(0)).shape == (0, 3)
+    assert len(runway_beacons(n_beacons=0)[0]) == 0
+    assert prepare_catalog(POINTS, signed=np.bool_(False)).signed is False
+    assert radec2unit([0.0, 1.0], 0.0).shape == (2, 3)
+    generator = seed_problem(np.random.default_rng(0))  # documented: int or None, not a Generator
+    assert generator.startswith("must be an integer >= 0, got Generator(PCG64)")
+    # both bounds NaN: an observation without an invariant, no candidates (identify relies on it)
+    assert BruteForceIndex([0.5]).query_batch([np.nan], [np.nan]).counts.tolist() == [0]
+    assert KVectorIndex([0.5]).query(-np.inf, 0.0).tolist() == [0]
+
+
+@pytest.mark.parametrize(
+    ("value", "reason"),
+    [
+        (None, None), (0, None), (np.uint8(5), None), (-1, "must be an integer >= 0, got -1"),
+        (2.0, "must be an integer >= 0, got 2.0"), (False, "must be an integer >= 0, got False"),
+        (np.random.SeedSequence, "must be an integer >= 0, got <class 'numpy.random.bit_generator.SeedSequence'>"),
+    ],
+)  # fmt: skip
+def test_seed_problem_takes_none_or_a_non_negative_integer(value, reason):
+    assert seed_problem(value) == reason
+    if reason is not None:
+        with pytest.raises(ViewinvError, match=r"^seed must be an integer >= 0, got "):
+            as_seed(value)
+
+
+@pytest.mark.parametrize(
+    ("value", "reason"),
+    [
+        (True, None), (np.bool_(False), None), (np.array(True), None),
+        (1, "must be True or False, got 1"), (None, "must be True or False, got None"),
+    ],
+)  # fmt: skip
+def test_bool_problem_takes_only_booleans(value, reason):
+    assert bool_problem(value) == reason
+
+
+@pytest.mark.parametrize(
+    ("value", "reason"),
+    [
+        ((0.0, 0.0, 0.0), "must be non-zero, got [0, 0, 0]"),
+        ((1.0, np.inf, 0.0), "must be three finite numbers, got [1, inf, 0]"),
+        ((1.0, 0.0), "must be three finite numbers, got shape (2,)"),
+        ("up", "must be three finite numbers, got 'up'"),
+        ((0.0, 0.0, 1e-300), None),
+    ],
+)
+def test_direction_problem_is_the_line_s_check(value, reason):
+    assert direction_problem(value) == reason
+    if reason is not None and reason.startswith("must be non-zero"):
+        with pytest.raises(
+            ViewinvError, match=r"^line direction must be non-zero, got \[0, 0, 0\]$"
+        ):
+            Line((0.0, 0.0, 0.0), value)
+
+
+@pytest.mark.parametrize("value", [0, 1, 50, 400, 401, 10_000, 2.0, True])
+def test_max_points_has_one_statement_of_its_bounds(value):
+    reason = max_points_problem(value)
+    if reason is None:
+        assert validate_max_points(value) == value
+        assert _args.max_points(str(value)) == value
+        return
+    kind = ViewinvError if reason.startswith("must") else TooLargeError
+    with pytest.raises(kind) as err:
+        validate_max_points(value)
+    assert str(err.value) == f"max_points {reason}"
+    if isinstance(value, int) and not isinstance(value, bool):
+        with pytest.raises(argparse.ArgumentTypeError) as typed:
+            _args.max_points(str(value))
+        assert str(typed.value) == reason.replace(str(value), repr(str(value)))
+
+
+@pytest.mark.parametrize(
+    ("text", "reason"),
+    [
+        ("x.gif", "must end in .png, .svg or .pdf, got 'x.gif'"),
+        ("figure", "must end in .png, .svg or .pdf, got 'figure'"),
+        (
+            "/nonexistent/dir/x.png",
+            "must be in an existing directory, got '/nonexistent/dir/x.png'",
+        ),
+    ],
+)
+def test_figure_path_type_gives_the_plotting_check_s_reason(text, reason):
+    assert figure_path_problem(text) == reason
+    with pytest.raises(argparse.ArgumentTypeError) as err:
+        _args.figure_path(text)
+    assert str(err.value) == reason
+    with pytest.raises(ViewinvError) as err:
+        check_plot_path(text)
+    assert str(err.value) == f"a figure path {reason}"
+
+
+def test_figure_path_in_an_existing_directory_passes(tmp_path):
+    assert _args.figure_path(str(tmp_path / "fig.PDF")) == str(tmp_path / "fig.PDF")
+    assert figure_path_problem("fig.png") is None  # the working directory
+
+
+def _demo(capsys, *argv):
+    try:
+        status = main(["demo", *argv])
+    except SystemExit as exc:
+        status = exc.code
+    out, err = capsys.readouterr()
+    return status, out, err
+
+
+@pytest.mark.parametrize(
+    ("argv", "message"),
+    [
+        (["--plot", "/nonexistent/dir/x.png"], "argument --plot: must be in an existing directory, got '/nonexistent/dir/x.png'"),
+        (["--plot", "x.gif"], "argument --plot: must end in .png, .svg or .pdf, got 'x.gif'"),
+        (["--seed", "1.5"], "argument --seed: must be an integer >= 0, got '1.5'"),
+    ],
+)  # fmt: skip
+def test_demo_refuses_a_bad_plot_path_or_seed_before_running(capsys, argv, message):
+    status, out, err = _demo(capsys, "train", *argv)
+    assert (status, out) == (2, "")
+    assert err == f"viewinv demo: error: {message}\n"
+
+
+def test_the_seed_and_direction_types_reuse_the_library_checks():
+    with pytest.raises(argparse.ArgumentTypeError) as err:
+        _args.seed("-3")
+    assert str(err.value) == seed_problem(-3).replace("-3", "'-3'")
+    with pytest.raises(argparse.ArgumentTypeError) as err:
+        _args.direction("0,0,0")
+    assert str(err.value) == direction_problem((0.0, 0.0, 0.0))
+    assert _args.direction("1,0,0") == (1.0, 0.0, 0.0)
+
+
+SWEEP_CASES = [
+    (lambda: orthonormal_basis("abc"), "n must be an array of real numbers, got dtype <U3"),
+    (lambda: CircularIndex([0.1]).query("a", 1.0), "query bounds must be an array of real numbers, got dtype <U1"),
+    (lambda: BruteForceIndex([0.1]).query_batch(["a"], [1.0]), "query bounds must be an array of real numbers, got dtype <U1"),
+    (lambda: invariant_windows(POINTS, POINTS, 1e-3), "catalog must be a Catalog (prepare_catalog), got ndarray"),
+    (lambda: identify_and_locate(POINTS - [0.0, 0.0, 1.0], POINTS, line="z"), "line must be a viewinv Line, got str"),
+    (lambda: catalog2invariant(POINTS, "z"), "line must be a viewinv Line, got str"),
+    (lambda: bearing2invariant(POINTS, None), "line must be a viewinv Line, got NoneType"),
+    (lambda: invariant_sigma(POINTS, 1e-3, "z"), "line must be a viewinv Line, got str"),
+    (lambda: refine_position(POINTS - [0.0, 0.0, 1.0], POINTS, "z", 1e-3), "line must be a viewinv Line, got str"),
+    (lambda: position_crb(POINTS, 0.0, 1e-3, line="z"), "line must be a viewinv Line, got str"),
+    (lambda: select_stars(POINTS), "table must be a StarTable, got ndarray"),
+]  # fmt: skip
+
+
+@pytest.mark.parametrize(("call", "message"), SWEEP_CASES)
+def test_the_sweep_s_finds_are_refused_by_name(call, message):
+    with pytest.raises(ViewinvError) as err:
+        call()
+    assert str(err.value) == message

@@ -12,15 +12,20 @@ integer, got '0'``, and exits with status 2.
 import argparse
 from collections.abc import Callable
 
+from viewinv.applications.plotting import figure_path_problem
 from viewinv.numeric._validate import (
+    direction_problem,
     integer_problem,
     prior_problem,
     probability_problem,
     real_problem,
+    seed_problem,
 )
-from viewinv.proofs.settings import MAX_POINTS_LIMIT
+from viewinv.proofs.settings import max_points_problem
 
 __all__ = [
+    "direction",
+    "figure_path",
     "finite_float",
     "floats",
     "integer",
@@ -30,6 +35,7 @@ __all__ = [
     "positive_int",
     "prior",
     "probability",
+    "seed",
 ]
 
 
@@ -107,12 +113,7 @@ def max_points(text: str) -> int:
     ...
     argparse.ArgumentTypeError: '100000' is more than the limit 400
     """
-    return _typed(
-        text,
-        int,
-        "a positive integer",
-        lambda v: integer_problem(v, minimum=1, maximum=MAX_POINTS_LIMIT),
-    )
+    return _typed(text, int, "a positive integer", max_points_problem)
 
 
 def finite_float(text: str) -> float:
@@ -170,13 +171,10 @@ def floats(count: int) -> Callable[[str], tuple[float, ...]]:
     what = f"{count} finite numbers {shape}"
 
     def parse(text: str) -> tuple[float, ...]:
-        values = tuple(float(p) for p in text.split(","))
-        if len(values) != count:
-            raise ValueError(text)
-        return values
+        return tuple(float(p) for p in text.split(","))
 
     def problem(values) -> str | None:
-        bad = any(real_problem(v) is not None for v in values)
+        bad = len(values) != count or any(real_problem(v) is not None for v in values)
         return f"must be {what}, got {values!r}" if bad else None
 
     def convert(text: str) -> tuple[float, ...]:
@@ -199,3 +197,44 @@ def prior(text: str) -> tuple[float, float]:
     argparse.ArgumentTypeError: must be a finite position and a finite positive sigma, got '5,-1'
     """
     return _typed(text, floats(2), "S,SIGMA", prior_problem)
+
+
+def seed(text: str) -> int:
+    """A random seed: an integer >= 0 (the check of the simulators' ``seed``).
+
+    Examples
+    --------
+    >>> seed("-1")
+    Traceback (most recent call last):
+    ...
+    argparse.ArgumentTypeError: must be an integer >= 0, got '-1'
+    """
+    return _typed(text, int, "an integer >= 0", seed_problem)
+
+
+def direction(text: str) -> tuple[float, float, float]:
+    """A direction ``X,Y,Z``: three finite numbers, not all zero (the check of a ``Line``).
+
+    Examples
+    --------
+    >>> direction("0,0,2")
+    (0.0, 0.0, 2.0)
+    >>> direction("0,0,0")
+    Traceback (most recent call last):
+    ...
+    argparse.ArgumentTypeError: must be non-zero, got [0, 0, 0]
+    """
+    return _typed(text, floats(3), "three finite numbers X,Y,Z", direction_problem)
+
+
+def figure_path(text: str) -> str:
+    """Where to save a figure: a known suffix, in an existing directory (the plotting check).
+
+    Examples
+    --------
+    >>> figure_path("x.gif")
+    Traceback (most recent call last):
+    ...
+    argparse.ArgumentTypeError: must end in .png, .svg or .pdf, got 'x.gif'
+    """
+    return _typed(text, str, "a figure path", figure_path_problem)

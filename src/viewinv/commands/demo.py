@@ -18,13 +18,7 @@ on stderr).
 """
 
 from viewinv.applications.demos import DEMOS, DemoOption, format_table, run_demo
-from viewinv.applications.plotting import (
-    PLOT_INSTALL,
-    check_plot_path,
-    plot_run,
-    require_pyplot,
-    suffixes_text,
-)
+from viewinv.applications.plotting import PLOT_INSTALL, plot_run, require_pyplot, suffixes_text
 from viewinv.commands import _args
 from viewinv.errors import OptionalDependencyError, ViewinvError
 
@@ -62,12 +56,15 @@ def add_arguments(parser) -> None:
     parser.add_argument(
         "--seed",
         metavar="N",
-        type=_args.non_negative_int,
+        type=_args.seed,
         default=0,
         help="random seed (default 0)",
     )
     parser.add_argument(
-        "--plot", metavar="FILE.png", help=f"also save a figure ({suffixes_text()})"
+        "--plot",
+        metavar="FILE.png",
+        type=_args.figure_path,
+        help=f"also save a figure ({suffixes_text()})",
     )
     for flag, (option, names) in _demo_options().items():
         parser.add_argument(
@@ -79,12 +76,8 @@ def add_arguments(parser) -> None:
         )
 
 
-def _check_plot(path: str) -> None:
-    """The library's figure checks, reworded for the ``--plot`` flag; before any work is done."""
-    try:
-        check_plot_path(path)
-    except ViewinvError:
-        raise ViewinvError(f"--plot must name a {suffixes_text()} file, got {path!r}") from None
+def _check_plot() -> None:
+    """matplotlib for ``--plot``, before any work is done (the path is checked by its type)."""
     try:
         require_pyplot()
     except OptionalDependencyError:
@@ -108,7 +101,7 @@ def _chosen_options(args) -> dict:
 
 def run(args) -> int:
     if args.plot is not None:
-        _check_plot(args.plot)
+        _check_plot()
     options = _chosen_options(args)
     result = run_demo(args.scene, args.seed, for_figure=args.plot is not None, **options)
     print(format_table(result))

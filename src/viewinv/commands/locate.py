@@ -41,7 +41,7 @@ from viewinv.numeric import (
     prepare_catalog,
 )
 
-from ._args import floats, positive_float, positive_int, prior, probability
+from ._args import direction, floats, positive_float, positive_int, prior, probability
 
 __all__ = ["EXIT_NOT_LOCATED", "HELP", "add_arguments", "format_table", "result_to_json", "run"]
 
@@ -73,7 +73,7 @@ def add_arguments(parser) -> None:
     parser.add_argument(
         "--line-direction",
         metavar="X,Y,Z",
-        type=floats(3),
+        type=direction,
         default=(0.0, 0.0, 1.0),
         help="direction of increasing position (default 0,0,1)",
     )
