@@ -125,6 +125,11 @@ def test_plot_saves_a_png(capsys, tmp_path, name):
             ["train", "--plot", "figure.txt"],
             "argument --plot: must end in .png, .svg or .pdf, got 'figure.txt'",
         ),
+        (
+            ["train", "--plot", "/nonexistent/dir/x.png"],
+            "argument --plot: must be in an existing directory, got '/nonexistent/dir/x.png'",
+        ),
+        (["train", "--seed", "1.5"], "argument --seed: must be an integer >= 0, got '1.5'"),
         (["train", "--seed", "x"], "argument --seed: must be an integer >= 0, got 'x'"),
         (["train", "--seed", "-1"], "argument --seed: must be an integer >= 0, got '-1'"),
         (

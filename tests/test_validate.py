@@ -31,7 +31,6 @@ from viewinv.applications.stars import (
     radec2unit,
     select_stars,
 )
-from viewinv.cli import main
 from viewinv.commands import _args
 from viewinv.errors import ClaimError, TooLargeError, ViewinvError
 from viewinv.numeric import (
@@ -299,13 +298,6 @@ REVIEW_CASES = [
 ]  # fmt: skip
 
 
-@pytest.mark.parametrize(("call", "message"), REVIEW_CASES)
-def test_inputs_the_review_found_are_refused_by_name(call, message):
-    with pytest.raises(ViewinvError) as err:
-        call()
-    assert str(err.value) == message
-
-
 def test_the_proof_helpers_refuse_with_a_claim_error():
     with pytest.raises(ClaimError):
         vector_identity_check("Eq. 9", "(9)", [1], [1, 2])
@@ -416,29 +408,6 @@ def test_figure_path_in_an_existing_directory_passes(tmp_path):
     assert figure_path_problem("fig.png") is None  # the working directory
 
 
-def _demo(capsys, *argv):
-    try:
-        status = main(["demo", *argv])
-    except SystemExit as exc:
-        status = exc.code
-    out, err = capsys.readouterr()
-    return status, out, err
-
-
-@pytest.mark.parametrize(
-    ("argv", "message"),
-    [
-        (["--plot", "/nonexistent/dir/x.png"], "argument --plot: must be in an existing directory, got '/nonexistent/dir/x.png'"),
-        (["--plot", "x.gif"], "argument --plot: must end in .png, .svg or .pdf, got 'x.gif'"),
-        (["--seed", "1.5"], "argument --seed: must be an integer >= 0, got '1.5'"),
-    ],
-)  # fmt: skip
-def test_demo_refuses_a_bad_plot_path_or_seed_before_running(capsys, argv, message):
-    status, out, err = _demo(capsys, "train", *argv)
-    assert (status, out) == (2, "")
-    assert err == f"viewinv demo: error: {message}\n"
-
-
 def test_the_seed_and_direction_types_reuse_the_library_checks():
     with pytest.raises(argparse.ArgumentTypeError) as err:
         _args.seed("-3")
@@ -464,8 +433,8 @@ SWEEP_CASES = [
 ]  # fmt: skip
 
 
-@pytest.mark.parametrize(("call", "message"), SWEEP_CASES)
-def test_the_sweep_s_finds_are_refused_by_name(call, message):
+@pytest.mark.parametrize(("call", "message"), REVIEW_CASES + SWEEP_CASES)
+def test_inputs_the_review_and_its_sweep_found_are_refused_by_name(call, message):
     with pytest.raises(ViewinvError) as err:
         call()
     assert str(err.value) == message

@@ -30,7 +30,6 @@ __all__ = [
     "floats",
     "integer",
     "max_points",
-    "non_negative_int",
     "positive_float",
     "positive_int",
     "prior",
@@ -88,19 +87,6 @@ def positive_int(text: str) -> int:
     argparse.ArgumentTypeError: must be a positive integer, got '0'
     """
     return _typed(text, int, "a positive integer", lambda v: integer_problem(v, minimum=1))
-
-
-def non_negative_int(text: str) -> int:
-    """An integer >= 0 (seeds).
-
-    Examples
-    --------
-    >>> non_negative_int("-1")
-    Traceback (most recent call last):
-    ...
-    argparse.ArgumentTypeError: must be an integer >= 0, got '-1'
-    """
-    return _typed(text, int, "an integer >= 0", lambda v: integer_problem(v, minimum=0))
 
 
 def max_points(text: str) -> int:
