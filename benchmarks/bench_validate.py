@@ -19,6 +19,7 @@ from _common import machine
 from viewinv.applications.scenes import train_scene
 from viewinv.numeric import identify_and_locate, prepare_catalog
 from viewinv.numeric._validate import (
+    as_bool,
     as_integer,
     as_positive,
     as_prior,
@@ -56,6 +57,7 @@ PAIRS = [
     ("count", lambda: as_integer(2, "min_matches", minimum=1), lambda: _inline_count(2)),
     ("probability", lambda: as_probability(1e-3, "p"), lambda: _inline_probability(1e-3)),
     ("prior", lambda: as_prior((3.0, 1.0)), lambda: _inline_prior((3.0, 1.0))),
+    ("flag", lambda: as_bool(True, "signed"), lambda: isinstance(True, bool)),
     (
         "sigma per bearing (8)",
         lambda: as_positive(SIGMAS, "sigma", (8,), per="bearing", at="bearing"),
