@@ -42,6 +42,7 @@ from viewinv.applications.scenes import (
 from viewinv.applications.scoring import IdentificationScore, score_identification
 from viewinv.applications.stars import DROP_REASONS, StarCatalog
 from viewinv.errors import ViewinvError
+from viewinv.numeric._validate import as_bool, as_seed
 from viewinv.numeric.identify import (
     Catalog,
     Identification,
@@ -247,6 +248,8 @@ def run_interstellar(
     ambiguity_curve : bool
         Also measure candidates per bearing against catalog size (for the figure).
     """
+    seed = as_seed(seed)  # before the catalogue is read, not after
+    ambiguity_curve = as_bool(ambiguity_curve, "ambiguity_curve")
     all_stars = load_star_catalog(catalog_path)
     stars = all_stars.brighter_than(max_magnitude)
     if len(stars) < 2:
@@ -424,8 +427,8 @@ def run_demo(name: str, seed: int = 0, *, for_figure: bool = False, **options) -
                 f"the {name} demo takes no option {keyword!r} "
                 f"(it takes {', '.join(map(repr, keywords)) or 'none'})"
             )
-    extra = dict(demo.figure_kwargs) if for_figure else {}
-    return demo.run(seed, **options, **extra)
+    extra = dict(demo.figure_kwargs) if as_bool(for_figure, "for_figure") else {}
+    return demo.run(as_seed(seed), **options, **extra)
 
 
 def _num(x: float, width: int = 12, digits: int = 3) -> str:

@@ -151,3 +151,23 @@ def test_plot_run_draws_with_the_function_it_is_given(tmp_path):
     plotting.plot_run(run_demo("train"), draw, path)
     assert seen == [("train", 2)]
     assert path.read_text().lstrip().startswith("<?xml")
+
+
+@pytest.mark.parametrize(
+    ("call", "message"),
+    [
+        (lambda: run_demo("train", -1), "seed must be an integer >= 0, got -1"),
+        (lambda: run_demo("interstellar", 1.5), "seed must be an integer >= 0, got 1.5"),
+        (lambda: run_demo("train", 0, for_figure="x"), "for_figure must be True or False, got 'x'"),
+    ],
+)
+def test_bad_arguments_are_refused_before_any_work(call, message):
+    # interstellar's seed is refused before the catalogue is read (no package needed here)
+    with pytest.raises(ViewinvError) as info:
+        call()
+    assert str(info.value) == message
+
+
+def test_interstellar_checks_its_figure_flag_before_reading_the_catalogue(tmp_path):
+    with pytest.raises(ViewinvError, match="ambiguity_curve must be True or False, got 'no'"):
+        DEMOS["interstellar"].run(0, catalog_path=tmp_path / "missing.dat", ambiguity_curve="no")
