@@ -14,6 +14,7 @@ astronomical units and arcseconds for the interstellar probe.
 
 from __future__ import annotations
 
+import os
 from collections.abc import Callable
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -79,9 +80,10 @@ def require_pyplot():
 def figure_path_problem(path) -> str | None:
     """What is wrong with ``path`` as where to save a figure, or None.
 
-    Its suffix must be a known type (:data:`PLOT_SUFFIXES`) and its
-    directory must exist, so that a bad path is refused before any work is
-    done rather than after the demo has run.
+    Its suffix must be a known type (:data:`PLOT_SUFFIXES`), it must name a
+    file (not a directory) in an existing directory that may be written, so
+    that a bad path is refused before any work is done rather than after the
+    demo has run.  Messages quote the path as given.
 
     Examples
     --------
@@ -92,11 +94,20 @@ def figure_path_problem(path) -> str | None:
     >>> figure_path_problem("runway.SVG") is None
     True
     """
-    path = Path(path)
-    if path.suffix.lower() not in PLOT_SUFFIXES:
-        return f"must end in {suffixes_text()}, got {str(path)!r}"
-    if not path.absolute().parent.is_dir():
-        return f"must be in an existing directory, got {str(path)!r}"
+    if not isinstance(path, (str, os.PathLike)):
+        return f"must be a file path, got {path!r}"
+    text = os.fspath(path)
+    shown = repr(text)
+    resolved = Path(text)
+    if text.endswith((os.sep, "/")) or resolved.is_dir():
+        return f"must name a file, not a directory, got {shown}"
+    if resolved.suffix.lower() not in PLOT_SUFFIXES:
+        return f"must end in {suffixes_text()}, got {shown}"
+    parent = resolved.absolute().parent
+    if not parent.is_dir():
+        return f"must be in an existing directory, got {shown}"
+    if not os.access(parent, os.W_OK):
+        return f"must be in a directory that may be written, got {shown}"
     return None
 
 

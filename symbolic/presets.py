@@ -82,15 +82,41 @@ class Preset:
         return data
 
 
-_FORMULA_TOKEN = re.compile(r"\s*(?:(\d+)|(d)|(max)|([-+(),]))")
+#: Tokens of a count formula: a coefficient (ASCII digits, ``d`` right after
+#: it: ``2d``), ``d``, ``max`` or punctuation.
+_FORMULA_TOKEN = re.compile(r"([0-9]{1,6})(d?)|(d)|(max)|([-+(),])")
+#: Longest formula text and deepest nesting read (a formula is a short label).
+_FORMULA_MAX_CHARS = 200
+_FORMULA_MAX_DEPTH = 16
+
+
+def _formula_tokens(text: str) -> list[tuple[str, str, int]]:
+    """``(kind, text, position)`` tokens; kinds ``n`` (integer), ``nd`` (times d), ``d``, ``max``, ``p``."""
+    tokens, at = [], 0
+    while True:
+        while at < len(text) and text[at] in " \t":
+            at += 1
+        if at == len(text):
+            return tokens
+        m = _FORMULA_TOKEN.match(text, at)
+        if m is None:
+            raise ScenarioError(f"preset formula {text!r} does not read at character {at}")
+        if m.group(1) is not None:
+            kind = "nd" if m.group(2) else "n"
+            tokens.append((kind, m.group(1), at))
+        else:
+            kind = {3: "d", 4: "max", 5: "p"}[m.lastindex]
+            tokens.append((kind, m.group(m.lastindex), at))
+        at = m.end()
 
 
 def count_formula(text: str) -> Callable[[int], int]:
     r"""Read a count formula such as ``"2d - 3"`` or ``"max(2d - 3, 0)"`` into a function of d.
 
     The grammar is small on purpose: sums and differences of terms, each an
-    integer, ``d``, an integer times ``d`` (``2d``), a parenthesised formula,
-    or ``max(a, b)``.  Nothing is evaluated as Python.
+    integer, ``d``, an integer times ``d`` written together (``2d``), a
+    parenthesised formula, or ``max(a, b)``; ASCII digits, spaces between
+    tokens.  Nothing is evaluated as Python.
 
     Examples
     --------
@@ -103,13 +129,13 @@ def count_formula(text: str) -> Callable[[int], int]:
     ...
     viewinv.errors.ScenarioError: preset formula 'd**2' does not read at character 1
     """
-    tokens, at = [], 0
-    while at < len(text.rstrip()):
-        m = _FORMULA_TOKEN.match(text, at)
-        if m is None:
-            raise ScenarioError(f"preset formula {text!r} does not read at character {at}")
-        tokens.append((m.lastindex, m.group(m.lastindex), m.start(m.lastindex)))
-        at = m.end()
+    if not isinstance(text, str):
+        raise ScenarioError(f"a preset formula must be text, got {text!r}")
+    if len(text) > _FORMULA_MAX_CHARS:
+        raise ScenarioError(
+            f"preset formula has {len(text)} characters, more than the limit {_FORMULA_MAX_CHARS}"
+        )
+    tokens = _formula_tokens(text)
     pos = 0
 
     def fail():
@@ -123,40 +149,43 @@ def count_formula(text: str) -> Callable[[int], int]:
             return True
         return False
 
-    def term():
-        if take(1):
-            n = int(tokens[pos - 1][1])
-            return (lambda d, n=n: n * d) if take(2) else (lambda d, n=n: n)
-        if take(2):
+    def expect(value):
+        if not take("p", value):
+            fail()
+
+    def term(depth):
+        if depth > _FORMULA_MAX_DEPTH:
+            raise ScenarioError(
+                f"preset formula {text!r} nests deeper than the limit {_FORMULA_MAX_DEPTH}"
+            )
+        if take("n") or take("nd"):
+            kind, digits, _ = tokens[pos - 1]
+            n = int(digits)
+            return (lambda d: n * d) if kind == "nd" else (lambda d: n)
+        if take("d"):
             return lambda d: d
-        if take(3):
-            if not take(4, "("):
-                fail()
-            a = expr()
-            if not take(4, ","):
-                fail()
-            b = expr()
-            if not take(4, ")"):
-                fail()
+        if take("max"):
+            expect("(")
+            a = expr(depth + 1)
+            expect(",")
+            b = expr(depth + 1)
+            expect(")")
             return lambda d: max(a(d), b(d))
-        if take(4, "("):
-            inner = expr()
-            if not take(4, ")"):
-                fail()
+        if take("p", "("):
+            inner = expr(depth + 1)
+            expect(")")
             return inner
         fail()
 
-    def expr():
-        sign = -1 if take(4, "-") else 1
-        first = term()
-        parts = [(sign, first)]
-        while pos < len(tokens) and tokens[pos][1] in "+-" and tokens[pos][0] == 4:
+    def expr(depth):
+        parts = [(-1 if take("p", "-") else 1, term(depth))]
+        while pos < len(tokens) and tokens[pos][0] == "p" and tokens[pos][1] in "+-":
             sign = 1 if tokens[pos][1] == "+" else -1
-            take(4)
-            parts.append((sign, term()))
-        return lambda d: sum(s * f(d) for s, f in parts)
+            take("p")
+            parts.append((sign, term(depth)))
+        return lambda d: sum(sign * f(d) for sign, f in parts)
 
-    result = expr()
+    result = expr(0)
     if pos != len(tokens):
         fail()
     return result

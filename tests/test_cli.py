@@ -22,6 +22,7 @@ def _run(capsys, argv):
             "viewinv count: error: unrecognized arguments: --bogus 1",
         ),
         (["verify", "--fast"], "viewinv verify: error: unrecognized arguments: --fast"),
+        (["--bogus", "count", "line"], "viewinv: error: unrecognized arguments: --bogus"),
         (["count", "line", "--points", "x"], "viewinv count: error: argument --points/-d: "),
         (["nosuch"], "viewinv: error: argument COMMAND: invalid choice: 'nosuch'"),
     ],

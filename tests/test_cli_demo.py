@@ -272,3 +272,17 @@ def test_two_demos_may_share_a_flag_only_if_they_define_it_alike(capsys, monkeyp
     with pytest.raises(ViewinvError) as err:
         demo_command._demo_options()
     assert str(err.value) == "the interstellar and twin demos define --catalog differently"
+
+
+@pytest.mark.parametrize("given", ["d.png", "x.png/", "sub/"])
+def test_a_plot_path_naming_a_directory_is_refused_before_the_demo_runs(
+    capsys, tmp_path, monkeypatch, given
+):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "d.png").mkdir()
+    (tmp_path / "x.png").touch()
+    status, out, err = _run(capsys, "train", "--plot", given)
+    assert status == 2 and out == ""
+    assert err == (
+        f"viewinv demo: error: argument --plot: must name a file, not a directory, got {given!r}\n"
+    )

@@ -1,5 +1,7 @@
 """Every preset gives its formula for d = 1..8, certified; certificates re-check."""
 
+import re
+
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
@@ -120,7 +122,38 @@ def test_count_formula_reads_the_preset_grammar(text, values):
     assert [count_formula(text)(d) for d in (1, 2, 3)] == values
 
 
-@pytest.mark.parametrize("text", ["", "2x", "d**2", "max(d)", "d +", "(d", "d d", "__import__"])
-def test_count_formula_refuses_what_is_outside_the_grammar(text):
-    with pytest.raises(ScenarioError, match="does not read at character"):
+@pytest.mark.parametrize(
+    ("text", "at"),
+    [
+        ("", 0),
+        ("2x", 1),
+        ("d**2", 1),
+        ("max(d)", 5),
+        ("d +", 3),
+        ("(d", 2),
+        ("d d", 2),
+        ("d #", 2),
+        ("2 d", 2),  # a coefficient is written against its d
+        ("\u0663d", 0),  # digits are ASCII
+        ("\uff13d", 0),
+        ("__import__", 0),
+    ],
+)
+def test_count_formula_refuses_what_is_outside_the_grammar(text, at):
+    with pytest.raises(ScenarioError) as info:
+        count_formula(text)
+    assert str(info.value) == f"preset formula {text!r} does not read at character {at}"
+
+
+@pytest.mark.parametrize(
+    ("text", "message"),
+    [
+        (None, "a preset formula must be text, got None"),
+        (b"d", "a preset formula must be text, got b'd'"),
+        ("9" * 4301 + "d", "preset formula has 4302 characters, more than the limit 200"),
+        ("(" * 40 + "d" + ")" * 40, "nests deeper than the limit 16"),
+    ],
+)
+def test_count_formula_refuses_other_input_with_a_scenario_error(text, message):
+    with pytest.raises(ScenarioError, match=re.escape(message)):
         count_formula(text)

@@ -62,11 +62,22 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _refuse_unknown(parser, args, argv: list[str], unknown: list[str]):
+    """Refuse unknown options, named by the parser they were given to.
+
+    ``viewinv count line --bogus`` is the count command's error; ``viewinv
+    --bogus count line`` is viewinv's own.
+    """
+    command_at = argv.index(args.command) if args.command in argv else len(argv)
+    before = [token for token in unknown if token in argv[:command_at]]
+    (parser if before else args._parser).error(f"unrecognized arguments: {' '.join(unknown)}")
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args, unknown = parser.parse_known_args(argv)
-    if unknown:  # named by the command they were given to, not by `viewinv`
-        args._parser.error(f"unrecognized arguments: {' '.join(unknown)}")
+    if unknown:
+        _refuse_unknown(parser, args, sys.argv[1:] if argv is None else list(argv), unknown)
     try:
         return int(args._run(args) or 0)
     except ViewinvError as exc:
