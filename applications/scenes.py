@@ -177,7 +177,7 @@ def perturb_bearings(bearings, sigma, rng: np.random.Generator) -> np.ndarray:
         True directions, any non-zero length.
     sigma : float or array_like, broadcastable to shape (...)
         Noise, radians, non-negative.
-    rng : numpy.random.Generator
+    rng : numpy.random.Generator or numpy.random.RandomState
 
     Returns
     -------
@@ -374,7 +374,7 @@ def train_scene(
     position : float, optional
         True position along the track, metres; default uniform between the
         first pole and ``view[1]`` before the last one.
-    seed : int or None
+    seed : int, numpy.random.Generator, SeedSequence, BitGenerator or None
         Seed of the position, the noise and the spurious detections.
 
     Returns
@@ -550,7 +550,7 @@ def runway_scene(
     position : float, optional
         True position along the runway, metres; default uniform over the
         first ``length - 1000`` metres.
-    seed : int or None
+    seed : int, numpy.random.Generator, SeedSequence, BitGenerator or None
         Seed of the position, the noise and the spurious detections.
 
     Returns
@@ -623,7 +623,7 @@ def interstellar_scene(
         Faintest star the camera detects.
     n_spurious : int
         Spurious detections.
-    seed : int or None
+    seed : int, numpy.random.Generator, SeedSequence, BitGenerator or None
         Seed of the noise and the spurious detections.
 
     Returns

@@ -26,6 +26,8 @@ Messages state the condition, the offending row and the value seen, e.g.
 """
 
 import math
+import reprlib
+from collections.abc import Iterator, Mapping, Set
 from numbers import Integral, Real
 
 import numpy as np
@@ -34,6 +36,7 @@ from viewinv.errors import TooLargeError, ViewinvError
 
 __all__ = [
     "EPS",
+    "SEED_KINDS",
     "as_bool",
     "as_choice",
     "as_finite",
@@ -106,8 +109,21 @@ def row_label(name: str, flat_index: int, shape: tuple[int, ...]) -> str:
 
 
 def coerce_real(a, name: str) -> np.ndarray:
-    """``a`` as a float64 array, refusing complex, boolean and non-numeric input."""
-    arr = np.asarray(a)
+    """``a`` as a float64 array, refusing complex, boolean, ragged and non-numeric input.
+
+    Examples
+    --------
+    >>> coerce_real([[1], [1, 2], 0], "direction")
+    Traceback (most recent call last):
+    ...
+    viewinv.errors.ViewinvError: direction must be an array of real numbers of one shape, got [[1], [1, 2], 0]
+    """
+    try:
+        arr = np.asarray(a)
+    except (ValueError, TypeError):  # ragged nesting, or an object numpy cannot convert
+        raise ViewinvError(
+            f"{name} must be an array of real numbers of one shape, got {reprlib.repr(a)}"
+        ) from None
     if arr.dtype.kind not in "iuf":
         raise ViewinvError(f"{name} must be an array of real numbers, got dtype {arr.dtype}")
     return arr.astype(np.float64, copy=False)
@@ -384,8 +400,60 @@ def _scalar(value):
 
 
 def _shown(value) -> str:
-    """``repr`` of a value for a message, numpy scalars as the Python number they hold."""
-    return repr(value.item() if isinstance(value, np.generic) else value)
+    """``repr`` of a value for a message, numpy scalars and 0-d arrays as the Python value they hold.
+
+    Integers of more than 40 digits are cut in the middle (:data:`_MESSAGE_REPR`).
+
+    Examples
+    --------
+    >>> _shown(np.array(1)), _shown(np.float64(0.5)), _shown((10**60, 1.0))
+    ('1', '0.5', '(1000000000000000000...000000000000000000000, 1.0)')
+    """
+    value = _scalar(value)
+    return _MESSAGE_REPR.repr(value.item() if isinstance(value, np.generic) else value)
+
+
+def _message_repr() -> reprlib.Repr:
+    """A ``repr`` that cuts only long integers (a seed or offset like ``10**400``), nothing else."""
+    r = reprlib.Repr()
+    for limit in ("maxlevel", "maxtuple", "maxlist", "maxarray", "maxdict", "maxset"):
+        setattr(r, limit, 10**6)
+    for limit in ("maxfrozenset", "maxdeque", "maxstring", "maxother"):
+        setattr(r, limit, 10**6)
+    r.maxlong = 40
+    return r
+
+
+_MESSAGE_REPR = _message_repr()
+"""How :func:`_shown` writes values: ``repr``, with integers beyond 40 digits cut."""
+
+
+def _items(value) -> tuple | None:
+    """The entries of an ordered collection as a tuple, or None for anything else.
+
+    Sets and mappings have no reliable order, and a string is text, so none
+    of them is a pair or a triple of numbers here.
+    """
+    if isinstance(value, str | bytes | Set | Mapping):
+        return None
+    try:
+        return tuple(value)
+    except TypeError:  # not iterable (a number, a 0-d array)
+        return None
+
+
+def _once(value):
+    """An iterator as the tuple of what it yields (so it is read once); anything else as it is."""
+    return tuple(value) if isinstance(value, Iterator) else value
+
+
+def _unordered(value) -> str:
+    """Why a set or a mapping is no pair, to end a refusal (``" (a set has no order)"``); else ``""``."""
+    if isinstance(value, Set):
+        return f" (a {type(value).__name__} has no order)"
+    if isinstance(value, Mapping):
+        return f" (a {type(value).__name__} is a mapping, not a sequence)"
+    return ""
 
 
 def integer_problem(value, *, minimum: int | None = None, maximum: int | None = None) -> str | None:
@@ -464,12 +532,22 @@ def real_problem(value, *, positive: bool = False, non_negative: bool = False) -
     'must be finite and non-negative, got -1'
     >>> real_problem("1")
     "must be a number, got '1'"
+    >>> real_problem(10**400)
+    'must be finite, got an integer of 401 digits'
     """
     value = _scalar(value)
     if isinstance(value, bool | np.bool_) or not isinstance(value, Real):
         return f"must be a number, got {_shown(value)}"
-    v = float(value)
     what = "finite and positive" if positive else "finite and non-negative" if non_negative else ""
+    try:
+        v = float(value)
+    except OverflowError:  # an int (or a Fraction) beyond the float range
+        seen = (
+            f"an integer of {len(str(abs(value)))} digits"
+            if isinstance(value, int)
+            else f"a {type(value).__name__} beyond the float range"
+        )
+        return f"must be {what or 'finite'}, got {seen}"
     if not math.isfinite(v) or (positive and not v > 0) or (non_negative and not v >= 0):
         return f"must be {what or 'finite'}, got {_shown(value)}"
     return None
@@ -537,12 +615,14 @@ def interval_problem(value, *, low: str = "near", high: str = "far") -> str | No
     'must be (near, far) with 0 <= near < far, got (50.0, 10.0)'
     >>> interval_problem((0.8, 12.0), low="low", high="high") is None
     True
+    >>> interval_problem({1.0, 2.0})
+    'must be (near, far) with 0 <= near < far, got {1.0, 2.0} (a set has no order)'
     """
     refused = f"must be ({low}, {high}) with 0 <= {low} < {high}, got {_shown(value)}"
-    try:
-        a, b = value
-    except (TypeError, ValueError):
-        return refused
+    pair = _items(value)
+    if pair is None or len(pair) != 2:
+        return refused + _unordered(value)
+    a, b = pair
     if real_problem(a) is not None or real_problem(b) is not None or not 0 <= a < b:
         return refused
     return None
@@ -560,6 +640,7 @@ def as_interval(value, name: str, *, low: str = "near", high: str = "far") -> tu
     ...
     viewinv.errors.ViewinvError: heights must be (low, high) with 0 <= low < high, got (1.0, 2.0, 3.0)
     """
+    value = _once(value)
     problem = interval_problem(value, low=low, high=high)
     if problem is not None:
         raise ViewinvError(f"{name} {problem}")
@@ -580,10 +661,10 @@ def prior_problem(value) -> str | None:
     >>> prior_problem((1.0, 0.0))
     'must be a finite position and a finite positive sigma, got (1.0, 0.0)'
     """
-    try:
-        position, sigma = value
-    except (TypeError, ValueError):
-        return f"must be a pair (position, sigma), got {_shown(value)}"
+    pair = _items(value)
+    if pair is None or len(pair) != 2:
+        return f"must be a pair (position, sigma), got {_shown(value)}{_unordered(value)}"
+    position, sigma = pair
     if real_problem(position) is not None or real_problem(sigma, positive=True) is not None:
         return f"must be a finite position and a finite positive sigma, got {_shown(value)}"
     return None
@@ -591,6 +672,7 @@ def prior_problem(value) -> str | None:
 
 def as_prior(value, name: str = "prior") -> tuple[float, float]:
     """``value`` as a ``(position, sigma)`` pair of floats, or a ViewinvError naming it."""
+    value = _once(value)
     problem = prior_problem(value)
     if problem is not None:
         raise ViewinvError(f"{name} {problem}")
@@ -622,16 +704,21 @@ def as_choice(value, name: str, choices) -> str:
 def bool_problem(value) -> str | None:
     """What is wrong with ``value`` as a flag (``True`` or ``False``), or None.
 
-    Only Python and numpy booleans are flags; ``"no"``, ``0`` and ``None`` are not.
+    Python and numpy booleans are flags, and so are the integers 0 and 1
+    (Python or numpy, or 0-d arrays of them), which callers have long passed
+    as ``signed=1``; ``"no"``, ``2``, ``1.0`` and ``None`` are not.
 
     Examples
     --------
     >>> bool_problem("no")
     "must be True or False, got 'no'"
-    >>> bool_problem(np.bool_(False)) is None
+    >>> bool_problem(np.array(2))
+    'must be True or False, got 2'
+    >>> bool_problem(np.bool_(False)) is None and bool_problem(1) is None
     True
     """
-    if isinstance(_scalar(value), bool | np.bool_):
+    value = _scalar(value)
+    if isinstance(value, bool | np.bool_) or (isinstance(value, Integral) and value in (0, 1)):
         return None
     return f"must be True or False, got {_shown(value)}"
 
@@ -642,9 +729,11 @@ def as_bool(value, name: str) -> bool:
     Examples
     --------
     >>> as_bool(1, "signed")
+    True
+    >>> as_bool(-1, "signed")
     Traceback (most recent call last):
     ...
-    viewinv.errors.ViewinvError: signed must be True or False, got 1
+    viewinv.errors.ViewinvError: signed must be True or False, got -1
     """
     problem = bool_problem(value)
     if problem is not None:
@@ -652,63 +741,88 @@ def as_bool(value, name: str) -> bool:
     return bool(_scalar(value))
 
 
-def seed_problem(value) -> str | None:
-    """What is wrong with ``value`` as a random seed (None or an integer >= 0), or None.
+SEED_KINDS = (np.random.Generator, np.random.SeedSequence, np.random.BitGenerator)
+"""The numpy objects a seed may be besides an integer or None (``numpy.random.default_rng`` takes them)."""
 
-    ``numpy.random.default_rng`` also takes generators and seed sequences;
-    the simulators document an ``int or None`` seed, so those are refused
-    here rather than half-supported.  None (fresh entropy) is the only
-    non-integer accepted, so the message names the integers; the command
-    line's ``--seed`` gives the same one.
+
+def seed_problem(value) -> str | None:
+    """What is wrong with ``value`` as a random seed, or None.
+
+    A seed is what ``numpy.random.default_rng`` takes that means one thing
+    here: None (fresh entropy), an integer >= 0 (Python or numpy, not a
+    bool), or a ``numpy.random`` ``Generator``, ``SeedSequence`` or
+    ``BitGenerator``.  A negative integer is told "must be an integer >= 0",
+    the message the command line's ``--seed`` gives too; anything else
+    (a bool, a float, a string, an array of integers) gets the full list.
 
     Examples
     --------
     >>> seed_problem(-1)
     'must be an integer >= 0, got -1'
     >>> seed_problem(1.5)
-    'must be an integer >= 0, got 1.5'
-    >>> seed_problem(None) is None and seed_problem(np.int64(7)) is None
+    'must be an integer >= 0, a numpy Generator, SeedSequence or BitGenerator, or None, got 1.5'
+    >>> all(seed_problem(s) is None for s in (None, np.int64(7), np.random.SeedSequence(1)))
     True
     """
-    return None if value is None else integer_problem(value, minimum=0)
+    if value is None or isinstance(value, SEED_KINDS):
+        return None
+    problem = integer_problem(value, minimum=0)
+    if problem is None or (isinstance(value, Integral) and not isinstance(value, bool | np.bool_)):
+        return problem
+    return (
+        "must be an integer >= 0, a numpy Generator, SeedSequence or BitGenerator, or None, "
+        f"got {_shown(value)}"
+    )
 
 
-def as_seed(value, name: str = "seed") -> int | None:
+def as_seed(value, name: str = "seed"):
     """``value`` as a seed for ``numpy.random.default_rng``, or a ViewinvError naming it.
+
+    Returns
+    -------
+    int, numpy.random.Generator, numpy.random.SeedSequence, numpy.random.BitGenerator or None
+        An integer as a Python int; the numpy objects and None unchanged.
 
     Examples
     --------
-    >>> as_seed(3), as_seed(None)
+    >>> as_seed(np.int64(3)), as_seed(None)
     (3, None)
     >>> as_seed(True)
     Traceback (most recent call last):
     ...
-    viewinv.errors.ViewinvError: seed must be an integer >= 0, got True
+    viewinv.errors.ViewinvError: seed must be an integer >= 0, a numpy Generator, SeedSequence or BitGenerator, or None, got True
     """
     problem = seed_problem(value)
     if problem is not None:
         raise ViewinvError(f"{name} {problem}")
-    return None if value is None else int(value)
+    return value if value is None or isinstance(value, SEED_KINDS) else int(value)
 
 
 def generator_problem(value) -> str | None:
-    """What is wrong with ``value`` as a ``numpy.random.Generator``, or None.
+    """What is wrong with ``value`` as a random number generator, or None.
+
+    A ``numpy.random.Generator``, or the legacy ``numpy.random.RandomState``:
+    the functions taking an ``rng`` (:func:`viewinv.applications.scenes.random_unit_vectors`,
+    :func:`~viewinv.applications.scenes.perturb_bearings`) call only
+    ``standard_normal(size)``, which both provide with the same meaning.
 
     Examples
     --------
     >>> generator_problem(0)
-    'must be a numpy.random.Generator (numpy.random.default_rng(seed)), got int'
+    'must be a numpy.random.Generator (numpy.random.default_rng(seed)) or RandomState, got int'
+    >>> generator_problem(np.random.RandomState(0)) is None
+    True
     """
-    if isinstance(value, np.random.Generator):
+    if isinstance(value, np.random.Generator | np.random.RandomState):
         return None
     return (
-        "must be a numpy.random.Generator (numpy.random.default_rng(seed)), "
+        "must be a numpy.random.Generator (numpy.random.default_rng(seed)) or RandomState, "
         f"got {type(value).__name__}"
     )
 
 
-def as_generator(value, name: str = "rng") -> np.random.Generator:
-    """``value`` if it is a ``numpy.random.Generator``, or a ViewinvError naming it."""
+def as_generator(value, name: str = "rng"):
+    """``value`` if it is a ``numpy.random.Generator`` or ``RandomState``, or a ViewinvError naming it."""
     problem = generator_problem(value)
     if problem is not None:
         raise ViewinvError(f"{name} {problem}")
@@ -726,15 +840,16 @@ def pair_problem(value, *, positive: bool = False) -> str | None:
     'must be a pair of finite positive numbers, got (4.0, 0.0)'
     >>> pair_problem([-0.5, 2]) is None
     True
+    >>> pair_problem({"a": 1, "b": 2})
+    "must be a pair of finite numbers, got {'a': 1, 'b': 2} (a dict is a mapping, not a sequence)"
     """
     refused = (
         f"must be a pair of finite {'positive ' if positive else ''}numbers, got {_shown(value)}"
     )
-    try:
-        pair = tuple(value)
-    except TypeError:
-        return refused
-    if len(pair) != 2 or any(real_problem(v, positive=positive) is not None for v in pair):
+    pair = _items(value)
+    if pair is None or len(pair) != 2:
+        return refused + _unordered(value)
+    if any(real_problem(v, positive=positive) is not None for v in pair):
         return refused
     return None
 
@@ -750,7 +865,10 @@ def as_pair(value, name: str, *, positive: bool = False) -> tuple[float, float]:
     Traceback (most recent call last):
     ...
     viewinv.errors.ViewinvError: pole_offsets must be a pair of finite positive numbers, got (1,)
+    >>> as_pair(iter([1, 2]), "lateral")  # an iterator is read once
+    (1.0, 2.0)
     """
+    value = _once(value)
     problem = pair_problem(value, positive=positive)
     if problem is not None:
         raise ViewinvError(f"{name} {problem}")

@@ -157,7 +157,10 @@ def test_plot_run_draws_with_the_function_it_is_given(tmp_path):
     ("call", "message"),
     [
         (lambda: run_demo("train", -1), "seed must be an integer >= 0, got -1"),
-        (lambda: run_demo("interstellar", 1.5), "seed must be an integer >= 0, got 1.5"),
+        (
+            lambda: run_demo("interstellar", 1.5),
+            "seed must be an integer >= 0, a numpy Generator, SeedSequence or BitGenerator, or None, got 1.5",
+        ),
         (lambda: run_demo("train", 0, for_figure="x"), "for_figure must be True or False, got 'x'"),
     ],
 )

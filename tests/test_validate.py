@@ -7,6 +7,7 @@ so each condition has one wording; the command line's argument types
 
 import argparse
 import ast
+from fractions import Fraction
 from pathlib import Path
 
 import numpy as np
@@ -52,14 +53,19 @@ from viewinv.numeric import (
     wrap_interval,
 )
 from viewinv.numeric._validate import (
+    EPS,
+    as_bool,
     as_choice,
     as_finite,
     as_integer,
     as_interval,
+    as_pair,
     as_positive,
     as_prior,
+    as_probability,
     as_real,
     as_seed,
+    as_vectors,
     as_weights,
     bool_problem,
     choice_problem,
@@ -244,8 +250,13 @@ def test_the_guard_sees_a_plain_raise(tmp_path):
 
 # --- the review's follow-up: inputs that escaped as numpy's errors or were silently wrong
 
-RNG_MESSAGE = "rng must be a numpy.random.Generator (numpy.random.default_rng(seed)), got int"
+RNG_MESSAGE = (
+    "rng must be a numpy.random.Generator (numpy.random.default_rng(seed)) or RandomState, got int"
+)
 SEED_MESSAGE = "seed must be an integer >= 0, got {}"
+SEED_KIND_MESSAGE = (
+    "seed must be an integer >= 0, a numpy Generator, SeedSequence or BitGenerator, or None, got {}"
+)
 BOUNDS_MESSAGE = (
     "interval bounds must be numbers with lo < inf and hi > -inf, or both NaN (no interval), "
     "got lo=nan, hi=1.0 at query 0"
@@ -264,13 +275,13 @@ def _one_star() -> StarCatalog:
 
 REVIEW_CASES = [
     (lambda: train_scene(seed=-1), SEED_MESSAGE.format(-1)),
-    (lambda: train_scene(seed=1.5), SEED_MESSAGE.format(1.5)),
+    (lambda: train_scene(seed=1.5), SEED_KIND_MESSAGE.format(1.5)),
     (lambda: runway_scene(seed=-1), SEED_MESSAGE.format(-1)),
-    (lambda: runway_scene(seed="7"), SEED_MESSAGE.format("'7'")),
+    (lambda: runway_scene(seed="7"), SEED_KIND_MESSAGE.format("'7'")),
     (lambda: interstellar_scene(_one_star(), seed=-1), SEED_MESSAGE.format(-1)),
-    (lambda: interstellar_scene(_one_star(), seed=True), SEED_MESSAGE.format(True)),
+    (lambda: interstellar_scene(_one_star(), seed=True), SEED_KIND_MESSAGE.format(True)),
     (lambda: run_demo("train", seed=-1), SEED_MESSAGE.format(-1)),
-    (lambda: run_demo("runway", seed=1.5), SEED_MESSAGE.format(1.5)),
+    (lambda: run_demo("runway", seed=1.5), SEED_KIND_MESSAGE.format(1.5)),
     (lambda: train_beacons(pole_offsets=(1,)), "pole_offsets must be a pair of finite positive numbers, got (1,)"),
     (lambda: train_beacons(pole_offsets=(4.0, -1.0)), "pole_offsets must be a pair of finite positive numbers, got (4.0, -1.0)"),
     (lambda: runway_beacons(elevations=(0.1,)), "elevations must be a pair of finite numbers, got (0.1,)"),
@@ -293,7 +304,7 @@ REVIEW_CASES = [
     (lambda: identify_and_locate(POINTS - [0.0, 0.0, 1.0], prepare_catalog(POINTS), signed="no"), SIGNED_MESSAGE),
     (lambda: prepare_catalog(POINTS, signed="no"), SIGNED_MESSAGE),
     (lambda: catalog2invariant(POINTS, signed="no"), SIGNED_MESSAGE),
-    (lambda: bearing2invariant(POINTS, signed=1), "signed must be True or False, got 1"),
+    (lambda: bearing2invariant(POINTS, signed=2), "signed must be True or False, got 2"),
     (lambda: vector_identity_check("Eq. 9", "(9)", [1], [1, 2]), "Eq. 9: both sides must have the same number of components, got vectors of lengths 1 and 2"),
 ]  # fmt: skip
 
@@ -313,8 +324,7 @@ def test_what_the_new_checks_accept_still_works():
     assert len(runway_beacons(n_beacons=0)[0]) == 0
     assert prepare_catalog(POINTS, signed=np.bool_(False)).signed is False
     assert radec2unit([0.0, 1.0], 0.0).shape == (2, 3)
-    generator = seed_problem(np.random.default_rng(0))  # documented: int or None, not a Generator
-    assert generator.startswith("must be an integer >= 0, got Generator(PCG64)")
+    assert seed_problem(np.random.default_rng(0)) is None  # default_rng takes a Generator too
     # both bounds NaN: an observation without an invariant, no candidates (identify relies on it)
     assert BruteForceIndex([0.5]).query_batch([np.nan], [np.nan]).counts.tolist() == [0]
     assert KVectorIndex([0.5]).query(-np.inf, 0.0).tolist() == [0]
@@ -324,25 +334,50 @@ def test_what_the_new_checks_accept_still_works():
     ("value", "reason"),
     [
         (None, None), (0, None), (np.uint8(5), None), (-1, "must be an integer >= 0, got -1"),
-        (2.0, "must be an integer >= 0, got 2.0"), (False, "must be an integer >= 0, got False"),
-        (np.random.SeedSequence, "must be an integer >= 0, got <class 'numpy.random.bit_generator.SeedSequence'>"),
+        (np.int64(-2), "must be an integer >= 0, got -2"),
+        (2.0, SEED_KIND_MESSAGE.format(2.0).removeprefix("seed ")),
+        (False, SEED_KIND_MESSAGE.format(False).removeprefix("seed ")),
+        (np.bool_(True), SEED_KIND_MESSAGE.format(True).removeprefix("seed ")),
+        ([1, 2], SEED_KIND_MESSAGE.format([1, 2]).removeprefix("seed ")),
+        (np.random.SeedSequence, SEED_KIND_MESSAGE.format(np.random.SeedSequence).removeprefix("seed ")),
     ],
 )  # fmt: skip
 def test_seed_problem_takes_none_or_a_non_negative_integer(value, reason):
     assert seed_problem(value) == reason
     if reason is not None:
-        with pytest.raises(ViewinvError, match=r"^seed must be an integer >= 0, got "):
+        with pytest.raises(ViewinvError) as err:
             as_seed(value)
+        assert str(err.value) == f"seed {reason}"
+
+
+@pytest.mark.parametrize(
+    "make",
+    [
+        lambda: np.random.default_rng(5),
+        lambda: np.random.SeedSequence(5),
+        lambda: np.random.PCG64(5),
+    ],
+    ids=["Generator", "SeedSequence", "BitGenerator"],
+)
+def test_the_numpy_seed_objects_pass_through_unchanged(make):
+    seed = make()
+    assert seed_problem(seed) is None and as_seed(seed) is seed
+    # all three start the stream of default_rng(5), so the scene is the one of seed 5
+    scene = train_scene(seed=make(), position=300.0)
+    assert np.array_equal(scene.bearings, train_scene(seed=5, position=300.0).bearings)
 
 
 @pytest.mark.parametrize(
     ("value", "reason"),
     [
         (True, None), (np.bool_(False), None), (np.array(True), None),
-        (1, "must be True or False, got 1"), (None, "must be True or False, got None"),
+        (1, None), (0, None), (np.int8(1), None), (np.array(0), None),
+        (2, "must be True or False, got 2"), (-1, "must be True or False, got -1"),
+        (1.0, "must be True or False, got 1.0"), (np.array(2), "must be True or False, got 2"),
+        (None, "must be True or False, got None"), ("no", "must be True or False, got 'no'"),
     ],
 )  # fmt: skip
-def test_bool_problem_takes_only_booleans(value, reason):
+def test_bool_problem_takes_booleans_and_the_integers_0_and_1(value, reason):
     assert bool_problem(value) == reason
 
 
@@ -433,7 +468,74 @@ SWEEP_CASES = [
 ]  # fmt: skip
 
 
-@pytest.mark.parametrize(("call", "message"), REVIEW_CASES + SWEEP_CASES)
+SECOND_REVIEW_CASES = [
+    (lambda: as_pair({1.0, 2.0}, "lateral"), "lateral must be a pair of finite numbers, got {1.0, 2.0} (a set has no order)"),
+    (lambda: as_pair({"a": 1, "b": 2}, "lateral"), "lateral must be a pair of finite numbers, got {'a': 1, 'b': 2} (a dict is a mapping, not a sequence)"),
+    (lambda: as_pair("12", "lateral"), "lateral must be a pair of finite numbers, got '12'"),
+    (lambda: as_interval(frozenset({1.0, 2.0}), "view"), "view must be (near, far) with 0 <= near < far, got frozenset({1.0, 2.0}) (a frozenset has no order)"),
+    (lambda: as_prior({5.0, 1.0}), "prior must be a pair (position, sigma), got {1.0, 5.0} (a set has no order)"),
+    (lambda: as_pair(iter([1.0]), "lateral"), "lateral must be a pair of finite numbers, got (1.0,)"),
+    (lambda: runway_beacons(lateral=(10**400, 40.0)), "lateral must be a pair of finite positive numbers, got (100000000000000000...0000000000000000000, 40.0)"),
+    (lambda: as_real(10**400, "sigma"), "sigma must be finite, got an integer of 401 digits"),
+    (lambda: as_real(-(10**400), "length", positive=True), "length must be finite and positive, got an integer of 401 digits"),
+    (lambda: as_real(Fraction(10**400), "sigma"), "sigma must be finite, got a Fraction beyond the float range"),
+    (lambda: as_probability(10**400, "p"), "p must be a probability in (0, 1], got 100000000000000000...0000000000000000000"),
+    (lambda: Line(origin=(0, 0, 0), direction=[[1], [1, 2], 0]), "line direction must be an array of real numbers of one shape, got [[1], [1, 2], 0]"),
+    (lambda: Line(origin=[[0], [0, 0], 0], direction=(0, 0, 1)), "line origin must be an array of real numbers of one shape, got [[0], [0, 0], 0]"),
+    (lambda: as_vectors([[1, 2, 3], [1, 2]], "bearings"), "bearings must be an array of real numbers of one shape, got [[1, 2, 3], [1, 2]]"),
+    (lambda: as_bool(np.array(3), "signed"), "signed must be True or False, got 3"),
+    (lambda: as_bool(1.0, "signed"), "signed must be True or False, got 1.0"),
+    (lambda: random_unit_vectors(2, np.random.Generator), RNG_MESSAGE.replace("got int", "got type")),
+]  # fmt: skip
+
+
+def test_a_ragged_direction_is_not_three_numbers():
+    assert (
+        direction_problem([[1], [1, 2], 0]) == "must be three finite numbers, got [[1], [1, 2], 0]"
+    )
+
+
+def test_an_iterator_pair_is_read_once():
+    assert as_pair(iter([1, 2]), "p") == (1.0, 2.0)
+    assert as_pair((x for x in (4, 4.5)), "pole_offsets", positive=True) == (4.0, 4.5)
+    assert as_interval(iter([10, 200]), "view") == (10.0, 200.0)
+    assert as_prior(iter([5.0, 0.5])) == (5.0, 0.5)
+    assert as_pair(np.array([1.0, 2.0]), "p") == (1.0, 2.0)
+
+
+@pytest.mark.parametrize("flag", [1, 0, np.int64(1), np.uint8(0), True, np.bool_(False)])
+def test_signed_takes_0_and_1_as_it_used_to(flag):
+    bearings = POINTS - [0.0, 0.0, 1.0]
+    expected = bearing2invariant(bearings, Z_AXIS, signed=bool(flag))
+    assert np.array_equal(bearing2invariant(bearings, Z_AXIS, signed=flag), expected)
+    assert prepare_catalog(POINTS, signed=flag).signed is bool(flag)
+    fix = identify_and_locate(bearings, POINTS, signed=flag, sigma=1e-6, min_matches=1)
+    same = identify_and_locate(bearings, POINTS, signed=bool(flag), sigma=1e-6, min_matches=1)
+    assert fix.catalog_index.tolist() == same.catalog_index.tolist() == [0, 1, 2]
+    assert fix.position == same.position and fix.reason == same.reason == ""
+
+
+def test_a_legacy_random_state_draws_what_it_would_draw_itself():
+    # random_unit_vectors and perturb_bearings only call standard_normal(size)
+    u = random_unit_vectors(3, np.random.RandomState(4))
+    v = np.random.RandomState(4).standard_normal((3, 3))
+    assert np.allclose(u, v / np.linalg.norm(v, axis=-1, keepdims=True), rtol=0, atol=4 * EPS)
+    ell = perturb_bearings(np.tile([0.0, 0.0, 1.0], (5, 1)), 1e-3, np.random.RandomState(4))
+    assert np.allclose(np.linalg.norm(ell, axis=-1), 1.0, rtol=0, atol=4 * EPS)
+    ell_again = perturb_bearings(np.tile([0.0, 0.0, 1.0], (5, 1)), 1e-3, np.random.RandomState(4))
+    assert np.array_equal(ell, ell_again)
+
+
+def test_the_direction_type_shows_its_own_message_for_text_that_is_not_three_numbers():
+    with pytest.raises(argparse.ArgumentTypeError) as err:
+        _args.direction("1,2")
+    assert str(err.value) == "must be 3 finite numbers X,Y,Z, got '1,2'"
+    with pytest.raises(argparse.ArgumentTypeError) as err:
+        _args.direction("up")
+    assert str(err.value) == "must be 3 finite numbers X,Y,Z, got 'up'"
+
+
+@pytest.mark.parametrize(("call", "message"), REVIEW_CASES + SWEEP_CASES + SECOND_REVIEW_CASES)
 def test_inputs_the_review_and_its_sweep_found_are_refused_by_name(call, message):
     with pytest.raises(ViewinvError) as err:
         call()

@@ -44,6 +44,11 @@ def _typed(text: str, parse: Callable, what: str, problem: Callable):
         value = parse(text)
     except (TypeError, ValueError):
         raise argparse.ArgumentTypeError(f"must be {what}, got {text!r}") from None
+    return _checked(text, value, problem)
+
+
+def _checked(text: str, value, problem: Callable):
+    """``value`` (parsed from ``text``) if ``problem(value)`` is None, else an ArgumentTypeError."""
     reason = problem(value)
     if reason is not None:
         raise argparse.ArgumentTypeError(_as_typed(reason, repr(value), repr(text)))
@@ -173,6 +178,8 @@ def floats(count: int) -> Callable[[str], tuple[float, ...]]:
 def prior(text: str) -> tuple[float, float]:
     """Tracking mode's ``S,SIGMA``: a finite position and a finite positive standard deviation.
 
+    Text that is not two numbers gets :func:`floats`' message.
+
     Examples
     --------
     >>> prior("5,0.5")
@@ -182,11 +189,11 @@ def prior(text: str) -> tuple[float, float]:
     ...
     argparse.ArgumentTypeError: must be a finite position and a finite positive sigma, got '5,-1'
     """
-    return _typed(text, floats(2), "S,SIGMA", prior_problem)
+    return _checked(text, floats(2)(text), prior_problem)
 
 
 def seed(text: str) -> int:
-    """A random seed: an integer >= 0 (the check of the simulators' ``seed``).
+    """A random seed: an integer >= 0 (the simulators' ``seed`` check; text is never a Generator).
 
     Examples
     --------
@@ -201,6 +208,8 @@ def seed(text: str) -> int:
 def direction(text: str) -> tuple[float, float, float]:
     """A direction ``X,Y,Z``: three finite numbers, not all zero (the check of a ``Line``).
 
+    Text that is not three finite numbers gets :func:`floats`' message.
+
     Examples
     --------
     >>> direction("0,0,2")
@@ -209,8 +218,12 @@ def direction(text: str) -> tuple[float, float, float]:
     Traceback (most recent call last):
     ...
     argparse.ArgumentTypeError: must be non-zero, got [0, 0, 0]
+    >>> direction("1,nan,0")
+    Traceback (most recent call last):
+    ...
+    argparse.ArgumentTypeError: must be 3 finite numbers X,Y,Z, got '1,nan,0'
     """
-    return _typed(text, floats(3), "three finite numbers X,Y,Z", direction_problem)
+    return _checked(text, floats(3)(text), direction_problem)
 
 
 def figure_path(text: str) -> str:
