@@ -402,30 +402,29 @@ def _scalar(value):
 def _shown(value) -> str:
     """``repr`` of a value for a message, numpy scalars and 0-d arrays as the Python value they hold.
 
-    Integers of more than 40 digits are cut in the middle (:data:`_MESSAGE_REPR`).
+    An integer longer than 40 characters is cut in the middle (:data:`_MESSAGE_REPR`).
 
     Examples
     --------
     >>> _shown(np.array(1)), _shown(np.float64(0.5)), _shown((10**60, 1.0))
-    ('1', '0.5', '(1000000000000000000...000000000000000000000, 1.0)')
+    ('1', '0.5', '(100000000000000000...0000000000000000000, 1.0)')
     """
     value = _scalar(value)
     return _MESSAGE_REPR.repr(value.item() if isinstance(value, np.generic) else value)
 
 
 def _message_repr() -> reprlib.Repr:
-    """A ``repr`` that cuts only long integers (a seed or offset like ``10**400``), nothing else."""
+    """A ``repr`` that cuts long integers (``10**400``) and nothing else; sets and dicts it sorts."""
     r = reprlib.Repr()
-    for limit in ("maxlevel", "maxtuple", "maxlist", "maxarray", "maxdict", "maxset"):
-        setattr(r, limit, 10**6)
-    for limit in ("maxfrozenset", "maxdeque", "maxstring", "maxother"):
-        setattr(r, limit, 10**6)
+    for kind in ("level", "tuple", "list", "array", "dict", "set", "frozenset", "deque"):
+        setattr(r, f"max{kind}", 10**6)
+    r.maxstring = r.maxother = 10**6
     r.maxlong = 40
     return r
 
 
 _MESSAGE_REPR = _message_repr()
-"""How :func:`_shown` writes values: ``repr``, with integers beyond 40 digits cut."""
+"""How :func:`_shown` writes values: ``repr``, with integers beyond 40 characters cut."""
 
 
 def _items(value) -> tuple | None:
