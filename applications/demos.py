@@ -428,7 +428,7 @@ def run_demo(name: str, seed: int = 0, *, for_figure: bool = False, **options) -
                 f"(it takes {', '.join(map(repr, keywords)) or 'none'})"
             )
     extra = dict(demo.figure_kwargs) if as_bool(for_figure, "for_figure") else {}
-    return demo.run(as_seed(seed), **options, **extra)
+    return demo.run(seed, **options, **extra)  # each run checks its seed before any work
 
 
 def _num(x: float, width: int = 12, digits: int = 3) -> str:

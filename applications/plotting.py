@@ -21,7 +21,8 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from viewinv.errors import OptionalDependencyError, ViewinvError
+from viewinv.errors import OptionalDependencyError
+from viewinv.numeric._validate import refuse
 
 if TYPE_CHECKING:  # the demos import this module, not the other way round
     from viewinv.applications.demos import DemoRun, Fix
@@ -122,9 +123,7 @@ def check_plot_path(path) -> None:
     ...
     viewinv.errors.ViewinvError: a figure path must end in .png, .svg or .pdf, got 'runway.gif'
     """
-    problem = figure_path_problem(path)
-    if problem is not None:
-        raise ViewinvError(f"a figure path {problem}")
+    refuse("a figure path", figure_path_problem(path))
 
 
 def plot_run(run: DemoRun, draw: Callable, path, dpi: int = 90) -> None:

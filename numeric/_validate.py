@@ -72,6 +72,7 @@ __all__ = [
     "probability_problem",
     "readonly",
     "real_problem",
+    "refuse",
     "row_label",
     "seed_problem",
 ]
@@ -387,9 +388,24 @@ def _as_checked(
 #
 # Each check is a pure ``*_problem`` function, returning what is wrong with a
 # value ("must be a positive integer, got 0") or None, and an ``as_*``
-# function raising it with the argument's name.  The command line's argument
-# types (viewinv.commands._args) reuse the ``*_problem`` functions, so a
-# condition and its wording are written once.
+# function raising it with the argument's name (:func:`refuse`).  The command
+# line's argument types (viewinv.commands._args) reuse the ``*_problem``
+# functions, so a condition and its wording are written once.
+
+
+def refuse(name: str, problem: str | None) -> None:
+    """Raise a ViewinvError ``"{name} {problem}"`` when a ``*_problem`` check found one.
+
+    Examples
+    --------
+    >>> refuse("sigma", None)
+    >>> refuse("sigma", real_problem(0.0, positive=True))
+    Traceback (most recent call last):
+    ...
+    viewinv.errors.ViewinvError: sigma must be finite and positive, got 0.0
+    """
+    if problem is not None:
+        raise ViewinvError(f"{name} {problem}")
 
 
 def _scalar(value):
@@ -566,9 +582,7 @@ def as_real(value, name: str, *, positive: bool = False, non_negative: bool = Fa
     ...
     viewinv.errors.ViewinvError: sigma must be finite and positive, got -1.0
     """
-    problem = real_problem(value, positive=positive, non_negative=non_negative)
-    if problem is not None:
-        raise ViewinvError(f"{name} {problem}")
+    refuse(name, real_problem(value, positive=positive, non_negative=non_negative))
     return float(value)
 
 
@@ -597,9 +611,7 @@ def as_probability(value, name: str) -> float:
     ...
     viewinv.errors.ViewinvError: max_false_match must be a probability in (0, 1], got 1.5
     """
-    problem = probability_problem(value)
-    if problem is not None:
-        raise ViewinvError(f"{name} {problem}")
+    refuse(name, probability_problem(value))
     return float(value)
 
 
@@ -640,9 +652,7 @@ def as_interval(value, name: str, *, low: str = "near", high: str = "far") -> tu
     viewinv.errors.ViewinvError: heights must be (low, high) with 0 <= low < high, got (1.0, 2.0, 3.0)
     """
     value = _once(value)
-    problem = interval_problem(value, low=low, high=high)
-    if problem is not None:
-        raise ViewinvError(f"{name} {problem}")
+    refuse(name, interval_problem(value, low=low, high=high))
     a, b = value
     return float(a), float(b)
 
@@ -672,9 +682,7 @@ def prior_problem(value) -> str | None:
 def as_prior(value, name: str = "prior") -> tuple[float, float]:
     """``value`` as a ``(position, sigma)`` pair of floats, or a ViewinvError naming it."""
     value = _once(value)
-    problem = prior_problem(value)
-    if problem is not None:
-        raise ViewinvError(f"{name} {problem}")
+    refuse(name, prior_problem(value))
     position, sigma = value
     return float(position), float(sigma)
 
@@ -694,9 +702,7 @@ def choice_problem(value, choices) -> str | None:
 
 def as_choice(value, name: str, choices) -> str:
     """``value`` if it is one of the names ``choices``, or a ViewinvError naming it."""
-    problem = choice_problem(value, choices)
-    if problem is not None:
-        raise ViewinvError(f"{name} {problem}")
+    refuse(name, choice_problem(value, choices))
     return value
 
 
@@ -734,9 +740,7 @@ def as_bool(value, name: str) -> bool:
     ...
     viewinv.errors.ViewinvError: signed must be True or False, got -1
     """
-    problem = bool_problem(value)
-    if problem is not None:
-        raise ViewinvError(f"{name} {problem}")
+    refuse(name, bool_problem(value))
     return bool(_scalar(value))
 
 
@@ -791,9 +795,7 @@ def as_seed(value, name: str = "seed"):
     ...
     viewinv.errors.ViewinvError: seed must be an integer >= 0, a numpy Generator, SeedSequence or BitGenerator, or None, got True
     """
-    problem = seed_problem(value)
-    if problem is not None:
-        raise ViewinvError(f"{name} {problem}")
+    refuse(name, seed_problem(value))
     return value if value is None or isinstance(value, SEED_KINDS) else int(value)
 
 
@@ -822,9 +824,7 @@ def generator_problem(value) -> str | None:
 
 def as_generator(value, name: str = "rng"):
     """``value`` if it is a ``numpy.random.Generator`` or ``RandomState``, or a ViewinvError naming it."""
-    problem = generator_problem(value)
-    if problem is not None:
-        raise ViewinvError(f"{name} {problem}")
+    refuse(name, generator_problem(value))
     return value
 
 
@@ -868,9 +868,7 @@ def as_pair(value, name: str, *, positive: bool = False) -> tuple[float, float]:
     (1.0, 2.0)
     """
     value = _once(value)
-    problem = pair_problem(value, positive=positive)
-    if problem is not None:
-        raise ViewinvError(f"{name} {problem}")
+    refuse(name, pair_problem(value, positive=positive))
     a, b = value
     return float(a), float(b)
 

@@ -38,6 +38,7 @@ from ._validate import (
     direction_problem,
     format_vector,
     readonly,
+    refuse,
 )
 
 __all__ = ["Z_AXIS", "Line", "as_line", "orthonormal_basis"]
@@ -138,9 +139,7 @@ class Line:
     def __post_init__(self) -> None:
         origin = _as_line_vector(self.origin, "origin")
         direction = _as_line_vector(self.direction, "direction")
-        problem = direction_problem(direction)
-        if problem is not None:
-            raise ViewinvError(f"line direction {problem}")
+        refuse("line direction", direction_problem(direction))
         k = _unit(direction)
         e1, e2 = orthonormal_basis(k)
         object.__setattr__(self, "origin", readonly(origin, np.float64))

@@ -15,7 +15,7 @@ descriptions.
 
 import re
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from functools import cache
 
 import sympy
@@ -67,12 +67,15 @@ class Preset:
     build: Callable[[], dict]
     candidates: tuple[dict, ...] = ()
 
+    _count: Callable[[int], int] = field(init=False, repr=False, compare=False)
+
     def __post_init__(self):
-        count_formula(self.formula)  # a formula that does not read is an error at import
+        # Read once; a formula that does not read is an error at import.
+        object.__setattr__(self, "_count", count_formula(self.formula))
 
     def expected(self, d: int) -> int:
         """The number of invariants :attr:`formula` gives for ``d`` points."""
-        return count_formula(self.formula)(d)
+        return self._count(d)
 
     def table(self) -> dict:
         """The whole scenario table: :attr:`build`'s, with the name and the candidates."""
