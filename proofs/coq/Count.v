@@ -21,11 +21,12 @@
       parallel to [k x p_i] (Eq. 22), the gradient of [theta_i].
     - Lower bound ([clock_gradients_independent]).  The [d] clocking-angle
       gradients are linearly independent at every generic catalog.
-    - They are gradients of invariants ([angle_gradient]): where [y_i <> 0],
-      [theta_i = atan (-x_i / y_i)] (Eq. 24, up to a constant) is a view
-      invariant near [P] and its gradient is the [i]-th clocking-angle
-      gradient; so the hypotheses of the upper bound are met by the
-      paper's own invariants and the bound is attained.
+    - The bound is attained by the paper's invariants
+      ([tan_clock_gradient]): where [y_i <> 0], [tan theta_i = -x_i / y_i]
+      (Eq. 24) is a view invariant near [P] whose gradient is a positive
+      multiple of the [i]-th clocking-angle gradient; so the hypotheses of
+      the upper bound are met by real invariants (the statement is not
+      vacuous), and the [d] tangents are functionally independent.
 
     Differentiability is Gateaux's (directional derivatives along straight
     lines, linear in the direction), which is weaker than the usual
@@ -579,12 +580,16 @@ Proof.
     replace l with (l * w * (x * x + y * y)) by (rewrite Rmult_assoc, Hw; ring). exact H0.
 Qed.
 
-(** ** The bound is attained: the clocking angles (Eq. 24)
+(** ** The bound is attained: the paper's invariants (Eq. 24)
 
-    Where [y_i <> 0], [theta_i = atan (-x_i / y_i)] up to a constant
-    ([tan theta = -x / y], Eq. 24; [Common.clock_tan]). *)
-Definition angle (i : nat) (Q : catalog) : R :=
-  atan (- px (nth i Q vzero) / py (nth i Q vzero)).
+    Where [y_i <> 0], the paper's invariant [tan theta_i = -x_i / y_i]
+    (Eq. 24; [Common.clock_tan]) is a view invariant near [P], and its
+    gradient is [rho_i^2 / y_i^2] times the [i]-th clocking-angle
+    gradient.  (The angle itself, [atan (-x_i / y_i)] up to a constant, has
+    exactly the [i]-th clocking-angle gradient, but Coq's [atan] is built
+    with the excluded middle, which the audit does not accept, so the
+    rational form is used.) *)
+Definition tan_clock (i : nat) (Q : catalog) : R := - px (nth i Q vzero) / py (nth i Q vzero).
 
 Lemma forall2_nth_any {A B : Type} (Rel : A -> B -> Prop) (X : list A) (Y : list B) (i : nat)
       (a : A) (b : B) :
@@ -598,8 +603,8 @@ Lemma forall2_length {A B : Type} (Rel : A -> B -> Prop) (X : list A) (Y : list 
   Forall2 Rel X Y -> length X = length Y.
 Proof. intro H. induction H; simpl; auto. Qed.
 
-Lemma angle_invariant_near (P : catalog) (i : nat) :
-  (i < length P)%nat -> py (nth i P vzero) <> 0 -> invariant_near (angle i) P.
+Lemma tan_clock_invariant_near (P : catalog) (i : nat) :
+  (i < length P)%nat -> py (nth i P vzero) <> 0 -> invariant_near (tan_clock i) P.
 Proof.
   intros Hi Hy. exists (Rabs (py (nth i P vzero))). split; [apply Rabs_pos_lt; exact Hy |].
   intros Q Q' _ _ HQ HQ' (r & r' & E).
@@ -610,7 +615,7 @@ Proof.
     rewrite Rabs_Ropp in Hq. lra. }
   assert (Hyq : py (nth i Q vzero) <> 0) by (apply Hne, forall2_nth_any; assumption).
   destruct (forall2_nth_any _ Q Q' i vzero vzero E HiQ) as (s & Hs & Es).
-  unfold angle. f_equal.
+  unfold tan_clock.
   apply (f_equal px) in Es as Ex. apply (f_equal py) in Es as Ey.
   revert Ex Ey Hyq. unfold meas, vsub, vscale, e_k, px, py, pz; simpl.
   intros Ex Ey Hyq.
@@ -634,28 +639,44 @@ Proof.
   rewrite Rabs_R0. exact Heps.
 Qed.
 
-Lemma angle_gradient (P : catalog) (i : nat) :
-  (i < length P)%nat -> py (nth i P vzero) <> 0 -> has_gradient (angle i) P (clock_gradient P i).
+Lemma cat_scale_single (l : R) (P : catalog) (i : nat) (v : point) :
+  cat_scale l (single P i v) = single P i (vscale l v).
 Proof.
-  intros Hi Hy V HV. unfold clock_gradient.
+  revert i. induction P as [| p P IH]; intros [| i]; simpl; try reflexivity.
+  - f_equal. unfold cat_scale, cat_zero. rewrite map_map. apply map_ext. intro.
+    apply point_eq; unfold vscale, vzero, px, py, pz; simpl; ring.
+  - f_equal; [apply point_eq; unfold vscale, vzero, px, py, pz; simpl; ring | apply IH].
+Qed.
+
+(** The factor [rho_i^2 / y_i^2] between the gradient of [tan theta_i] and
+    the [i]-th clocking-angle gradient. *)
+Definition tan_factor (p : point) : R := rho2 p / (py p * py p).
+
+Lemma tan_clock_gradient (P : catalog) (i : nat) :
+  (i < length P)%nat -> py (nth i P vzero) <> 0 ->
+  has_gradient (tan_clock i) P (cat_scale (tan_factor (nth i P vzero)) (clock_gradient P i)).
+Proof.
+  intros Hi Hy V HV. unfold clock_gradient. rewrite cat_scale_single.
   rewrite gdot_comm, gdot_single_lt by exact Hi.
   destruct (nth i P vzero) as [[x y] z] eqn:Ep. destruct (nth i V vzero) as [[a b] c] eqn:Ev.
   unfold py in Hy; simpl in Hy.
   assert (Hy0 : (fun t => y + t * b) 0 <> 0)
     by (cbv beta; replace (y + 0 * b) with y by ring; exact Hy).
   pose proof (derivable_pt_lim_div (fun t => - x + t * - a) (fun t => y + t * b) 0 (- a) b
-                (derivable_affine _ _) (derivable_affine _ _)
-                Hy0) as Hdiv.
-  pose proof (derivable_pt_lim_comp _ atan 0 _ _ Hdiv (derivable_pt_lim_atan _)) as Hc.
-  replace (dot (a, b, c) (grad_theta (x, y, z)))
-    with (/ (1 + ((- x + 0 * - a) / (y + 0 * b)) ^ 2)
-          * ((- a * (y + 0 * b) - b * (- x + 0 * - a)) / (y + 0 * b)²)).
-  - eapply derivable_pt_lim_ext; [| exact Hc].
-    intro t. unfold comp, div_fct, angle. rewrite nth_cat_line by assumption. rewrite Ep, Ev.
-    unfold vadd, vscale, px, py; simpl. f_equal. unfold Rdiv. ring.
-  - unfold grad_theta, dot, vscale, rho2, Rsqr, px, py, pz; simpl.
+                (derivable_affine _ _) (derivable_affine _ _) Hy0) as Hdiv.
+  replace (dot (a, b, c) (vscale (tan_factor (x, y, z)) (grad_theta (x, y, z))))
+    with ((- a * (y + 0 * b) - b * (- x + 0 * - a)) / (y + 0 * b)²).
+  - eapply derivable_pt_lim_ext; [| exact Hdiv].
+    intro t. unfold div_fct, tan_clock. rewrite nth_cat_line by assumption. rewrite Ep, Ev.
+    unfold vadd, vscale, px, py; simpl. unfold Rdiv. ring.
+  - unfold tan_factor, grad_theta, dot, vscale, rho2, Rsqr, px, py, pz; simpl.
     assert (0 < x * x + y * y) by nra.
     field. repeat split; try exact Hy; lra.
+Qed.
+
+Lemma tan_factor_pos (p : point) : py p <> 0 -> 0 < tan_factor p.
+Proof.
+  intro Hy. unfold tan_factor, rho2. apply Rdiv_lt_0_compat; nra.
 Qed.
 
 (** Eqs. 17-20 with Sec. IV.C, for every d, as functional independence: at
@@ -665,8 +686,9 @@ Qed.
     invariant differentiable at [P] is a combination of them (so no
     invariant is functionally independent of the [d] angles): exactly [d]
     independent invariants, the paper's [n = d] of Eq. 20.  Where
-    [y_i <> 0], the [i]-th gradient is that of the invariant
-    [theta_i = atan (-x_i / y_i)]. *)
+    [y_i <> 0], the paper's invariant [tan theta_i = -x_i / y_i] (Eq. 24)
+    meets the hypotheses, and its gradient is a positive multiple of the
+    [i]-th clocking-angle gradient. *)
 Theorem exactly_d_independent (P : catalog) :
   generic P ->
   length (clock_gradients P) = length P
@@ -674,11 +696,15 @@ Theorem exactly_d_independent (P : catalog) :
   /\ (forall f G, invariant_near f P -> has_gradient f P G -> length G = length P ->
         in_span P G (clock_gradients P))
   /\ (forall i, (i < length P)%nat -> py (nth i P vzero) <> 0 ->
-        invariant_near (angle i) P /\ has_gradient (angle i) P (nth i (clock_gradients P) nil)).
+        invariant_near (tan_clock i) P
+        /\ 0 < tan_factor (nth i P vzero)
+        /\ has_gradient (tan_clock i) P
+             (cat_scale (tan_factor (nth i P vzero)) (nth i (clock_gradients P) nil))).
 Proof.
   intro HP. split; [apply clock_gradients_length | split; [apply clock_gradients_independent; exact HP | split]].
   - intros f G Hf Hg HG. apply (invariant_gradient_in_span f); assumption.
-  - intros i Hi Hy. rewrite nth_clock_gradients by exact Hi. split.
-    + apply angle_invariant_near; assumption.
-    + apply angle_gradient; assumption.
+  - intros i Hi Hy. rewrite nth_clock_gradients by exact Hi. split; [| split].
+    + apply tan_clock_invariant_near; assumption.
+    + apply tan_factor_pos; exact Hy.
+    + apply tan_clock_gradient; assumption.
 Qed.
