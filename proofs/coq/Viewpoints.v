@@ -232,6 +232,126 @@ Proof.
     lra.
 Qed.
 
+(** ** A function of all d points (Sec. III.C for d-tuples)
+
+    The paper's Sec. III.C is about a function of the whole catalog of [d]
+    points.  A measurement from viewpoint [c] gives the [d] rays from [c],
+    so a function [F] of [d]-tuples computed from it is unchanged when each
+    point moves along its own ray from [c] (each with its own ratio).  The
+    statements below hold for every [d] (lists, induction), and reduce to
+    the one-point theorems by moving one point at a time. *)
+
+Definition off_plane (X : list point) : Prop := Forall (fun x => height x <> 0) X.
+
+Definition constant_along_rays_d {A : Type} (F : list point -> A) (c : point) : Prop :=
+  forall X Y, off_plane X -> Forall2 (fun x y => exists t, 0 < t /\ y = hom c t x) X Y -> F Y = F X.
+
+Definition constant_along_lines_d {A : Type} (F : list point -> A) (c : point) : Prop :=
+  forall X Y, off_plane X -> Forall2 (fun x y => exists t, t <> 0 /\ y = hom c t x) X Y -> F Y = F X.
+
+Lemma hom_1 (c x : point) : hom c 1 x = x.
+Proof.
+  destruct c as [[? ?] ?], x as [[? ?] ?].
+  apply point_eq; unfold hom, vadd, vscale, vsub, px, py, pz; simpl; ring.
+Qed.
+
+Lemma rays_refl (c : point) (X : list point) (P : R -> Prop) :
+  P 1 -> Forall2 (fun x y => exists t, P t /\ y = hom c t x) X X.
+Proof.
+  intro H1. induction X as [| x X IH]; constructor; [| exact IH].
+  exists 1. split; [exact H1 | symmetry; apply hom_1].
+Qed.
+
+(** Moving the head point, the others fixed. *)
+Lemma head_rays {A : Type} (F : list point -> A) (c : point) (X : list point) :
+  off_plane X -> constant_along_rays_d F c -> constant_along_rays (fun x => F (x :: X)) c.
+Proof.
+  intros HX HF x t Hx Ht. apply HF.
+  - constructor; assumption.
+  - constructor; [exists t; split; [exact Ht | reflexivity] | apply rays_refl; lra].
+Qed.
+
+(** Moving the tail, the head point fixed. *)
+Lemma tail_rays {A : Type} (F : list point -> A) (c b : point) :
+  height b <> 0 -> constant_along_rays_d F c -> constant_along_rays_d (fun X => F (b :: X)) c.
+Proof.
+  intros Hb HF X Y HX HXY. apply HF.
+  - constructor; assumption.
+  - constructor; [exists 1; split; [lra | symmetry; apply hom_1] | exact HXY].
+Qed.
+
+Lemma head_lines {A : Type} (F : list point -> A) (c : point) (X : list point) :
+  off_plane X -> constant_along_lines_d F c -> constant_along_lines (fun x => F (x :: X)) c.
+Proof.
+  intros HX HF x t Hx Ht. apply HF.
+  - constructor; assumption.
+  - constructor; [exists t; split; [exact Ht | reflexivity] | apply rays_refl; lra].
+Qed.
+
+Lemma tail_lines {A : Type} (F : list point -> A) (c b : point) :
+  height b <> 0 -> constant_along_lines_d F c -> constant_along_lines_d (fun X => F (b :: X)) c.
+Proof.
+  intros Hb HF X Y HX HXY. apply HF.
+  - constructor; assumption.
+  - constructor; [exists 1; split; [lra | symmetry; apply hom_1] | exact HXY].
+Qed.
+
+(** Sec. III.C for d-tuples, viewpoints not colinear, rays: a function of
+    [d] points constant along the rays of each of the three viewpoints
+    takes equal values on two catalogs whose corresponding points are on
+    the same side of the plane of the viewpoints (point by point). *)
+Theorem viewpoints_noncolinear_d {A : Type} (F : list point -> A) :
+  noncolinear ->
+  constant_along_rays_d F q -> constant_along_rays_d F q' -> constant_along_rays_d F q'' ->
+  forall X Y, Forall2 (fun a b => 0 < height a * height b) X Y -> F X = F Y.
+Proof.
+  intros Hn HF HF' HF'' X Y H. revert F HF HF' HF''.
+  induction H as [| a b X Y Hab HXY IH]; intros F HF HF' HF''; [reflexivity |].
+  assert (Hb : height b <> 0) by (intro E; rewrite E in Hab; lra).
+  assert (HX : off_plane X).
+  { clear IH. induction HXY as [| x y X0 Y0 Hxy _ IH0]; constructor; [| exact IH0].
+    intro E; rewrite E in Hxy; lra. }
+  transitivity (F (b :: X)).
+  - apply (viewpoints_noncolinear (fun x => F (x :: X)) Hn);
+      try apply head_rays; assumption.
+  - apply (IH (fun Z => F (b :: Z))); apply tail_rays; assumption.
+Qed.
+
+(** The same with whole lines of sight: constant on all catalogs whose
+    points are all off the plane. *)
+Theorem viewpoints_noncolinear_lines_d {A : Type} (F : list point -> A) :
+  noncolinear ->
+  constant_along_lines_d F q -> constant_along_lines_d F q' -> constant_along_lines_d F q'' ->
+  forall X Y, length X = length Y -> off_plane X -> off_plane Y -> F X = F Y.
+Proof.
+  intros Hn HF HF' HF'' X. revert F HF HF' HF''.
+  induction X as [| a X IH]; intros F HF HF' HF'' [| b Y] E HX HY; try discriminate; [reflexivity |].
+  inversion HX as [| ? ? Ha HX']; inversion HY as [| ? ? Hb HY']; subst.
+  transitivity (F (b :: X)).
+  - apply (viewpoints_noncolinear_lines (fun x => F (x :: X)) Hn);
+      try apply head_lines; assumption.
+  - apply (IH (fun Z => F (b :: Z))); try apply tail_lines; try assumption.
+    simpl in E. lia.
+Qed.
+
+(** Sharpness for d-tuples: the sides of the [d] points are constant along
+    every ray of every viewpoint in the plane, and they separate two
+    catalogs of every length [d >= 1] that differ only in the side of their
+    first point. *)
+Theorem viewpoints_two_sides_d (X : list point) :
+  noncolinear ->
+  constant_along_rays_d (map side) q /\ constant_along_rays_d (map side) q'
+  /\ constant_along_rays_d (map side) q''
+  /\ map side (vadd q normal :: X) <> map side (vsub q normal :: X).
+Proof.
+  intro Hn. destruct (viewpoints_two_sides Hn) as (H1 & H2 & H3 & _ & _ & Hs).
+  assert (Hd : forall c, constant_along_rays side c -> constant_along_rays_d (map side) c).
+  { intros c Hc Z W HZ HZW. induction HZW as [| z w Z0 W0 (t & Ht & ->) _ IH]; [reflexivity |].
+    inversion HZ; subst. simpl. rewrite Hc, IH by assumption. reflexivity. }
+  repeat split; try (apply Hd; assumption).
+  intro E. injection E as E1. exact (Hs E1).
+Qed.
+
 End ThreeViewpoints.
 
 (** Why five steps: one ray step from each viewpoint in the order [q],
@@ -269,4 +389,18 @@ Proof.
     unfold catalog_in_frame, in_frame, px, py; simpl; rewrite E.
   - rewrite H13. ring.
   - rewrite H23. ring.
+Qed.
+
+(** Sec. III.C for d-tuples, colinear viewpoints: the [d] clocking angles
+    about the line are kept when each point moves along its own ray from any
+    one viewpoint on the line. *)
+Theorem viewpoints_colinear_d (e1 e2 e3 c : point) (r : R) (X Y : list point) :
+  orthonormal e1 e2 e3 ->
+  Forall (fun x => off_line (catalog_in_frame e1 e2 e3 c x)) X ->
+  Forall2 (fun x y => exists t, 0 < t /\ y = hom (vadd c (vscale r e3)) t x) X Y ->
+  map (fun y => clock (catalog_in_frame e1 e2 e3 c y)) Y
+  = map (fun x => clock (catalog_in_frame e1 e2 e3 c x)) X.
+Proof.
+  intros Ho HX H. induction H as [| x y X Y (t & Ht & ->) _ IH]; [reflexivity |].
+  inversion HX; subst. simpl. rewrite viewpoints_colinear, IH by assumption. reflexivity.
 Qed.
