@@ -15,7 +15,7 @@ from collections.abc import Sequence
 
 from .certificate import Certificate, Check, Table
 from .formal import formal_markdown, formal_tex
-from .notation import prose2markdown, prose2tex, tex_escape
+from .notation import prose2markdown, prose2tex, tex_escape, tex_verbatim
 
 __all__ = ["render_markdown", "render_tex"]
 
@@ -145,7 +145,7 @@ def _tex_text(text: str) -> str:
 
 def _tex_code(text: str) -> str:
     """Computed output in typewriter type, breakable after commas and semicolons."""
-    escaped = _tex_text(text)
+    escaped = tex_verbatim(text)
     for sep in (", ", "; "):
         escaped = escaped.replace(sep, sep.rstrip() + r"\allowbreak{} ")
     return rf"\texttt{{{escaped}}}"
@@ -257,6 +257,6 @@ def render_tex(certificates: Sequence[Certificate], max_points: int) -> str:
         lines += [text, ""]
     for cert in certificates:
         lines += _tex_certificate(cert)
-    lines += formal_tex(prose2tex)
+    lines += formal_tex()
     lines.append(r"\end{document}")
     return "\n".join(lines) + "\n"

@@ -26,11 +26,13 @@ import shutil
 import subprocess
 import tempfile
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
 from viewinv.errors import ViewinvError
+
+from .notation import prose2markdown, prose2tex, tex_escape, tex_verbatim
 
 __all__ = [
     "ALLOWED_AXIOMS",
@@ -155,137 +157,241 @@ THEOREMS: tuple[FormalTheorem, ...] = (
         "invariant_from_bearing",
         "Invariant.v",
         "Eqs. 22-26",
-        "For a camera on the z axis at any position r and any bearing scale s > 0, the "
-        "four-quadrant clocking angle from the bearing equals the catalog's, the pair "
-        "(n.i, n.j) of n = k x l is s times the catalog pair, and the tangent is -x/y.",
+        "One point: for a camera on the z axis at any position r and any bearing scale s > 0, "
+        "the four-quadrant clocking angle from the bearing equals the catalog's, the pair (n "
+        ". i, n . j) of n = k x l is s times the catalog pair, and the tangent is -x/y.",
     ),
     FormalTheorem(
         "invariant_general_line",
         "Invariant.v",
         "Eqs. 22-26",
-        "The same for a line through c along e3, in an orthonormal frame (e1, e2, e3) "
+        "The same for a line through c along e_3, in an orthonormal frame (e_1, e_2, e_3) "
         "given as hypotheses.",
     ),
     FormalTheorem(
         "invariant_from_pixel",
         "Invariant.v",
         "Eq. 27",
-        "With H = K T, K a calibration matrix and T^T T = I, H^-1 applied to the pixel is "
-        "the bearing over the depth; its tangent is -x/y, and its four-quadrant angle "
-        "equals the catalog's exactly when the point is in front of the camera.",
+        "With H = K T (K a calibration matrix, T^T T = I), H^{-1} applied to the pixel is the "
+        "bearing over the depth; its tangent is -x/y, and its four-quadrant angle equals the "
+        "catalog's exactly when the point is in front of the camera.",
     ),
     FormalTheorem(
         "clocks_view_invariant",
         "LineCount.v",
         "Eq. 24, Sec. IV.C",
-        "For every d, the d clocking angles take equal values on generic catalogs that "
-        "give equal bearings (up to positive scale) at some positions r, r' on the line.",
+        "For every d, the d clocking angles take equal values on generic catalogs that give "
+        "equal bearings (up to positive scale) at some positions r, r' on the line.",
     ),
     FormalTheorem(
         "clocks_chain",
         "LineCount.v",
         "Eq. 20, Sec. IV.C",
-        "For every d, two generic catalogs with the same clocking angles are joined by "
-        "two equal-measurement steps (scale each point about a camera at D k, then about "
-        "a camera at the origin).",
+        "For every d, two generic catalogs with the same clocking angles are joined by two "
+        "equal-measurement steps (scale each point about a camera at D k, then about a camera "
+        "at the origin).",
     ),
     FormalTheorem(
         "view_invariant_factors",
         "LineCount.v",
         "Eq. 20, Sec. IV.C",
-        "For every d, every view invariant of generic catalogs is a function of the d "
-        "clocking angles.",
+        "For every d, every view invariant of generic catalogs in the fibre sense (any "
+        "function equal on catalogs with equal measurements) is a function of the d clocking "
+        "angles.",
     ),
     FormalTheorem(
         "clocks_onto",
         "LineCount.v",
         "Sec. IV.C",
         "For every d, every d-tuple of points of the unit circle is the tuple of clocking "
-        "angles of a generic catalog, so no relation holds among the d angles.",
+        "angles of a generic catalog.",
     ),
     FormalTheorem(
         "clocks_no_relation",
         "LineCount.v",
         "Sec. IV.C",
-        "For every d, a property of d-tuples of angles that holds for the clocking angles "
-        "of every generic catalog of d points holds on the whole product of d circles.",
+        "For every d, a property of d-tuples of angles that holds for the clocking angles of "
+        "every generic catalog of d points holds on the whole product of d circles.",
     ),
     FormalTheorem(
         "exactly_d_invariants",
         "LineCount.v",
         "Eq. 20, Sec. IV.C",
-        "For every d, in the fibre sense: the d clocking angles are view invariants, "
-        "every view invariant is a function of them, and they are independent: exactly d.",
+        "For every d, the orbit space: the classes of generic catalogs with equal "
+        "measurements are in bijection with the product of d circles through the clocking "
+        "angles (they are fibre invariants, every fibre invariant factors through them, every "
+        "value is taken). This identifies the classes; the count of independent invariants is "
+        "exactly_d_independent.",
     ),
     FormalTheorem(
         "viewpoints_noncolinear",
         "Viewpoints.v",
         "Eq. 21, Sec. III.C",
-        "For three viewpoints that are not colinear, a function of one point constant "
-        "along the rays from each is constant on each open half-space bounded by their "
-        "plane (an explicit chain of five ray steps).",
+        "One point: for three viewpoints that are not colinear, a function constant along the "
+        "rays from each is constant on each open half-space bounded by their plane (an "
+        "explicit chain of five ray steps).",
     ),
     FormalTheorem(
         "three_ordered_steps_not_enough",
         "Viewpoints.v",
         "Sec. III.C",
-        "One ray step from each viewpoint in the order q, q', q'' does not join every pair "
-        "of points on the same side (an explicit pair), hence the five-step chain.",
+        "One ray step from each viewpoint in the order q, q', q'' does not join every pair of "
+        "points on the same side (an explicit pair), hence the five-step chain.",
     ),
     FormalTheorem(
         "viewpoints_two_sides",
         "Viewpoints.v",
         "Sec. III.C",
-        "That is sharp: the side of the plane is constant along every such ray and takes "
-        "two values off the plane.",
+        "One point, sharpness: the side of the plane is constant along every such ray and "
+        "takes two values off the plane.",
     ),
     FormalTheorem(
         "viewpoints_noncolinear_lines",
         "Viewpoints.v",
         "Eq. 21, Sec. III.C",
-        "A function constant along the whole lines of sight of three non-colinear "
+        "One point: a function constant along the whole lines of sight of three non-colinear "
         "viewpoints is constant on all points off their plane.",
     ),
     FormalTheorem(
         "viewpoints_colinear",
         "Viewpoints.v",
         "Sec. III.C",
-        "For viewpoints on one line, the clocking angle about that line is kept along "
-        "every ray from each of them.",
+        "One point: for viewpoints on one line, the clocking angle about that line is kept "
+        "along every ray from each of them.",
+    ),
+    FormalTheorem(
+        "viewpoints_noncolinear_d",
+        "Viewpoints.v",
+        "Eq. 21, Sec. III.C",
+        "For every d: for three non-colinear viewpoints, a function of all d points that is "
+        "unchanged when each point moves along its own ray from any one viewpoint takes equal "
+        "values on two catalogs whose corresponding points are on the same side of the plane.",
+    ),
+    FormalTheorem(
+        "viewpoints_noncolinear_lines_d",
+        "Viewpoints.v",
+        "Eq. 21, Sec. III.C",
+        "For every d: a function of all d points that is unchanged when each point moves "
+        "along its own whole line of sight from any one of three non-colinear viewpoints is "
+        "constant on all catalogs of d points off their plane.",
+    ),
+    FormalTheorem(
+        "viewpoints_two_sides_d",
+        "Viewpoints.v",
+        "Sec. III.C",
+        "For every d, sharpness: the d sides of the plane are kept along the rays of every "
+        "viewpoint in the plane and separate two catalogs that differ in the side of one "
+        "point.",
+    ),
+    FormalTheorem(
+        "viewpoints_colinear_d",
+        "Viewpoints.v",
+        "Sec. III.C",
+        "For every d: for viewpoints on one line, the d clocking angles about it are kept "
+        "when each point moves along its own ray from any one of them.",
     ),
     FormalTheorem(
         "eq33_is_eq35",
         "DLT.v",
         "Eqs. 33-35",
-        "For every d, the numerator and denominator of Eq. 33 equal those of Eq. 35 "
-        "(the quadruple-product identities of Eq. 34).",
+        "For every d, the numerator and denominator of Eq. 33 equal those of Eq. 35 (the "
+        "quadruple-product identities of Eq. 34).",
     ),
     FormalTheorem(
         "dlt_exact",
         "DLT.v",
         "Eq. 35",
-        "For every d, from noise-free bearings of identified points Eq. 35 returns the "
-        "true position whenever its denominator is non-zero.",
+        "For every d, from noise-free bearings of identified points Eq. 35 returns the true "
+        "position whenever its denominator is non-zero.",
     ),
     FormalTheorem(
         "den35_pos",
         "DLT.v",
         "Eq. 35",
-        "The denominator is positive as soon as one noise-free bearing is of a point off the line.",
+        "For every d, the denominator is positive as soon as one noise-free bearing is of a "
+        "point off the line.",
     ),
     FormalTheorem(
         "dlt_unique_minimiser",
         "DLT.v",
         "Eqs. 32-33",
-        "For any data and every d, cost(rho) = cost(r_hat) + den (rho - r_hat)^2 with "
-        "den > 0, so Eq. 33 is the unique minimiser of the cost of Eq. 32.",
+        "For any data and every d, the cost J of Eq. 32 is J(rho) = J(r_hat) + D (rho - "
+        "r_hat)^2 with D > 0 the denominator of Eq. 33, so r_hat of Eq. 33 is its unique "
+        "minimiser.",
     ),
     FormalTheorem(
         "dlt_closed_form",
         "DLT.v",
         "Eqs. 32-35",
-        "For every d, when its denominator is non-zero, Eq. 35 is the unique minimiser of "
-        "the cost of Eq. 32 and returns the true position from noise-free bearings.",
+        "For every d, when its denominator is non-zero, Eq. 35 is the unique minimiser of the "
+        "cost of Eq. 32 and returns the true position from noise-free bearings.",
+    ),
+    FormalTheorem(
+        "invariant_gradient_in_span",
+        "Count.v",
+        "Eqs. 17-20",
+        "For every d, the upper bound: if f is a view invariant near a generic catalog P of d "
+        "points (equal values on nearby generic catalogs with the same rays from some r, r') "
+        "and has a gradient G at P (every directional derivative exists and is G . V), then G "
+        "is a linear combination of the d clocking-angle gradients, the i-th being (k x "
+        "p_i)/rho_i^2 at point i and zero elsewhere: the orbit directions of Eqs. 17-18 "
+        "(scaling p_i about a camera on the line, translating it along the line) are "
+        "orthogonal to G.",
+    ),
+    FormalTheorem(
+        "clock_gradients_independent",
+        "Count.v",
+        "Eq. 20",
+        "For every d, the lower bound: the d clocking-angle gradients are linearly "
+        "independent at every generic catalog.",
+    ),
+    FormalTheorem(
+        "tan_clock_gradient",
+        "Count.v",
+        "Eq. 24",
+        "Where y_i != 0, the paper's invariant tan(theta_i) = -x_i/y_i has the gradient "
+        "rho_i^2/y_i^2 times the i-th clocking-angle gradient.",
+    ),
+    FormalTheorem(
+        "exactly_d_independent",
+        "Count.v",
+        "Eqs. 17-20, Sec. IV.C",
+        "For every d, the paper's n = d as functional independence: at every generic catalog "
+        "the gradient of every invariant differentiable there is in the span of the d "
+        "clocking-angle gradients, which are linearly independent; where every y_i != 0, the "
+        "d tangents tan(theta_i) are invariants near the catalog whose gradients are positive "
+        "multiples of them, so the bound is attained.",
+    ),
+    FormalTheorem(
+        "pixel_scale_invariant",
+        "Bridge.v",
+        "Eqs. 4, 27",
+        "One point: a pixel is unchanged by any non-zero scale s of the bearing, positive or "
+        "negative, where it is defined (the point is not at infinity).",
+    ),
+    FormalTheorem(
+        "pixel_function_whole_lines",
+        "Bridge.v",
+        "Eqs. 24-27",
+        "For every d, any function of the d pixels from a camera at c (a rational invariant "
+        "in particular) takes the same value on catalogs whose points are on the same whole "
+        "lines of sight from c, where the pixels are defined: it is a whole-line invariant.",
+    ),
+    FormalTheorem(
+        "pixel_invariant_three_viewpoints",
+        "Bridge.v",
+        "Sec. III.C",
+        "For every d, an invariant computed from the pixels at each of three non-colinear "
+        "viewpoints (for each catalog, by a camera in which none of its points is at "
+        "infinity) is constant on all catalogs of d points off their plane.",
+    ),
+    FormalTheorem(
+        "pixel_function_line",
+        "Bridge.v",
+        "Eqs. 24-27, Sec. IV.C",
+        "For every d, for a camera of known attitude on the line, a function of the d pixels "
+        "takes equal values on catalogs whose bearings from r and r' are on the same lines of "
+        "sight (equal measurements in particular), where the pixels are defined.",
     ),
 )
 
@@ -676,38 +782,63 @@ def _audit(
 # -- the derivations document ---------------------------------------------
 
 _SECTION_TITLE = "Formal proofs (Coq)"
+#: The section's opening paragraph, in the certificates' plain notation; code in backticks.
 _SECTION_INTRO = (
     "The theorems below are proved in Coq over its standard real numbers (files in "
-    "`proofs/coq/`), for every number of points d (lists of points, induction); a clocking "
-    "angle is represented by its point (cos theta, sin theta) of the unit circle. "
-    "`viewinv verify --formal` compiles them with coqc and accepts only the axioms of "
-    "Coq's Reals library in `Print Assumptions`. Coq's notion of invariant is the fibre one "
-    "(equal values on catalogs with equal measurements); the paper's, checked by the "
-    "certificates above, is the differential one (rational functions in the kernel of "
-    "derivations)."
+    "`proofs/coq/`, standard library only); a clocking angle is represented by its point "
+    "(cos(theta), sin(theta)) of the unit circle. `viewinv verify --formal` compiles them "
+    "with `coqc` and accepts only the axioms of Coq's Reals library in `Print Assumptions`. "
+    '"For every d" is said of the statements about catalogs of d points (lists, induction) '
+    'and only of them; "one point" marks those about a single point. Two notions of invariant '
+    "appear. The fibre one (equal values on catalogs with equal measurements) is that of "
+    "`LineCount.v`, `Viewpoints.v` and `Bridge.v`. Functional independence (gradients at a "
+    "generic catalog) is that of `Count.v`, the paper's count n = d of Eq. 20. The "
+    "certificates above check the paper's algebraic form: rational functions in the kernel "
+    "of derivations."
 )
+
+
+def _code_split(text: str) -> list[tuple[str, bool]]:
+    """``text`` as segments ``(piece, is_code)``, code between backticks.
+
+    Examples
+    --------
+    >>> _code_split("see `Count.v` here")
+    [('see ', False), ('Count.v', True), (' here', False)]
+    """
+    return [(piece, k % 2 == 1) for k, piece in enumerate(text.split("`")) if piece]
+
+
+def _markdown(text: str) -> str:
+    return "".join(f"`{t}`" if code else prose2markdown(t) for t, code in _code_split(text))
+
+
+def _tex(text: str) -> str:
+    return "".join(
+        rf"\texttt{{{tex_verbatim(t)}}}" if code else prose2tex(t) for t, code in _code_split(text)
+    )
 
 
 def formal_markdown(theorems: Sequence[FormalTheorem] = THEOREMS) -> list[str]:
     """The derivations document's section listing the formal theorems (Markdown lines)."""
-    lines = [f"## {_SECTION_TITLE}", "", _SECTION_INTRO, ""]
+    lines = [f"## {_SECTION_TITLE}", "", _markdown(_SECTION_INTRO), ""]
     lines += ["| theorem | statement | file | equations |", "|---|---|---|---|"]
     lines += [
-        f"| `{t.name}` | {t.statement} | `proofs/coq/{t.file}` | {t.equations} |" for t in theorems
+        f"| `{t.name}` | {_markdown(t.statement)} | `proofs/coq/{t.file}` | "
+        f"{prose2markdown(t.equations)} |"
+        for t in theorems
     ]
     lines.append("")
     return lines
 
 
-def formal_tex(
-    escape: Callable[[str], str], theorems: Sequence[FormalTheorem] = THEOREMS
-) -> list[str]:
-    """The same section as LaTeX lines; ``escape`` makes plain text safe for LaTeX."""
-    lines = [rf"\section*{{{escape(_SECTION_TITLE)}}}", escape(_SECTION_INTRO.replace("`", "")), ""]
+def formal_tex(theorems: Sequence[FormalTheorem] = THEOREMS) -> list[str]:
+    """The same section as LaTeX lines: names and files in typewriter type, formulas in maths."""
+    lines = [rf"\section*{{{tex_escape(_SECTION_TITLE)}}}", _tex(_SECTION_INTRO), ""]
     lines += [r"\begin{itemize}"]
     lines += [
-        rf"\item \texttt{{{escape(t.name)}}} ({escape(t.equations)}; \texttt{{{escape('proofs/coq/' + t.file)}}}): "
-        + escape(t.statement)
+        rf"\item \texttt{{{tex_verbatim(t.name)}}} ({prose2tex(t.equations)}; "
+        rf"\texttt{{{tex_verbatim('proofs/coq/' + t.file)}}}): " + _tex(t.statement)
         for t in theorems
     ]
     lines += [r"\end{itemize}", ""]

@@ -14,7 +14,8 @@ The rules, in the order they apply:
 
 * a single letter is a symbol (``a`` only before a comma or another single
   letter, else it is the article), as is a letter with a subscript, a
-  superscript or primes (``x_i``, ``n^T``, ``K^{-1}``, ``q''``), a two-letter
+  superscript or primes (``x_i``, ``n^T``, ``K^{-1}``, ``q''``; ``r_hat`` is
+  :math:`\hat{r}`), a two-letter
   token that is not an English word (``fg``, ``KT``), a Greek name, one of
   :data:`FUNCTIONS` and ``Q(`` (the rationals);
 * ``d/dz`` is a partial derivative, ``dJ/dr`` and ``d2J/dr2`` total ones,
@@ -30,12 +31,25 @@ The rules, in the order they apply:
 import re
 from dataclasses import dataclass
 
-__all__ = ["FUNCTIONS", "Segment", "prose2markdown", "prose2tex", "prose_segments", "tex_escape"]
+__all__ = [
+    "FUNCTIONS",
+    "Segment",
+    "prose2markdown",
+    "prose2tex",
+    "prose_segments",
+    "tex_escape",
+    "tex_verbatim",
+]
 
-GREEK = {"alpha", "beta", "gamma", "delta", "Delta", "theta", "lambda", "sigma", "mu", "phi"}
+GREEK = {
+    "alpha", "beta", "gamma", "delta", "Delta", "epsilon", "eta", "theta", "kappa", "lambda",
+    "Lambda", "mu", "pi", "rho", "sigma", "Sigma", "tau", "phi", "Phi", "psi", "omega", "Omega",
+}  # fmt: skip
 #: Names typeset as functions (``\tan``, ``\operatorname{atan2}``, ...); ``span`` only before ``(``.
 FUNCTIONS = {
     "tan": r"\tan",
+    "cos": r"\cos",
+    "sin": r"\sin",
     "det": r"\det",
     "max": r"\max",
     "dim": r"\dim",
@@ -125,6 +139,22 @@ def tex_escape(text: str) -> str:
     return "".join(_TEX_ESCAPES.get(ch, ch) for ch in text)
 
 
+def tex_verbatim(text: str) -> str:
+    r"""Code for LaTeX's typewriter type: escaped, with ``--`` kept as two hyphens.
+
+    In running text ``--`` is an en dash, which a reader types as one
+    character; ``-{}-`` prints the two hyphens of a flag such as ``--formal``.
+
+    Examples
+    --------
+    >>> tex_verbatim("viewinv verify --formal")
+    'viewinv verify -{}-formal'
+    >>> tex_verbatim("dlt_exact")
+    'dlt\\_exact'
+    """
+    return re.sub(r"-(?=-)", "-{}", tex_escape(text))
+
+
 def _script(s: str) -> str:
     body = s[1:]
     return s[0] + (body if body.startswith("{") or len(body) == 1 else "{" + body + "}")
@@ -132,6 +162,9 @@ def _script(s: str) -> str:
 
 def _ident(m: re.Match, nxt: str) -> tuple[str, str]:
     base, sub, sup, primes = m["base"], m["sub"] or "", m["sup"] or "", m["primes"] or ""
+    if sub == "_hat":  # r_hat, rho_hat: an estimate
+        symbol = "\\" + base if base in GREEK else base
+        return _MATH, rf"\hat{{{symbol}}}" + primes + (_script(sup) if sup else "")
     scripts = _script(sub) if sub else ""
     scripts += primes + (_script(sup) if sup else "")
     if base in GREEK:
@@ -347,17 +380,23 @@ def _merged(segments: list[Segment]) -> list[Segment]:
 def prose2tex(text: str) -> str:
     """A sentence of the plain notation as LaTeX: text escaped, formulas in ``$...$``."""
     out = []
+    quoted = False  # a quotation may enclose a formula: "for every $d$"
     for s in prose_segments(text):
         if s.math:
             out.append(f"${s.text}$")
-        else:
-            escaped = tex_escape(s.text).replace("\u00a0", "~")
-            out.append(re.sub(r'"([^"]*)"', r"``\1''", escaped))
+            continue
+        pieces = tex_escape(s.text).replace("\u00a0", "~").split('"')
+        for k, piece in enumerate(pieces):
+            if k:
+                out.append("''" if quoted else "``")
+                quoted = not quoted
+            out.append(piece)
     return "".join(out)
 
 
 def prose2markdown(text: str) -> str:
     """A sentence of the plain notation as GitHub Markdown, formulas in ``$...$``."""
     return "".join(
-        f"${s.text}$" if s.math else s.text.replace("\u00a0", " ") for s in prose_segments(text)
+        f"${s.text}$" if s.math else re.sub(r"(\d)--(\d)", r"\1-\2", s.text.replace("\u00a0", " "))
+        for s in prose_segments(text)
     )
