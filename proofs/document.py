@@ -33,24 +33,26 @@ def _cell(value) -> str:
     return str(value)
 
 
-def _intro(max_points: int) -> list[list[tuple[str, bool]]]:
-    """The opening paragraphs, as segments ``(text, is_code)``."""
+def _intro(max_points: int) -> list[list[tuple[str, str]]]:
+    """The opening paragraphs, as segments ``(text, kind)``: prose, code or a citation."""
     return [
         [
-            ("Every formula, rank and table below was computed by ", False),
-            (f"viewinv derive --max-points {max_points}", True),
-            (" with the claim modules of ", False),
-            ("viewinv.proofs", True),
-            (" (the same computation as ", False),
-            ("viewinv verify", True),
-            (f"); equation numbers refer to {_PAPER}.", False),
+            ("Every formula, rank and table below was computed by ", "prose"),
+            (f"viewinv derive --max-points {max_points}", "code"),
+            (" with the claim modules of ", "prose"),
+            ("viewinv.proofs", "code"),
+            (" (the same computation as ", "prose"),
+            ("viewinv verify", "code"),
+            ("); equation numbers refer to ", "prose"),
+            (_PAPER, "cite"),
+            (".", "prose"),
         ],
         [
             (
                 "Identities are exact (rational functions reduced with python-flint), ranks are "
                 "over the fraction field or at explicit integer points modulo the recorded prime, "
                 "and nothing here is edited by hand: regenerate it instead.",
-                False,
+                "prose",
             )
         ],
     ]
@@ -107,7 +109,7 @@ def render_markdown(certificates: Sequence[Certificate], max_points: int) -> str
     """The derivations as Markdown with ``$$ ... $$`` LaTeX math."""
     lines = [f"# {_TITLE}", ""]
     for paragraph in _intro(max_points):
-        lines += ["".join(f"`{t}`" if code else t for t, code in paragraph), ""]
+        lines += ["".join(f"`{t}`" if kind == "code" else t for t, kind in paragraph), ""]
     lines += ["| claim | equations | result |", "|---|---|---|"]
     lines += [
         f"| {c.number}. {prose2markdown(c.title)} | {c.equations} | {'passed' if c.passed else 'FAILED'} |"
@@ -242,6 +244,15 @@ def _tex_certificate(cert: Certificate) -> list[str]:
     return lines
 
 
+def _tex_intro(text: str, kind: str) -> str:
+    """One segment of the opening: code in typewriter, a citation as plain text (no maths)."""
+    if kind == "code":
+        return _tex_code(text)
+    if kind == "cite":
+        return re.sub(r'"([^"]*)"', r"``\1''", tex_escape(text))
+    return prose2tex(text)
+
+
 def render_tex(certificates: Sequence[Certificate], max_points: int) -> str:
     """The derivations as a standalone LaTeX article (amsmath, booktabs, longtable)."""
     lines = [
@@ -253,7 +264,7 @@ def render_tex(certificates: Sequence[Certificate], max_points: int) -> str:
         r"\maketitle",
     ]
     for paragraph in _intro(max_points):
-        text = "".join(_tex_code(t) if code else prose2tex(t) for t, code in paragraph)
+        text = "".join(_tex_intro(t, kind) for t, kind in paragraph)
         lines += [text, ""]
     for cert in certificates:
         lines += _tex_certificate(cert)
