@@ -221,7 +221,7 @@ THEOREMS: tuple[FormalTheorem, ...] = (
         "measurements are in bijection with the product of d circles through the clocking "
         "angles (they are fibre invariants, every fibre invariant factors through them, every "
         "value is taken). This identifies the classes; the count of independent invariants is "
-        "exactly_d_independent.",
+        "`exactly_d_independent`.",
     ),
     FormalTheorem(
         "viewpoints_noncolinear",
@@ -315,9 +315,9 @@ THEOREMS: tuple[FormalTheorem, ...] = (
         "dlt_unique_minimiser",
         "DLT.v",
         "Eqs. 32-33",
-        "For any data and every d, the cost J of Eq. 32 is J(rho) = J(r_hat) + D (rho - "
-        "r_hat)^2 with D > 0 the denominator of Eq. 33, so r_hat of Eq. 33 is its unique "
-        "minimiser.",
+        "For any data and every d, when the denominator D of Eq. 33 is non-zero, the cost J of "
+        "Eq. 32 is J(rho) = J(r_hat) + D (rho - r_hat)^2 and J(rho) = J(r_hat) only at "
+        "rho = r_hat: Eq. 33 is its unique minimiser.",
     ),
     FormalTheorem(
         "dlt_closed_form",
@@ -373,8 +373,8 @@ THEOREMS: tuple[FormalTheorem, ...] = (
         "pixel_function_whole_lines",
         "Bridge.v",
         "Eqs. 24-27",
-        "For every d, any function of the d pixels from a camera at c (a rational invariant "
-        "in particular) takes the same value on catalogs whose points are on the same whole "
+        "For every d, any function of the d pixels from a camera at c (in particular a "
+        "rational invariant) takes the same value on catalogs whose points are on the same whole "
         "lines of sight from c, where the pixels are defined: it is a whole-line invariant.",
     ),
     FormalTheorem(
