@@ -1,9 +1,14 @@
 r"""Formal proofs in Coq: compile the development and audit what it rests on.
 
 The Coq development in ``proofs/coq/`` (listed in its ``_CoqProject``)
-proves the paper's core theorems for every number of points d: the
-invariant of Eqs. 22-27, the count of Eq. 20 with Sec. IV.C in the fibre
-sense, the three viewpoints of Sec. III.C and the DLT of Eqs. 33-35.
+proves the paper's core theorems: the invariant of Eqs. 22-27 (one point);
+for every number of points d, the count of Eq. 20 with Sec. IV.C as
+functional independence (``Count.v``: the gradient of every differentiable
+invariant is in the span of the d clocking-angle gradients, which are
+independent) and the orbit-space identification in the fibre sense
+(``LineCount.v``); the three viewpoints of Sec. III.C for one point and for
+d points; the bridge from pixels to whole lines of sight; and the DLT of
+Eqs. 32-35.  :data:`THEOREMS` says of each whether it is for every d.
 :func:`run_formal` checks it the way a referee would:
 
 1. :func:`scan_development` refuses any source that says ``Admitted``,
