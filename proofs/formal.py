@@ -7,8 +7,9 @@ functional independence (``Count.v``: the gradient of every differentiable
 invariant is in the span of the d clocking-angle gradients, which are
 independent) and the orbit-space identification in the fibre sense
 (``LineCount.v``); the three viewpoints of Sec. III.C for one point and for
-d points; the bridge from pixels to whole lines of sight; and the DLT of
-Eqs. 32-35.  :data:`THEOREMS` says of each whether it is for every d.
+d points; the bridge from pixels to whole lines of sight; the orbit space
+for pixels of a camera of fixed attitude with every point in front; and the
+DLT of Eqs. 32-35.  :data:`THEOREMS` says of each whether it is for every d.
 :func:`run_formal` checks it the way a referee would:
 
 1. :func:`scan_development` refuses any source that says ``Admitted``,
@@ -397,6 +398,38 @@ THEOREMS: tuple[FormalTheorem, ...] = (
         "For every d, for a camera of known attitude on the line, a function of the d pixels "
         "takes equal values on catalogs whose bearings from r and r' are on the same lines of "
         "sight (equal measurements in particular), where the pixels are defined.",
+    ),
+    FormalTheorem(
+        "pixel_clocks_invariant",
+        "PixelCount.v",
+        "Eqs. 24, 27, Sec. IV.C",
+        "For every d, pixels of a camera of fixed attitude on the line, every point in front: "
+        "equal pixels are the same rays, so the d clocking angles take equal values on generic "
+        "catalogs with equal pixel measurements.",
+    ),
+    FormalTheorem(
+        "pixel_chain",
+        "PixelCount.v",
+        "Eq. 20, Sec. IV.C",
+        "For every d, two generic catalogs seen by that camera with the same clocking angles "
+        "are joined by two equal-pixel steps, every point in front of the camera at every "
+        "position used.",
+    ),
+    FormalTheorem(
+        "pixel_invariant_factors",
+        "PixelCount.v",
+        "Eq. 20, Sec. IV.C",
+        "For every d, every pixel invariant of generic catalogs seen by the camera is a "
+        "function of the d clocking angles.",
+    ),
+    FormalTheorem(
+        "pixel_range",
+        "PixelCount.v",
+        "Sec. IV.C",
+        "For every d, the range of the d clocking angles of catalogs seen by the camera: the "
+        "whole product of d circles when the optical axis is not orthogonal to the line, the "
+        "product of d open half-circles when it is (a camera looking across the line sees "
+        "one half-space).",
     ),
 )
 
@@ -796,7 +829,7 @@ _SECTION_INTRO = (
     '"For every d" is said of the statements about catalogs of d points (lists, induction) '
     'and only of them; "one point" marks those about a single point. Two notions of invariant '
     "appear. The fibre one (equal values on catalogs with equal measurements) is that of "
-    "`LineCount.v`, `Viewpoints.v` and `Bridge.v`. Functional independence (gradients at a "
+    "`LineCount.v`, `PixelCount.v`, `Viewpoints.v` and `Bridge.v`. Functional independence (gradients at a "
     "generic catalog) is that of `Count.v`, the paper's count n = d of Eq. 20. The "
     "certificates above check the paper's algebraic form: rational functions in the kernel "
     "of derivations."

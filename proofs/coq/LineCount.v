@@ -21,9 +21,11 @@
     Generic conditions: every point is off the line ([generic]); "in front"
     is the positive scale of each bearing ([same_ray]: the point is on the
     ray, not behind the camera).  The measurement is the bearing ray; the
-    count for pixel measurements of a camera of fixed attitude, where "in
-    front" also restricts the camera positions, is not formalised here
-    ([Invariant.invariant_from_pixel] ties one pixel to its ray). *)
+    same statements for pixel measurements of a camera of fixed attitude,
+    where "in front" also restricts the camera positions, are in
+    [PixelCount].  This file identifies the classes of equal measurements
+    (the orbit space); the count of independent invariants, the paper's
+    [n = d], is [Count.exactly_d_independent]. *)
 
 From Coq Require Import Reals Lra Psatz List.
 From ViewInv Require Import Common.
