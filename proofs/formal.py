@@ -355,7 +355,8 @@ THEOREMS: tuple[FormalTheorem, ...] = (
         "tan_clock_gradient",
         "Count.v",
         "Eq. 24",
-        "Where y_i != 0, the paper's invariant tan(theta_i) = -x_i/y_i has the gradient "
+        "For every d, at a catalog whose i-th point has y_i != 0, the paper's invariant "
+        "tan(theta_i) = -x_i/y_i has the gradient "
         "rho_i^2/y_i^2 times the i-th clocking-angle gradient.",
     ),
     FormalTheorem(

@@ -2,6 +2,7 @@
 and, when ``coqc`` is on PATH, the same check as ``viewinv verify --formal`` in CI."""
 
 import json
+import re
 import shutil
 from pathlib import Path
 
@@ -98,6 +99,40 @@ def test_the_committed_development_is_clean():
     files = project_files(COQ_DIR)
     assert files[0] == "Common.v"
     assert {t.file for t in THEOREMS} <= set(files)
+
+
+def _coq_statement(theorem: FormalTheorem) -> str:
+    source = (COQ_DIR / theorem.file).read_text(encoding="utf-8")
+    match = re.search(rf"(?:Theorem|Corollary|Lemma)\s+{theorem.name}\b(.*?)Proof\.", source, re.S)
+    assert match, f"{theorem.name} is not stated in {theorem.file}"
+    return match.group(1)
+
+
+def test_for_every_d_is_said_exactly_of_the_statements_about_catalogs():
+    # A statement about lists of points (catalogs, data, clocks) is for every d; one about a
+    # single point must not say so.
+    about_lists = re.compile(
+        r"\b(catalog|list|clocks|data|view_invariant|pixel_invariant|equal_pixels|visible)\b"
+        r"|\w+_d\b"
+    )
+    for theorem in THEOREMS:
+        lists = bool(about_lists.search(_coq_statement(theorem)))
+        assert bool(re.search(r"\bevery d\b", theorem.statement)) == lists, theorem.name
+
+
+def test_the_count_viewpoints_bridge_and_pixels_are_listed():
+    names = {t.name for t in THEOREMS}
+    assert {
+        "exactly_d_independent",
+        "invariant_gradient_in_span",
+        "clock_gradients_independent",
+        "viewpoints_noncolinear_d",
+        "viewpoints_noncolinear_lines_d",
+        "pixel_function_whole_lines",
+        "pixel_invariant_factors",
+    } <= names
+    assert len(names) == len(THEOREMS) == 35
+    assert {t.file for t in THEOREMS} == set(project_files(COQ_DIR)) - {"Common.v"}
 
 
 def test_project_file_errors_name_the_problem(tmp_path):
