@@ -48,6 +48,7 @@ __all__ = [
     "as_positive",
     "as_prior",
     "as_probability",
+    "as_ratio",
     "as_real",
     "as_seed",
     "as_vector_table",
@@ -70,6 +71,7 @@ __all__ = [
     "pair_problem",
     "prior_problem",
     "probability_problem",
+    "ratio_problem",
     "readonly",
     "real_problem",
     "refuse",
@@ -612,6 +614,27 @@ def as_probability(value, name: str) -> float:
     viewinv.errors.ViewinvError: max_false_match must be a probability in (0, 1], got 1.5
     """
     refuse(name, probability_problem(value))
+    return float(value)
+
+
+def ratio_problem(value) -> str | None:
+    """What is wrong with ``value`` as a likelihood ratio threshold, a finite number >= 1, or None.
+
+    Examples
+    --------
+    >>> ratio_problem(0.5)
+    'must be a finite number >= 1, got 0.5'
+    >>> ratio_problem(1e3) is None
+    True
+    """
+    if real_problem(value) is not None or not float(value) >= 1:
+        return f"must be a finite number >= 1, got {_shown(value)}"
+    return None
+
+
+def as_ratio(value, name: str) -> float:
+    """``value`` as a finite number >= 1, or a ViewinvError naming it."""
+    refuse(name, ratio_problem(value))
     return float(value)
 
 

@@ -71,7 +71,9 @@ Units: radians for angles and noise, the catalog's length unit for
 positions; world frame.
 """
 
+import functools
 import itertools
+import math
 import types
 from dataclasses import dataclass
 
@@ -86,6 +88,7 @@ from ._validate import (
     as_positive,
     as_prior,
     as_probability,
+    as_ratio,
     as_real,
     as_vector_table,
     as_weights,
@@ -95,14 +98,26 @@ from .index import TWO_PI, BruteForceIndex, CircularIndex, KVectorIndex
 from .invariant import ON_LINE_SIN, angle_difference, bearing2invariant, catalog2invariant
 from .line import Z_AXIS, Line
 from .position import dlt_position, refine_position
+from .verdict import (
+    DEFAULT_FIT_SIGNIFICANCE,
+    DEFAULT_MIN_LIKELIHOOD_RATIO,
+    FitTest,
+    alias_probability,
+    fit_test,
+    hypothesis_log_likelihood,
+)
 
 __all__ = [
     "DEFAULT_BEARING_SIGMA",
+    "DEFAULT_FIT_SIGNIFICANCE",
     "DEFAULT_MAX_FALSE_MATCH",
+    "DEFAULT_MIN_LIKELIHOOD_RATIO",
     "GATE_SIGMAS",
     "INDEX_KINDS",
     "MAX_WINDOW_CANDIDATES",
+    "VERDICTS",
     "Catalog",
+    "Hypothesis",
     "Identification",
     "identify_and_locate",
     "invariant_windows",
@@ -201,6 +216,39 @@ class Catalog:
         return TWO_PI if self.signed else np.pi
 
 
+VERDICTS = ("located", "ambiguous", "not located")
+"""The verdicts of :attr:`Identification.verdict`."""
+
+
+@dataclass(frozen=True, eq=False)
+class Hypothesis:
+    """One consistent set of matches and its fix: the claimed one, or its best alternative.
+
+    Attributes
+    ----------
+    position : float
+        Maximum-likelihood position along the line, length unit.
+    sigma : float
+        Its standard deviation, length unit.
+    observations : numpy.ndarray of intp, shape (K,)
+        Matched observations, ascending.
+    catalog_index : numpy.ndarray of intp, shape (K,)
+        The catalog row each of them sees.
+    catalog_ids : tuple, length K
+        The catalog id each of them sees.
+    log_likelihood : float
+        Log-likelihood of all the frame's bearings with the observer at
+        ``position`` (:func:`~viewinv.numeric.verdict.hypothesis_log_likelihood`).
+    """
+
+    position: float
+    sigma: float
+    observations: np.ndarray
+    catalog_index: np.ndarray
+    catalog_ids: tuple
+    log_likelihood: float
+
+
 @dataclass(frozen=True, eq=False)
 class Identification:
     """Result of :func:`identify_and_locate` for one frame.
@@ -234,12 +282,26 @@ class Identification:
     candidates : int
         Candidate pairs the range queries returned (before any gate).
     false_match_probability : float
-        Probability that a consistent set of this fix's size arises by chance
-        in this catalog at these gates (step 6 of the module docstring); for a
-        frame not located, that of the fix refused for it, or NaN when no
-        consistent set was found.
+        Probability that the fix is false (step 8 of the module docstring):
+        that a consistent set of its size arises by chance in this catalog at
+        these gates, or that its best alternative is the truth; for a frame not
+        located, that of the fix refused for it, or NaN when no consistent set
+        was found.
     reason : str
         Why the frame is not located (empty when it is).
+    verdict : str
+        One of :data:`VERDICTS`: ``"located"``; ``"ambiguous"`` when an
+        alternative set of matches fits nearly as well (``hypotheses`` holds
+        both); ``"not located"`` otherwise.
+    fit : FitTest or None
+        The goodness-of-fit test at the fix (step 6), also for a fix refused;
+        None when no fix was fitted.
+    hypotheses : tuple of Hypothesis
+        The fix's consistent set first and its best alternative second (when
+        one was found); empty when no fix was fitted.
+    likelihood_ratio : float
+        Likelihood of the fix over that of its best alternative (step 7);
+        inf when there is no alternative, NaN when no fix was fitted.
     """
 
     observations: np.ndarray
@@ -255,6 +317,10 @@ class Identification:
     candidates: int
     false_match_probability: float
     reason: str
+    verdict: str = "not located"
+    fit: FitTest | None = None
+    hypotheses: tuple = ()
+    likelihood_ratio: float = float("nan")
 
     @property
     def located(self) -> bool:
@@ -432,6 +498,8 @@ def identify_and_locate(
     min_matches: int = 2,
     signed: bool = True,
     max_false_match: float = DEFAULT_MAX_FALSE_MATCH,
+    fit_significance: float = DEFAULT_FIT_SIGNIFICANCE,
+    min_likelihood_ratio: float = DEFAULT_MIN_LIKELIHOOD_RATIO,
 ) -> Identification:
     """Match bearings to catalog points by their invariants and locate the observer.
 
@@ -468,6 +536,15 @@ def identify_and_locate(
         Largest false-match probability (step 6) of a fix that is claimed,
         in (0, 1]; default :data:`DEFAULT_MAX_FALSE_MATCH`.  A fix above it is
         reported not located, with its probability and the reason.
+    fit_significance : float
+        Significance of the goodness-of-fit test at the fix (step 6), in
+        (0, 1]; default :data:`~viewinv.numeric.verdict.DEFAULT_FIT_SIGNIFICANCE`.
+        A fix that fails it is reported not located, with the statistic.
+    min_likelihood_ratio : float
+        Smallest likelihood ratio of a claimed fix over its best alternative
+        (step 7), at least 1; default
+        :data:`~viewinv.numeric.verdict.DEFAULT_MIN_LIKELIHOOD_RATIO`.  Below
+        it the verdict is ``"ambiguous"``, with both hypotheses.
 
     Returns
     -------
@@ -492,6 +569,8 @@ def identify_and_locate(
     n_sigma = as_real(n_sigma, "n_sigma", positive=True)
     min_matches = as_integer(min_matches, "min_matches", minimum=1)
     max_false_match = as_probability(max_false_match, "max_false_match")
+    fit_significance = as_probability(fit_significance, "fit_significance")
+    min_likelihood_ratio = as_ratio(min_likelihood_ratio, "min_likelihood_ratio")
     prior = None if prior is None else as_prior(prior, "prior")
     ell = _as_bearings(bearings)
     m = ell.shape[0]
@@ -517,19 +596,29 @@ def identify_and_locate(
     if isinstance(settled, str):
         return _not_located(m, n_candidates, settled)
     estimate, match_obs, match_rows, ambiguous = settled
+    best = _hypothesis(ell, sig, catalog, obs, rows, estimate, match_obs, match_rows, prior)
+    fit = _goodness_of_fit(sig, catalog, match_obs, match_rows, estimate, fit_significance)
+    refused = functools.partial(_not_located, m, n_candidates, fit=fit)
+    if not fit.passed:
+        return refused(_misfit(fit, match_obs.size), hypotheses=(best,))
+    alternative = _alternative(ell, sig, catalog, obs, rows, s, s_sigma, estimate, n_sigma, prior)
+    hypotheses = (best,) if alternative is None else (best, alternative)
+    ratio = _likelihood_ratio(hypotheses)
     chance = _false_match_probability(
         ell, sig, catalog, windows, match_obs, match_rows, ambiguous, estimate, n_sigma, prior
     )
     if match_obs.size == 1:  # every other candidate pair is a single-match fix just as good
         chance = max(chance, 1.0 - 1.0 / obs.size)
+    alias = alias_probability(ratio)
+    chance = chance + alias - chance * alias  # either, written so that tiny ones keep their digits
+    refused = functools.partial(refused, chance=chance, hypotheses=hypotheses, ratio=ratio)
+    if not ratio >= min_likelihood_ratio:
+        return refused(_ambiguity(hypotheses, ratio, min_likelihood_ratio), verdict="ambiguous")
     if not chance <= max_false_match:
-        return _not_located(
-            m,
-            n_candidates,
+        return refused(
             f"the false-match probability of the fix from {match_obs.size} observations, "
             f"{chance:.2g}, exceeds max_false_match = {max_false_match:g}: a consistent set "
-            "of that size is too likely to arise by chance in this catalog at this noise",
-            chance,
+            "of that size is too likely to arise by chance in this catalog at this noise"
         )
     residuals = np.full(m, np.nan)
     residuals[match_obs] = _bearing_angles(ell[match_obs], catalog, match_rows, estimate.point)
@@ -550,6 +639,10 @@ def identify_and_locate(
         candidates=int(n_candidates),
         false_match_probability=float(chance),
         reason="",
+        verdict="located",
+        fit=fit,
+        hypotheses=hypotheses,
+        likelihood_ratio=ratio,
     )
 
 
@@ -604,6 +697,86 @@ def _settle(ell, sig, catalog, obs, rows, match_obs, match_rows, n_sigma, min_ma
     return degenerate if estimate is None else (estimate, match_obs, match_rows, ambiguous)
 
 
+def _goodness_of_fit(sig, catalog: Catalog, obs, rows, estimate, significance) -> FitTest:
+    """Step 6: the chi-square of the fix's residuals against bearing noise and catalog error."""
+    distance = _distances(catalog, rows, estimate.position)
+    sig_eq = np.hypot(sig[obs], catalog.point_sigma[rows] / distance)
+    return fit_test(estimate.residuals, sig_eq, significance)
+
+
+def _misfit(fit: FitTest, k: int) -> str:
+    """Why a fix that fails its goodness-of-fit test is not claimed."""
+    return (
+        f"the fix from {k} observations fails the goodness-of-fit test: {fit} < "
+        f"fit_significance = {fit.significance:g}; its residuals are too large for the stated "
+        "noise: a wrong line (origin or direction), a sigma too small, an attitude bias of the "
+        "bearings, or catalog points that have moved"
+    )
+
+
+def _log_likelihood(ell, sig, catalog: Catalog, obs, rows, t: float, prior) -> float:
+    """Step 7: log-likelihood of every bearing of the frame with the observer at ``t``."""
+    angle = _bearing_angles(ell[obs], catalog, rows, catalog.line.point_at(t))
+    spread = np.hypot(sig[obs], catalog.point_sigma[rows] / _distances(catalog, rows, t))
+    return hypothesis_log_likelihood(obs, angle, spread, ell.shape[0], catalog.signed, prior, t)
+
+
+def _hypothesis(ell, sig, catalog: Catalog, obs, rows, estimate, match_obs, match_rows, prior):
+    """A :class:`Hypothesis` of the fix ``estimate`` from its matches, over all candidate pairs."""
+    return Hypothesis(
+        position=float(estimate.position),
+        sigma=float(estimate.sigma),
+        observations=readonly(match_obs),
+        catalog_index=readonly(match_rows),
+        catalog_ids=tuple(catalog.ids[match_rows].tolist()),
+        log_likelihood=_log_likelihood(ell, sig, catalog, obs, rows, estimate.position, prior),
+    )
+
+
+def _alternative(ell, sig, catalog: Catalog, obs, rows, s, s_sigma, estimate, n_sigma, prior):
+    r"""Step 7: the best consistent set among the pairs that disagree with the fix, or None.
+
+    The candidate pairs whose single-point position is outside the gate of
+    the fix, :math:`|s_{ij} - \hat s| > n_\sigma \sqrt{\sigma_{s,ij}^2 +
+    \sigma_{\hat s}^2}`, go through steps 3-5 again (a single observation
+    may make one); the fix they settle on, if it is itself outside the fix's
+    gate, is the best alternative.
+    """
+    far = np.abs(s - estimate.position) > n_sigma * np.hypot(s_sigma, estimate.sigma)
+    a_obs, a_rows, a_s, a_sigma = obs[far], rows[far], s[far], s_sigma[far]
+    chosen = _consensus(a_obs, a_s, a_sigma, n_sigma)
+    if not chosen.size:
+        return None
+    score = np.abs(a_s[chosen] - np.median(a_s[chosen])) / a_sigma[chosen]
+    match_obs, match_rows = _one_to_one(a_obs[chosen], a_rows[chosen], score)
+    settled = _settle(ell, sig, catalog, a_obs, a_rows, match_obs, match_rows, n_sigma, 1)
+    if isinstance(settled, str):
+        return None
+    other, match_obs, match_rows, _ = settled
+    if abs(other.position - estimate.position) <= n_sigma * math.hypot(other.sigma, estimate.sigma):
+        return None  # the same position: no alternative to the fix's claim
+    return _hypothesis(ell, sig, catalog, obs, rows, other, match_obs, match_rows, prior)
+
+
+def _likelihood_ratio(hypotheses: tuple) -> float:
+    """Likelihood of the first hypothesis over the second's; inf without a second."""
+    if len(hypotheses) < 2:
+        return math.inf
+    with np.errstate(over="ignore"):
+        return float(np.exp(hypotheses[0].log_likelihood - hypotheses[1].log_likelihood))
+
+
+def _ambiguity(hypotheses: tuple, ratio: float, min_ratio: float) -> str:
+    """Why an ambiguous fix is not claimed: both positions, their matches and the ratio."""
+    best, other = hypotheses
+    return (
+        f"ambiguous: the fix at {best.position:.6g} +/- {best.sigma:.3g} from "
+        f"{best.observations.size} observations and an alternative at {other.position:.6g} +/- "
+        f"{other.sigma:.3g} from {other.observations.size} (other catalog points) fit nearly "
+        f"as well: likelihood ratio {ratio:.3g} < min_likelihood_ratio = {min_ratio:g}"
+    )
+
+
 def _drop_worst_deleted(ell, sig, catalog: Catalog, obs, rows, n_sigma: float):
     r"""Drop the match least consistent with the fix of the others, if it fails their gate.
 
@@ -631,7 +804,17 @@ def _drop_worst_deleted(ell, sig, catalog: Catalog, obs, rows, n_sigma: float):
     return obs[keep], rows[keep]
 
 
-def _not_located(m: int, n_candidates: int, reason: str, chance=np.nan) -> Identification:
+def _not_located(
+    m: int,
+    n_candidates: int,
+    reason: str,
+    chance=np.nan,
+    *,
+    verdict: str = "not located",
+    fit: FitTest | None = None,
+    hypotheses: tuple = (),
+    ratio: float = np.nan,
+) -> Identification:
     nan3 = np.full(3, np.nan)
     empty = np.zeros(0, dtype=np.intp)
     return Identification(
@@ -648,6 +831,10 @@ def _not_located(m: int, n_candidates: int, reason: str, chance=np.nan) -> Ident
         candidates=int(n_candidates),
         false_match_probability=float(chance),
         reason=reason,
+        verdict=verdict,
+        fit=fit,
+        hypotheses=hypotheses,
+        likelihood_ratio=float(ratio),
     )
 
 

@@ -468,11 +468,14 @@ def test_a_chance_fix_among_spurious_detections_is_refused():
     """Only spurious bearings in a dense catalog at coarse noise: some pair of them agrees by
     chance, and its false-match probability says that it would."""
     scene = simulate(13, n_catalog=5000, n_seen=0, n_spurious=40, sigma=3e-3)
-    claimed = identify_and_locate(scene.bearings, scene.catalog, sigma=3e-3, max_false_match=1.0)
-    assert claimed.located  # a consistent set exists ...
-    assert claimed.false_match_probability > 0.1  # ... and far too likely to be a chance one
+    no_fit_test = {"fit_significance": 1e-300}
+    refused = identify_and_locate(scene.bearings, scene.catalog, sigma=3e-3, **no_fit_test)
+    assert refused.hypotheses  # a consistent set exists ...
+    assert refused.false_match_probability > 0.1  # ... and far too likely to be a chance one
+    assert not refused.located and refused.verdict == "ambiguous"  # another one fits better
+    # its residuals give it away as well
     refused = identify_and_locate(scene.bearings, scene.catalog, sigma=3e-3)
-    assert not refused.located and "exceeds max_false_match = 0.001" in refused.reason
+    assert not refused.located and "fails the goodness-of-fit test" in refused.reason
 
 
 def test_a_single_bearing_says_why_it_is_not_a_fix():
