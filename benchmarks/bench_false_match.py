@@ -146,6 +146,144 @@ def honest_frame(n_true: int, rng):
     return b, points, position, {"line": line, "signed": signed, "sigma": sigma}
 
 
+TRAP_KINDS = (
+    "line offset",
+    "line tilt",
+    "periodic",
+    "periodic, end in view",
+    "attitude bias",
+    "moved points",
+    "sigma understated 3x",
+)
+"""The trap frames of issue 18: scenes that mislead the identification, one generator each."""
+
+
+def _rotation(axis: np.ndarray, angle: float) -> np.ndarray:
+    """Rotation matrix of ``angle`` radians about the unit ``axis`` (Rodrigues)."""
+    k = np.array([[0.0, -axis[2], axis[1]], [axis[2], 0.0, -axis[0]], [-axis[1], axis[0], 0.0]])
+    return np.eye(3) + np.sin(angle) * k + (1.0 - np.cos(angle)) * (k @ k)
+
+
+def _periodic_catalog(line: Line, rng, end_in_view: bool):
+    """Rows of equally spaced points parallel to the line (runway edge lights) and the observer.
+
+    Returns ``(points, position, far)``: the observer sees the points between
+    ``near`` and ``far`` ahead; with ``end_in_view`` the last row point is in view.
+    """
+    spacing = rng.uniform(10.0, 100.0)
+    n_rows = int(rng.integers(1, 5))
+    z = np.arange(-1000.0, 1000.0 + 0.5 * spacing, spacing)
+    rows = []
+    for _ in range(n_rows):
+        rho, phi = rng.uniform(3.0, 60.0), rng.uniform(0.0, 2.0 * np.pi)
+        rows.append(
+            np.stack(
+                [np.full_like(z, rho * np.cos(phi)), np.full_like(z, rho * np.sin(phi)), z], -1
+            )
+        )
+    n_beacons = int(rng.choice([0, 0, 0, 1, 2, 3]))  # sometimes a few off-row points
+    beacons = np.stack(
+        [*(rng.uniform(-60.0, 60.0, (2, n_beacons))), rng.uniform(-1000.0, 1000.0, n_beacons)], -1
+    )
+    local = np.concatenate([*rows, beacons])
+    near, far = rng.uniform(5.0, 30.0), rng.uniform(200.0, 800.0)
+    position = (
+        1000.0 - rng.uniform(near, far) if end_in_view else rng.uniform(-1000.0, 1000.0 - far)
+    )
+    return line.from_line_frame(local), float(position), near, far
+
+
+def trap_frame(kind: str, rng):
+    """One trap frame of ``kind`` (:data:`TRAP_KINDS`): ``(bearings, points, position, kwargs)``.
+
+    The base is an honest frame (:func:`honest_frame`'s catalogs, 6 to 20 true
+    detections, noise 1e-7..1e-3 rad, 0..k spurious), then the trap: the line
+    given offset (or tilted) by 3-30 bearing sigmas at the catalog's typical
+    distance; a periodic catalog (rows of equally spaced points parallel to the
+    line, the comb of the runway; every point in view detected, at most 40)
+    with or without its end in view; the bearings rotated by an attitude
+    bias of 5-30 sigma about a random axis; one or two of the points seen
+    moved in the catalog by 3-30 sigma at their distance; or the noise three
+    times the sigma stated.
+    """
+    line = _line(rng)
+    sigma = 10.0 ** rng.uniform(-7.0, -3.0)
+    k = int(rng.integers(6, 21))
+    n_spurious = int(rng.integers(0, k + 1))
+    if kind.startswith("periodic"):
+        points, position, near, far = _periodic_catalog(line, rng, kind.endswith("in view"))
+        ahead = line.position_of(points) - position
+        visible = np.flatnonzero((ahead >= near) & (ahead <= far))
+        visible = rng.permutation(visible)[:40]
+        true = points[visible] - line.point_at(position)
+        real = perturb_bearings(true, sigma, rng)
+        b = np.concatenate([real.reshape(-1, 3), random_unit_vectors(n_spurious, rng)])
+        return b[rng.permutation(len(b))], points, position, {"line": line, "sigma": sigma}
+    n = int(np.exp(rng.uniform(np.log(100.0), np.log(5000.0))))
+    points = line.from_line_frame(_catalog(n, "cylinder", line, rng))
+    position = float(rng.uniform(-1000.0, 1000.0))
+    noise = 3.0 * sigma if kind == "sigma understated 3x" else sigma
+    seen = rng.choice(n, k, replace=False)
+    true = points[seen] - line.point_at(position)
+    real = perturb_bearings(true, noise, rng)
+    if kind == "attitude bias":
+        angle = rng.uniform(5.0, 30.0) * sigma
+        real = real @ _rotation(random_unit_vectors(1, rng)[0], angle).T
+    b = np.concatenate([real, random_unit_vectors(n_spurious, rng)])
+    catalog = points.copy()
+    if kind == "moved points":
+        moved = seen[: int(rng.integers(1, 3))]
+        distance = np.linalg.norm(true[: moved.size], axis=1)
+        step = rng.uniform(3.0, 30.0, moved.size) * sigma * distance
+        catalog[moved] += step[:, np.newaxis] * random_unit_vectors(moved.size, rng)
+    given = line
+    scale = float(np.median(np.linalg.norm(true, axis=1)))
+    if kind == "line offset":
+        offset = rng.uniform(3.0, 30.0) * sigma * scale
+        sideways = np.cross(line.direction, random_unit_vectors(1, rng)[0])
+        given = Line(line.origin + offset * sideways / np.linalg.norm(sideways), line.direction)
+    elif kind == "line tilt":
+        angle = rng.uniform(3.0, 30.0) * sigma
+        axis = np.cross(line.direction, random_unit_vectors(1, rng)[0])
+        tilted = _rotation(axis / np.linalg.norm(axis), angle) @ line.direction
+        given = Line(line.origin, tilted)  # about the origin: wrong at the observer too
+    truth = given.position_of(line.point_at(position))
+    return b[rng.permutation(len(b))], catalog, float(truth), {"line": given, "sigma": sigma}
+
+
+def trap_table(count: int, seed: int) -> None:
+    rng = np.random.default_rng(seed)
+    per = max(1, count // len(TRAP_KINDS))
+    print(
+        f"\nTrap frames: {per:,} of each kind (6-20 true detections, noise 1e-7..1e-3 rad, "
+        "0..k spurious), default thresholds; a confident false fix is one located more than "
+        "6 reported sigmas from the truth.\n"
+    )
+    print("| trap | frames | located within 6 sigma | not located | confident false fixes |")
+    print("|:---|---:|---:|---:|---:|")
+    total = false = 0
+    for kind in TRAP_KINDS:
+        ok = missed = wrong = 0
+        for _ in range(per):
+            bearings, points, position, kwargs = trap_frame(kind, rng)
+            r = identify_and_locate(bearings, points, **kwargs)
+            if not r.located:
+                missed += 1
+            elif _wrong(r, position):
+                wrong += 1
+            else:
+                ok += 1
+        total, false = total + per, false + wrong
+        print(
+            f"| {kind} | {per:,} | {ok / per:.2%} | {missed / per:.2%} | {wrong} ({wrong / per:.2%}) |"
+        )
+        sys.stdout.flush()
+    print(
+        f"\nConfident false fixes over all {total:,} trap frames: {false} = {false / total:.2%} "
+        "(target <= 0.2%)."
+    )
+
+
 def _wrong(result, position: float) -> bool:
     return bool(abs(result.position - position) > OFF_SIGMAS * result.sigma)
 

@@ -155,6 +155,31 @@ BACKGROUND_SMOOTHING = 16.0
 A locally uniform density of lookalike positions is measured on sixteen
 times as many entries; the larger of the two estimates is used."""
 
+FEW_MATCHES = 3
+r"""A fix from at most this many matches has little power to reveal a systematic error.
+
+With :math:`K \le 3` bearings the residuals have at most 5 degrees of
+freedom and a bias (a wrong line, an attitude bias) is mostly absorbed into
+the fitted position, so such a fix is claimed only when its goodness of fit
+passes at :data:`FEW_MATCH_SIGNIFICANCE` (or ``fit_significance`` if larger)
+and no other detection nearly agrees with it (:data:`NEAR_MISS_GATES`):
+true detections a bias has pushed just outside the gates are what such a
+trap leaves behind.
+"""
+
+FEW_MATCH_SIGNIFICANCE = 0.05
+"""Significance of the goodness-of-fit test for a fix from at most :data:`FEW_MATCHES` matches."""
+
+NEAR_MISS_SIGNIFICANCE = 0.01
+"""Significance of the goodness-of-fit test of a fix that other detections nearly agree with.
+
+A detection just outside the gates of a fix whose residuals are already
+large is what a systematic error leaves; by chance (a lookalike, a
+spurious detection) it is rare, so the level is raised only then."""
+
+NEAR_MISS_GATES = 10.0
+"""An unmatched detection whose single-point position is within this many gates of the fix nearly agrees."""
+
 _MIN_SIN_BETA = 4.0 * ON_LINE_SIN
 r"""Bearings within this sine of the line get no invariant window (Eq. 35 needs :math:`\sin\beta > 0`)."""
 
@@ -597,10 +622,19 @@ def identify_and_locate(
         return _not_located(m, n_candidates, settled)
     estimate, match_obs, match_rows, ambiguous = settled
     best = _hypothesis(ell, sig, catalog, obs, rows, estimate, match_obs, match_rows, prior)
-    fit = _goodness_of_fit(sig, catalog, match_obs, match_rows, estimate, fit_significance)
+    few = match_obs.size <= FEW_MATCHES
+    near = _near_misses(obs, s, s_sigma, estimate, n_sigma, match_obs, ambiguous)
+    level = max(
+        fit_significance,
+        FEW_MATCH_SIGNIFICANCE if few else 0.0,
+        NEAR_MISS_SIGNIFICANCE if near else 0.0,
+    )
+    fit = _goodness_of_fit(sig, catalog, match_obs, match_rows, estimate, level)
     refused = functools.partial(_not_located, m, n_candidates, fit=fit)
     if not fit.passed:
-        return refused(_misfit(fit, match_obs.size), hypotheses=(best,))
+        return refused(_misfit(fit, match_obs.size, near), hypotheses=(best,))
+    if few and near:
+        return refused(_few_with_near_misses(match_obs.size, near), hypotheses=(best,))
     alternative = _alternative(ell, sig, catalog, obs, rows, s, s_sigma, estimate, n_sigma, prior)
     hypotheses = (best,) if alternative is None else (best, alternative)
     ratio = _likelihood_ratio(hypotheses)
@@ -704,13 +738,41 @@ def _goodness_of_fit(sig, catalog: Catalog, obs, rows, estimate, significance) -
     return fit_test(estimate.residuals, sig_eq, significance)
 
 
-def _misfit(fit: FitTest, k: int) -> str:
+def _misfit(fit: FitTest, k: int, near: int) -> str:
     """Why a fix that fails its goodness-of-fit test is not claimed."""
+    level = f"fit_significance = {fit.significance:g}"
+    if near:
+        level = f"{fit.significance:g} ({near} other detections nearly agree)"
+    elif k <= FEW_MATCHES:
+        level = f"{fit.significance:g} (from at most {FEW_MATCHES} matches)"
     return (
         f"the fix from {k} observations fails the goodness-of-fit test: {fit} < "
-        f"fit_significance = {fit.significance:g}; its residuals are too large for the stated "
+        f"{level}; its residuals are too large for the stated "
         "noise: a wrong line (origin or direction), a sigma too small, an attitude bias of the "
         "bearings, or catalog points that have moved"
+    )
+
+
+def _near_misses(obs, s, s_sigma, estimate, n_sigma: float, match_obs, ambiguous) -> int:
+    """Observations neither matched nor ambiguous with a pair just outside the fix's gate.
+
+    A pair is a near miss when its single-point position is within
+    :data:`NEAR_MISS_GATES` gates of the fix but outside one.
+    """
+    off = np.abs(s - estimate.position) / (n_sigma * np.hypot(s_sigma, estimate.sigma))
+    near = np.unique(obs[(off > 1.0) & (off <= NEAR_MISS_GATES)])
+    taken = np.union1d(match_obs, np.fromiter(ambiguous, dtype=np.intp, count=len(ambiguous)))
+    return int(np.setdiff1d(near, taken).size)
+
+
+def _few_with_near_misses(k: int, near: int) -> str:
+    """Why a fix from few matches with near misses around it is not claimed."""
+    return (
+        f"the fix from {k} observation{'' if k == 1 else 's'} has {near} other "
+        f"detection{'' if near == 1 else 's'} that nearly agree{'s' if near == 1 else ''} with "
+        f"it (within {NEAR_MISS_GATES:g} gates): with at most {FEW_MATCHES} matches a "
+        "systematic error (a wrong line, an attitude bias, a sigma too small, moved catalog "
+        "points) is absorbed into the position and cannot be told from it"
     )
 
 

@@ -18,6 +18,7 @@ from viewinv.numeric._validate import (
     integer_problem,
     prior_problem,
     probability_problem,
+    ratio_problem,
     real_problem,
     seed_problem,
 )
@@ -29,6 +30,7 @@ __all__ = [
     "finite_float",
     "floats",
     "integer",
+    "likelihood_ratio",
     "max_points",
     "positive_float",
     "positive_int",
@@ -144,6 +146,19 @@ def probability(text: str) -> float:
     argparse.ArgumentTypeError: must be a probability in (0, 1], got '2'
     """
     return _typed(text, float, "a probability in (0, 1]", probability_problem)
+
+
+def likelihood_ratio(text: str) -> float:
+    """A likelihood-ratio threshold: a finite number >= 1.
+
+    Examples
+    --------
+    >>> likelihood_ratio("0.5")
+    Traceback (most recent call last):
+    ...
+    argparse.ArgumentTypeError: must be a finite number >= 1, got '0.5'
+    """
+    return _typed(text, float, "a finite number >= 1", ratio_problem)
 
 
 def floats(count: int) -> Callable[[str], tuple[float, ...]]:
