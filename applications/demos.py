@@ -8,15 +8,18 @@ simulates the scene (:mod:`viewinv.applications.scenes`), identifies its
 bearings and locates the observer
 (:func:`~viewinv.numeric.identify.identify_and_locate`), and returns a
 :class:`DemoRun` with the truth, the estimate, its sigma and the Cramer-Rao
-bound; :func:`format_table` prints it.  Adding a demo is its scene, one
+bound; :func:`format_table` prints it, with the verdict of every fix
+(located or not, the false-match probability, the goodness of fit and the
+best alternative), and :func:`run_to_json` gives the same as a dict.  Adding a demo is its scene, one
 entry in :data:`DEMO_ENTRIES` and its test.
 
 * train (Sec. VI.A): beacons on poles beside a straight track.
 * runway (Sec. VI.B): the runway's edge lights, which share two clocking
   angles, alone and with a few off-plane beacons.  With the lights alone the
   fix is *aliased*: moving one light spacing along the runway maps every
-  light onto its neighbour, so the identification may lock onto a wrong but
-  self-consistent position.
+  light onto its neighbour, so a wrong position fits as well as the right
+  one; the identification finds that alternative and reports the frame
+  *ambiguous* (not located) unless the runway's end breaks the symmetry.
 * interstellar (Sec. VI.C): a probe 1000 au out of the solar system seeing
   the real Hipparcos stars, catalogued in 3-D from their parallaxes.
 
@@ -24,6 +27,7 @@ Units: metres for the train and the runway; parsecs in the catalog and
 astronomical units in the report for the interstellar probe.
 """
 
+import dataclasses
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
@@ -65,6 +69,7 @@ __all__ = [
     "run_demo",
     "run_interstellar",
     "run_runway",
+    "run_to_json",
     "run_train",
 ]
 
@@ -191,12 +196,21 @@ def run_runway(seed: int = 0) -> DemoRun:
         f"+/- {with_beacons.result.sigma:.3f} m (truth {3000.0 - scene.position:.2f} m)"
     ]
     err = lights_only.error
-    if lights_only.result.located and abs(err) > 5 * lights_only.result.sigma:
+    r = lights_only.result
+    if r.located and abs(err) > 5 * r.sigma:
         notes.append(
             f"edge lights only: WRONG by {err:+.2f} m = {err / 60.0:+.2f} light spacings; "
             "shifting one spacing maps every light onto its neighbour (one clocking angle per row)"
         )
-    elif not lights_only.result.located:
+    elif r.verdict == "ambiguous":
+        fix, other = r.hypotheses
+        shift = (other.position - fix.position) / 60.0
+        notes.append(
+            f"edge lights only: ambiguous, not located: positions {shift:+.2f} light spacings "
+            f"apart fit alike (likelihood ratio {r.likelihood_ratio:.3g}); shifting one spacing "
+            "maps every light onto its neighbour (one clocking angle per row)"
+        )
+    elif not r.located:
         notes.append("edge lights only: not located")
     return DemoRun(
         "runway",
@@ -463,5 +477,86 @@ def format_table(run: DemoRun) -> str:
             f"{fix.label:<24}{s.bearings:>9}{s.real:>6}{s.matched:>9}{s.correct:>9}"
             f"{s.ambiguous:>11}{s.unmatched:>11}{f'{s.spurious_rejected}/{s.spurious}':>19}"
         )
+    lines.append("")
+    lines.append("verdict")
+    for fix in run.fixes:
+        lines += _verdict_lines(fix, u, k)
     lines += ["", *run.notes] if run.notes else []
     return "\n".join(lines)
+
+
+def _verdict_lines(fix: Fix, unit: str, scale: float) -> list[str]:
+    """The identification's own verdict on a fix: claimed or not, and why, with its statistics."""
+    r = fix.result
+    head = f"{fix.label:<24}{r.verdict}"
+    if r.located:
+        head += f", false-match probability {r.false_match_probability:.2g}"
+    lines = [head]
+    if r.fit is not None:
+        lines.append(f"{'':<24}fit {r.fit} ({'passed' if r.fit.passed else 'failed'})")
+    if len(r.hypotheses) > 1:
+        fix_h, other = r.hypotheses
+        lines.append(
+            f"{'':<24}best alternative {scale * other.position:.3f} {unit} "
+            f"({other.observations.size} matched) against {scale * fix_h.position:.3f} {unit} "
+            f"({fix_h.observations.size} matched): likelihood ratio {r.likelihood_ratio:.3g}"
+        )
+    elif r.likelihood_ratio == np.inf:
+        lines.append(f"{'':<24}no alternative set of matches")
+    if not r.located and r.verdict != "ambiguous":  # an ambiguity is the line above
+        lines.append(f"{'':<24}{r.reason}")
+    return lines
+
+
+def _finite(x: float):
+    return float(x) if np.isfinite(x) else None
+
+
+def run_to_json(run: DemoRun) -> dict:
+    """The demo's report as a JSON-ready dict (NaN and inf become None), positions in its unit."""
+    k = run.scale
+    fixes = []
+    for fix in run.fixes:
+        r, fit = fix.result, fix.result.fit
+        fixes.append(
+            {
+                "label": fix.label,
+                "verdict": r.verdict,
+                "located": r.located,
+                "reason": r.reason,
+                "truth": k * fix.scene.position,
+                "position": _finite(k * r.position),
+                "sigma": _finite(k * r.sigma),
+                "crb": _finite(k * fix.crb),
+                "error": _finite(k * fix.error),
+                "false_match_probability": _finite(r.false_match_probability),
+                "fit": None
+                if fit is None
+                else {
+                    "chi_square": fit.chi_square,
+                    "dof": fit.dof,
+                    "p_value": fit.p_value,
+                    "significance": fit.significance,
+                    "passed": fit.passed,
+                },
+                "likelihood_ratio": _finite(r.likelihood_ratio),
+                "hypotheses": [
+                    {
+                        "position": k * h.position,
+                        "sigma": k * h.sigma,
+                        "matched": int(h.observations.size),
+                        "ids": [str(i) for i in h.catalog_ids],
+                    }
+                    for h in r.hypotheses
+                ],
+                "score": dataclasses.asdict(fix.score),
+            }
+        )
+    return {
+        "name": run.name,
+        "seed": run.seed if isinstance(run.seed, int) else None,
+        "description": run.description,
+        "unit": run.unit,
+        "fixes": fixes,
+        "notes": list(run.notes),
+    }

@@ -1,5 +1,6 @@
 """``viewinv demo``: the three applications from the command line, and their bad input."""
 
+import json
 import subprocess
 import sys
 
@@ -78,11 +79,37 @@ def test_runway_beacons_fix_it_and_lights_alone_are_aliased(seed):
         assert abs(shifts - round(shifts)) * LIGHT_SPACING < 1.0
 
 
-def test_seed_0_runway_lights_alone_lock_onto_a_wrong_alias(capsys):
+def test_seed_0_runway_lights_alone_are_ambiguous_not_a_wrong_alias(capsys):
+    """Issue 18: the lights alone locked onto a wrong tooth of the comb (420 m off, P 4e-59);
+    now the best alternative, whole light spacings away, fits as well and nothing is claimed."""
     run = run_runway(0)
-    lights_only = run.fixes[1]
-    assert lights_only.score.correct == 0 and abs(lights_only.error) > 59.0
-    assert any("WRONG" in note for note in run.notes)
+    lights_only = run.fixes[1].result
+    assert not lights_only.located and lights_only.verdict == "ambiguous"
+    fix, other = lights_only.hypotheses
+    shift = (other.position - fix.position) / LIGHT_SPACING
+    assert round(shift) != 0 and abs(shift - round(shift)) * LIGHT_SPACING < 1.0
+    assert lights_only.likelihood_ratio < 1e3 and lights_only.fit.passed
+    assert not any("WRONG" in note for note in run.notes)
+    assert any("edge lights only: ambiguous, not located" in note for note in run.notes)
+
+
+@pytest.mark.parametrize("name", ["train", "runway"])
+def test_demo_prints_the_verdict_of_every_fix_and_json_carries_it(capsys, name):
+    status, out, _ = _run(capsys, name)
+    assert status == 0
+    run = {"train": run_train, "runway": run_runway}[name](0)
+    verdicts = out.split("\nverdict\n")[1]
+    for fix in run.fixes:
+        assert f"{fix.label:<24}{fix.result.verdict}" in verdicts
+    assert verdicts.count("fit chi-square") == len(run.fixes)
+    status, out, _ = _run(capsys, name, "--json")
+    document = json.loads(out)
+    assert status == 0 and [f["verdict"] for f in document["fixes"]] == [
+        fix.result.verdict for fix in run.fixes
+    ]
+    for f, fix in zip(document["fixes"], run.fixes, strict=True):
+        assert f["fit"]["dof"] == fix.result.fit.dof and f["fit"]["passed"] is True
+        assert len(f["hypotheses"]) == len(fix.result.hypotheses)
 
 
 @pytest.mark.catalogue
