@@ -1,0 +1,210 @@
+"""Issue 18: a fix is claimed only when the data fit it and nothing else fits nearly as well."""
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from viewinv.applications.demos import run_train
+from viewinv.applications.scenes import perturb_bearings, runway_scene, train_scene
+from viewinv.cli import main
+from viewinv.errors import ViewinvError
+from viewinv.numeric import (
+    DEFAULT_FIT_SIGNIFICANCE,
+    FitTest,
+    Line,
+    chi_square_survival,
+    fit_test,
+    identify_and_locate,
+    position_crb,
+    prepare_catalog,
+)
+from viewinv.numeric.verdict import alias_probability, hypothesis_log_likelihood
+
+EXAMPLES = Path(__file__).resolve().parents[1] / "examples" / "train"
+LIGHT_SPACING = 60.0  # m, runway_scene's default
+
+
+def run_cli(capsys, *argv):
+    try:
+        code = main(["locate", *argv])
+    except SystemExit as exc:
+        code = exc.code
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+# --------------------------------------------------------------------------- the statistics
+
+
+@pytest.mark.parametrize("dof", [1, 2, 3, 4, 7, 20, 61])
+def test_chi_square_survival_matches_a_monte_carlo_of_its_definition(dof):
+    rng = np.random.default_rng(dof)
+    samples = np.sum(rng.standard_normal((200_000, dof)) ** 2, axis=1)
+    for x in np.quantile(samples, [0.5, 0.9, 0.99]):
+        measured = float(np.mean(samples >= x))
+        assert chi_square_survival(float(x), dof) == pytest.approx(measured, abs=3e-3)
+
+
+def test_chi_square_survival_of_even_dof_is_a_finite_poisson_sum():
+    x = 7.3
+    assert chi_square_survival(x, 4) == pytest.approx(math.exp(-x / 2) * (1 + x / 2), rel=1e-14)
+    assert chi_square_survival(0.0, 5) == 1.0 and chi_square_survival(1e4, 3) == 0.0
+
+
+def test_fit_test_counts_two_components_a_bearing_less_the_position():
+    residuals = np.array([[3e-4, 0.0], [0.0, 4e-4], [0.0, 0.0]])
+    test = fit_test(residuals, np.full(3, 1e-4), 0.01)
+    assert (test.chi_square, test.dof) == (pytest.approx(25.0), 5)
+    assert test.p_value == pytest.approx(chi_square_survival(25.0, 5)) and not test.passed
+    assert isinstance(test, FitTest) and "chi-square 25 on 5 dof" in str(test)
+
+
+def test_likelihood_prefers_explained_bearings_and_the_alias_probability_follows():
+    obs = np.array([0, 1])
+    explained = hypothesis_log_likelihood(obs, np.array([0.0, 0.0]), np.full(2, 1e-4), 2, True)
+    one_off = hypothesis_log_likelihood(obs, np.array([0.0, 1.0]), np.full(2, 1e-4), 2, True)
+    assert explained - one_off == pytest.approx(math.log(4 * math.pi / (2 * math.pi * 1e-8)))
+    assert alias_probability(1.0) == 0.5 and alias_probability(math.inf) == 0.0
+
+
+# --------------------------------------------------------------------------- the issue's two cases
+
+
+def test_the_train_with_the_line_forgotten_is_not_located(capsys):
+    """Issue 18, case 1: the default z axis for the train's files gave 5 wrong ids at P 2.6e-13."""
+    args = ["--catalog", str(EXAMPLES / "catalog.csv")]
+    args += ["--observations", str(EXAMPLES / "observations.csv"), "--sigma", "2e-4"]
+    code, out, err = run_cli(capsys, *args)
+    assert code == 1 and out.startswith("no position: the fix from 5 observations fails the ")
+    assert "goodness-of-fit test: chi-square" in err and "a wrong line" in err
+    assert "fit: chi-square" in out and "(failed at 0.0001)" in out
+    code, out, _ = run_cli(capsys, *args, "--line-origin", "0,0,1.5", "--line-direction", "1,0,0")
+    assert code == 0 and out.startswith("position 250.022 +/- 0.117 catalog units along the line")
+
+
+def _write_runway(tmp_path, scene, digits):
+    """The runway scene as CSV files, at full precision (``None``) or rounded to ``digits``."""
+    shown = repr if digits is None else (lambda v: f"{v:.{digits}f}")
+    cat = tmp_path / f"runway-{digits}.csv"
+    rows = zip(scene.labels, scene.catalog.tolist(), strict=True)
+    cat.write_text("id,x,y,z\n" + "".join(f"{i},{','.join(map(shown, p))}\n" for i, p in rows))
+    obs = tmp_path / f"runway-obs-{digits}.csv"
+    obs.write_text(
+        "bx,by,bz\n" + "".join(f"{','.join(map(shown, b))}\n" for b in scene.bearings.tolist())
+    )
+    return str(cat), str(obs)
+
+
+@pytest.mark.parametrize("digits", [None, 6])
+def test_runway_edge_lights_alone_never_land_on_a_wrong_tooth_whatever_the_rounding(
+    tmp_path, capsys, digits
+):
+    """Issue 18, case 2: a micrometre of rounding decided between the right and a wrong tooth."""
+    scene = runway_scene(seed=0, n_beacons=0)
+    cat, obs = _write_runway(tmp_path, scene, digits)
+    args = ["--catalog", cat, "--observations", obs, "--sigma", repr(scene.sigma), "--json"]
+    args += ["--line-origin", "0,0,4", "--line-direction", "1,0,0", "--unit", "m"]
+    code, out, err = run_cli(capsys, *args)
+    import json
+
+    document = json.loads(out)
+    assert code == 1 and document["verdict"] == "ambiguous" and document["position"] is None
+    positions = [h["position"] for h in document["hypotheses"]]
+    shifts = np.diff(positions) / LIGHT_SPACING
+    assert abs(shifts[0]) >= 0.99 and abs(shifts[0] - round(shifts[0])) < 1.0 / LIGHT_SPACING
+    assert document["likelihood_ratio"] < 1e3 and document["unit"] == "m"
+    assert "ambiguous: the fix at" in err and "--min-likelihood-ratio = 1000" in err
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_runway_edge_lights_are_located_right_or_not_at_all(seed):
+    scene = runway_scene(seed=seed, n_beacons=0)
+    catalog = prepare_catalog(scene.catalog, scene.line)
+    result = identify_and_locate(scene.bearings, catalog, sigma=scene.sigma)
+    if result.located:
+        assert abs(result.position - scene.position) <= 6 * result.sigma
+    else:
+        assert result.verdict == "ambiguous"
+
+
+# --------------------------------------------------------------------------- traps
+
+
+def _train_frame(seed, *, noise_factor=1.0, bias=0.0):
+    scene = train_scene(seed=seed, n_spurious=0)
+    truth = scene.truth
+    true = scene.catalog[truth] - scene.observer
+    rng = np.random.default_rng(seed)
+    bearings = perturb_bearings(true, noise_factor * scene.sigma, rng)
+    if bias:
+        axis = np.array([0.0, 0.0, 1.0])
+        k = np.array([[0.0, -axis[2], axis[1]], [axis[2], 0.0, -axis[0]], [-axis[1], axis[0], 0]])
+        rotation = np.eye(3) + np.sin(bias) * k + (1 - np.cos(bias)) * (k @ k)
+        bearings = bearings @ rotation.T
+    return scene, bearings
+
+
+@pytest.mark.parametrize("trap", [{"noise_factor": 3.0}, {"bias": 20 * 2e-4}])
+def test_an_understated_sigma_or_an_attitude_bias_is_not_claimed(trap):
+    refused = 0
+    for seed in range(8):
+        scene, bearings = _train_frame(seed, **trap)
+        result = identify_and_locate(bearings, scene.catalog, scene.line, scene.sigma)
+        if result.located:  # claimed only when it is right
+            assert abs(result.position - scene.position) <= 6 * result.sigma
+        else:
+            refused += 1
+            by_fit = result.fit is not None and not result.fit.passed
+            assert not by_fit or "a sigma too small, an attitude bias" in result.reason
+    assert refused >= 6
+
+
+def test_moved_catalog_points_give_a_right_fix_or_a_reason_naming_the_causes():
+    refused = 0
+    for seed in range(4):
+        for sigmas in (3.0, 4.0, 6.0):  # three points seen moved up by this many sigma
+            scene, bearings = _train_frame(seed)
+            catalog = np.array(scene.catalog)
+            seen = scene.truth[:3]
+            distance = np.linalg.norm(catalog[seen] - scene.observer, axis=1)
+            catalog[seen, 2] += sigmas * scene.sigma * distance
+            result = identify_and_locate(bearings, catalog, scene.line, scene.sigma)
+            if result.located:
+                assert abs(result.position - scene.position) <= 6 * result.sigma
+            else:
+                refused += 1
+                assert "catalog points that have moved" in result.reason
+    assert refused >= 3
+
+
+def test_fit_significance_and_min_likelihood_ratio_are_checked():
+    scene, bearings = _train_frame(0)
+    with pytest.raises(ViewinvError, match=r"fit_significance must be a probability in \(0, 1\]"):
+        identify_and_locate(bearings, scene.catalog, scene.line, fit_significance=0.0)
+    with pytest.raises(ViewinvError, match="min_likelihood_ratio must be a finite number >= 1"):
+        identify_and_locate(bearings, scene.catalog, scene.line, min_likelihood_ratio=0.5)
+    result = identify_and_locate(bearings, scene.catalog, scene.line, scene.sigma)
+    assert result.fit.significance == DEFAULT_FIT_SIGNIFICANCE and result.fit.passed
+
+
+# --------------------------------------------------------------------------- accuracy kept
+
+
+def test_the_train_still_reaches_the_cramer_rao_bound():
+    """Hidden scenes (the demo's scene at random positions): RMSE over the CRB at most 1.05."""
+    z = []
+    for seed in range(150):
+        run = run_train(seed)
+        fix = run.fixes[0]
+        assert fix.result.located and fix.score.wrong == 0
+        z.append(fix.error / fix.crb)
+    assert float(np.sqrt(np.mean(np.square(z)))) <= 1.05
+
+
+def test_crb_is_the_bound_the_train_is_judged_against():
+    scene = train_scene(seed=2)
+    seen = scene.truth[scene.truth >= 0]
+    crb = position_crb(scene.catalog[seen], scene.position, scene.sigma, scene.line)
+    assert crb == run_train(2).fixes[0].crb and isinstance(scene.line, Line)
