@@ -8,7 +8,7 @@ import pytest
 from viewinv.applications.io_csv import read_catalog_csv, read_observations_csv
 from viewinv.applications.scenes import perturb_bearings, random_unit_vectors
 from viewinv.cli import main
-from viewinv.numeric import Line
+from viewinv.numeric import Line, bearing2pixel
 
 TRUE_POSITION = 37.25
 SIGMA = 1e-5
@@ -319,3 +319,175 @@ def test_help_says_columns_are_found_by_name(capsys):
         main(["locate", "--help"])
     out = " ".join(capsys.readouterr().out.split())
     assert "any order; other columns such as mag are ignored" in out and "--max-false-match" in out
+
+
+# --------------------------------------------------------------------------- pixels and frames
+
+K_TEXT = "800,0,320,0,800,240,0,0,1"
+ROLL = np.array([[0.0, 1.0, 0.0], [-1.0, 0.0, 0.0], [0.0, 0.0, 1.0]])  # camera +z along the line
+
+
+def _ahead(catalog, position, count, rng):
+    """``count`` catalog rows well in front of a camera at ``position`` looking along +z."""
+    rows = np.flatnonzero(catalog[:, 2] - position > 50.0)
+    return rng.choice(rows, count, replace=False)
+
+
+def _pixels(catalog, rows, position, rng, K):
+    true = catalog[rows] - [0.0, 0.0, position]
+    uv, in_front = bearing2pixel(perturb_bearings(true, SIGMA, rng), K, ROLL)
+    assert in_front.all()
+    return uv
+
+
+def test_pixels_through_K_and_T_from_flags_or_a_file(tmp_path, capsys):
+    rng = np.random.default_rng(4)
+    catalog, _ = _scene()
+    K = np.array([[800.0, 0.0, 320.0], [0.0, 800.0, 240.0], [0.0, 0.0, 1.0]])
+    uv = _pixels(catalog, _ahead(catalog, TRUE_POSITION, 8, rng), TRUE_POSITION, rng, K)
+    cat, _ = _write(tmp_path, catalog, np.ones((1, 3)))
+    obs = tmp_path / "pixels.csv"
+    obs.write_text("u,v\n" + "".join(f"{u!r},{v!r}\n" for u, v in uv.tolist()))
+    args = ["--catalog", cat, "--observations", str(obs), "--sigma", str(SIGMA), "--pixels"]
+    flags = ["--K", K_TEXT, "--T", ",".join(map(repr, ROLL.ravel().tolist()))]
+    code, out, err = run_cli(capsys, *args, *flags, "--json")
+    result = json.loads(out)
+    assert code == 0 and err == "" and len(result["matches"]) == 8
+    assert abs(result["position"] - TRUE_POSITION) < 6 * result["sigma"]
+    camera = tmp_path / "camera.toml"
+    camera.write_text(f"K = {K.tolist()}\nT = {ROLL.tolist()}\n")
+    code, out, _ = run_cli(capsys, *args, "--camera", str(camera), "--json")
+    assert code == 0 and json.loads(out)["position"] == result["position"]
+
+
+@pytest.mark.parametrize(
+    ("flags", "camera_text", "message"),
+    [
+        (
+            ["--K", "800,0,320,1,800,240,0,0,1"],
+            None,
+            "--K: K must be upper triangular (Eq. 7), got K[1, 0] = 1",
+        ),
+        (["--T", "1,0,0,0,1,0,0,0,2"], None, "--T: T must be a rotation (max |T^T T - I| <= atol"),
+        (
+            [],
+            "K = [[800, 0, 320], [0, 800, 240], [0, 0, 1]]\nT = [[1, 0, 0], [0, 1, 0], [0, 0, -1]]\n",
+            "camera.toml: T must be a proper rotation (det T = +1), got det T = -1",
+        ),
+        (
+            [],
+            "K = [[800, 0, 320], [0, 800, 240]]\nT = [[1, 0, 0], [0, 1, 0], [0, 0, 1]]\n",
+            "camera.toml: K must be a 3x3 matrix of numbers, row by row",
+        ),
+        ([], "K = [[800, 0, 320], [0, 800, 240], [0, 0, 1]]\n", "camera.toml: missing key T"),
+        ([], "K = [[800, 0, 320], [0, 800, 240], [0, 0, 1]\n", "camera.toml: not a TOML file: "),
+        (["--K", K_TEXT], None, "--pixels needs the camera: --camera FILE, or both --K and --T"),
+    ],
+)
+def test_bad_cameras_are_one_line_and_exit_2(tmp_path, capsys, flags, camera_text, message):
+    cat, _ = _write(tmp_path, *_scene())
+    obs = tmp_path / "pixels.csv"
+    obs.write_text("u,v\n320,240\n330,250\n")
+    args = ["--catalog", cat, "--observations", str(obs), "--pixels"]
+    if camera_text is not None:
+        camera = tmp_path / "camera.toml"
+        camera.write_text(camera_text)
+        args += ["--camera", str(camera)]
+    elif "--K" not in flags:
+        args += ["--K", K_TEXT]
+    if "--T" not in flags and camera_text is None and "needs the camera" not in message:
+        args += ["--T", "1,0,0,0,1,0,0,0,1"]
+    code, out, err = run_cli(capsys, *args, *flags)
+    assert code == 2 and out == "" and err.count("\n") == 1
+    assert message in err and "Traceback" not in err
+
+
+def _frames_file(tmp_path, catalog, positions, rng, name="frames.csv"):
+    rows = []
+    for frame, position in enumerate(positions, start=1):
+        seen = _ahead(catalog, position, 6, rng)
+        bearings = perturb_bearings(catalog[seen] - [0.0, 0.0, position], SIGMA, rng)
+        rows += [f"{frame},{x!r},{y!r},{z!r}\n" for x, y, z in bearings.tolist()]
+    path = tmp_path / name
+    path.write_text("frame,bx,by,bz\n" + "".join(rows))
+    return str(path)
+
+
+def test_a_sequence_of_frames_is_tracked_one_row_each(tmp_path, capsys):
+    rng = np.random.default_rng(5)
+    catalog, _ = _scene()
+    positions = [TRUE_POSITION + 3.0 * k for k in range(4)]
+    cat, _ = _write(tmp_path, catalog, np.ones((1, 3)))
+    obs = _frames_file(tmp_path, catalog, positions, rng)
+    args = ["--catalog", cat, "--observations", obs, "--sigma", str(SIGMA), "--motion", "5"]
+    code, out, err = run_cli(capsys, *args, "--json", "--unit", "m")
+    documents = json.loads(out)
+    assert code == 0 and err == "" and [d["frame"] for d in documents] == [1, 2, 3, 4]
+    for d, position in zip(documents, positions, strict=True):
+        assert d["verdict"] == "located" and abs(d["position"] - position) < 6 * d["sigma"]
+        assert d["unit"] == "m"
+    code, out, _ = run_cli(capsys, *args)
+    lines = out.splitlines()
+    assert lines[0] == "positions in catalog units along the line; 4 frames"
+    assert [line.split()[:2] for line in lines[3:]] == [[str(f), "located"] for f in range(1, 5)]
+
+
+def test_each_fix_is_the_prior_of_the_next_frame(tmp_path, capsys):
+    """A second frame of one bearing is located only with the first frame's fix as its prior."""
+    rng = np.random.default_rng(6)
+    catalog, _ = _scene()
+    cat, _ = _write(tmp_path, catalog, np.ones((1, 3)))
+    first = perturb_bearings(
+        catalog[list(_ahead(catalog, TRUE_POSITION, 8, rng))] - [0, 0, TRUE_POSITION], SIGMA, rng
+    )
+    single = perturb_bearings(
+        catalog[[int(_ahead(catalog, TRUE_POSITION + 0.5, 1, rng)[0])]]
+        - [0, 0, TRUE_POSITION + 0.5],
+        SIGMA,
+        rng,
+    )
+    obs = tmp_path / "frames.csv"
+    obs.write_text(
+        "frame,bx,by,bz\n"
+        + "".join(f"1,{x!r},{y!r},{z!r}\n" for x, y, z in first.tolist())
+        + "".join(f"2,{x!r},{y!r},{z!r}\n" for x, y, z in single.tolist())
+    )
+    args = ["--catalog", cat, "--observations", str(obs), "--sigma", str(SIGMA)]
+    args += ["--motion", "1", "--min-matches", "1", "--json"]
+    code, out, _ = run_cli(capsys, *args)
+    documents = json.loads(out)
+    assert (
+        code == 0
+        and abs(documents[1]["position"] - (TRUE_POSITION + 0.5)) < 6 * documents[1]["sigma"]
+    )
+
+
+@pytest.mark.parametrize(
+    ("text", "extra", "message"),
+    [
+        (
+            "frame,bx,by,bz\n2,0,0,1\n1,0,1,1\n",
+            ["--motion", "1"],
+            "frames.csv:3: frame 1 after frame 2: the rows must come in ascending order of frame",
+        ),
+        ("frame,bx,by\n1,0,0\n", ["--motion", "1"], "frames.csv:1: missing column bz"),
+        (
+            "frame,bx,by,bz\nx,0,0,1\n",
+            ["--motion", "1"],
+            "frames.csv:2: field frame is not an integer: 'x'",
+        ),
+        (
+            "frame,bx,by,bz\n1,0,0,1\n2,0,1,1\n",
+            [],
+            "frames.csv has 2 frames (a frame column): give --motion S",
+        ),
+    ],
+)
+def test_bad_frame_files_are_one_line_naming_the_file_and_line(
+    tmp_path, capsys, text, extra, message
+):
+    cat, _ = _write(tmp_path, *_scene())
+    obs = tmp_path / "frames.csv"
+    obs.write_text(text)
+    code, out, err = run_cli(capsys, "--catalog", cat, "--observations", str(obs), *extra)
+    assert code == 2 and out == "" and err.count("\n") == 1 and message in err
