@@ -33,7 +33,7 @@ point.  A lucky point is not needed for correctness, only for tightness.
 """
 
 import random
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
 import sympy
@@ -51,6 +51,9 @@ __all__ = [
     "Closure",
     "ClosureStep",
     "EvaluationPoint",
+    "TemplatesTooLarge",
+    "bracket_rounds",
+    "columns_rank",
     "lie_closure",
 ]
 
@@ -236,22 +239,34 @@ class TemplateEvaluator:
     ) -> int:
         """Rank of all copies of ``templates`` (plus ``extra``: evaluated ``(kind, columns)``)."""
         columns = [(t.kind, self.columns(t)) for t in templates] + list(extra)
-        locals_ = [col for kind, col in columns if kind == LOCAL]
-        globals_ = [col for kind, col in columns if kind == GLOBAL]
-        n_p = len(self.model.coordinates)
-        d = self.point.d
-        local_blocks = [
-            [[col.per_point[i][r] for col in locals_] for r in range(n_p)] for i in range(d)
-        ]
-        global_blocks = [
-            [[col.per_point[i][r] for col in globals_] for r in range(n_p)] for i in range(d)
-        ]
-        shared = [[col.shared[r] for col in globals_] for r in range(len(self.model.unknowns))]
-        if not globals_:
-            shared = []
-        if not locals_:
-            local_blocks = [[] for _ in range(d)]
-        return block_rank(local_blocks, global_blocks, shared, self.point.prime)
+        return columns_rank(
+            columns, len(self.model.coordinates), len(self.model.unknowns), self.point
+        )
+
+
+def columns_rank(
+    columns: Sequence[tuple[str, _Columns]], n_p: int, n_unknowns: int, point: EvaluationPoint
+) -> int:
+    """Rank of all copies of evaluated templates ``(kind, columns)`` at ``point``, mod its prime.
+
+    Local columns give one copy per point, global ones one column over every
+    point and the unknowns (:func:`~viewinv.symbolic.rank.block_rank`).
+    """
+    locals_ = [col for kind, col in columns if kind == LOCAL]
+    globals_ = [col for kind, col in columns if kind == GLOBAL]
+    d = point.d
+    local_blocks = [
+        [[col.per_point[i][r] for col in locals_] for r in range(n_p)] for i in range(d)
+    ]
+    global_blocks = [
+        [[col.per_point[i][r] for col in globals_] for r in range(n_p)] for i in range(d)
+    ]
+    shared = [[col.shared[r] for col in globals_] for r in range(n_unknowns)]
+    if not globals_:
+        shared = []
+    if not locals_:
+        local_blocks = [[] for _ in range(d)]
+    return block_rank(local_blocks, global_blocks, shared, point.prime)
 
 
 @dataclass(frozen=True)
@@ -286,7 +301,7 @@ class Closure:
     closed: bool = True
 
 
-def _bracket_kind(a: Template, b: Template) -> str:
+def _bracket_kind(a, b) -> str:
     return GLOBAL if a.kind == GLOBAL and b.kind == GLOBAL else LOCAL
 
 
@@ -307,7 +322,22 @@ def _draw_valid_point(model, templates, d, seed, prime, flint, extra=()):
     raise EvaluationError(f"no point without a vanishing denominator in {_MAX_TRIES} draws")
 
 
-def lie_closure(model: OnePointModel, d: int, *, seed: int = 0, prime: int = PRIME) -> Closure:
+class TemplatesTooLarge(TooLargeError):
+    """A bracket of the symbolic closure has more terms than the caller's ``max_terms``."""
+
+
+def _terms(forms: Forms) -> int:
+    return sum(len(f.num) + len(f.den) for f in forms if f is not None)
+
+
+def lie_closure(
+    model: OnePointModel,
+    d: int,
+    *,
+    seed: int = 0,
+    prime: int = PRIME,
+    max_terms: int | None = None,
+) -> Closure:
     """Close the generators under brackets; rank at one explicit point.
 
     Brackets are computed and evaluated in flint form
@@ -322,6 +352,10 @@ def lie_closure(model: OnePointModel, d: int, *, seed: int = 0, prime: int = PRI
         Number of points.
     seed, prime : int
         The evaluation point is drawn from ``seed``; ranks are modulo ``prime``.
+    max_terms : int, optional
+        Raise :class:`TemplatesTooLarge` when a bracket's numerators and
+        denominators have more terms in all (the caller then uses the jet
+        engine, :mod:`viewinv.symbolic.jets`); no limit by default.
     """
     flint = FlintTemplates(model)
     point, ev = _draw_valid_point(model, model.generators, d, seed, prime, flint)
@@ -353,15 +387,50 @@ def lie_closure(model: OnePointModel, d: int, *, seed: int = 0, prime: int = PRI
     for t in model.generators:
         consider(t.name, t.kind, t.origin, flint.forms(t), t)
     kept_generators = list(basis)
-    n_vars = model.n_variables(d)
+
+    def bracket(a: Template, b: Template):
+        forms = flint.bracket(flint.forms(a), flint.forms(b))
+        if max_terms is not None and _terms(forms) > max_terms:
+            raise TemplatesTooLarge(
+                f"the bracket [{a.name}, {b.name}] has {_terms(forms)} terms, more than {max_terms}"
+            )
+        return None if all(f is None for f in forms) else forms
+
+    rounds, needed, closed = bracket_rounds(
+        basis, model.n_variables(d), lambda: rank, bracket, consider
+    )
+    # The ranks were computed as the basis grew; recompute once at the final point so
+    # that the certificate's rank is the rank of the final basis at the recorded point.
+    rank = ev.rank(basis)
+    first_order = ev.rank(kept_generators)
+    return Closure(
+        tuple(basis),
+        tuple(steps),
+        rank,
+        first_order,
+        rounds,
+        point,
+        model.n_variables(d),
+        tuple(needed),
+        closed,
+    )
+
+
+def bracket_rounds(basis: list, n_vars: int, rank: Callable[[], int], bracket, consider):
+    """Bracket every pair of ``basis`` in rounds until no bracket raises the rank (or it is full).
+
+    ``basis`` holds items with ``name`` and ``kind`` and grows through
+    ``consider(name, kind, origin, value) -> kept``; ``bracket(a, b)`` returns
+    the value of :math:`[a, b]` (None when it is zero); ``rank()`` is the
+    current rank.  Returns ``(rounds, brackets kept, closed)``: ``closed`` is
+    False when :data:`MAX_ROUNDS` stopped it (the bound stays certified).
+    """
     done: set[tuple[str, str]] = set()
     rounds = 0
     needed: list[str] = []
-    closed = True
-    while rank < n_vars:
+    while rank() < n_vars:
         if rounds >= MAX_ROUNDS:
-            closed = False  # still a certified upper bound, possibly not the tightest
-            break
+            return rounds, needed, False  # still a certified upper bound, maybe not the tightest
         rounds += 1
         added = False
         current = list(basis)
@@ -370,11 +439,11 @@ def lie_closure(model: OnePointModel, d: int, *, seed: int = 0, prime: int = PRI
                 if (a.name, b.name) in done:
                     continue
                 done.add((a.name, b.name))
-                forms = flint.bracket(flint.forms(a), flint.forms(b))
-                if all(f is None for f in forms):
+                value = bracket(a, b)
+                if value is None:
                     continue
                 name = f"[{a.name}, {b.name}]"
-                if consider(name, _bracket_kind(a, b), name, forms):
+                if consider(name, _bracket_kind(a, b), name, value):
                     added = True
                     needed.append(name)
                     if len(basis) > MAX_TEMPLATES:
@@ -382,16 +451,8 @@ def lie_closure(model: OnePointModel, d: int, *, seed: int = 0, prime: int = PRI
                             f"the Lie closure needs more than {MAX_TEMPLATES} templates; "
                             "the model is larger than this engine is meant for"
                         )
-                if rank == n_vars:
-                    break
-            if rank == n_vars:
-                break
+                if rank() == n_vars:
+                    return rounds, needed, True
         if not added:
             break
-    # The ranks were computed as the basis grew; recompute once at the final point so
-    # that the certificate's rank is the rank of the final basis at the recorded point.
-    rank = ev.rank(basis)
-    first_order = ev.rank(kept_generators)
-    return Closure(
-        tuple(basis), tuple(steps), rank, first_order, rounds, point, n_vars, tuple(needed), closed
-    )
+    return rounds, needed, True

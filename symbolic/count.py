@@ -4,7 +4,12 @@ For ``d`` points, with :math:`N = \operatorname{trdeg}(L/\mathbb{Q})` variables:
 
 * **upper bound** :math:`N - R`, with :math:`R` the rank at an explicit point
   (mod a recorded prime) of the Lie closure of the kernel derivations
-  (Eqs. 16-20): certified whatever the point;
+  (Eqs. 16-20): certified whatever the point.  The closure runs on expanded
+  rational templates (:data:`METHOD`, :mod:`viewinv.symbolic.closure`) when
+  they are small, else on their Taylor series at the point
+  (:data:`JET_METHOD`, :mod:`viewinv.symbolic.jets`): the one-point
+  Jacobian above :data:`JACOBIAN_TERMS` terms, or a bracket above
+  :data:`BRACKET_TERMS`;
 * **lower bound**: the number of independent copies of the scenario's
   proven candidate invariants (:mod:`viewinv.symbolic.lower`);
 * **second method**: the first-order Jacobian bound at sampled unknowns
@@ -23,18 +28,40 @@ import sympy
 
 from viewinv.errors import ScenarioError, TooLargeError, ViewinvError
 
-from .closure import Closure, lie_closure
+from .closure import Closure, TemplatesTooLarge, lie_closure
 from .jacobian import JacobianBound, jacobian_bound
+from .jets import JetClosure, JetsNotApplicable, jet_closure, jet_first_order_bound
+from .kernel import jacobian_terms
 from .lower import LowerBound, lower_bound
-from .model import GLOBAL, OnePointModel, build_model, point_symbol
-from .rank import PRIME, dense_rank
+from .model import GLOBAL, OnePointModel, build_model, point_symbol, unexpanded_model
+from .primes import JET_PRIMES, PRIMES, PrimeChoice, choose_prime, prime_text
+from .rank import dense_rank
 from .scenario import LIMITS, Scenario
 from .search import DEFAULT_MAX_DEGREE, DEFAULT_MAX_POINTS, SearchResult, search_invariants
 from .viewpoints import view_determinant
 
-__all__ = ["METHOD", "InvariantCount", "RedundancyNote", "count_invariants", "recheck_rank"]
+__all__ = [
+    "BRACKET_TERMS",
+    "JACOBIAN_TERMS",
+    "JET_METHOD",
+    "METHOD",
+    "InvariantCount",
+    "RedundancyNote",
+    "count_invariants",
+    "recheck_rank",
+]
 
+#: The closure on expanded rational templates (:mod:`viewinv.symbolic.closure`).
 METHOD = "lie-closure"
+#: The closure on Taylor series of the templates at the point (:mod:`viewinv.symbolic.jets`).
+JET_METHOD = "lie-closure-jets"
+#: Most terms of a view's one-point Jacobian (denominators cleared) for the expanded kernel.
+#: The presets and examples have at most 670; the conic through a homography has 10563, and
+#: its fraction-free elimination does not finish in minutes.
+JACOBIAN_TERMS = 1000
+#: Most terms of one bracket on the expanded path: the presets' largest has 37; the small
+#: dense benchmark's reach 6704 by the second round and grow fourfold per round.
+BRACKET_TERMS = 2000
 
 
 @dataclass(frozen=True)
@@ -96,7 +123,7 @@ class InvariantCount:
     lower_bound: int | None
     certified: bool
     method: str
-    closure: Closure
+    closure: Closure | JetClosure
     lower: LowerBound | None
     jacobian: JacobianBound | None
     model: OnePointModel
@@ -104,13 +131,15 @@ class InvariantCount:
     determinant: sympy.Expr | None = None
     search: SearchResult | None = None
     redundancy: tuple[RedundancyNote, ...] = ()
+    method_note: str = ""
+    prime_note: str = ""
 
     def summary(self) -> str:
         """What certifies the count, in one sentence."""
         c = self.closure
         up = (
             f"upper bound {self.upper_bound} = {self.n_variables} variables - rank {c.rank} of the "
-            f"Lie closure at an explicit point mod {_prime_text(c.point.prime)} (seed {c.point.seed})"
+            f"Lie closure at an explicit point mod {prime_text(c.point.prime)} (seed {c.point.seed})"
         )
         if self.lower is None or self.lower_bound is None:
             low = "no candidate invariants given or found, so no lower bound"
@@ -137,6 +166,7 @@ class InvariantCount:
             "lower_bound": self.lower_bound,
             "certified": self.certified,
             "method": self.method,
+            "method_note": self.method_note,
             "seconds": round(self.seconds, 4),
             "variables": self.n_variables,
             "closure": {
@@ -145,9 +175,15 @@ class InvariantCount:
                 "rounds": c.rounds,
                 "closed": c.closed,
                 "prime": c.point.prime,
+                "prime_note": self.prime_note,
                 "seed": c.point.seed,
+                "series_order": c.order if isinstance(c, JetClosure) else None,
                 "basis": [
-                    {"name": t.name, "kind": t.kind, "derivation": str(t.derivation)}
+                    {
+                        "name": t.name,
+                        "kind": t.kind,
+                        "derivation": None if isinstance(c, JetClosure) else str(t.derivation),
+                    }
                     for t in c.basis
                 ],
                 "brackets_needed": list(c.brackets_needed),
@@ -176,20 +212,17 @@ class InvariantCount:
         return out
 
 
-def _prime_text(p: int) -> str:
-    return "2**61 - 1" if p == 2**61 - 1 else str(p)
-
-
 def count_invariants(
     scenario: Scenario,
     points: int | None = None,
     *,
     seed: int = 0,
-    prime: int = PRIME,
+    prime: int | None = None,
     second_method: bool = True,
     search: bool = True,
     max_points: int = DEFAULT_MAX_POINTS,
     max_degree: int = DEFAULT_MAX_DEGREE,
+    method: str | None = None,
     progress: Callable[[str], None] | None = None,
 ) -> InvariantCount:
     """Count the view invariants of ``scenario`` for ``points`` points.
@@ -202,14 +235,20 @@ def count_invariants(
         Number of points ``d``; default the scenario's own.
     seed : int
         Seed of the explicit evaluation points (recorded in the result).
-    prime : int
-        Modulus of the exact evaluations (recorded in the result).
+    prime : int, optional
+        Modulus of the exact evaluations (recorded in the result).  Default:
+        the first recorded prime that divides no coefficient of the model
+        (:mod:`viewinv.symbolic.primes`): 2**61 - 1 on the expanded path,
+        3037000493 on jets (its residues multiply in 64-bit integers).
     second_method : bool
         Also compute the first-order Jacobian bound at sampled unknowns.
     search : bool
         When the scenario's candidates do not reach the upper bound, look for
         more with :func:`~viewinv.symbolic.search.search_invariants` (bounded
         by ``max_points`` points per invariant and degree ``max_degree``).
+    method : str, optional
+        :data:`METHOD` or :data:`JET_METHOD` to force one closure; default
+        chosen by size (see the module docstring).
     progress : callable, optional
         Called with the name of each stage as it starts (the command line
         shows it on a terminal); it does not change the result.
@@ -220,25 +259,58 @@ def count_invariants(
     >>> result = count_invariants(get_preset("line"), points=4)
     >>> result.count, result.upper_bound, result.lower_bound, result.certified
     (4, 4, 4, True)
+    >>> result.method
+    'lie-closure'
     """
     d = scenario.points if points is None else points
     if isinstance(d, bool) or not isinstance(d, int) or d < 1:
         raise ScenarioError(f"the number of points must be a positive integer, got {d!r}")
     if d > LIMITS["points"]:
         raise TooLargeError(f"{d} points is more than the limit {LIMITS['points']}")
-    if not (isinstance(prime, int) and prime > 2**31 and flint.fmpz(prime).is_prime()):
+    if prime is not None and not (
+        isinstance(prime, int) and prime > 2**31 and flint.fmpz(prime).is_prime()
+    ):
         raise ViewinvError(f"prime must be a prime larger than 2**31, got {prime!r}")
+    if method not in (None, METHOD, JET_METHOD):
+        raise ViewinvError(f"method must be {METHOD!r} or {JET_METHOD!r}, got {method!r}")
     report = progress or (lambda stage: None)
     start = time.perf_counter()
     report("kernel derivations of the measurements")
-    model = build_model(scenario)
-    report(f"Lie closure for {d} point(s)")
-    closure = lie_closure(model, d, seed=seed, prime=prime)
+    chosen, note = (method, "asked for") if method else _choose_method(scenario)
+    closure = None
+    if chosen == METHOD:
+        choice = _prime_choice(scenario, prime, PRIMES)
+        model = build_model(scenario)
+        report(f"Lie closure for {d} point(s)")
+        try:
+            closure = lie_closure(
+                model,
+                d,
+                seed=seed,
+                prime=choice.prime,
+                max_terms=None if method else BRACKET_TERMS,
+            )
+        except TemplatesTooLarge as exc:
+            chosen, note = JET_METHOD, f"{exc} (expanded templates grow)"
+    if chosen == JET_METHOD:
+        choice = _prime_choice(scenario, prime, JET_PRIMES)
+        report(f"Lie closure on jets for {d} point(s)")
+        try:
+            closure = jet_closure(scenario, d, seed=seed, prime=choice.prime)
+            model = unexpanded_model(scenario)
+        except JetsNotApplicable as exc:
+            if method:
+                raise
+            chosen, note = METHOD, f"{note}, but {exc}: expanded anyway"
+            choice = _prime_choice(scenario, prime, PRIMES)
+            model = build_model(scenario)
+            closure = lie_closure(model, d, seed=seed, prime=choice.prime)
+    p = choice.prime
     upper = closure.n_variables - closure.rank
     lower = None
     if scenario.candidates:
         report("lower bound from the candidates")
-        lower = lower_bound(model, d, target=upper, seed=seed + 1, prime=prime)
+        lower = lower_bound(model, d, target=upper, seed=seed + 1, prime=p)
     found = None
     if search and upper > (0 if lower is None else lower.value):
         found = search_invariants(
@@ -248,7 +320,7 @@ def count_invariants(
             max_points=max_points,
             max_degree=max_degree,
             seed=seed,
-            prime=prime,
+            prime=p,
             progress=progress,
             reserved=frozenset(c.name for c in scenario.candidates),
         )
@@ -259,12 +331,18 @@ def count_invariants(
                 candidates=(*scenario.candidates, *found.invariants),
                 target=upper,
                 seed=seed + 1,
-                prime=prime,
+                prime=p,
             )
     jac = None
     if second_method:
         report("first-order cross-check")
-        jac = jacobian_bound(model, d, seed=seed + 2, prime=prime)
+        if model.expanded:
+            jac = jacobian_bound(model, d, seed=seed + 2, prime=p)
+        else:
+            n_c = len(scenario.unknowns)
+            jac = jet_first_order_bound(
+                scenario, d, seed=seed + 2, prime=p, samples=n_c + 2 if n_c else 1
+            )
     lower_value = None if lower is None else lower.value
     redundancy = tuple(
         RedundancyNote(
@@ -273,7 +351,7 @@ def count_invariants(
             r.rank,
             len(r.unknowns),
             r.constrained,
-            r.complete(model.coordinates, d, seed=seed + 3, prime=prime),
+            r.complete(model.coordinates, d, seed=seed + 3, prime=p),
         )
         for r in model.redundancy
     )
@@ -286,16 +364,38 @@ def count_invariants(
         upper_bound=upper,
         lower_bound=lower_value,
         certified=certified,
-        method=METHOD,
+        method=chosen,
         closure=closure,
         lower=lower,
         jacobian=jac,
         model=model,
         seconds=time.perf_counter() - start,
-        determinant=view_determinant(model),
+        determinant=view_determinant(model) if model.expanded else None,
         search=found,
         redundancy=redundancy,
+        method_note=note,
+        prime_note=choice.note,
     )
+
+
+def _prime_choice(scenario: Scenario, prime: int | None, recorded) -> PrimeChoice:
+    if prime is not None:
+        return PrimeChoice(prime, "asked for")
+    return choose_prime(scenario, recorded)
+
+
+def _choose_method(scenario: Scenario) -> tuple[str, str]:
+    """The closure to run, by the size of the one-point Jacobians, and why."""
+    for view in scenario.views:
+        if len(view.measurements) > len(scenario.coordinates):
+            return METHOD, ""  # redundant measurements: only the expanded kernel handles them
+    for v, view in enumerate(scenario.views):
+        terms = jacobian_terms(view.measurements, scenario.coordinates, view.unknowns)
+        if terms > JACOBIAN_TERMS:
+            return JET_METHOD, (
+                f"view {v + 1}'s one-point Jacobian has {terms} terms, more than {JACOBIAN_TERMS}"
+            )
+    return METHOD, ""
 
 
 def instance_derivations(result: InvariantCount):
@@ -305,6 +405,10 @@ def instance_derivations(result: InvariantCount):
     derivation summed over the points.  Returns ``(variables, derivations)``.
     """
     model, d = result.model, result.points
+    if not model.expanded:
+        raise ViewinvError(
+            f"the count ran on jets ({JET_METHOD}): it has no expanded templates to copy"
+        )
     variables = [point_symbol(c, i) for i in range(d) for c in model.coordinates] + list(
         model.unknowns
     )

@@ -22,6 +22,8 @@ their brackets); it is reported beside the closure as a cross-check.
 import random
 from dataclasses import dataclass
 
+from viewinv.errors import ViewinvError
+
 from .closure import EvaluationPoint, FlintTemplates, TemplateEvaluator
 from .model import GLOBAL, OnePointModel
 from .rank import PRIME, EvaluationError, block_rank, dense_rank
@@ -53,6 +55,8 @@ def jacobian_bound(
     samples : int, optional
         How many values of the unknowns to sample; default ``len(unknowns) + 2``.
     """
+    if not model.expanded:
+        raise ViewinvError("the first-order bound needs the expanded kernel templates")
     n_c = len(model.unknowns)
     samples = samples if samples is not None else n_c + 2
     if n_c == 0:

@@ -33,7 +33,7 @@ import sympy
 
 from .flintfield import FlintRational, flint_context, primitive_scale, to_flint
 
-__all__ = ["OnePointKernel", "one_point_kernel"]
+__all__ = ["OnePointKernel", "jacobian_terms", "one_point_kernel"]
 
 
 @dataclass(frozen=True)
@@ -173,6 +173,30 @@ def _coefficient_rows(constraints, n: int, m: int, ctx) -> list[list]:
     return out
 
 
+def _jacobian_rows(measurements, coordinates, unknowns):
+    """The one-point Jacobian's rows, denominators cleared (see the module docstring)."""
+    gens = tuple(coordinates) + tuple(unknowns)
+    ctx = flint_context(gens)
+    one = ctx.constant(1)
+    cache: dict = {}
+    jac = []
+    for u in measurements:
+        f = to_flint(u, ctx, gens, cache)
+        jac.append(_polynomial_row([f.derivative(i) for i in range(len(gens))], one))
+    return jac, ctx, one
+
+
+def jacobian_terms(measurements, coordinates, unknowns) -> int:
+    """How many terms the rows of one view's one-point Jacobian have (denominators cleared).
+
+    The size that the fraction-free elimination starts from: its entries
+    grow as minors of these rows, so :func:`viewinv.symbolic.count.count_invariants`
+    reads it to choose between expanding the kernel and the jet engine.
+    """
+    jac, _, _ = _jacobian_rows(measurements, coordinates, unknowns)
+    return sum(len(e) for row in jac for e in row)
+
+
 def one_point_kernel(
     measurements, coordinates: tuple[sympy.Symbol, ...], unknowns: tuple[sympy.Symbol, ...]
 ) -> OnePointKernel:
@@ -187,13 +211,7 @@ def one_point_kernel(
     """
     gens = tuple(coordinates) + tuple(unknowns)
     n, m = len(coordinates), len(unknowns)
-    ctx = flint_context(gens)
-    one = ctx.constant(1)
-    cache: dict = {}
-    jac = []
-    for u in measurements:
-        f = to_flint(u, ctx, gens, cache)
-        jac.append(_polynomial_row([f.derivative(i) for i in range(n + m)], one))
+    jac, ctx, one = _jacobian_rows(measurements, coordinates, unknowns)
     A, pivots = _echelon(jac, n, one)
     rank = len(pivots)
     local = [_primitive(vec, one) for _, vec in _kernel_vectors(A, pivots, range(n), one)]

@@ -86,6 +86,8 @@ __all__ = [
     "Template",
     "build_model",
     "point_symbol",
+    "unexpanded_model",
+    "view_label",
 ]
 
 LOCAL = "local"
@@ -175,7 +177,9 @@ class OnePointModel:
     """The scenario reduced to one point: symbols and generating templates.
 
     ``redundancy`` lists the views whose measurements are dependent
-    functions of the point (empty for most models).
+    functions of the point (empty for most models).  ``expanded`` is False
+    for the model of the jet engine (:func:`unexpanded_model`), which has no
+    symbolic templates: only its scenario and symbols are meaningful.
     """
 
     scenario: Scenario
@@ -183,6 +187,7 @@ class OnePointModel:
     unknowns: tuple[sympy.Symbol, ...]
     generators: tuple[Template, ...]
     redundancy: tuple[Redundancy, ...] = ()
+    expanded: bool = True
 
     @property
     def symbols(self) -> tuple[sympy.Symbol, ...]:
@@ -193,14 +198,14 @@ class OnePointModel:
         return d * len(self.coordinates) + len(self.unknowns)
 
 
-def _view_label(v: int, n_views: int) -> str:
+def view_label(v: int, n_views: int) -> str:
     return "'" * v if n_views > 1 else ""
 
 
 def _kernel_templates(view, v, n_views, coords) -> tuple[list[Template], "Redundancy | None"]:
     kernel = one_point_kernel(view.measurements, coords, view.unknowns)
     origin = f"ker J (view {v + 1})"
-    prime = _view_label(v, n_views)
+    prime = view_label(v, n_views)
     templates = []
     for j, vec in enumerate(kernel.local):
         name = f"D{prime}" if len(kernel.local) == 1 else f"D{prime}_{chr(ord('a') + j)}"
@@ -250,3 +255,13 @@ def build_model(scenario: Scenario) -> OnePointModel:
     for a in scenario.unknowns:
         generators.append(Template(d_by(a), GLOBAL, "Der over K2"))
     return OnePointModel(scenario, coords, scenario.unknowns, tuple(generators), tuple(redundancy))
+
+
+def unexpanded_model(scenario: Scenario) -> OnePointModel:
+    """The scenario's symbols without its kernel templates (``expanded`` False).
+
+    What the lower bound and the search need (the scenario, its coordinates
+    and unknowns) when the closure runs on jets (:mod:`viewinv.symbolic.jets`)
+    because the templates are too large to expand.
+    """
+    return OnePointModel(scenario, scenario.coordinates, scenario.unknowns, (), (), expanded=False)

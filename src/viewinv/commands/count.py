@@ -5,8 +5,9 @@ import sys
 from pathlib import Path
 
 from viewinv.errors import ScenarioError
-from viewinv.symbolic.count import count_invariants
+from viewinv.symbolic.count import JET_METHOD, METHOD, count_invariants
 from viewinv.symbolic.presets import PRESETS, get_preset
+from viewinv.symbolic.primes import prime_text
 from viewinv.symbolic.scenario import load_scenario
 from viewinv.symbolic.search import DEFAULT_MAX_DEGREE, DEFAULT_MAX_POINTS
 
@@ -122,6 +123,21 @@ def _point_lines(result) -> list[str]:
     return lines
 
 
+def method_text(result) -> str:
+    """The ``method`` line: which closure ran and why, the prime and why, the point's seed."""
+    c = result.closure
+    if result.method == JET_METHOD:
+        how = (
+            f"{JET_METHOD}: the templates as Taylor series at the point, truncated at degree "
+            f"{c.order} ({result.method_note})"
+        )
+    else:
+        how = METHOD + (f" ({result.method_note})" if result.method_note else "")
+    prime = prime_text(c.point.prime)
+    why = f" ({result.prime_note})" if result.prime_note else ""
+    return f"{how}; exact ranks mod p = {prime}{why} at the point drawn from seed {c.point.seed}"
+
+
 def run(args) -> int:
     if args.list:
         _print_list()
@@ -196,10 +212,8 @@ def run(args) -> int:
     unused = [str(u) for u in scenario.unknowns if u not in used]
     if unused:
         lines.append(f"note          unknown(s) {', '.join(unused)} appear in no measurement")
-    prime = "2**61 - 1" if c.point.prime == 2**61 - 1 else str(c.point.prime)
     lines += [
-        f"method        {result.method}: exact ranks mod p = {prime} at the point drawn from seed "
-        f"{c.point.seed}",
+        f"method        {method_text(result)}",
         f"certificate   {result.summary()}",
     ]
     if args.certificate:

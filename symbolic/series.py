@@ -1,0 +1,194 @@
+r"""Truncated multivariate power series modulo a prime, at several base points at once.
+
+Why.  The Lie closure needs a template's value at a point and, for each
+bracket, its first derivatives there; a bracket of brackets needs second
+derivatives, and so on.  When a template is too large to expand as a
+rational function (:mod:`viewinv.symbolic.jets`), its Taylor series at the
+point, truncated at total degree ``order``, carries exactly that
+information: the series of a sum, product or quotient of rational
+functions is the truncated sum, product or quotient of their series, and
+the coefficients of degree :math:`\le t` of :math:`\partial f/\partial v_j`
+are read from those of degree :math:`\le t + 1` of :math:`f`.  Every
+coefficient is the reduction modulo the prime of the true rational Taylor
+coefficient, provided no division by a multiple of the prime occurs: each
+inversion checks its constant term and raises
+:class:`~viewinv.symbolic.rank.EvaluationError` otherwise.
+
+Layout.  A series is an integer array of shape ``(B, M)``: ``B`` base points
+(the catalog points of a count, evaluated side by side) and the ``M``
+monomials of degree :math:`\le` ``order`` in ``n_vars`` variables, in
+graded order (constant first).  Coefficients are in ``[0, p)``; with
+:math:`p^2 < 2^{63}` they are ``int64`` and every product is reduced at
+once, otherwise Python integers (``dtype=object``), slower but exact for
+any prime.
+"""
+
+import itertools
+from dataclasses import dataclass, field
+from functools import cached_property
+
+import numpy as np
+
+from .rank import EvaluationError
+
+__all__ = ["INT64_PRIME_LIMIT", "SeriesRing"]
+
+#: Largest modulus whose products of residues fit in int64 (p**2 < 2**63).
+INT64_PRIME_LIMIT = 3037000499
+
+
+def _monomials(n_vars: int, order: int) -> list[tuple[int, ...]]:
+    """Exponent vectors of total degree <= order, by degree then lexicographically (descending)."""
+    out = []
+    for deg in range(order + 1):
+        for combo in itertools.combinations_with_replacement(range(n_vars), deg):
+            exps = [0] * n_vars
+            for j in combo:
+                exps[j] += 1
+            out.append(tuple(exps))
+    return out
+
+
+@dataclass(frozen=True)
+class SeriesRing:
+    """Series in ``n_vars`` variables truncated at total degree ``order``, modulo ``prime``."""
+
+    n_vars: int
+    order: int
+    prime: int
+    monomials: tuple[tuple[int, ...], ...] = field(init=False, repr=False)
+
+    def __post_init__(self):
+        object.__setattr__(self, "monomials", tuple(_monomials(self.n_vars, self.order)))
+
+    @property
+    def size(self) -> int:
+        return len(self.monomials)
+
+    @property
+    def dtype(self):
+        return np.int64 if self.prime < INT64_PRIME_LIMIT else object
+
+    @cached_property
+    def _index(self) -> dict[tuple[int, ...], int]:
+        return {m: k for k, m in enumerate(self.monomials)}
+
+    @cached_property
+    def _product_table(self):
+        """Pairs (i, j) of monomials with deg i + deg j <= order, grouped by the product's index."""
+        index = self._index
+        degree = [sum(m) for m in self.monomials]
+        # Graded order: the monomials of degree <= t are a prefix of the list.
+        prefix = [sum(1 for g in degree if g <= t) for t in range(self.order + 1)]
+        triples = []
+        for i, a in enumerate(self.monomials):
+            for j in range(prefix[self.order - degree[i]]):
+                b = self.monomials[j]
+                triples.append((index[tuple(x + y for x, y in zip(a, b, strict=True))], i, j))
+        triples.sort()
+        target = np.array([t[0] for t in triples])
+        left = np.array([t[1] for t in triples])
+        right = np.array([t[2] for t in triples])
+        starts = np.flatnonzero(np.r_[True, target[1:] != target[:-1]])
+        return left, right, starts, target[starts]
+
+    @cached_property
+    def _derivative_tables(self):
+        """For each variable j: the source index of alpha + e_j and the factor alpha_j + 1."""
+        index = self._index
+        out = []
+        for j in range(self.n_vars):
+            targets, sources, factors = [], [], []
+            for k, m in enumerate(self.monomials):
+                if sum(m) < self.order:
+                    up = list(m)
+                    up[j] += 1
+                    targets.append(k)
+                    sources.append(index[tuple(up)])
+                    factors.append(m[j] + 1)
+            out.append((np.array(targets), np.array(sources), np.array(factors)))
+        return out
+
+    # -- construction --------------------------------------------------
+    def zeros(self, batch: int) -> np.ndarray:
+        return np.zeros((batch, self.size), dtype=self.dtype)
+
+    def constant(self, values) -> np.ndarray:
+        """The constant series with the given value at each base point."""
+        values = [int(v) % self.prime for v in values]
+        out = self.zeros(len(values))
+        out[:, 0] = values
+        return out
+
+    def variable(self, j: int, base) -> np.ndarray:
+        """Variable ``j`` expanded at the base points: ``base + v_j``."""
+        out = self.constant(base)
+        if self.order >= 1:
+            out[:, 1 + j] = 1
+        return out
+
+    # -- arithmetic ----------------------------------------------------
+    def add(self, a, b):
+        return (a + b) % self.prime
+
+    def sub(self, a, b):
+        return (a - b) % self.prime
+
+    def neg(self, a):
+        return (-a) % self.prime
+
+    def scale(self, a, factor: int):
+        return a * (int(factor) % self.prime) % self.prime
+
+    def mul(self, a, b):
+        left, right, starts, targets = self._product_table
+        products = a[:, left] * b[:, right] % self.prime
+        out = self.zeros(a.shape[0])
+        out[:, targets] = np.add.reduceat(products, starts, axis=1) % self.prime
+        return out
+
+    def inverse(self, a):
+        """``1 / a``, by Newton's iteration from the inverse of the constant term.
+
+        Raises
+        ------
+        EvaluationError
+            When the constant term is 0 mod the prime at some base point.
+        """
+        p = self.prime
+        heads = [int(v) for v in a[:, 0]]
+        if any(h % p == 0 for h in heads):
+            raise EvaluationError(f"a denominator vanishes mod {p} at the chosen point")
+        b = self.constant([pow(h, -1, p) for h in heads])
+        two = self.constant([2] * a.shape[0])
+        reached = 0
+        while reached < self.order:  # each step doubles the number of correct degrees
+            b = self.mul(b, self.sub(two, self.mul(a, b)))
+            reached = 2 * reached + 1
+        return b
+
+    def power(self, a, n: int):
+        """``a ** n`` for an integer ``n`` (negative through :meth:`inverse`)."""
+        if n < 0:
+            return self.power(self.inverse(a), -n)
+        result = self.constant([1] * a.shape[0])
+        base = a
+        while n:
+            if n & 1:
+                result = self.mul(result, base)
+            n >>= 1
+            if n:
+                base = self.mul(base, base)
+        return result
+
+    def derivative(self, a, j: int):
+        r""":math:`\partial a / \partial v_j`; its top-degree coefficients are 0 (not known)."""
+        targets, sources, factors = self._derivative_tables[j]
+        out = self.zeros(a.shape[0])
+        out[:, targets] = a[:, sources] * factors % self.prime
+        return out
+
+    def is_constant_in(self, a, variables) -> bool:
+        """Whether no monomial involving ``variables`` has a non-zero coefficient."""
+        cols = [k for k, m in enumerate(self.monomials) if any(m[j] for j in variables)]
+        return not np.any(a[:, cols] % self.prime)
