@@ -36,7 +36,7 @@ from .lower import LowerBound, lower_bound
 from .model import GLOBAL, OnePointModel, build_model, point_symbol, unexpanded_model
 from .primes import JET_PRIMES, PRIMES, PrimeChoice, choose_prime, prime_text
 from .rank import dense_rank
-from .scenario import LIMITS, Scenario
+from .scenario import LIMITS, Scenario, check_candidate_points
 from .search import DEFAULT_MAX_DEGREE, DEFAULT_MAX_POINTS, SearchResult, search_invariants
 from .viewpoints import view_determinant
 
@@ -271,6 +271,7 @@ def count_invariants(
         isinstance(prime, int) and prime > 2**31 and flint.fmpz(prime).is_prime()
     ):
         raise ViewinvError(f"prime must be a prime larger than 2**31, got {prime!r}")
+    check_candidate_points(scenario, d)
     if method not in (None, METHOD, JET_METHOD):
         raise ViewinvError(f"method must be {METHOD!r} or {JET_METHOD!r}, got {method!r}")
     report = progress or (lambda stage: None)

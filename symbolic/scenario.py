@@ -70,6 +70,7 @@ __all__ = [
     "Candidate",
     "Scenario",
     "View",
+    "check_candidate_points",
     "load_scenario",
     "measurement_symbol",
     "scenario_from_dict",
@@ -98,6 +99,7 @@ _TOP_KEYS = {
     "definitions",
     "view",
     "invariant",
+    "shared",
 }
 _MEASUREMENT_NAME = re.compile(r"^m\d+(_\d+)?$")
 _VIEW_KEYS = {"unknowns", "measurements"}
@@ -202,6 +204,9 @@ class Scenario:
     points: int = 3
     source: str = ""
     description: str = field(default="", compare=False)
+    shared: tuple[str, ...] = ()
+    #: The file's views (1-based) measured together as each of ``views``, when unknowns are shared.
+    groups: tuple[tuple[int, ...], ...] = ()
 
     @property
     def unknowns(self) -> tuple[sympy.Symbol, ...]:
@@ -454,10 +459,14 @@ def scenario_from_dict(
     definitions = _definitions(
         data.get("definitions"), where, coords, constants, [u for us in view_unknowns for u in us]
     )
+    shared = _shared(data.get("shared", []), where, view_unknowns, coord_names, constants)
     views = []
     for v, (raw, unknown_names) in enumerate(zip(raw_views, view_unknowns, strict=True)):
         here = f"{where}: view {v + 1}"
-        prime = {sympy.Symbol(u): _prime(u, v, len(raw_views)) for u in unknown_names}
+        prime = {
+            sympy.Symbol(u): sympy.Symbol(u) if u in shared else _prime(u, v, len(raw_views))
+            for u in unknown_names
+        }
         unknowns = tuple(prime.values())
         raw_meas = raw.get("measurements")
         if not isinstance(raw_meas, list) or not raw_meas:
@@ -485,9 +494,11 @@ def scenario_from_dict(
                     "neither the point's coordinates nor the unknowns"
                 )
         views.append(View(unknowns, meas))
+    groups = _view_groups(view_unknowns, shared)
+    views = [_merged(views, group, where) for group in groups]
 
     candidates = tuple(
-        _candidate(raw, i, where, coords, coord_names, constants, views, definitions, points)
+        _candidate(raw, i, where, coords, coord_names, constants, views, definitions)
         for i, raw in enumerate(_list_of_tables(data.get("invariant", []), where, "invariant"))
     )
     _check_limit(len(candidates), "invariants", where, "invariants")
@@ -497,7 +508,63 @@ def scenario_from_dict(
         raise ScenarioError(
             f"{where}: [[invariant]] names must differ (they label the copies), repeated: {repeated}"
         )
-    return Scenario(name, coords, tuple(views), candidates, points, where, description)
+    return Scenario(
+        name,
+        coords,
+        tuple(views),
+        candidates,
+        points,
+        where,
+        description,
+        tuple(shared),
+        tuple(tuple(v + 1 for v in g) for g in groups) if shared else (),
+    )
+
+
+def _shared(raw, where: str, view_unknowns, coord_names, constants) -> list[str]:
+    """The ``shared`` list: unknowns that take one value in every view that lists them."""
+    names = _identifiers(raw, where, "shared", allow_empty=True)
+    for name in names:
+        here = f"{where}: shared: {name!r}"
+        if name in coord_names or name in constants:
+            what = "a coordinate" if name in coord_names else "a constant"
+            raise ScenarioError(f"{here} is {what}; only unknowns of views can be shared")
+        having = [v + 1 for v, us in enumerate(view_unknowns) if name in us]
+        if not having:
+            raise ScenarioError(
+                f"{here} is not an unknown of any view (list it in the unknowns of the views "
+                "that share it)"
+            )
+        if len(having) == 1:
+            raise ScenarioError(
+                f"{here} is an unknown of view {having[0]} only; a shared unknown takes one "
+                "value in several views, so list it in the unknowns of at least two"
+            )
+    return names
+
+
+def _view_groups(view_unknowns, shared) -> list[list[int]]:
+    """Views linked by shared unknowns (connected components), in the order of their first view."""
+    groups: list[list[int]] = []
+    for v, names in enumerate(view_unknowns):
+        linked = [
+            g for g in groups if any(set(names) & set(view_unknowns[w]) & set(shared) for w in g)
+        ]
+        merged = sorted({v, *(w for g in linked for w in g)})
+        groups = [g for g in groups if g not in linked] + [merged]
+    return sorted(groups)
+
+
+def _merged(views: list[View], group: list[int], where: str) -> View:
+    """One view measuring what the views of ``group`` measure, with the union of their unknowns."""
+    if len(group) == 1:
+        return views[group[0]]
+    unknowns = tuple(dict.fromkeys(u for v in group for u in views[v].unknowns))
+    measurements = tuple(m for v in group for m in views[v].measurements)
+    here = f"{where}: views {', '.join(str(v + 1) for v in group)} (sharing unknowns)"
+    _check_limit(len(unknowns), "unknowns", here, "unknowns")
+    _check_limit(len(measurements), "measurements", here, "measurements")
+    return View(unknowns, measurements)
 
 
 def _list_of_tables(raw, where, key):
@@ -519,10 +586,28 @@ def _point_suffix(text: str, here: str, field_name: str, points: int) -> int:
         )
     k = int(text)
     if k > points:
-        raise ScenarioError(
-            f"{here}, {field_name}: _{k} refers to point {k}, but the scenario has points = {points}"
+        raise TooLargeError(
+            f"{here}, {field_name}: _{k} refers to point {k}, more than the limit {points}"
         )
     return k
+
+
+def check_candidate_points(scenario: "Scenario", d: int) -> None:
+    """Refuse a candidate whose point suffixes go beyond the ``d`` points being counted.
+
+    The suffixes are checked here, with the number of points actually used,
+    not against the file's ``points`` (which a caller may override).  A
+    candidate written with suffixes 1..k (``k`` its number of points) is
+    accepted for fewer points (it then has no copies, and the count says so);
+    a larger suffix (``x_1/y_3``) names a point that must exist.
+    """
+    for i, cand in enumerate(scenario.candidates):
+        top = max(cand.labels)
+        if top > d and top > cand.arity:
+            raise ScenarioError(
+                f"{scenario.source}: invariant {i + 1} ({cand.name!r}): _{top} refers to point "
+                f"{top}, but the count is for {d} point(s)"
+            )
 
 
 def _candidate_names(texts, coord_names, constants, points, here):
@@ -576,9 +661,7 @@ def _candidate_names(texts, coord_names, constants, points, here):
     return tuple(sorted(labels))
 
 
-def _candidate(
-    raw, i, where, coords, coord_names, constants, views, definitions=None, points=None
-) -> Candidate:
+def _candidate(raw, i, where, coords, coord_names, constants, views, definitions=None) -> Candidate:
     here = f"{where}: invariant {i + 1}"
     _check_keys(raw, _INVARIANT_KEYS, here)
     if "catalog" not in raw or "measured" not in raw:
@@ -601,9 +684,7 @@ def _candidate(
     constants = {**constants, **{n: e for n, e in usable.items() if not e.free_symbols}}
     usable = {n: e for n, e in usable.items() if e.free_symbols}
     per_point = [*coord_names, *usable]
-    labels = _candidate_names(
-        texts, per_point, constants, LIMITS["points"] if points is None else points, here
-    )
+    labels = _candidate_names(texts, per_point, constants, LIMITS["points"], here)
     slot_of = {label: s for s, label in enumerate(labels)} if labels else {1: 0}
 
     def per_point_names(suffix) -> dict:

@@ -123,6 +123,19 @@ def _point_lines(result) -> list[str]:
     return lines
 
 
+def shared_lines(scenario) -> list[str]:
+    """One line per group of views that share unknowns (measured together as one view)."""
+    lines = []
+    for view, group in zip(scenario.views, scenario.groups, strict=True):
+        names = [u for u in scenario.shared if any(s.name == u for s in view.unknowns)]
+        if len(group) > 1:
+            lines.append(
+                f"shared        {', '.join(names)}: views {', '.join(map(str, group))} of the "
+                "file are measured together (one view of the count)"
+            )
+    return lines
+
+
 def method_text(result) -> str:
     """The ``method`` line: which closure ran and why, the prime and why, the point's seed."""
     c = result.closure
@@ -167,6 +180,7 @@ def run(args) -> int:
     lines = [
         f"scenario      {result.scenario}  ({scenario.source})",
         f"points        {result.points}   (variables N = {result.n_variables})",
+        *shared_lines(scenario),
         f"invariants    {result.count}   {'certified' if result.certified else 'NOT certified'}",
         f"upper bound   {result.upper_bound}   = N - rank {c.rank} of the Lie closure "
         f"(first-order rank {c.first_order_rank}; brackets used: {', '.join(c.brackets_needed) or 'none'})",
