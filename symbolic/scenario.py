@@ -604,9 +604,12 @@ def check_candidate_points(scenario: "Scenario", d: int) -> None:
     for i, cand in enumerate(scenario.candidates):
         top = max(cand.labels)
         if top > d and top > cand.arity:
+            label = f"invariant {i + 1}"
+            if cand.name != label:
+                label += f" ({cand.name!r})"
             raise ScenarioError(
-                f"{scenario.source}: invariant {i + 1} ({cand.name!r}): _{top} refers to point "
-                f"{top}, but the count is for {d} point(s)"
+                f"{scenario.source}: {label}: _{top} refers to point {top}, but the count is for "
+                f"{d} point(s)"
             )
 
 

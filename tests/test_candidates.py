@@ -1,10 +1,12 @@
 """Multi-point candidates (``x_1``, ``m1_2``): parsing, proofs, copies over point tuples, examples."""
 
+import json
 from pathlib import Path
 
 import pytest
 import sympy
 
+from viewinv.cli import main
 from viewinv.errors import ScenarioError
 from viewinv.symbolic.count import count_invariants
 from viewinv.symbolic.lower import lower_bound
@@ -23,6 +25,7 @@ EXAMPLE_COUNTS = {
     "plane-observer.toml": lambda d: 0,
     "ground-beacons.toml": lambda d: 2 * d - 1,
     "fixed-camera-unknown-attitude.toml": lambda d: max(2 * d - 3, 0),
+    "line-two-frames-shared-focal.toml": lambda d: max(3 * d - 3, 1),
 }
 
 ROLL_VIEW = {
@@ -85,8 +88,6 @@ def test_suffixes_name_slots_not_fixed_points():
         ("x_1", "m1", "mixes one-point names (m1) with point-suffixed ones (x_1)"),
         ("x_0/y_0", "m1_1", "catalog: point suffixes are 1-based"),
         ("x_01", "m1_1", "catalog: point suffixes are 1-based"),
-        ("x_4", "m1_1", "catalog: _4 refers to point 4, but the scenario has points = 3"),
-        ("x_1", "m1_9", "measured (view 1): _9 refers to point 9"),
         ("x1/y1", "m1_1", "undeclared name 'x1'; coordinate x of point 1 is written x_1"),
         ("x_1", "m3_1", "measured (view 1): undeclared name"),
     ],
@@ -95,6 +96,34 @@ def test_bad_suffixes_are_clear_errors_naming_the_field(catalog, measured, messa
     with pytest.raises(ScenarioError, match=r"roll.toml: invariant 1") as err:
         roll_scenario(catalog, measured)
     assert message in str(err.value)
+
+
+@pytest.mark.parametrize(("catalog", "measured", "top"), [("x_4", "m1_1", 4), ("x_1", "m1_9", 9)])
+def test_a_suffix_beyond_the_points_counted_is_refused_by_the_count(catalog, measured, top):
+    s = roll_scenario(catalog, measured)
+    with pytest.raises(ScenarioError) as err:
+        count_invariants(s, 3)
+    assert str(err.value) == (
+        f"roll.toml: invariant 1 ('cand'): _{top} refers to point {top}, but the count is for "
+        "3 point(s)"
+    )
+
+
+def test_the_number_of_points_counted_overrides_the_file_for_suffixes(tmp_path, capsys):
+    # points = 2 in the file, a candidate on points 1 and 3: fine with --points 3.
+    path = tmp_path / "roll.toml"
+    path.write_text(
+        'coordinates = ["x", "y", "z"]\npoints = 2\n[[view]]\nunknowns = ["r", "t"]\n'
+        f"measurements = {json.dumps(ROLL_VIEW['measurements'])}\n" + "[[invariant]]\n"
+        'catalog = "(x_1*y_3 - x_3*y_1)/(x_1*x_3 + y_1*y_3)"\n'
+        'measured = "(m1_1*m2_3 - m1_3*m2_1)/(m1_1*m1_3 + m2_1*m2_3)"\n'
+    )
+    assert main(["count", str(path), "--points", "3", "--no-search"]) == 0
+    assert "invariants    2   certified" in capsys.readouterr().out
+    assert main(["count", str(path), "--no-search"]) == 2
+    assert capsys.readouterr().err.endswith(
+        "roll.toml: invariant 1: _3 refers to point 3, but the count is for 2 point(s)\n"
+    )
 
 
 def test_a_wrong_two_point_candidate_is_rejected_not_counted():

@@ -126,6 +126,8 @@ def _point_lines(result) -> list[str]:
 def shared_lines(scenario) -> list[str]:
     """One line per group of views that share unknowns (measured together as one view)."""
     lines = []
+    if not scenario.shared:
+        return lines
     for view, group in zip(scenario.views, scenario.groups, strict=True):
         names = [u for u in scenario.shared if any(s.name == u for s in view.unknowns)]
         if len(group) > 1:
