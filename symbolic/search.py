@@ -44,21 +44,28 @@ their number meets the upper bound.
 """
 
 import itertools
-import math
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from fractions import Fraction
 
-import flint
 import numpy as np
 import sympy
-
-from viewinv.errors import TooLargeError
 
 from .flintfield import flint_context, to_flint
 from .lower import LowerBound, lower_bound, prove_invariance
 from .model import OnePointModel
+from .modular import (
+    evaluate_rational,
+    inverse_mod,
+    lift_rationals,
+    matmul_mod,
+    monomial_values,
+    nullspace_mod,
+    pivot_columns_mod,
+    rref_mod,
+    span_mod,
+)
 from .rank import PRIME, CompiledRational, EvaluationError
 from .scenario import Candidate, measurement_symbol, slot_symbol
 
@@ -126,108 +133,6 @@ class SearchResult:
         return 0 if self.lower is None else self.lower.value
 
 
-# --------------------------------------------------------------------------- modular helpers
-
-
-def _flint(rows: np.ndarray, p: int):
-    nrows, ncols = rows.shape
-    return flint.nmod_mat(nrows, ncols, [int(v) for v in rows.ravel()], p)
-
-
-def _pivots(reduced, rank: int, ncols: int) -> list[int]:
-    """Pivot columns of a reduced echelon form, reading O(rank + ncols) entries."""
-    pivots, c = [], 0
-    for r in range(rank):
-        while c < ncols and not int(reduced[r, c]):
-            c += 1
-        pivots.append(c)
-        c += 1
-    return pivots
-
-
-def _rref(rows: np.ndarray, p: int) -> tuple[np.ndarray, list[int]]:
-    """Reduced row echelon form mod ``p`` (flint) and its pivot columns (for small matrices)."""
-    nrows, ncols = rows.shape
-    if nrows == 0 or ncols == 0:
-        return np.zeros((0, ncols), dtype=np.int64), []
-    reduced, rank = _flint(rows, p).rref()
-    out = np.array(
-        [[int(reduced[r, c]) for c in range(ncols)] for r in range(rank)], dtype=np.int64
-    ).reshape(rank, ncols)
-    return out, _pivots(reduced, rank, ncols)
-
-
-def _pivot_columns(rows: np.ndarray, p: int) -> list[int]:
-    """The pivot columns only (a maximal independent set of columns, leftmost first)."""
-    if rows.shape[0] == 0 or rows.shape[1] == 0:
-        return []
-    reduced, rank = _flint(rows, p).rref()
-    return _pivots(reduced, rank, rows.shape[1])
-
-
-def _nullspace(rows: np.ndarray, p: int) -> np.ndarray:
-    """A canonical basis (rows, reduced echelon form) of the right null space mod ``p``."""
-    ncols = rows.shape[1]
-    if rows.shape[0] == 0:
-        return np.eye(ncols, dtype=np.int64)
-    basis, nullity = _flint(rows, p).nullspace()
-    if nullity == 0:
-        return np.zeros((0, ncols), dtype=np.int64)
-    vectors = np.array(
-        [[int(basis[r, c]) for r in range(ncols)] for c in range(nullity)], dtype=np.int64
-    )
-    return _rref(vectors, p)[0]
-
-
-def _matmul(a: np.ndarray, b: np.ndarray, p: int) -> np.ndarray:
-    """``a @ b`` mod ``p`` for entries below 2**31, without int64 overflow.
-
-    ``a`` is split into 16-bit halves, so each partial product is below 2**47
-    and a sum of up to 2**16 of them stays below 2**63.
-    """
-    if a.shape[-1] > 2**16:  # pragma: no cover - far beyond MAX_UNKNOWNS
-        raise TooLargeError("inner dimension too large for the split product")
-    lo, hi = a & 0xFFFF, a >> 16
-    return ((hi @ b % p) * 0x10000 + lo @ b) % p
-
-
-def _span(vectors: np.ndarray, p: int) -> np.ndarray:
-    return _rref(vectors, p)[0]
-
-
-def _reconstruct(residue: int, modulus: int) -> Fraction | None:
-    """The fraction n/d with |n|, d <= sqrt(modulus/2) congruent to ``residue``, if any."""
-    bound = math.isqrt(modulus // 2)
-    r0, r1 = modulus, residue % modulus
-    s0, s1 = 0, 1
-    while r1 > bound:
-        q = r0 // r1
-        r0, r1 = r1, r0 - q * r1
-        s0, s1 = s1, s0 - q * s1
-    if s1 == 0 or abs(s1) > bound or math.gcd(r1, abs(s1)) != 1:
-        return None
-    return Fraction(r1, s1)
-
-
-def _lift(vectors: Sequence[np.ndarray], primes: Sequence[int]) -> list[list[Fraction]] | None:
-    """Rational vectors from their images modulo several primes (CRT, then reconstruction)."""
-    modulus = math.prod(primes)
-    out = []
-    for rows in zip(*vectors, strict=True):
-        lifted = []
-        for values in zip(*rows, strict=True):
-            residue = 0
-            for v, p in zip(values, primes, strict=True):
-                m = modulus // p
-                residue += int(v) * m * pow(m, -1, p)
-            value = _reconstruct(residue % modulus, modulus)
-            if value is None:
-                return None
-            lifted.append(value)
-        out.append(lifted)
-    return out
-
-
 # --------------------------------------------------------------------------- the ansatz
 
 
@@ -243,48 +148,6 @@ def _monomials(k: int, n_meas: int, degree: int, total: int) -> list[tuple[int, 
         if sum(map(sum, combo)) <= total
     ]
     return sorted(out, key=lambda e: (sum(e), tuple(-x for x in e)))
-
-
-def _power_table(values: np.ndarray, top: int, p: int) -> list[np.ndarray]:
-    table = [np.ones_like(values)]
-    for _ in range(top):
-        table.append(table[-1] * values % p)
-    return table
-
-
-def _eval_terms(terms, table, p) -> np.ndarray:
-    total = np.zeros(table[0].shape[0], dtype=np.int64)
-    for exps, cp, cq in terms:
-        if cq % p == 0:
-            raise EvaluationError(f"a coefficient's denominator {cq} vanishes mod {p}")
-        acc = np.full(total.shape, cp * pow(cq, -1, p) % p, dtype=np.int64)
-        for g, e in enumerate(exps):
-            if e:
-                acc = acc * table[e][:, g] % p
-        total = (total + acc) % p
-    return total
-
-
-def _inverse(values: np.ndarray, p: int) -> np.ndarray:
-    """Elementwise inverse mod ``p`` (Fermat), for non-zero entries below 2**31."""
-    out = np.ones_like(values)
-    base, e = values % p, p - 2
-    while e:
-        if e & 1:
-            out = out * base % p
-        base = base * base % p
-        e >>= 1
-    return out
-
-
-def _evaluate(f: CompiledRational, values: np.ndarray, p: int) -> tuple[np.ndarray, np.ndarray]:
-    """``f`` at each row of ``values`` mod ``p``, and the mask of rows with a non-zero denominator."""
-    num_terms, den_terms = f.value.terms("num"), f.value.terms("den")
-    top = max((max(e, default=0) for e, _, _ in (*num_terms, *den_terms)), default=0)
-    table = _power_table(values % p, top, p)
-    den = _eval_terms(den_terms, table, p)
-    ok = den != 0
-    return _eval_terms(num_terms, table, p) * _inverse(np.where(ok, den, 1), p) % p, ok
 
 
 class _Sampler:
@@ -321,31 +184,18 @@ class _Sampler:
                 for s in range(self.k):
                     gens = np.concatenate([pts[:, s * n : (s + 1) * n], unknowns], axis=1)
                     for f in self.compiled[v]:
-                        value, good = _evaluate(f, gens, p)
+                        value, good = evaluate_rational(f, gens, p)
                         cols.append(value)
                         ok &= good
                 out.append(np.stack(cols, axis=1))
             if extra is not None:
-                value, good = _evaluate(extra, pts, p)
+                value, good = evaluate_rational(extra, pts, p)
                 out.append(value[:, None])
                 ok &= good
             if ok.sum() >= count:
                 keep = np.flatnonzero(ok)[:count]
                 return pts[keep], [m[keep] for m in out]
         raise EvaluationError("too many samples with a vanishing denominator")
-
-
-def _monomial_values(values: np.ndarray, exps: np.ndarray, p: int) -> np.ndarray:
-    """``values`` (S x n) raised to each exponent row of ``exps`` (W x n): S x W, mod ``p``."""
-    top = int(exps.max()) if exps.size else 0
-    powers = _power_table(values % p, top, p)
-    out = np.ones((values.shape[0], exps.shape[0]), dtype=np.int64)
-    for j in range(exps.shape[1]):
-        for e in range(1, top + 1):
-            cols = exps[:, j] == e
-            if cols.any():
-                out[:, cols] = out[:, cols] * powers[e][:, j : j + 1] % p
-    return out
 
 
 @dataclass(frozen=True)
@@ -360,13 +210,13 @@ class _Classes:
 def _normal_monomials(sampler, v, exps, p) -> list[int]:
     """Monomials independent as functions on the measurement variety (lowest degree first)."""
     _, (vals,) = sampler.draw([v], exps.shape[0] + _EXTRA_SAMPLES, p)
-    return _pivot_columns(_monomial_values(vals, exps, p), p)
+    return pivot_columns_mod(monomial_values(vals, exps, p), p)
 
 
 def _pair_values(sampler, v, w, exps_v, exps_w, count, p):
     """Monomial values at ``count`` pairs of measurement tuples of the same points."""
     _, (a, b) = sampler.draw([v, w], count, p)
-    return _monomial_values(a, exps_v, p), _monomial_values(b, exps_w, p)
+    return monomial_values(a, exps_v, p), monomial_values(b, exps_w, p)
 
 
 def _classes_mod(model, k, exps_all, degree, total, p, seed) -> _Classes | None:
@@ -403,7 +253,7 @@ def _classes_mod(model, k, exps_all, degree, total, p, seed) -> _Classes | None:
     else:
         i, j = np.triu_indices(n, 1)
         rows = (wa[:, i] * wb[:, j] - wa[:, j] * wb[:, i]) % p
-    null = _nullspace(rows, p)
+    null = nullspace_mod(rows, p)
     if null.shape[0] == 0:
         return _Classes(tuple(normal), (), n_unknowns)
     # Null vectors as matrices; their column spaces hold the numerators and denominators.
@@ -415,14 +265,14 @@ def _classes_mod(model, k, exps_all, degree, total, p, seed) -> _Classes | None:
         mats[:, j, i] = (-null) % p
     bases = []  # candidate class representatives b0, in a canonical order
     for m in mats:
-        cols = _span(m.T % p, p)
+        cols = span_mod(m.T % p, p)
         if cols.shape[0] == 2:
             bases.append(cols[0])
     # U = the sum of the column spaces: that of three random combinations, generically.
     rng = np.random.default_rng(seed % 2**63)
     weights = rng.integers(0, p, size=(3, mats.shape[0]), dtype=np.int64)
-    combos = _matmul(weights, mats.reshape(mats.shape[0], -1) % p, p).reshape(3, *mats.shape[1:])
-    span_u = _span(np.concatenate([c.T for c in combos]) % p, p)
+    combos = matmul_mod(weights, mats.reshape(mats.shape[0], -1) % p, p).reshape(3, *mats.shape[1:])
+    span_u = span_mod(np.concatenate([c.T for c in combos]) % p, p)
     bases.extend(span_u)
     return _Classes(tuple(normal), tuple(_classes_of(sampler, bases, span_u, exps, p)), n_unknowns)
 
@@ -434,8 +284,8 @@ def _classes_of(sampler, bases, span_u, exps, p) -> list[np.ndarray]:
         return []
     count = dim + _EXTRA_SAMPLES
     wa, wb = _pair_values(sampler, 0, 0, exps, exps, count, p)
-    ua = _matmul(wa, span_u.T.copy(), p)  # values of U's basis at a (S x dim)
-    ub = _matmul(wb, span_u.T.copy(), p)
+    ua = matmul_mod(wa, span_u.T.copy(), p)  # values of U's basis at a (S x dim)
+    ub = matmul_mod(wb, span_u.T.copy(), p)
     classes: list[np.ndarray] = []
     for b0 in bases:
         coords = _coordinates(b0, span_u, p)
@@ -443,29 +293,29 @@ def _classes_of(sampler, bases, span_u, exps, p) -> list[np.ndarray]:
             continue
         if any(_contains(c, b0, p) for c in classes):
             continue
-        a0 = _matmul(ua, coords, p)
-        b0v = _matmul(ub, coords, p)
+        a0 = matmul_mod(ua, coords, p)
+        b0v = matmul_mod(ub, coords, p)
         if not (a0.all() and b0v.all()):
             continue
-        ra = ua * _inverse(a0, p)[:, None] % p
-        rb = ub * _inverse(b0v, p)[:, None] % p
-        alpha = _nullspace((ra - rb) % p, p)
+        ra = ua * inverse_mod(a0, p)[:, None] % p
+        rb = ub * inverse_mod(b0v, p)[:, None] % p
+        alpha = nullspace_mod((ra - rb) % p, p)
         if alpha.shape[0] >= 2:
-            classes.append(_span(_matmul(alpha, span_u, p), p))
+            classes.append(span_mod(matmul_mod(alpha, span_u, p), p))
     return classes
 
 
 def _coordinates(vector, basis, p):
     """Coordinates of ``vector`` in the reduced echelon ``basis`` (None if outside the span)."""
-    _, pivots = _rref(basis, p)
+    _, pivots = rref_mod(basis, p)
     coords = np.array([vector[c] for c in pivots], dtype=np.int64) % p
-    if not np.array_equal(_matmul(coords[None, :], basis, p)[0], vector % p):
+    if not np.array_equal(matmul_mod(coords[None, :], basis, p)[0], vector % p):
         return None
     return coords
 
 
 def _contains(space, vector, p) -> bool:
-    return _rref(np.vstack([space, vector[None, :]]) % p, p)[0].shape[0] == space.shape[0]
+    return rref_mod(np.vstack([space, vector[None, :]]) % p, p)[0].shape[0] == space.shape[0]
 
 
 # --------------------------------------------------------------------------- exact stage
@@ -598,7 +448,7 @@ def _lift_classes(results: Sequence[_Classes], primes) -> list[list[list[Fractio
             return None
     out = []
     for t in range(len(first.classes)):
-        lifted = _lift([r.classes[t] for r in results], primes)
+        lifted = lift_rationals([r.classes[t] for r in results], primes)
         if lifted is None:
             return None
         out.append(lifted)
@@ -627,16 +477,16 @@ def _measured_in_view(model, k, v, catalog, max_degree, seed) -> sympy.Expr | No
 
             _, (meas, gvals) = sampler.draw([v], 2 * n + _EXTRA_SAMPLES, p, extra=g)
             vals = np.concatenate([meas, gvals], axis=1)
-            w = _monomial_values(vals[:, :-1], exps, p)
+            w = monomial_values(vals[:, :-1], exps, p)
             rows = np.concatenate([w, (-w * vals[:, -1:]) % p], axis=1)
-            null = _nullspace(rows, p)
+            null = nullspace_mod(rows, p)
             usable = [row for row in null if row[n:].any()]
             images.append((tuple(normal), usable[:1]))
         if not images[0][1]:
             continue
         if images[0][0] != images[1][0] or len(images[1][1]) != 1:
             return None
-        lifted = _lift([np.array(images[0][1]), np.array(images[1][1])], SEARCH_PRIMES)
+        lifted = lift_rationals([np.array(images[0][1]), np.array(images[1][1])], SEARCH_PRIMES)
         if lifted is None:
             return None
         exps = exps_all[list(images[0][0])]

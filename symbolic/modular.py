@@ -1,0 +1,201 @@
+r"""Modular linear algebra and evaluation shared by the invariant searches.
+
+Matrices are numpy ``int64`` arrays with entries below a prime ``p < 2**31``
+(so that a product of two entries fits in 64 bits); echelon forms and null
+spaces are computed by python-flint's ``nmod_mat``.  Rational functions
+compiled by :class:`~viewinv.symbolic.rank.CompiledRational` are evaluated at
+many points at once (one row per point).  Results modulo primes are lifted
+back to the rationals by the Chinese remainder theorem and rational
+reconstruction (:func:`lift_rationals`), which only *proposes*: every
+invariant found this way is proven exactly afterwards.
+"""
+
+import math
+from collections.abc import Sequence
+from fractions import Fraction
+
+import flint
+import numpy as np
+
+from viewinv.errors import TooLargeError
+
+from .rank import CompiledRational, EvaluationError
+
+__all__ = [
+    "evaluate_rational",
+    "evaluate_terms",
+    "inverse_mod",
+    "lift_rationals",
+    "matmul_mod",
+    "monomial_values",
+    "nmod_matrix",
+    "nullspace_mod",
+    "pivot_columns_mod",
+    "pivots_of",
+    "power_table",
+    "reconstruct_rational",
+    "rref_mod",
+    "span_mod",
+]
+
+
+def nmod_matrix(rows: np.ndarray, p: int):
+    """``rows`` as a flint ``nmod_mat`` modulo ``p``."""
+    nrows, ncols = rows.shape
+    return flint.nmod_mat(nrows, ncols, [int(v) for v in rows.ravel()], p)
+
+
+def pivots_of(reduced, rank: int, ncols: int) -> list[int]:
+    """Pivot columns of a reduced echelon form, reading O(rank + ncols) entries."""
+    pivots, c = [], 0
+    for r in range(rank):
+        while c < ncols and not int(reduced[r, c]):
+            c += 1
+        pivots.append(c)
+        c += 1
+    return pivots
+
+
+def rref_mod(rows: np.ndarray, p: int) -> tuple[np.ndarray, list[int]]:
+    """Reduced row echelon form mod ``p`` (flint) and its pivot columns (for small matrices)."""
+    nrows, ncols = rows.shape
+    if nrows == 0 or ncols == 0:
+        return np.zeros((0, ncols), dtype=np.int64), []
+    reduced, rank = nmod_matrix(rows, p).rref()
+    out = np.array(
+        [[int(reduced[r, c]) for c in range(ncols)] for r in range(rank)], dtype=np.int64
+    ).reshape(rank, ncols)
+    return out, pivots_of(reduced, rank, ncols)
+
+
+def pivot_columns_mod(rows: np.ndarray, p: int) -> list[int]:
+    """The pivot columns only (a maximal independent set of columns, leftmost first)."""
+    if rows.shape[0] == 0 or rows.shape[1] == 0:
+        return []
+    reduced, rank = nmod_matrix(rows, p).rref()
+    return pivots_of(reduced, rank, rows.shape[1])
+
+
+def nullspace_mod(rows: np.ndarray, p: int) -> np.ndarray:
+    """A canonical basis (rows, reduced echelon form) of the right null space mod ``p``."""
+    ncols = rows.shape[1]
+    if rows.shape[0] == 0:
+        return np.eye(ncols, dtype=np.int64)
+    basis, nullity = nmod_matrix(rows, p).nullspace()
+    if nullity == 0:
+        return np.zeros((0, ncols), dtype=np.int64)
+    vectors = np.array(
+        [[int(basis[r, c]) for r in range(ncols)] for c in range(nullity)], dtype=np.int64
+    )
+    return rref_mod(vectors, p)[0]
+
+
+def matmul_mod(a: np.ndarray, b: np.ndarray, p: int) -> np.ndarray:
+    """``a @ b`` mod ``p`` for entries below 2**31, without int64 overflow.
+
+    ``a`` is split into 16-bit halves, so each partial product is below 2**47
+    and a sum of up to 2**16 of them stays below 2**63.
+    """
+    if a.shape[-1] > 2**16:  # pragma: no cover - far beyond the searches' sizes
+        raise TooLargeError("inner dimension too large for the split product")
+    lo, hi = a & 0xFFFF, a >> 16
+    return ((hi @ b % p) * 0x10000 + lo @ b) % p
+
+
+def span_mod(vectors: np.ndarray, p: int) -> np.ndarray:
+    """A canonical basis (reduced echelon rows) of the span of ``vectors`` mod ``p``."""
+    return rref_mod(vectors, p)[0]
+
+
+def reconstruct_rational(residue: int, modulus: int) -> Fraction | None:
+    """The fraction n/d with |n|, d <= sqrt(modulus/2) congruent to ``residue``, if any."""
+    bound = math.isqrt(modulus // 2)
+    r0, r1 = modulus, residue % modulus
+    s0, s1 = 0, 1
+    while r1 > bound:
+        q = r0 // r1
+        r0, r1 = r1, r0 - q * r1
+        s0, s1 = s1, s0 - q * s1
+    if s1 == 0 or abs(s1) > bound or math.gcd(r1, abs(s1)) != 1:
+        return None
+    return Fraction(r1, s1)
+
+
+def lift_rationals(
+    vectors: Sequence[np.ndarray], primes: Sequence[int]
+) -> list[list[Fraction]] | None:
+    """Rational vectors from their images modulo several primes (CRT, then reconstruction)."""
+    modulus = math.prod(primes)
+    out = []
+    for rows in zip(*vectors, strict=True):
+        lifted = []
+        for values in zip(*rows, strict=True):
+            residue = 0
+            for v, p in zip(values, primes, strict=True):
+                m = modulus // p
+                residue += int(v) * m * pow(m, -1, p)
+            value = reconstruct_rational(residue % modulus, modulus)
+            if value is None:
+                return None
+            lifted.append(value)
+        out.append(lifted)
+    return out
+
+
+def power_table(values: np.ndarray, top: int, p: int) -> list[np.ndarray]:
+    """``[values**0, values**1, ..., values**top]`` mod ``p`` (elementwise)."""
+    table = [np.ones_like(values)]
+    for _ in range(top):
+        table.append(table[-1] * values % p)
+    return table
+
+
+def evaluate_terms(terms, table, p) -> np.ndarray:
+    """A polynomial given by ``(exponents, numerator, denominator)`` terms, at each row of ``table``."""
+    total = np.zeros(table[0].shape[0], dtype=np.int64)
+    for exps, cp, cq in terms:
+        if cq % p == 0:
+            raise EvaluationError(f"a coefficient's denominator {cq} vanishes mod {p}")
+        acc = np.full(total.shape, cp * pow(cq, -1, p) % p, dtype=np.int64)
+        for g, e in enumerate(exps):
+            if e:
+                acc = acc * table[e][:, g] % p
+        total = (total + acc) % p
+    return total
+
+
+def inverse_mod(values: np.ndarray, p: int) -> np.ndarray:
+    """Elementwise inverse mod ``p`` (Fermat), for non-zero entries below 2**31."""
+    out = np.ones_like(values)
+    base, e = values % p, p - 2
+    while e:
+        if e & 1:
+            out = out * base % p
+        base = base * base % p
+        e >>= 1
+    return out
+
+
+def evaluate_rational(
+    f: CompiledRational, values: np.ndarray, p: int
+) -> tuple[np.ndarray, np.ndarray]:
+    """``f`` at each row of ``values`` mod ``p``, and the mask of rows with a non-zero denominator."""
+    num_terms, den_terms = f.value.terms("num"), f.value.terms("den")
+    top = max((max(e, default=0) for e, _, _ in (*num_terms, *den_terms)), default=0)
+    table = power_table(values % p, top, p)
+    den = evaluate_terms(den_terms, table, p)
+    ok = den != 0
+    return evaluate_terms(num_terms, table, p) * inverse_mod(np.where(ok, den, 1), p) % p, ok
+
+
+def monomial_values(values: np.ndarray, exps: np.ndarray, p: int) -> np.ndarray:
+    """``values`` (S x n) raised to each exponent row of ``exps`` (W x n): S x W, mod ``p``."""
+    top = int(exps.max()) if exps.size else 0
+    powers = power_table(values % p, top, p)
+    out = np.ones((values.shape[0], exps.shape[0]), dtype=np.int64)
+    for j in range(exps.shape[1]):
+        for e in range(1, top + 1):
+            cols = exps[:, j] == e
+            if cols.any():
+                out[:, cols] = out[:, cols] * powers[e][:, j : j + 1] % p
+    return out
