@@ -29,7 +29,14 @@ from .lower import LowerBound, lower_bound
 from .model import GLOBAL, OnePointModel, build_model, point_symbol
 from .rank import PRIME, dense_rank
 from .scenario import LIMITS, Scenario
-from .search import DEFAULT_MAX_DEGREE, DEFAULT_MAX_POINTS, SearchResult, search_invariants
+from .search import (
+    DEFAULT_MAX_DEGREE,
+    DEFAULT_MAX_POINTS,
+    DEFAULT_MAX_UNKNOWNS,
+    DEFAULT_SEARCH_SECONDS,
+    SearchResult,
+    search_invariants,
+)
 from .viewpoints import view_determinant
 
 __all__ = ["METHOD", "InvariantCount", "RedundancyNote", "count_invariants", "recheck_rank"]
@@ -161,6 +168,7 @@ class InvariantCount:
             else {
                 "reached": self.search.reached,
                 "limit": self.search.limit,
+                "reach": self.search.reach(),
                 "found": [
                     {"name": c.name, "catalog": c.text()[0], "measured": c.text()[1]}
                     for c in self.search.invariants
@@ -188,8 +196,10 @@ def count_invariants(
     prime: int = PRIME,
     second_method: bool = True,
     search: bool = True,
-    max_points: int = DEFAULT_MAX_POINTS,
-    max_degree: int = DEFAULT_MAX_DEGREE,
+    max_points: int | None = DEFAULT_MAX_POINTS,
+    max_degree: int | None = DEFAULT_MAX_DEGREE,
+    max_unknowns: int = DEFAULT_MAX_UNKNOWNS,
+    search_seconds: float = DEFAULT_SEARCH_SECONDS,
     progress: Callable[[str], None] | None = None,
 ) -> InvariantCount:
     """Count the view invariants of ``scenario`` for ``points`` points.
@@ -209,7 +219,9 @@ def count_invariants(
     search : bool
         When the scenario's candidates do not reach the upper bound, look for
         more with :func:`~viewinv.symbolic.search.search_invariants` (bounded
-        by ``max_points`` points per invariant and degree ``max_degree``).
+        by ``max_points`` points per invariant, degree ``max_degree``,
+        ``max_unknowns`` coefficients per linear system and a budget of
+        ``search_seconds``).
     progress : callable, optional
         Called with the name of each stage as it starts (the command line
         shows it on a terminal); it does not change the result.
@@ -247,6 +259,8 @@ def count_invariants(
             upper,
             max_points=max_points,
             max_degree=max_degree,
+            max_unknowns=max_unknowns,
+            search_seconds=search_seconds,
             seed=seed,
             prime=prime,
             progress=progress,

@@ -17,11 +17,20 @@ from dataclasses import dataclass
 
 from .count import InvariantCount, count_invariants
 from .scenario import Candidate, Scenario
-from .search import DEFAULT_MAX_DEGREE, DEFAULT_MAX_POINTS, rational_degree
+from .search import (
+    DEFAULT_MAX_DEGREE,
+    DEFAULT_MAX_POINTS,
+    DEFAULT_MAX_UNKNOWNS,
+    DEFAULT_SEARCH_SECONDS,
+    rational_degree,
+)
 
 __all__ = ["FoundInvariants", "find_invariants"]
 
-METHOD = "degree-bounded ansatz in the measurements, exact proof, Jacobian rank"
+METHOD = (
+    "degree-bounded ansatz in the measurements (wedge tensor, or normalization by a "
+    "cross-section), exact proof, Jacobian rank"
+)
 
 
 @dataclass(frozen=True)
@@ -79,6 +88,7 @@ class FoundInvariants:
             else {
                 "reached": search.reached,
                 "limit": search.limit,
+                "reach": search.reach(),
                 "steps": [dataclasses.asdict(s) for s in search.steps],
                 "seconds": round(search.seconds, 4),
             },
@@ -90,8 +100,10 @@ def find_invariants(
     scenario: Scenario,
     points: int | None = None,
     *,
-    max_points: int = DEFAULT_MAX_POINTS,
-    max_degree: int = DEFAULT_MAX_DEGREE,
+    max_points: int | None = DEFAULT_MAX_POINTS,
+    max_degree: int | None = DEFAULT_MAX_DEGREE,
+    max_unknowns: int = DEFAULT_MAX_UNKNOWNS,
+    search_seconds: float = DEFAULT_SEARCH_SECONDS,
     seed: int = 0,
     progress=None,
 ) -> FoundInvariants:
@@ -114,6 +126,8 @@ def find_invariants(
         search=True,
         max_points=max_points,
         max_degree=max_degree,
+        max_unknowns=max_unknowns,
+        search_seconds=search_seconds,
         progress=progress,
     )
     found = () if count.search is None else count.search.invariants

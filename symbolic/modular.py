@@ -10,6 +10,7 @@ reconstruction (:func:`lift_rationals`), which only *proposes*: every
 invariant found this way is proven exactly afterwards.
 """
 
+import itertools
 import math
 from collections.abc import Sequence
 from fractions import Fraction
@@ -27,6 +28,7 @@ __all__ = [
     "inverse_mod",
     "lift_rationals",
     "matmul_mod",
+    "monomial_exponents",
     "monomial_values",
     "nmod_matrix",
     "nullspace_mod",
@@ -42,7 +44,7 @@ __all__ = [
 def nmod_matrix(rows: np.ndarray, p: int):
     """``rows`` as a flint ``nmod_mat`` modulo ``p``."""
     nrows, ncols = rows.shape
-    return flint.nmod_mat(nrows, ncols, [int(v) for v in rows.ravel()], p)
+    return flint.nmod_mat(nrows, ncols, (rows.ravel() % p).tolist(), p)
 
 
 def pivots_of(reduced, rank: int, ncols: int) -> list[int]:
@@ -199,3 +201,17 @@ def monomial_values(values: np.ndarray, exps: np.ndarray, p: int) -> np.ndarray:
             if cols.any():
                 out[:, cols] = out[:, cols] * powers[e][:, j : j + 1] % p
     return out
+
+
+def monomial_exponents(k: int, n_meas: int, degree: int, total: int) -> list[tuple[int, ...]]:
+    """Exponents over ``k * n_meas`` measurements: per point <= degree, in all <= total.
+
+    Ordered by total degree, then lexicographically (the constant first).
+    """
+    per_point = [e for e in itertools.product(range(degree + 1), repeat=n_meas) if sum(e) <= degree]
+    out = [
+        sum(combo, ())
+        for combo in itertools.product(per_point, repeat=k)
+        if sum(map(sum, combo)) <= total
+    ]
+    return sorted(out, key=lambda e: (sum(e), tuple(-x for x in e)))

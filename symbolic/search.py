@@ -43,6 +43,7 @@ the invariants found *generate* the field of invariants is not decided here
 their number meets the upper bound.
 """
 
+import dataclasses
 import itertools
 import time
 from collections.abc import Callable, Sequence
@@ -52,7 +53,7 @@ from fractions import Fraction
 import numpy as np
 import sympy
 
-from .flintfield import flint_context, to_flint
+from .flintfield import FlintRational, flint_context, to_flint
 from .lower import LowerBound, lower_bound, prove_invariance
 from .model import OnePointModel
 from .modular import (
@@ -60,32 +61,42 @@ from .modular import (
     inverse_mod,
     lift_rationals,
     matmul_mod,
+    monomial_exponents,
     monomial_values,
     nullspace_mod,
     pivot_columns_mod,
     rref_mod,
     span_mod,
 )
+from .normalize import choose_section, normalized_forms, tuple_bound
 from .rank import PRIME, CompiledRational, EvaluationError
 from .scenario import Candidate, measurement_symbol, slot_symbol
 
 __all__ = [
     "DEFAULT_MAX_DEGREE",
     "DEFAULT_MAX_POINTS",
-    "MAX_UNKNOWNS",
+    "DEFAULT_MAX_UNKNOWNS",
+    "DEFAULT_SEARCH_SECONDS",
     "SEARCH_PRIMES",
+    "WEDGE_DEGREE",
     "SearchResult",
     "SearchStep",
     "rational_degree",
     "search_invariants",
 ]
 
-#: Default bound on the points one invariant involves.
-DEFAULT_MAX_POINTS = 2
-#: Default bound on the degree of the measured numerator and denominator.
-DEFAULT_MAX_DEGREE = 4
-#: Largest tensor (number of unknown coefficients) the search sets up.
-MAX_UNKNOWNS = 4000
+#: Default bound on the points one invariant involves: None, every point (up to ``d``).
+DEFAULT_MAX_POINTS = None
+#: Default bound on the degree of the measured numerator and denominator: None, no fixed bound
+#: (the wedge ansatz stops at :data:`WEDGE_DEGREE`, the normalization widens until
+#: ``max_unknowns`` or the time budget stops it).
+DEFAULT_MAX_DEGREE = None
+#: Degree of the wedge ansatz when no ``max_degree`` is given.
+WEDGE_DEGREE = 4
+#: Default largest number of unknown coefficients of one linear system (``--max-unknowns``).
+DEFAULT_MAX_UNKNOWNS = 4000
+#: Default time budget of the search in seconds (``--search-seconds``), checked between steps.
+DEFAULT_SEARCH_SECONDS = 20.0
 #: The primes of the modular search (below 2**31, so that products fit in int64).
 SEARCH_PRIMES = (2147483629, 2147483587)
 #: Extra samples beyond the number of unknowns of each null space.
@@ -98,8 +109,11 @@ _SAMPLE_RANGE = 2**20
 class SearchStep:
     """One ansatz tried: ``points`` per invariant, monomial degree ``degree`` per point.
 
-    ``unknowns`` is the size of the tensor whose null space was computed;
-    ``proposed`` and ``proven`` count the candidates it gave and those proven.
+    ``unknowns`` is the size of the largest linear system set up (the tensor
+    of the wedge ansatz, or the numerator and denominator coefficients of the
+    normalization); ``proposed`` and ``proven`` count the candidates it gave
+    and those proven; ``method`` is ``"wedge"`` or ``"normalization"`` and
+    ``total`` the bound on the total degree (the last one tried).
     """
 
     points: int
@@ -109,6 +123,8 @@ class SearchStep:
     proven: int
     seconds: float
     note: str = ""
+    method: str = "wedge"
+    total: int = 0
 
 
 @dataclass(frozen=True)
@@ -132,22 +148,29 @@ class SearchResult:
     def value(self) -> int:
         return 0 if self.lower is None else self.lower.value
 
+    def reach(self) -> dict:
+        """How far the search went: largest points per invariant, degrees, methods, system size."""
+        return {
+            "points": max((s.points for s in self.steps), default=0),
+            "degree": max((s.degree for s in self.steps), default=0),
+            "total_degree": max((s.total for s in self.steps), default=0),
+            "methods": list(dict.fromkeys(s.method for s in self.steps)),
+            "unknowns": max((s.unknowns for s in self.steps), default=0),
+        }
+
+    def reach_text(self) -> str:
+        """:meth:`reach` as one phrase."""
+        r = self.reach()
+        if not self.steps:
+            return "no ansatz was needed"
+        return (
+            f"went up to {r['points']}-point invariants, degree {r['degree']} per point and "
+            f"{r['total_degree']} in all, by {' and '.join(r['methods'])}, "
+            f"largest system {r['unknowns']} unknowns, in {self.seconds:.1f} s"
+        )
+
 
 # --------------------------------------------------------------------------- the ansatz
-
-
-def _monomials(k: int, n_meas: int, degree: int, total: int) -> list[tuple[int, ...]]:
-    """Exponents over ``k * n_meas`` measurements: per point <= degree, in all <= total.
-
-    Ordered by total degree, then lexicographically (the constant first).
-    """
-    per_point = [e for e in itertools.product(range(degree + 1), repeat=n_meas) if sum(e) <= degree]
-    out = [
-        sum(combo, ())
-        for combo in itertools.product(per_point, repeat=k)
-        if sum(map(sum, combo)) <= total
-    ]
-    return sorted(out, key=lambda e: (sum(e), tuple(-x for x in e)))
 
 
 class _Sampler:
@@ -219,7 +242,7 @@ def _pair_values(sampler, v, w, exps_v, exps_w, count, p):
     return monomial_values(a, exps_v, p), monomial_values(b, exps_w, p)
 
 
-def _classes_mod(model, k, exps_all, degree, total, p, seed) -> _Classes | None:
+def _classes_mod(model, k, exps_all, degree, total, p, seed, max_unknowns) -> _Classes | None:
     """The classes of measured forms with invariant ratios, modulo ``p``.
 
     ``exps_all`` are view 1's monomials; with several views, view 2's are made
@@ -233,7 +256,7 @@ def _classes_mod(model, k, exps_all, degree, total, p, seed) -> _Classes | None:
     two_views = len(views) > 1
     if two_views:
         exps_all_w = np.array(
-            _monomials(k, len(views[1].measurements), degree, total), dtype=np.int64
+            monomial_exponents(k, len(views[1].measurements), degree, total), dtype=np.int64
         )
         normal_w = _normal_monomials(sampler, 1, exps_all_w, p)
         exps_w = exps_all_w[normal_w]
@@ -243,7 +266,7 @@ def _classes_mod(model, k, exps_all, degree, total, p, seed) -> _Classes | None:
         n_unknowns = n * (n - 1) // 2
     if n_unknowns == 0:
         return _Classes(tuple(normal), (), 0)
-    if n_unknowns > MAX_UNKNOWNS:
+    if n_unknowns > max_unknowns:
         return None
     wa, wb = _pair_values(
         sampler, 0, 1 if two_views else 0, exps, exps_w, n_unknowns + _EXTRA_SAMPLES, p
@@ -455,7 +478,7 @@ def _lift_classes(results: Sequence[_Classes], primes) -> list[list[list[Fractio
     return out
 
 
-def _measured_in_view(model, k, v, catalog, max_degree, seed) -> sympy.Expr | None:
+def _measured_in_view(model, k, v, catalog, max_degree, seed, max_unknowns) -> sympy.Expr | None:
     """A measured form C/E of ``catalog`` in view ``v``: the null space of C(m) - g E(m)."""
     view = model.scenario.views[v]
     n_meas = len(view.measurements)
@@ -464,7 +487,7 @@ def _measured_in_view(model, k, v, catalog, max_degree, seed) -> sympy.Expr | No
     msyms = _slot_measurements(k, n_meas)
     for degree in range(1, max_degree + 1):
         exps_all = np.array(
-            _monomials(k, n_meas, degree, min(max_degree, k * degree)), dtype=np.int64
+            monomial_exponents(k, n_meas, degree, min(max_degree, k * degree)), dtype=np.int64
         )
         images = []
         for p in SEARCH_PRIMES:
@@ -472,7 +495,7 @@ def _measured_in_view(model, k, v, catalog, max_degree, seed) -> sympy.Expr | No
             normal = _normal_monomials(sampler, v, exps_all, p)
             exps = exps_all[normal]
             n = len(normal)
-            if 2 * n > MAX_UNKNOWNS:
+            if 2 * n > max_unknowns:
                 return None
 
             _, (meas, gvals) = sampler.draw([v], 2 * n + _EXTRA_SAMPLES, p, extra=g)
@@ -510,31 +533,33 @@ _PROPOSALS: dict = {}
 _PROPOSALS_KEPT = 256
 
 
-def _propose(model, k, degree, max_degree, seed) -> tuple[list[Candidate], int, str]:
+def _propose(model, k, degree, max_degree, seed, max_unknowns) -> tuple[list[Candidate], int, str]:
     """Candidates of ``k`` points with measured monomials of degree <= ``degree`` per point.
 
     Cached per scenario: the ansatz for ``k`` points is the same whatever the
     number of points ``d`` the copies are later applied to.
     """
-    key = (model.scenario, k, degree, max_degree, seed)
+    key = (model.scenario, k, degree, max_degree, seed, max_unknowns)
     if key not in _PROPOSALS:
         if len(_PROPOSALS) >= _PROPOSALS_KEPT:
             _PROPOSALS.pop(next(iter(_PROPOSALS)))
-        _PROPOSALS[key] = _propose_uncached(model, k, degree, max_degree, seed)
+        _PROPOSALS[key] = _propose_uncached(model, k, degree, max_degree, seed, max_unknowns)
     cands, unknowns, note = _PROPOSALS[key]
     return list(cands), unknowns, note
 
 
-def _propose_uncached(model, k, degree, max_degree, seed) -> tuple[list[Candidate], int, str]:
+def _propose_uncached(
+    model, k, degree, max_degree, seed, max_unknowns
+) -> tuple[list[Candidate], int, str]:
     views = model.scenario.views
     n_meas = len(views[0].measurements)
     total = min(max_degree, k * degree)
-    exps_all = np.array(_monomials(k, n_meas, degree, total), dtype=np.int64)
+    exps_all = np.array(monomial_exponents(k, n_meas, degree, total), dtype=np.int64)
     results = []
     for p in SEARCH_PRIMES:
-        r = _classes_mod(model, k, exps_all, degree, total, p, seed)
+        r = _classes_mod(model, k, exps_all, degree, total, p, seed, max_unknowns)
         if r is None:
-            return [], 0, f"more than {MAX_UNKNOWNS} unknowns"
+            return [], 0, f"more than --max-unknowns {max_unknowns} unknowns"
         results.append(r)
     if not results[0].classes:
         return [], results[0].unknowns, ""
@@ -548,7 +573,7 @@ def _propose_uncached(model, k, degree, max_degree, seed) -> tuple[list[Candidat
         for catalog, measured in _simplest(model, k, elements, mexps, msyms):
             forms = [measured]
             for v in range(1, len(views)):
-                form = _measured_in_view(model, k, v, catalog, max_degree, seed + v)
+                form = _measured_in_view(model, k, v, catalog, max_degree, seed + v, max_unknowns)
                 if form is None:
                     break
                 forms.append(form)
@@ -564,9 +589,123 @@ def _propose_uncached(model, k, degree, max_degree, seed) -> tuple[list[Candidat
     return cands, results[0].unknowns, ""
 
 
+def _factored(value, symbols) -> sympy.Expr:
+    """A flint rational function as a sympy product of its irreducible factors (flint's)."""
+
+    def product(poly):
+        content, factors = poly.factor()
+        out = sympy.Rational(int(content.p), int(content.q))
+        for f, e in factors:
+            out *= FlintRational(f, f.context().constant(1)).to_sympy(symbols) ** int(e)
+        return out
+
+    return product(value.num) / product(value.den)
+
+
+def _normalized_candidates(model, k, forms) -> list[Candidate]:
+    """Candidates from the measured forms of :func:`~viewinv.symbolic.normalize.normalized_forms`.
+
+    The measured form is factored first (flint), so that its catalog form is
+    composed factor by factor rather than from the expanded polynomials.
+    """
+    n_meas = len(model.scenario.views[0].measurements)
+    msyms = _slot_measurements(k, n_meas)
+    slots = [slot_symbol(c, s) for s in range(k) for c in model.coordinates]
+    ctx = flint_context(msyms)
+    cands = []
+    for form in forms:
+        exps = np.array(form.exponents, dtype=np.int64)
+        num = to_flint(_poly(form.numerator, exps, msyms), ctx, msyms)
+        den = to_flint(_poly(form.denominator, exps, msyms), ctx, msyms)
+        measured = _factored(num * den.inverse(), msyms)
+        mnum, mden = sympy.fraction(measured)
+        ratio = _catalog_ratio(model, k, mnum, mden)
+        if ratio is None:
+            continue
+        catalog = _factored(to_flint(ratio[0], flint_context(slots), slots), slots)
+        cands.append(Candidate("", k, catalog, (measured,), tuple(range(1, k + 1)), "search"))
+    return cands
+
+
+#: Normalization proposals that ran to completion, per (scenario, points, bounds, seed).
+_NORMALIZED: dict = {}
+
+
+def _propose_normalized(model, k, max_degree, max_unknowns, deadline, seed, progress):
+    """Candidates of ``k`` points by a cross-section (:mod:`viewinv.symbolic.normalize`).
+
+    Returns the candidates, the largest system set up, a note (why it
+    stopped or was not available) and the last ``(per point, total)`` degree.
+    """
+    key = (model.scenario, k, max_degree, max_unknowns, seed)
+    if key in _NORMALIZED:
+        cands, unknowns, note, last = _NORMALIZED[key]
+        return list(cands), unknowns, note, last
+    section, why = choose_section(model, k, seed)
+    if section is None:
+        return [], 0, why, (0, 0)
+    forms, note, last, unknowns = normalized_forms(
+        model,
+        section,
+        max_degree=max_degree,
+        max_unknowns=max_unknowns,
+        deadline=deadline,
+        seed=seed,
+        progress=progress,
+    )
+    cands = _normalized_candidates(model, k, forms)
+    if "--search-seconds" not in note:
+        if len(_NORMALIZED) >= _PROPOSALS_KEPT:
+            _NORMALIZED.pop(next(iter(_NORMALIZED)))
+        _NORMALIZED[key] = (tuple(cands), unknowns, note, last)
+    return cands, unknowns, note, last
+
+
 def _uses_every_slot(cand: Candidate) -> bool:
     used = {sym.name.partition("#")[2] for sym in cand.catalog.free_symbols}
     return len(used) == cand.arity
+
+
+class _Search:
+    """The running state of :func:`search_invariants`: invariants found, steps, limits met."""
+
+    def __init__(self, model, d, target, seed, prime):
+        self.model, self.d, self.target, self.seed, self.prime = model, d, target, seed, prime
+        self.found: list[Candidate] = []
+        self.lower: LowerBound | None = None
+        self.steps: list[SearchStep] = []
+        self.limits: list[str] = []
+
+    @property
+    def reached(self) -> bool:
+        return self.lower is not None and self.lower.value >= self.target
+
+    def add(self, k, proposals, step) -> None:
+        """Prove the proposals, keep them, update the lower bound and record the step."""
+        proven = [
+            cand
+            for cand in proposals
+            if cand.catalog.free_symbols
+            and _uses_every_slot(cand)
+            and all(p.holds for p in prove_invariance(cand, self.model))
+        ]
+        base = len(self.found)
+        for t, cand in enumerate(proven):
+            self.found.append(
+                Candidate(
+                    f"search {base + t + 1}", k, cand.catalog, cand.measured, cand.labels, "search"
+                )
+            )
+        if proven:
+            self.lower = lower_bound(
+                self.model,
+                self.d,
+                candidates=self.found,
+                target=self.target,
+                seed=self.seed + 1,
+                prime=self.prime,
+            )
+        self.steps.append(dataclasses.replace(step, proposed=len(proposals), proven=len(proven)))
 
 
 def search_invariants(
@@ -574,14 +713,25 @@ def search_invariants(
     d: int,
     target: int,
     *,
-    max_points: int = DEFAULT_MAX_POINTS,
-    max_degree: int = DEFAULT_MAX_DEGREE,
+    max_points: int | None = DEFAULT_MAX_POINTS,
+    max_degree: int | None = DEFAULT_MAX_DEGREE,
+    max_unknowns: int = DEFAULT_MAX_UNKNOWNS,
+    search_seconds: float = DEFAULT_SEARCH_SECONDS,
     seed: int = 0,
     prime: int = PRIME,
     progress: Callable[[str], None] | None = None,
     reserved: frozenset[str] = frozenset(),
 ) -> SearchResult:
     """Find ``target`` independent invariants of ``d`` points, proven exactly.
+
+    The search widens by itself: by points per invariant ``k = 1, 2, ...``
+    (a tuple whose measurements the unknowns move independently is skipped
+    at once), and for each ``k`` by degree: first the wedge ansatz (degree
+    per point up to ``max_degree``, or :data:`WEDGE_DEGREE`), then, for one
+    view, the normalization of :mod:`viewinv.symbolic.normalize` (degree
+    bounds widened until ``max_degree``, ``max_unknowns`` or the budget).
+    It stops when the bound is met or when ``search_seconds`` have passed
+    (checked between steps).
 
     Parameters
     ----------
@@ -591,10 +741,16 @@ def search_invariants(
         Number of points.
     target : int
         The certified upper bound (the search stops when it is met).
-    max_points : int
-        Most points one invariant may involve (``--max-points-per-invariant``).
-    max_degree : int
-        Largest degree of the measured numerator and denominator (``--max-degree``).
+    max_points : int, optional
+        Most points one invariant may involve (``--max-points-per-invariant``);
+        default every point.
+    max_degree : int, optional
+        Largest degree of the measured numerator and denominator (``--max-degree``);
+        default no fixed bound.
+    max_unknowns : int
+        Largest number of unknown coefficients of one linear system (``--max-unknowns``).
+    search_seconds : float
+        Time budget (``--search-seconds``).
     seed : int
         Seed of the samples and of the Jacobian's evaluation point.
     prime : int
@@ -614,89 +770,114 @@ def search_invariants(
     (True, [('x_1/y_1', ['m1_1/m2_1'])])
     """
     start = time.perf_counter()
-    steps: list[SearchStep] = []
-    found: list[Candidate] = []
-    lower = None
-    limit = ""
+    deadline = start + search_seconds
     if target <= 0:
         return SearchResult((), None, target, True, (), time.perf_counter() - start)
-    for k in range(1, min(max_points, d) + 1):
-        previous = None
-        for degree in range(1, max_degree + 1):
-            total = min(max_degree, k * degree)
-            if previous == (min(degree, total), total):
-                continue
-            previous = (min(degree, total), total)
-            if progress is not None:
-                progress(f"searching {k}-point invariants, degree {degree} per point")
-            t0 = time.perf_counter()
-            try:
-                proposals, unknowns, note = _propose(model, k, degree, max_degree, seed + 101 * k)
-            except EvaluationError:
-                proposals, unknowns, note = [], 0, "the samples kept hitting vanishing denominators"
-            proven = []
-            for cand in proposals:
-                if not cand.catalog.free_symbols or not _uses_every_slot(cand):
-                    continue
-                if all(p.holds for p in prove_invariance(cand, model)):
-                    proven.append(cand)
-            base = len(found)
-            for t, cand in enumerate(proven):
-                found.append(
-                    Candidate(
-                        f"search {base + t + 1}",
-                        k,
-                        cand.catalog,
-                        cand.measured,
-                        cand.labels,
-                        "search",
-                    )
-                )
-            if proven:
-                lower = lower_bound(
-                    model, d, candidates=found, target=target, seed=seed + 1, prime=prime
-                )
-            steps.append(
-                SearchStep(
-                    k,
-                    degree,
-                    unknowns,
-                    len(proposals),
-                    len(proven),
-                    time.perf_counter() - t0,
-                    note,
-                )
-            )
-            if note:
-                limit = f"{k}-point ansatz of degree {degree}: {note}"
-                break
-            if lower is not None and lower.value >= target:
-                break
-        if lower is not None and lower.value >= target:
+    state = _Search(model, d, target, seed, prime)
+    top = d if max_points is None else min(max_points, d)
+    wedge_degree = WEDGE_DEGREE if max_degree is None else max_degree
+    one_view = len(model.scenario.views) == 1
+    out_of_time = False
+    for k in range(1, top + 1):
+        if time.perf_counter() > deadline:
+            out_of_time = True
             break
-    used = set() if lower is None else {c.candidate for c in lower.copies}
-    kept = tuple(c for c in found if c.name in used)
+        try:
+            if tuple_bound(model, k, seed) == 0:
+                continue
+        except EvaluationError:
+            pass
+        out_of_time = _wedge(state, k, wedge_degree, max_unknowns, deadline, progress)
+        if state.reached or out_of_time:
+            break
+        if one_view and k >= 3:
+            out_of_time = _normalize(state, k, max_degree, max_unknowns, deadline, progress)
+            if state.reached or out_of_time:
+                break
+    used = set() if state.lower is None else {c.candidate for c in state.lower.copies}
+    kept = tuple(c for c in state.found if c.name in used)
     # Renumber the kept invariants 1, 2, ... in order.
     free_names = (f"I{n}" for n in itertools.count(1) if f"I{n}" not in reserved)
     renamed = {c.name: next(free_names) for c in kept}
     kept = tuple(
         Candidate(renamed[c.name], c.arity, c.catalog, c.measured, c.labels, c.origin) for c in kept
     )
+    lower = state.lower
     if kept:
         lower = lower_bound(model, d, candidates=kept, target=target, seed=seed + 1, prime=prime)
     reached = lower is not None and lower.value >= target
-    if not reached and len(model.scenario.views) > 2:
-        limit = "; ".join(
-            filter(
-                None,
-                [
-                    limit,
-                    "with three or more views the search proposes what views 1 and 2 share and "
-                    "keeps what the other views also measure, so invariants needing other "
-                    "combinations can be missed (the order of the views matters)",
-                ],
+    limits = list(dict.fromkeys(state.limits))
+    if not reached:
+        if out_of_time:
+            limits.append(f"the time budget --search-seconds {search_seconds:g} ran out")
+        elif top < d:
+            limits.append(f"--max-points-per-invariant {top} (of {d} points)")
+        if len(model.scenario.views) > 2:
+            limits.append(
+                "with three or more views the search proposes what views 1 and 2 share and "
+                "keeps what the other views also measure, so invariants needing other "
+                "combinations can be missed (the order of the views matters)"
             )
-        )
     return SearchResult(
-        kept, lower, target, reached, tuple(steps), time.perf_counter() - start, limit
+        kept,
+        lower,
+        target,
+        reached,
+        tuple(state.steps),
+        time.perf_counter() - start,
+        "; ".join(limits) if not reached else "",
     )
+
+
+def _wedge(state, k, wedge_degree, max_unknowns, deadline, progress) -> bool:
+    """The wedge ansatz for ``k`` points, by degree per point; True if the budget ran out."""
+    previous = None
+    for degree in range(1, wedge_degree + 1):
+        total = min(wedge_degree, k * degree)
+        if previous == (min(degree, total), total):
+            continue
+        previous = (min(degree, total), total)
+        if time.perf_counter() > deadline:
+            return True
+        if progress is not None:
+            progress(f"searching {k}-point invariants, degree {degree} per point")
+        t0 = time.perf_counter()
+        try:
+            proposals, unknowns, note = _propose(
+                state.model, k, degree, wedge_degree, state.seed + 101 * k, max_unknowns
+            )
+        except EvaluationError:
+            proposals, unknowns, note = [], 0, "the samples kept hitting vanishing denominators"
+        step = SearchStep(k, degree, unknowns, 0, 0, 0.0, note, "wedge", total)
+        state.add(k, proposals, step)
+        state.steps[-1] = dataclasses.replace(state.steps[-1], seconds=time.perf_counter() - t0)
+        if note:
+            state.limits.append(f"{k}-point wedge ansatz of degree {degree}: {note}")
+            break
+        if state.reached:
+            break
+    return False
+
+
+def _normalize(state, k, max_degree, max_unknowns, deadline, progress) -> bool:
+    """The normalization for ``k`` points; True if the budget ran out."""
+    t0 = time.perf_counter()
+    try:
+        proposals, unknowns, note, (per_point, total) = _propose_normalized(
+            state.model,
+            k,
+            max_degree if max_degree is not None else 10**6,
+            max_unknowns,
+            deadline,
+            state.seed + 101 * k,
+            progress,
+        )
+    except EvaluationError as exc:
+        proposals, unknowns, note, per_point, total = [], 0, str(exc), 0, 0
+    step = SearchStep(k, per_point, unknowns, 0, 0, 0.0, note, "normalization", total)
+    state.add(k, proposals, step)
+    state.steps[-1] = dataclasses.replace(state.steps[-1], seconds=time.perf_counter() - t0)
+    out_of_time = "--search-seconds" in note
+    if note and not out_of_time:
+        state.limits.append(f"{k}-point normalization: {note}")
+    return out_of_time

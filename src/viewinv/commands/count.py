@@ -8,9 +8,9 @@ from viewinv.errors import ScenarioError
 from viewinv.symbolic.count import count_invariants
 from viewinv.symbolic.presets import PRESETS, get_preset
 from viewinv.symbolic.scenario import load_scenario
-from viewinv.symbolic.search import DEFAULT_MAX_DEGREE, DEFAULT_MAX_POINTS
+from viewinv.symbolic.search import DEFAULT_MAX_UNKNOWNS, DEFAULT_SEARCH_SECONDS, WEDGE_DEGREE
 
-from ._args import integer, positive_int
+from ._args import integer, positive_float, positive_int
 from ._terminal import DelayedProgress
 
 HELP = "count the view invariants of a preset or a scenario file, with certified bounds"
@@ -59,22 +59,50 @@ def add_search_arguments(parser) -> None:
         "--max-points-per-invariant",
         metavar="K",
         type=positive_int,
-        default=DEFAULT_MAX_POINTS,
-        help=f"search: most points one invariant involves (default {DEFAULT_MAX_POINTS})",
+        default=None,
+        help="search: most points one invariant involves (default: every point)",
     )
     parser.add_argument(
         "--max-degree",
         metavar="N",
         type=positive_int,
-        default=DEFAULT_MAX_DEGREE,
-        help="search: largest degree of the measured numerator and denominator "
-        f"(default {DEFAULT_MAX_DEGREE})",
+        default=None,
+        help="search: largest degree of the measured numerator and denominator (default: "
+        f"{WEDGE_DEGREE} for the wedge ansatz, no fixed bound for the normalization)",
+    )
+    parser.add_argument(
+        "--max-unknowns",
+        metavar="U",
+        type=positive_int,
+        default=DEFAULT_MAX_UNKNOWNS,
+        help="search: largest number of unknown coefficients of one linear system "
+        f"(default {DEFAULT_MAX_UNKNOWNS})",
+    )
+    parser.add_argument(
+        "--search-seconds",
+        metavar="S",
+        type=positive_float,
+        default=DEFAULT_SEARCH_SECONDS,
+        help="search: time budget in seconds, checked between steps "
+        f"(default {DEFAULT_SEARCH_SECONDS:g})",
     )
 
 
 def search_options(args) -> dict:
     """The search bounds of :func:`add_search_arguments` as keyword arguments of the engine."""
-    return {"max_points": args.max_points_per_invariant, "max_degree": args.max_degree}
+    return {
+        "max_points": args.max_points_per_invariant,
+        "max_degree": args.max_degree,
+        "max_unknowns": args.max_unknowns,
+        "search_seconds": args.search_seconds,
+    }
+
+
+def search_limit_text(search, upper: int) -> str:
+    """How far an unfinished search went, which limit stopped it and which flag to raise."""
+    return f"reached {search.value} of {upper}; {search.reach_text()}" + (
+        f"; stopped by {search.limit}" if search.limit else ""
+    )
 
 
 def lower_text(result) -> str:
@@ -163,11 +191,7 @@ def run(args) -> int:
                 f"found         {cand.name} = {catalog}   (measured: {'; '.join(measured)})"
             )
         if not result.search.reached:
-            why = f"; {result.search.limit}" if result.search.limit else ""
-            lines.append(
-                f"search        reached {result.search.value} of {result.upper_bound} within "
-                f"--max-points-per-invariant and --max-degree{why}"
-            )
+            lines.append(f"search        {search_limit_text(result.search, result.upper_bound)}")
     if result.jacobian is not None:
         where = (
             f"at {result.jacobian.samples} sampled values of the unknowns"

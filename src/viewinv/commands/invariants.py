@@ -11,6 +11,7 @@ from .count import (
     add_search_arguments,
     add_seed_argument,
     resolve,
+    search_limit_text,
     search_options,
 )
 
@@ -81,12 +82,12 @@ def run(args) -> int:
             "not used here (the search starts from nothing); viewinv count uses them"
         )
     if c.search is not None and not c.search.reached:
-        why = f" ({c.search.limit})" if c.search.limit else ""
         lines.append(
-            f"limit         the search reached {c.search.value} of {c.upper_bound} within "
-            f"--max-points-per-invariant {args.max_points_per_invariant} and --max-degree "
-            f"{args.max_degree}{why}; the count stays an upper bound"
+            f"limit         the search {search_limit_text(c.search, c.upper_bound)}; "
+            "the count stays an upper bound"
         )
+    elif c.search is not None and c.search.steps:
+        lines.append(f"search        {c.search.reach_text()}")
     lines += [
         "proof         each invariant: measured form with the model substituted minus catalog form "
         "= 0 exactly, in every view; the set: Jacobian rank over the catalog coordinates at an "

@@ -1,0 +1,645 @@
+r"""Propose invariants by normalization: a cross-section of the orbits, then interpolation.
+
+The idea (moving frames; Hubert and Kogan, JSC 42, 2007).  For a tuple of
+:math:`k` points, the measurements :math:`m = h(p, u)` of one view move, as
+the unknowns :math:`u` vary, on an *orbit* of dimension :math:`r` (the
+generic rank of :math:`\partial h / \partial u`).  Fix :math:`r` of the
+:math:`kM` measurement coordinates to constants :math:`c` (a cross-section
+:math:`S`, chosen greedily so that the fixed rows of
+:math:`\partial h / \partial u` have rank :math:`r`).  Where an orbit meets
+:math:`S` once, the other coordinates of the meeting point are the values
+of invariants: the *normalized coordinates* (for five coplanar points under
+a homography, the first four sent to a frame, the fifth point's coordinates
+are its two cross-ratios).
+
+Samples without solving for the unknowns.  Camera models are
+linear-fractional in the catalog coordinates, so :math:`h_J(p, u_0) = c`
+is *linear* in part of :math:`p` once the denominators are cleared: for a
+random :math:`u_0` and random other coordinates, one small linear solve
+modulo a prime per sample puts :math:`h(p, u_0)` on :math:`S`.  Its free
+coordinates are the invariants' values :math:`g`, and
+:math:`m = h(p, u_1)` for a fresh random :math:`u_1` is a generic
+measurement of the same orbit.  The measured form :math:`f = C/E` of each
+normalized coordinate is then the null space of the *linear* conditions
+:math:`C(m) - g\,E(m) = 0` over the samples, with :math:`C, E` spanned by
+the monomials of a degree bound (per point and in total), widened until a
+form is found: :math:`2n` unknowns for :math:`n` monomials, where the
+wedge ansatz of :mod:`viewinv.symbolic.search` needs :math:`n(n-1)/2`.
+
+What is not covered.  One view only (several views need the forms to agree
+across views); the fixed measurements must be linear-fractional in the
+coordinates solved for (the check is exact, on the measurements' terms);
+and where an orbit meets the cross-section more than once, the normalized
+values are algebraic rather than rational, so no rational form fits them
+and nothing is proposed.  Everything proposed here is a proposal: the
+caller proves each invariant exactly and keeps it by the exact Jacobian
+rank.
+"""
+
+import itertools
+import math
+import time
+from dataclasses import dataclass
+from fractions import Fraction
+
+import numpy as np
+
+from .model import OnePointModel
+from .modular import (
+    evaluate_terms,
+    inverse_mod,
+    lift_rationals,
+    monomial_exponents,
+    monomial_values,
+    nullspace_mod,
+    pivot_columns_mod,
+    power_table,
+)
+from .rank import CompiledRational, EvaluationError
+
+__all__ = [
+    "CrossSection",
+    "NormalizedForm",
+    "choose_section",
+    "degree_schedule",
+    "monomial_count",
+    "normalized_forms",
+    "tuple_bound",
+]
+
+#: Primes of the interpolation (below 2**31); more are used when two do not lift the coefficients.
+NORMALIZE_PRIMES = (2147483629, 2147483587, 2147483579, 2147483563)
+#: Extra samples beyond the number of unknowns of each null space.
+_EXTRA_SAMPLES = 24
+#: Range of the random integers used as coordinates and unknowns.
+_SAMPLE_RANGE = 2**20
+#: Coefficients accepted from one prime when numerator and denominator stay below this.
+_SMALL = 2**8
+#: Samples on which a cross-section is tried before it is used.
+_TRIAL_SAMPLES = 16
+
+
+@dataclass(frozen=True)
+class CrossSection:
+    """Measurement coordinates of a ``k``-point tuple fixed to constants, and how to reach them.
+
+    ``fixed`` lists ``(slot, measurement)`` pairs (0-based).  ``targets[s]``
+    is slot ``s``'s point in homogeneous coordinates ``(t_1, ..., t_M, t_0)``:
+    its fixed measurements are sent to ``m_j = t_j / t_0``, or, with
+    ``t_0 = 0`` and a denominator shared by the slot's measurements, to the
+    point at infinity in direction ``t`` (the conditions are linear in the
+    numerators and the denominator either way).  ``solved[s]`` are the
+    catalog coordinates of slot ``s`` solved for (as many as the slot's fixed
+    measurements); ``normalized`` are the free measurement coordinates of the
+    last slot, whose values are the invariants proposed; ``orbit`` is the
+    orbit dimension :math:`r`.
+    """
+
+    k: int
+    fixed: tuple[tuple[int, int], ...]
+    targets: tuple[tuple[int, ...], ...]
+    solved: tuple[tuple[int, ...], ...]
+    normalized: tuple[tuple[int, int], ...]
+    orbit: int
+
+
+@dataclass(frozen=True)
+class NormalizedForm:
+    """The measured form found for one normalized coordinate.
+
+    ``numerator`` and ``denominator`` are exact coefficients over the
+    monomials ``exponents`` (rows over the ``k * M`` measurements,
+    point-major); ``degree`` is the ``(per point, total)`` bound that found it.
+    """
+
+    coordinate: tuple[int, int]
+    exponents: tuple[tuple[int, ...], ...]
+    numerator: tuple[Fraction, ...]
+    denominator: tuple[Fraction, ...]
+    degree: tuple[int, int]
+
+
+# --------------------------------------------------------------------------- evaluation
+
+
+class _Measurements:
+    """One view's measurements as term lists over (coordinates, unknowns), and their derivatives."""
+
+    def __init__(self, model: OnePointModel):
+        view = model.scenario.views[0]
+        gens = (*model.coordinates, *view.unknowns)
+        self.n = len(model.coordinates)
+        self.a = len(view.unknowns)
+        self.num, self.den = [], []
+        for m in view.measurements:
+            f = CompiledRational.compile(m, gens)
+            self.num.append(f.value.terms("num"))
+            self.den.append(f.value.terms("den"))
+        self.top = max(max(e, default=0) for terms in (*self.num, *self.den) for e, _, _ in terms)
+
+    @property
+    def count(self) -> int:
+        return len(self.num)
+
+    def table(self, values: np.ndarray, p: int):
+        return power_table(values % p, self.top, p)
+
+    def parts(self, j: int, table, p: int) -> tuple[np.ndarray, np.ndarray]:
+        return evaluate_terms(self.num[j], table, p), evaluate_terms(self.den[j], table, p)
+
+    def part_gradients(self, j: int, point: np.ndarray, p: int):
+        """Numerator, denominator of ``m_j`` and their gradients over (coordinates, unknowns)."""
+        table = self.table(point[None, :], p)
+        num, den = (int(v[0]) for v in self.parts(j, table, p))
+        dn = [
+            int(evaluate_terms(_derivative(self.num[j], g), table, p)[0])
+            for g in range(point.shape[0])
+        ]
+        dd = [
+            int(evaluate_terms(_derivative(self.den[j], g), table, p)[0])
+            for g in range(point.shape[0])
+        ]
+        return num, den, np.array(dn, dtype=np.int64), np.array(dd, dtype=np.int64)
+
+    def gradient(self, j: int, point: np.ndarray, p: int) -> np.ndarray | None:
+        """``d m_j`` over (coordinates, unknowns) at one point (None where the denominator is 0)."""
+        num, den, dn, dd = self.part_gradients(j, point, p)
+        if den == 0:
+            return None
+        return (dn * den - num * dd) % p * pow(den * den, -1, p) % p
+
+    def shared_denominator(self, js) -> bool:
+        """Whether the measurements ``js`` have one denominator (exactly, as reduced fractions)."""
+        return len({tuple(sorted(self.den[j])) for j in js}) == 1
+
+    def affine_in(self, j: int, coords: tuple[int, ...]) -> bool:
+        """Whether measurement ``j``'s numerator and denominator are affine in ``coords`` jointly."""
+        return all(
+            sum(e[c] for c in coords) <= 1
+            for terms in (self.num[j], self.den[j])
+            for e, _, _ in terms
+        )
+
+
+def _derivative(terms, g: int):
+    out = []
+    for e, cp, cq in terms:
+        if e[g]:
+            f = list(e)
+            f[g] -= 1
+            out.append((tuple(f), cp * e[g], cq))
+    return tuple(out)
+
+
+def _rank(rows: list[np.ndarray], p: int) -> int:
+    if not rows:
+        return 0
+    return len(pivot_columns_mod(np.array(rows, dtype=np.int64) % p, p))
+
+
+# --------------------------------------------------------------------------- the cross-section
+
+
+def _frames(M: int, k: int, rng):
+    """Target points ``(t_1, ..., t_M, t_0)`` for ``k`` slots, the projective frame first.
+
+    First the standard frame of projective space (the points at infinity of
+    the axes, the origin, the unit point: the normalized coordinates are then
+    ratios of brackets, of low degree), then an affine one (0, e_1, ..., e_M,
+    1, -1, ...), then random small integers.
+    """
+    unit = [tuple(int(i == t) for i in range(M + 1)) for t in range(M + 1)]
+    projective = [*unit, (1,) * (M + 1)]
+    affine = [(0,) * M + (1,)] + [(*(int(i == t) for i in range(M)), 1) for t in range(M)]
+    affine += [(c,) * M + (1,) for c in (1, -1, 2, -2)]
+    for frame in (projective, affine):
+        extra = [(*(int(v) for v in rng.integers(-9, 10, size=M)), 1) for _ in range(k)]
+        yield (frame + extra)[:k]
+    for _ in range(4):
+        yield [(*(int(v) for v in rng.integers(-9, 10, size=M)), 1) for _ in range(k)]
+
+
+def _jacobians(meas: _Measurements, k: int, rng, p: int):
+    """Rows d m_(s, j) / d u and the per-slot blocks d m_j / d p_s at a random point, mod ``p``."""
+    for _ in range(8):
+        u = rng.integers(1, _SAMPLE_RANGE, size=meas.a, dtype=np.int64)
+        ju, jp = [], []
+        for _s in range(k):
+            x = rng.integers(1, _SAMPLE_RANGE, size=meas.n, dtype=np.int64)
+            grads = [meas.gradient(j, np.concatenate([x, u]), p) for j in range(meas.count)]
+            if any(g is None for g in grads):
+                break
+            ju += [g[meas.n :] for g in grads]
+            jp.append([g[: meas.n] for g in grads])
+        if len(jp) == k:
+            return ju, jp
+    raise EvaluationError("the measurements' denominators kept vanishing at random points")
+
+
+def _full_rows(meas, k, ju, jp):
+    rows = []
+    for s in range(k):
+        for j in range(meas.count):
+            row = np.zeros(k * meas.n + meas.a, dtype=np.int64)
+            row[s * meas.n : (s + 1) * meas.n] = jp[s][j]
+            row[k * meas.n :] = ju[s * meas.count + j]
+            rows.append(row)
+    return rows
+
+
+def _measurement_rank(meas, k, seed, p=NORMALIZE_PRIMES[0]) -> int:
+    """Rank of the ``k`` points' measurements over coordinates and unknowns, at a random point."""
+    rng = np.random.default_rng((seed + 7919 * k) % 2**63)
+    ju, jp = _jacobians(meas, k, rng, p)
+    return _rank(_full_rows(meas, k, ju, jp), p)
+
+
+def tuple_bound(model: OnePointModel, k: int, seed: int = 0, p: int = NORMALIZE_PRIMES[0]) -> int:
+    """An upper bound on the invariants of ``k`` points seen in view 1, at a random point.
+
+    The dimension of the measurements of ``k`` points (the rank of their
+    Jacobian over coordinates and unknowns) minus the orbit dimension (over
+    the unknowns alone).  0 means that no invariant of ``k`` points exists:
+    the unknowns move every measurement independently.  A rank at a random
+    point is a lower bound of the generic rank, so a wrong 0 needs an
+    unlucky point; the search only uses it to skip work.
+    """
+    meas = _Measurements(model)
+    rng = np.random.default_rng((seed + 7919 * k) % 2**63)
+    ju, jp = _jacobians(meas, k, rng, p)
+    return _rank(_full_rows(meas, k, ju, jp), p) - _rank(ju, p)
+
+
+def choose_section(
+    model: OnePointModel, k: int, seed: int = 0, p: int = NORMALIZE_PRIMES[0]
+) -> tuple[CrossSection | None, str]:
+    r"""A cross-section for ``k``-point tuples of view 1, or ``None`` and why not.
+
+    Measurement coordinates are fixed greedily, slot by slot, each one when
+    it raises the rank of the fixed rows of :math:`\partial h/\partial u` and
+    its slot's fixed measurements stay solvable, linearly, for as many of
+    the slot's coordinates.  Every slot but the last must take part, so that
+    the last slot's free coordinates are invariants of all ``k`` points.
+    """
+    meas = _Measurements(model)
+    rng = np.random.default_rng((seed + 104729 * k) % 2**63)
+    ju, jp = _jacobians(meas, k, rng, p)
+    r = _rank(ju, p)
+    chosen: list[tuple[int, int]] = []
+    solved: list[tuple[int, ...]] = []
+    rows: list[np.ndarray] = []
+    for s in range(k):
+        mine: list[int] = []
+        coords: tuple[int, ...] = ()
+        for j in range(meas.count):
+            if len(rows) == r:
+                break
+            row = ju[s * meas.count + j]
+            if _rank([*rows, row], p) == len(rows):
+                continue
+            found = _solvable(meas, jp[s], [*mine, j], p)
+            if found is None:
+                continue
+            mine.append(j)
+            coords = found
+            rows.append(row)
+            chosen.append((s, j))
+        solved.append(coords)
+        if s < k - 1 and not mine:
+            # The orbit is cut before the last point: the last point's free coordinates are
+            # invariants of fewer than k points (found with fewer points per invariant).
+            return None, ""
+    if len(rows) < r:
+        return None, (
+            "the measurements are not linear-fractional in the catalog coordinates solved for, "
+            "so no cross-section by fixed measurements is reached"
+        )
+    last = [(k - 1, j) for j in range(meas.count) if (k - 1, j) not in chosen]
+    if not last:
+        return None, ""
+    for frame in _frames(meas.count, k, rng):
+        targets = tuple(frame[s] if any(t == s for t, _ in chosen) else () for s in range(k))
+        if any(
+            t and t[-1] == 0 and not meas.shared_denominator([j for u, j in chosen if u == s])
+            for s, t in enumerate(targets)
+        ):
+            continue
+        section = CrossSection(k, tuple(chosen), targets, tuple(solved), tuple(last), r)
+        try:
+            pts, u0, _, _ = _samples(
+                meas, section, _TRIAL_SAMPLES, p, np.random.default_rng(seed + len(frame))
+            )
+        except EvaluationError:
+            continue
+        if all(_transversal(meas, section, pts[t], u0[t], p) for t in range(2)):
+            return section, ""
+    return None, "no constants of the cross-section gave solvable normalizations"
+
+
+def _conditions(section: CrossSection, s: int):
+    """Slot ``s``'s conditions as pairs ``(i, c_i, pi, c_pi)``: ``c_pi X_i - c_i X_pi = 0``.
+
+    ``X_j`` is measurement ``j``'s numerator and ``X_0`` (written ``None``)
+    the denominator; ``m_j = t_j/t_0`` when ``t_0 != 0`` (with each
+    measurement's own denominator), else the ratios of the numerators to the
+    pivot's (and the shared denominator) are fixed.
+    """
+    js = [j for t, j in section.fixed if t == s]
+    t = section.targets[s]
+    if t[-1] != 0:
+        return [(j, t[j], None, t[-1]) for j in js]
+    pivot = next(j for j in js if t[j] != 0)
+    return [(None, 0, pivot, t[pivot])] + [(j, t[j], pivot, t[pivot]) for j in js if j != pivot]
+
+
+def _condition_gradient(meas, cond, point, p) -> np.ndarray:
+    """The gradient of ``c_pi X_i - c_i X_pi`` of :func:`_conditions` at one point."""
+    i, ci, pi, cpi = cond
+    if pi is None:
+        _, _, dn, dd = meas.part_gradients(i, point, p)
+        return (cpi * dn - ci * dd) % p
+    _, _, dn_p, dd_p = meas.part_gradients(pi, point, p)
+    dx_i = dd_p if i is None else meas.part_gradients(i, point, p)[2]
+    return (cpi * dx_i - ci * dn_p) % p
+
+
+def _transversal(meas, section, pts, u0, p) -> bool:
+    """Whether the conditions move with all ``r`` orbit directions at a normalized sample."""
+    rows = [
+        _condition_gradient(meas, cond, np.concatenate([pts[s], u0]), p)[meas.n :]
+        for s in range(section.k)
+        if section.targets[s]
+        for cond in _conditions(section, s)
+    ]
+    return _rank(rows, p) == section.orbit
+
+
+def _solvable(meas: _Measurements, block, js: list[int], p: int) -> tuple[int, ...] | None:
+    """Coordinates of a slot, as many as ``js``, in which those measurements are affine and solvable."""
+    for coords in itertools.combinations(range(meas.n), len(js)):
+        if not all(meas.affine_in(j, coords) for j in js):
+            continue
+        minor = [[int(block[j][c]) for c in coords] for j in js]
+        if _rank([np.array(r, dtype=np.int64) for r in minor], p) == len(js):
+            return coords
+    return None
+
+
+# --------------------------------------------------------------------------- samples
+
+
+def _solve_batch(a: np.ndarray, b: np.ndarray, p: int) -> tuple[np.ndarray, np.ndarray]:
+    """Solve ``a[i] x = b[i]`` mod ``p`` for each sample ``i`` (small systems, Gaussian elimination)."""
+    a, b = a.copy() % p, b.copy() % p
+    count, q, _ = a.shape
+    ok = np.ones(count, dtype=bool)
+    rows = np.arange(count)
+    for col in range(q):
+        # Pivot: the first row at or below ``col`` with a non-zero entry.
+        nonzero = a[:, col:, col] != 0
+        has = nonzero.any(axis=1)
+        ok &= has
+        piv = col + np.argmax(nonzero, axis=1)
+        a[rows, col], a[rows, piv] = a[rows, piv].copy(), a[rows, col].copy()
+        b[rows, col], b[rows, piv] = b[rows, piv].copy(), b[rows, col].copy()
+        inv = inverse_mod(np.where(has, a[:, col, col], 1), p)
+        a[:, col] = a[:, col] * inv[:, None] % p
+        b[:, col] = b[:, col] * inv % p
+        for other in range(q):
+            if other != col:
+                f = a[:, other, col].copy()
+                a[:, other] = (a[:, other] - f[:, None] * a[:, col]) % p
+                b[:, other] = (b[:, other] - f * b[:, col]) % p
+    return b, ok
+
+
+def _condition_value(meas, cond, table, p) -> np.ndarray:
+    """``c_pi X_i - c_i X_pi`` of :func:`_conditions` at each row of ``table``."""
+    i, ci, pi, cpi = cond
+    if pi is None:
+        num, den = meas.parts(i, table, p)
+        return (cpi * num - ci * den) % p
+    num_p, den_p = meas.parts(pi, table, p)
+    x_i = den_p if i is None else meas.parts(i, table, p)[0]
+    return (cpi * x_i - ci * num_p) % p
+
+
+def _samples(meas: _Measurements, section: CrossSection, count: int, p: int, rng):
+    """``count`` samples: points, ``u_0``, measurements ``m = h(p, u_1)`` (count x kM), values.
+
+    Each sample's points are put on the cross-section at a random ``u_0``
+    (one linear solve per slot), the normalized coordinates read there, and
+    the same points measured at a fresh ``u_1``.
+    """
+    n, a, M, k = meas.n, meas.a, meas.count, section.k
+    out_p, out_u, out_m, out_g, have = [], [], [], [], 0
+    for _ in range(6):
+        size = count - have + (count - have) // 4 + 8
+        u0 = rng.integers(1, _SAMPLE_RANGE, size=(size, a), dtype=np.int64)
+        u1 = rng.integers(1, _SAMPLE_RANGE, size=(size, a), dtype=np.int64)
+        pts = rng.integers(1, _SAMPLE_RANGE, size=(size, k, n), dtype=np.int64)
+        ok = np.ones(size, dtype=bool)
+        for s in range(k):
+            coords = section.solved[s]
+            if not section.targets[s]:
+                continue
+            conds = _conditions(section, s)
+            q = len(conds)
+            mat = np.zeros((size, q, q), dtype=np.int64)
+            rhs = np.zeros((size, q), dtype=np.int64)
+            base = pts[:, s].copy()
+            base[:, list(coords)] = 0
+            tables = [meas.table(np.concatenate([base, u0], axis=1), p)]
+            for c in coords:
+                unit = base.copy()
+                unit[:, c] = 1
+                tables.append(meas.table(np.concatenate([unit, u0], axis=1), p))
+            for row, cond in enumerate(conds):
+                # The condition is affine in the solved coordinates: its value at 0 and at e_i.
+                vals = [_condition_value(meas, cond, t, p) for t in tables]
+                rhs[:, row] = (-vals[0]) % p
+                for i in range(q):
+                    mat[:, row, i] = (vals[i + 1] - vals[0]) % p
+            x, good = _solve_batch(mat, rhs, p)
+            ok &= good
+            pts[:, s, list(coords)] = x
+        values, meas1 = [], []
+        for s in range(k):
+            at0 = meas.table(np.concatenate([pts[:, s] % p, u0], axis=1), p)
+            at1 = meas.table(np.concatenate([pts[:, s] % p, u1], axis=1), p)
+            for j in range(M):
+                num0, den0 = meas.parts(j, at0, p)
+                num1, den1 = meas.parts(j, at1, p)
+                ok &= den1 != 0
+                if (s, j) in section.normalized:
+                    ok &= den0 != 0
+                meas1.append(num1 * inverse_mod(np.where(den1 != 0, den1, 1), p) % p)
+                if (s, j) in section.normalized:
+                    values.append(num0 * inverse_mod(np.where(den0 != 0, den0, 1), p) % p)
+                elif (
+                    s == k - 1 and (s, j) not in section.fixed
+                ):  # pragma: no cover - by construction
+                    raise EvaluationError("a free coordinate outside the normalized ones")
+        keep = np.flatnonzero(ok)
+        out_p.append(pts[keep] % p)
+        out_u.append(u0[keep])
+        out_m.append(np.stack(meas1, axis=1)[keep])
+        out_g.append(np.stack(values, axis=1)[keep])
+        have += keep.size
+        if have >= count:
+            return tuple(np.concatenate(x)[:count] for x in (out_p, out_u, out_m, out_g))
+    raise EvaluationError(
+        "the normalization kept failing (singular systems or vanishing denominators)"
+    )
+
+
+# --------------------------------------------------------------------------- interpolation
+
+
+def monomial_count(k: int, M: int, per_point: int, total: int) -> int:
+    """Number of monomials over ``k`` points of ``M`` measurements, degree <= per_point each, <= total."""
+    one = [math.comb(i + M - 1, M - 1) for i in range(per_point + 1)]
+    poly = [1]
+    for _ in range(k):
+        new = [0] * (len(poly) + per_point)
+        for i, c in enumerate(poly):
+            for t, w in enumerate(one):
+                new[i + t] += c * w
+        poly = new
+    return sum(poly[: total + 1])
+
+
+def degree_schedule(k: int, M: int, max_degree: int, max_unknowns: int) -> list[tuple[int, int]]:
+    """``(per point, total)`` bounds by increasing number of monomials, up to ``max_unknowns``.
+
+    Each pair is a distinct set of monomials (per point <= total <= ``k``
+    times per point); the first pair too large for ``max_unknowns``
+    (``2 n`` unknowns for ``n`` monomials) ends the list, so that the caller
+    can say which limit stopped it.
+    """
+    pairs, t = [], 1
+    while t <= max_degree:
+        sizes = [(e, t) for e in range(-(-t // k), t + 1)]
+        if 2 * monomial_count(k, M, *sizes[0]) > max_unknowns:
+            pairs.append(sizes[0])
+            break
+        pairs += sizes
+        t += 1
+    return sorted(pairs, key=lambda et: (monomial_count(k, M, *et), et[1], et[0]))
+
+
+def _system(meas, section, exps, p, seed, independent):
+    """Sampled measurement monomials (the independent ones) and normalized values, mod ``p``.
+
+    With ``independent`` measurements (the tuple's measurement map has full
+    rank) every monomial is independent and the pivot search is skipped.
+    """
+    rng = np.random.default_rng((seed + 31 * len(exps)) % 2**63)
+    n = len(exps)
+    _, _, m, g = _samples(meas, section, 2 * n + _EXTRA_SAMPLES, p, rng)
+    w = monomial_values(m, np.array(exps, dtype=np.int64), p)
+    if independent:
+        return tuple(range(n)), w, g
+    normal = tuple(pivot_columns_mod(w[: n + _EXTRA_SAMPLES], p))
+    return normal, w[:, list(normal)], g
+
+
+def _form_mod(system, index, p):
+    """The first (canonical) null vector of C(m) - g E(m), mod ``p``; or None."""
+    normal, w, g = system
+    rows = np.concatenate([w, (-w * g[:, index : index + 1]) % p], axis=1)
+    null = nullspace_mod(rows, p)
+    usable = [row for row in null if row[len(normal) :].any() and row[: len(normal)].any()]
+    return usable[0] if usable else None
+
+
+def normalized_forms(
+    model: OnePointModel,
+    section: CrossSection,
+    *,
+    max_degree: int,
+    max_unknowns: int,
+    deadline: float,
+    seed: int = 0,
+    progress=None,
+) -> tuple[list[NormalizedForm], str, tuple[int, int], int]:
+    """Measured forms of the normalized coordinates of ``section``, by widening degree bounds.
+
+    Returns the forms found, the limit that stopped the widening (empty when
+    every coordinate got a form), the last ``(per point, total)`` bound tried
+    and the largest number of unknowns set up.  ``deadline`` is a
+    :func:`time.perf_counter` value checked before each bound.
+    """
+    meas = _Measurements(model)
+    M, k = meas.count, section.k
+    independent = _measurement_rank(meas, k, seed) == k * M
+    todo = list(range(len(section.normalized)))
+    found: list[NormalizedForm] = []
+    last, biggest, limit = (0, 0), 0, ""
+    for per_point, total in degree_schedule(k, M, max_degree, max_unknowns):
+        if not todo:
+            break
+        n = monomial_count(k, M, per_point, total)
+        if 2 * n > max_unknowns:
+            limit = (
+                f"the next bound needs {2 * n} unknowns, more than --max-unknowns {max_unknowns}"
+            )
+            break
+        if time.perf_counter() > deadline:
+            limit = "the time budget --search-seconds ran out"
+            break
+        if progress is not None:
+            progress(f"normalizing {k}-point tuples, degree {per_point} per point, {total} in all")
+        last, biggest = (per_point, total), max(biggest, 2 * n)
+        exps = monomial_exponents(k, M, per_point, total)
+        systems: dict[int, tuple] = {}
+
+        def system(p, exps=exps, systems=systems):
+            if p not in systems:
+                systems[p] = _system(meas, section, exps, p, seed, independent)
+            return systems[p]
+
+        for index in list(todo):
+            form = _lifted_form(system, index)
+            if form is not None:
+                normal, num, den = form
+                found.append(
+                    NormalizedForm(
+                        section.normalized[index],
+                        tuple(exps[c] for c in normal),
+                        tuple(num),
+                        tuple(den),
+                        (per_point, total),
+                    )
+                )
+                todo.remove(index)
+    else:
+        if todo:
+            limit = f"no form within --max-degree {max_degree}"
+    return found, limit, last, biggest
+
+
+def _lifted_form(system, index):
+    """A form modulo primes, lifted to the rationals (more primes while the lift fails).
+
+    One prime suffices when every coefficient comes back as a fraction of
+    integers below :data:`_SMALL` (far inside the reconstruction bound, so a
+    chance residue is very unlikely to look like that); the proof that
+    follows is exact either way.
+    """
+    images, normal = [], None
+    for t, p in enumerate(NORMALIZE_PRIMES):
+        this = system(p)[0]
+        vector = _form_mod(system(p), index, p)
+        if vector is None or (normal is not None and this != normal):
+            return None
+        normal = this
+        images.append(vector[None, :])
+        lifted = lift_rationals(images, NORMALIZE_PRIMES[: t + 1])
+        if lifted is None:
+            continue
+        if t == 0 and any(max(abs(c.numerator), c.denominator) > _SMALL for c in lifted[0]):
+            continue
+        half = len(normal)
+        return normal, lifted[0][:half], lifted[0][half:]
+    return None
