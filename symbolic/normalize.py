@@ -51,9 +51,11 @@ from .modular import (
     lift_rationals,
     monomial_exponents,
     monomial_values,
+    nmod_matrix,
     nullspace_mod,
     pivot_columns_mod,
     power_table,
+    rref_mod,
 )
 from .rank import CompiledRational, EvaluationError
 
@@ -533,24 +535,58 @@ def _system(meas, section, exps, p, seed, independent):
 
     With ``independent`` measurements (the tuple's measurement map has full
     rank) every monomial is independent and the pivot search is skipped.
+    The first ``n`` samples' monomial matrix :math:`W_1` is inverted once
+    (flint) for :func:`_form_mod`'s elimination.
     """
     rng = np.random.default_rng((seed + 31 * len(exps)) % 2**63)
     n = len(exps)
     _, _, m, g = _samples(meas, section, 2 * n + _EXTRA_SAMPLES, p, rng)
     w = monomial_values(m, np.array(exps, dtype=np.int64), p)
     if independent:
-        return tuple(range(n)), w, g
-    normal = tuple(pivot_columns_mod(w[: n + _EXTRA_SAMPLES], p))
-    return normal, w[:, list(normal)], g
+        normal = tuple(range(n))
+    else:
+        normal = tuple(pivot_columns_mod(w[: n + _EXTRA_SAMPLES], p))
+        w = w[:, list(normal)]
+    n = w.shape[1]
+    try:
+        w1inv = nmod_matrix(w[:n], p).inv()
+    except ZeroDivisionError:
+        return normal, w, g, None
+    return normal, w, g, (w1inv, nmod_matrix(w[n:], p) * w1inv)
 
 
 def _form_mod(system, index, p):
-    """The first (canonical) null vector of C(m) - g E(m), mod ``p``; or None."""
-    normal, w, g = system
-    rows = np.concatenate([w, (-w * g[:, index : index + 1]) % p], axis=1)
-    null = nullspace_mod(rows, p)
-    usable = [row for row in null if row[len(normal) :].any() and row[: len(normal)].any()]
-    return usable[0] if usable else None
+    r"""The first (canonical) null vector of :math:`C(m) - g\,E(m)`, mod ``p``; or None.
+
+    The samples' equations are :math:`W C = G W E` (:math:`G` the diagonal
+    of the values).  With :math:`W_1` (the first ``n`` rows) invertible,
+    :math:`C = W_1^{-1} G_1 W_1 E`, and :math:`E` is the null space of
+    :math:`W_2 W_1^{-1} G_1 W_1 - G_2 W_2`: ``n`` columns rather than ``2n``.
+    The vector is normalized by the reduced echelon form of the :math:`E` part.
+    """
+    _, w, g, fast = system
+    n = w.shape[1]
+    values = g[:, index : index + 1]
+    if fast is None:
+        rows = np.concatenate([w, (-w * values) % p], axis=1)
+        null = nullspace_mod(rows, p)
+        usable = [row for row in null if row[n:].any() and row[:n].any()]
+        return usable[0] if usable else None
+    w1inv, k = fast
+    gw1 = nmod_matrix(w[:n] * values[:n] % p, p)
+    reduced = k * gw1 - nmod_matrix(w[n:] * values[n:] % p, p)
+    basis, nullity = reduced.nullspace()
+    if nullity == 0:
+        return None
+    vectors = np.array(
+        [[int(basis[r, c]) for r in range(n)] for c in range(nullity)], dtype=np.int64
+    )
+    for e in rref_mod(vectors, p)[0]:
+        c = w1inv * (gw1 * nmod_matrix(e[:, None], p))
+        cv = np.array([int(c[r, 0]) for r in range(n)], dtype=np.int64)
+        if cv.any():
+            return np.concatenate([cv, e])
+    return None
 
 
 def normalized_forms(
