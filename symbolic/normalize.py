@@ -604,7 +604,7 @@ def normalized_forms(
     Returns the forms found, the limit that stopped the widening (empty when
     every coordinate got a form), the last ``(per point, total)`` bound tried
     and the largest number of unknowns set up.  ``deadline`` is a
-    :func:`time.perf_counter` value checked before each bound.
+    :func:`time.process_time` value checked before each bound.
     """
     meas = _Measurements(model)
     M, k = meas.count, section.k
@@ -621,7 +621,7 @@ def normalized_forms(
                 f"the next bound needs {2 * n} unknowns, more than --max-unknowns {max_unknowns}"
             )
             break
-        if time.perf_counter() > deadline:
+        if time.process_time() > deadline:
             limit = "the time budget --search-seconds ran out"
             break
         if progress is not None:

@@ -95,7 +95,7 @@ DEFAULT_MAX_DEGREE = None
 WEDGE_DEGREE = 4
 #: Default largest number of unknown coefficients of one linear system (``--max-unknowns``).
 DEFAULT_MAX_UNKNOWNS = 4000
-#: Default time budget of the search in seconds (``--search-seconds``), checked between steps.
+#: Default time budget of the search in CPU seconds (``--search-seconds``), checked between steps.
 DEFAULT_SEARCH_SECONDS = 20.0
 #: The primes of the modular search (below 2**31, so that products fit in int64).
 SEARCH_PRIMES = (2147483629, 2147483587)
@@ -750,7 +750,9 @@ def search_invariants(
     max_unknowns : int
         Largest number of unknown coefficients of one linear system (``--max-unknowns``).
     search_seconds : float
-        Time budget (``--search-seconds``).
+        Time budget (``--search-seconds``), in CPU seconds of this process (so
+        that a loaded machine does not cut the search short), checked
+        between steps.
     seed : int
         Seed of the samples and of the Jacobian's evaluation point.
     prime : int
@@ -770,7 +772,7 @@ def search_invariants(
     (True, [('x_1/y_1', ['m1_1/m2_1'])])
     """
     start = time.perf_counter()
-    deadline = start + search_seconds
+    deadline = time.process_time() + search_seconds
     if target <= 0:
         return SearchResult((), None, target, True, (), time.perf_counter() - start)
     state = _Search(model, d, target, seed, prime)
@@ -779,7 +781,7 @@ def search_invariants(
     one_view = len(model.scenario.views) == 1
     out_of_time = False
     for k in range(1, top + 1):
-        if time.perf_counter() > deadline:
+        if time.process_time() > deadline:
             out_of_time = True
             break
         try:
@@ -837,7 +839,7 @@ def _wedge(state, k, wedge_degree, max_unknowns, deadline, progress) -> bool:
         if previous == (min(degree, total), total):
             continue
         previous = (min(degree, total), total)
-        if time.perf_counter() > deadline:
+        if time.process_time() > deadline:
             return True
         if progress is not None:
             progress(f"searching {k}-point invariants, degree {degree} per point")

@@ -83,7 +83,7 @@ def add_search_arguments(parser) -> None:
         metavar="S",
         type=positive_float,
         default=DEFAULT_SEARCH_SECONDS,
-        help="search: time budget in seconds, checked between steps "
+        help="search: time budget in CPU seconds, checked between steps "
         f"(default {DEFAULT_SEARCH_SECONDS:g})",
     )
 
