@@ -37,7 +37,14 @@ from .model import GLOBAL, OnePointModel, build_model, point_symbol, unexpanded_
 from .primes import JET_PRIMES, PRIMES, PrimeChoice, choose_prime, prime_text
 from .rank import dense_rank
 from .scenario import LIMITS, Scenario, check_candidate_points
-from .search import DEFAULT_MAX_DEGREE, DEFAULT_MAX_POINTS, SearchResult, search_invariants
+from .search import (
+    DEFAULT_MAX_DEGREE,
+    DEFAULT_MAX_POINTS,
+    DEFAULT_MAX_UNKNOWNS,
+    DEFAULT_SEARCH_SECONDS,
+    SearchResult,
+    search_invariants,
+)
 from .viewpoints import view_determinant
 
 __all__ = [
@@ -197,6 +204,7 @@ class InvariantCount:
             else {
                 "reached": self.search.reached,
                 "limit": self.search.limit,
+                "reach": self.search.reach(),
                 "found": [
                     {"name": c.name, "catalog": c.text()[0], "measured": c.text()[1]}
                     for c in self.search.invariants
@@ -220,8 +228,10 @@ def count_invariants(
     prime: int | None = None,
     second_method: bool = True,
     search: bool = True,
-    max_points: int = DEFAULT_MAX_POINTS,
-    max_degree: int = DEFAULT_MAX_DEGREE,
+    max_points: int | None = DEFAULT_MAX_POINTS,
+    max_degree: int | None = DEFAULT_MAX_DEGREE,
+    max_unknowns: int = DEFAULT_MAX_UNKNOWNS,
+    search_seconds: float = DEFAULT_SEARCH_SECONDS,
     method: str | None = None,
     progress: Callable[[str], None] | None = None,
 ) -> InvariantCount:
@@ -245,7 +255,9 @@ def count_invariants(
     search : bool
         When the scenario's candidates do not reach the upper bound, look for
         more with :func:`~viewinv.symbolic.search.search_invariants` (bounded
-        by ``max_points`` points per invariant and degree ``max_degree``).
+        by ``max_points`` points per invariant, degree ``max_degree``,
+        ``max_unknowns`` coefficients per linear system and a budget of
+        ``search_seconds``).
     method : str, optional
         :data:`METHOD` or :data:`JET_METHOD` to force one closure; default
         chosen by size (see the module docstring).
@@ -320,6 +332,8 @@ def count_invariants(
             upper,
             max_points=max_points,
             max_degree=max_degree,
+            max_unknowns=max_unknowns,
+            search_seconds=search_seconds,
             seed=seed,
             prime=p,
             progress=progress,
