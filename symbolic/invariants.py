@@ -7,8 +7,11 @@ ignores the scenario's own candidates, and searches
 exact cancellation in every view, and the set is independent: the Jacobian
 rank of its copies at an explicit point modulo a prime equals their number.
 When that number meets the upper bound the count is certified and the set is
-a transcendence basis of the field of view invariants; whether it also
-*generates* that field is not decided (``generates`` is ``None``).
+a transcendence basis of the field of view invariants.  Whether it also
+*generates* that field is decided by :mod:`viewinv.symbolic.generation`
+(``generates`` True or False with a certificate, None with the reason); when
+it does not, the invariants it misses are added and ``invariants`` and
+``copies`` describe the larger set, the transcendence basis marked.
 """
 
 import dataclasses
@@ -16,6 +19,8 @@ import time
 from dataclasses import dataclass
 
 from .count import InvariantCount, count_invariants
+from .generation import Generation, decide_generation
+from .model import build_model
 from .scenario import Candidate, Scenario
 from .search import DEFAULT_MAX_DEGREE, DEFAULT_MAX_POINTS, rational_degree
 
@@ -33,19 +38,38 @@ class FoundInvariants:
     count: InvariantCount
     invariants: tuple[Candidate, ...]
     seconds: float
+    generation: Generation | None = None
 
     @property
     def certified(self) -> bool:
         return self.count.certified
 
     @property
-    def generates(self) -> None:
-        """Whether the invariants generate the field: not decided by this method."""
-        return None
+    def generates(self) -> bool | None:
+        """Whether the set generates the field of view invariants (None: not decided)."""
+        return None if self.generation is None else self.generation.generates
+
+    @property
+    def all_invariants(self) -> tuple[Candidate, ...]:
+        """The transcendence basis's invariants, then those added to generate."""
+        added = () if self.generation is None else self.generation.added
+        return (*self.invariants, *added)
+
+    @property
+    def copies(self) -> tuple:
+        """The copies of the set: those of the generating set when invariants were added."""
+        if self.generation is not None and self.generation.copies:
+            return self.generation.copies
+        return () if self.count.lower is None else self.count.lower.copies
+
+    @property
+    def basis(self) -> frozenset:
+        """The copies forming the certified transcendence basis."""
+        return frozenset(() if self.count.lower is None else self.count.lower.copies)
 
     def rows(self) -> list[dict]:
         out = []
-        for cand in self.invariants:
+        for cand in self.all_invariants:
             catalog, measured = cand.text()
             out.append(
                 {
@@ -67,10 +91,12 @@ class FoundInvariants:
             "count": c.upper_bound,
             "certified": self.certified,
             "generates": self.generates,
+            "generation": None if self.generation is None else self.generation.to_json(),
             "invariants": self.rows(),
-            "copies": []
-            if c.lower is None
-            else [{"invariant": k.candidate, "points": list(k.points)} for k in c.lower.copies],
+            "copies": [
+                {"invariant": k.candidate, "points": list(k.points), "basis": k in self.basis}
+                for k in self.copies
+            ],
             "lower_bound": c.lower_bound if c.lower_bound is not None else 0,
             "upper_bound": c.upper_bound,
             "method": METHOD,
@@ -94,6 +120,7 @@ def find_invariants(
     max_degree: int = DEFAULT_MAX_DEGREE,
     seed: int = 0,
     progress=None,
+    generate: bool = True,
 ) -> FoundInvariants:
     """Certified count and proven invariants of ``scenario`` for ``points`` points.
 
@@ -117,4 +144,19 @@ def find_invariants(
         progress=progress,
     )
     found = () if count.search is None else count.search.invariants
-    return FoundInvariants(scenario.name, count.points, count, found, time.perf_counter() - start)
+    generation = None
+    if generate:
+        if progress is not None:
+            progress("deciding whether the invariants generate the field")
+        generation = decide_generation(
+            build_model(bare),
+            count.points,
+            count.upper_bound,
+            count.certified,
+            found,
+            () if count.lower is None else count.lower.copies,
+            seed=seed,
+        )
+    return FoundInvariants(
+        scenario.name, count.points, count, found, time.perf_counter() - start, generation
+    )

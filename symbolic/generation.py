@@ -1,0 +1,700 @@
+r"""Do the invariants found generate the whole field of view invariants?  Decided with a proof.
+
+Let :math:`K = \mathbb{Q}(p) \cap \bigcap_v \mathbb{Q}(h_v(p, u_v))` be the field
+of view invariants of ``d`` points (the paper's Eqs. 11-12), :math:`r` its
+certified transcendence degree (``viewinv count``), and :math:`S` a set of
+proven invariants (copies over the points) with :math:`r` independent among
+them, so :math:`\mathbb{Q}(S) \subseteq K` and :math:`K` is algebraic over
+:math:`\mathbb{Q}(S)`.  Three answers, each with its certificate:
+
+``True``, trivially, when :math:`r = 0`: :math:`K` is algebraic over
+:math:`\mathbb{Q}` inside :math:`\mathbb{Q}(p)`, and :math:`\mathbb{Q}` is
+algebraically closed in a field of rational functions, so :math:`K = \mathbb{Q}`.
+
+``True``, by *rational coordinates*: :math:`N - r` catalog coordinates
+:math:`y` are kept, and each of the other :math:`r` coordinates is written as
+a rational function of the invariants of :math:`S` and of :math:`y`, checked
+by exact substitution (:class:`Rewriting`).  Then
+:math:`\mathbb{Q}(p) = \mathbb{Q}(S)(y)`; counting transcendence degrees,
+:math:`y` is algebraically independent over :math:`\mathbb{Q}(S)`, so
+:math:`\mathbb{Q}(p)` is a purely transcendental extension of
+:math:`\mathbb{Q}(S)`, in which :math:`\mathbb{Q}(S)` is algebraically closed.
+:math:`K` is algebraic over :math:`\mathbb{Q}(S)` and inside
+:math:`\mathbb{Q}(p)`, hence :math:`K = \mathbb{Q}(S)`.  The same substitution
+rewrites any invariant in :math:`S` (:mod:`viewinv.symbolic.membership`).
+
+``False``, by a *witness* (:class:`Witness`): a proven invariant :math:`J`
+and a rational map :math:`\tau` of the catalog (here: some points sent through
+the origin, :math:`p_i \mapsto -p_i`) with :math:`s \circ \tau = s` for every
+:math:`s \in S` and :math:`J \circ \tau \neq J`, both exact identities.  If
+:math:`J = R(S)` for a rational function :math:`R`, then
+:math:`J \circ \tau = R(S \circ \tau) = R(S) = J`, a contradiction; so
+:math:`J \notin \mathbb{Q}(S)`.  Two rational catalogs :math:`p` and
+:math:`\tau(p)` show it by exact evaluation.  The missing invariants are found
+as square roots: products of :math:`s`, :math:`1 + s` and :math:`s/(1 + s)`
+over the copies on up to three points that are perfect squares in
+:math:`\mathbb{Q}(p)` (a null space over GF(2) of their irreducible factors'
+exponents), kept when they are proven invariant and have a witness.  They are
+added (one copy per independent sign pattern) until no negation of points is a
+witness any more.
+
+``None`` otherwise, with the reason: the set found may generate, but neither
+certificate was reached.  For ``fixed-camera-unknown-attitude`` (d >= 2) no
+rational coordinates can exist: they would give a rational configuration with
+prescribed squared cosines, and for :math:`\cos^2 a_{12} = q` that needs
+:math:`(1 - q)/q` to be a sum of two squares in :math:`\mathbb{Q}(q)`, which
+it is not (under an ordering with :math:`q > 1` it is negative).
+"""
+
+import itertools
+import time
+from dataclasses import dataclass
+from fractions import Fraction
+
+import flint
+import numpy as np
+import sympy
+
+from .flintfield import flint_context, to_flint
+from .lower import Copy, prove_invariance
+from .model import OnePointModel, point_symbol
+from .rank import PRIME, CompiledRational, EvaluationError
+from .scenario import Candidate, measurement_symbol, slot_symbol
+
+__all__ = [
+    "MAX_SQUARE_ROOT_POINTS",
+    "Generation",
+    "Rewriting",
+    "Witness",
+    "copy_expression",
+    "decide_generation",
+    "generator_symbol",
+]
+
+#: Square-root invariants are looked for on tuples of at most this many points.
+MAX_SQUARE_ROOT_POINTS = 3
+#: The fixed points of a witness pair have integer coordinates in -WITNESS_RANGE..WITNESS_RANGE.
+WITNESS_RANGE = 3
+#: The moved point of a witness pair runs over the integer grid -_GRID.._GRID per coordinate.
+_GRID = 3
+#: Every sum of the GF(2) null space's basis is tried when it has at most this many vectors.
+_MAX_KERNEL_SPAN = 10
+#: Draws of the fixed points tried for a witness pair.
+_PAIR_TRIES = 6
+
+
+@dataclass(frozen=True)
+class Witness:
+    """Proof that ``invariant`` on ``points`` is not a rational function of the set before it.
+
+    ``square`` is its square written in the basis' generator symbols
+    (checked by exact substitution); ``square_class`` lists the irreducible
+    factors of ``square`` with an odd exponent that no product of the
+    earlier witnesses' squares removes, so ``square`` is not a square in the
+    field the set generates (Kummer theory: the basis is algebraically
+    independent, so its field is a rational function field).  When found,
+    two integer catalogs ``catalog_a`` and ``catalog_b`` show it: the set
+    takes the values ``set_values`` at both, the invariant ``value_a`` and
+    ``value_b``.
+    """
+
+    invariant: str
+    points: tuple[int, ...]
+    catalog: str
+    measured: tuple[str, ...]
+    square: sympy.Expr
+    square_class: tuple[str, ...]
+    catalog_a: tuple | None = None
+    catalog_b: tuple | None = None
+    set_values: tuple[Fraction, ...] | None = None
+    value_a: Fraction | None = None
+    value_b: Fraction | None = None
+
+    def to_json(self) -> dict:
+        pair = self.catalog_a is not None
+        return {
+            "invariant": self.invariant,
+            "points": list(self.points),
+            "catalog": self.catalog,
+            "measured": list(self.measured),
+            "square": str(self.square),
+            "square_class": list(self.square_class),
+            "catalog_a": [list(p) for p in self.catalog_a] if pair else None,
+            "catalog_b": [list(p) for p in self.catalog_b] if pair else None,
+            "set_values": [str(v) for v in self.set_values] if pair else None,
+            "value_a": str(self.value_a) if pair else None,
+            "value_b": str(self.value_b) if pair else None,
+        }
+
+
+@dataclass(frozen=True)
+class Rewriting:
+    """Rational coordinates: every catalog coordinate from the set and the ``kept`` ones.
+
+    ``solved`` maps a coordinate (``x_2``) to its expression in the
+    generator symbols (:func:`generator_symbol`, ``I1[1,2]``) and the kept
+    coordinates; ``generators`` lists each symbol with its catalog form.
+    """
+
+    kept: tuple[sympy.Symbol, ...]
+    solved: tuple[tuple[sympy.Symbol, sympy.Expr], ...]
+    generators: tuple[tuple[sympy.Symbol, sympy.Expr], ...]
+
+    def to_json(self) -> dict:
+        return {
+            "kept": [str(s) for s in self.kept],
+            "solved": {str(c): str(e) for c, e in self.solved},
+            "generators": {str(g): str(e) for g, e in self.generators},
+        }
+
+
+@dataclass(frozen=True)
+class Generation:
+    """Whether the set generates the field, and its certificate.
+
+    ``generates`` is the answer for the whole set (the transcendence basis
+    ``basis`` and the ``added`` invariants' copies, together ``copies``);
+    ``basis_generates`` the answer for the basis alone (``False`` when
+    ``witnesses`` show what it misses).
+    """
+
+    generates: bool | None
+    method: str
+    reason: str
+    basis: tuple[Copy, ...]
+    copies: tuple[Copy, ...]
+    added: tuple[Candidate, ...] = ()
+    witnesses: tuple[Witness, ...] = ()
+    rewriting: Rewriting | None = None
+    seconds: float = 0.0
+
+    @property
+    def basis_generates(self) -> bool | None:
+        if self.witnesses:
+            return False
+        return self.generates
+
+    def to_json(self) -> dict:
+        return {
+            "answer": self.generates,
+            "method": self.method,
+            "reason": self.reason,
+            "basis_generates": self.basis_generates,
+            "witnesses": [w.to_json() for w in self.witnesses],
+            "rewriting": None if self.rewriting is None else self.rewriting.to_json(),
+            "seconds": round(self.seconds, 4),
+        }
+
+
+# --------------------------------------------------------------------------- copies
+
+
+def generator_symbol(copy: Copy) -> sympy.Symbol:
+    """The symbol naming one copy in rewritings: ``I1[1,2]`` for I1 on points 1 and 2."""
+    return sympy.Symbol(f"{copy.candidate}[{','.join(map(str, copy.points))}]")
+
+
+def copy_expression(cand: Candidate, points: tuple[int, ...], coordinates) -> sympy.Expr:
+    """The catalog form of ``cand`` on the 1-based ``points``, in ``x_1, y_2, ...``."""
+    return cand.catalog.xreplace(
+        {
+            slot_symbol(c, s): point_symbol(c, i - 1)
+            for s, i in enumerate(points)
+            for c in coordinates
+        }
+    )
+
+
+def _is_zero(expr) -> bool:
+    """Whether a rational function is identically zero (reduced exactly by python-flint)."""
+    gens = sorted(expr.free_symbols, key=str)
+    if not gens:
+        return expr == 0
+    return to_flint(expr, flint_context(gens), gens).is_zero()
+
+
+def _copies_exprs(copies, candidates, coordinates) -> list[sympy.Expr]:
+    by_name = {c.name: c for c in candidates}
+    return [copy_expression(by_name[k.candidate], k.points, coordinates) for k in copies]
+
+
+# --------------------------------------------------------------------------- rational coordinates
+
+
+def _solve_point(eqs, unknowns) -> dict | None:
+    """The unique solution of ``eqs`` (polynomials = 0), when they are linear in ``unknowns``."""
+    rows, rhs = [], []
+    for eq in eqs:
+        poly = sympy.Poly(eq, *unknowns)
+        if poly.total_degree() > 1:
+            return None
+        rows.append([poly.coeff_monomial(u) for u in unknowns])
+        rhs.append(-poly.coeff_monomial(1))
+    matrix = sympy.Matrix(rows)
+    det = sympy.cancel(matrix.det())
+    if det == 0:
+        return None
+    sol = matrix.adjugate() * sympy.Matrix(rhs) / det
+    return {u: sympy.cancel(v) for u, v in zip(unknowns, sol, strict=True)}
+
+
+def rational_coordinates(copies, exprs, coordinates, d) -> Rewriting | None:
+    """Rational coordinates over the set, point by point (None if not found).
+
+    The copies ending at point ``i`` (largest point) give equations in the
+    coordinates of point ``i``; as many of them as there are copies are
+    solved for, the others kept.  The result is checked by exact substitution:
+    each solved coordinate, with the generators replaced by their catalog
+    forms, cancels to the coordinate itself.
+    """
+    gens = [generator_symbol(k) for k in copies]
+    by_end: dict[int, list[int]] = {}
+    for t, k in enumerate(copies):
+        by_end.setdefault(max(k.points), []).append(t)
+    solved: dict[sympy.Symbol, sympy.Expr] = {}
+    kept: list[sympy.Symbol] = []
+    for i in range(1, d + 1):
+        own = [point_symbol(c, i - 1) for c in coordinates]
+        ts = by_end.get(i, [])
+        if len(ts) > len(own):
+            return None
+        if not ts:
+            kept += own
+            continue
+        eqs = [sympy.numer(sympy.together(exprs[t].xreplace(solved) - gens[t])) for t in ts]
+        for chosen in itertools.combinations(own, len(ts)):
+            sol = _solve_point(eqs, list(chosen))
+            if sol is not None:
+                break
+        else:
+            return None
+        for c in chosen:
+            solved[c] = sympy.cancel(sol[c])
+        kept += [c for c in own if c not in chosen]
+    values = dict(zip(gens, exprs, strict=True))
+    for c, e in solved.items():
+        if not _is_zero(e.xreplace(values) - c):
+            return None
+    return Rewriting(tuple(kept), tuple(solved.items()), tuple(zip(gens, exprs, strict=True)))
+
+
+# --------------------------------------------------------------------------- square roots
+
+
+#: The elements whose products are tried as squares: s, 1 + s and s/(1 + s) for each copy s.
+_TRANSFORMS = (lambda e: e, lambda e: 1 + e, lambda e: e / (1 + e))
+_TRANSFORM_TEXT = ("{}", "(1 + {})", "{}/(1 + {})")
+
+
+def _slot_map(k_from: tuple[int, ...], coordinates, n_meas: int) -> dict:
+    out = {slot_symbol(c, s): slot_symbol(c, t) for s, t in enumerate(k_from) for c in coordinates}
+    out.update(
+        {
+            measurement_symbol(j + 1, s): measurement_symbol(j + 1, t)
+            for s, t in enumerate(k_from)
+            for j in range(n_meas)
+        }
+    )
+    return out
+
+
+def _flint_factors(poly: sympy.Poly, ctx, sign: int, const, out: dict):
+    f = ctx.from_dict({m: int(c) if c.is_Integer else flint.fmpq(int(c.p), int(c.q)) for m, c in poly.terms()})
+    c, fs = f.factor()
+    const *= sympy.Rational(int(c.p), int(c.q)) ** sign
+    for g, e in fs:
+        key = str(g)
+        out[key] = (g, out.get(key, (g, 0))[1] + sign * int(e))
+    return const
+
+
+def _factors(expr, gens) -> tuple[sympy.Rational, dict]:
+    """Constant and monic irreducible factors (name -> (flint poly, exponent)) of ``expr``.
+
+    Exponents of the denominator's factors are negative; factoring is flint's
+    (exact, over the rationals).
+    """
+    num, den = sympy.fraction(sympy.cancel(sympy.together(expr)))
+    ctx = flint.fmpq_mpoly_ctx.get(tuple(str(g) for g in gens), "lex")
+    out: dict = {}
+    const = sympy.Integer(1)
+    for part, sign in ((num, 1), (den, -1)):
+        const = _flint_factors(sympy.Poly(part, *gens), ctx, sign, const, out)
+    return const, out
+
+
+def _combine(factored, combo) -> tuple[sympy.Rational, dict]:
+    const = sympy.Integer(1)
+    out: dict = {}
+    for (c, fs), bit in zip(factored, combo, strict=True):
+        if not bit:
+            continue
+        const *= c
+        for key, (g, e) in fs.items():
+            out[key] = (g, out.get(key, (g, 0))[1] + e)
+    return const, out
+
+
+def _square_root(factored, gens) -> sympy.Expr | None:
+    """The square root of a factored product, if it is a perfect square in Q(gens)."""
+    const, fs = factored
+    if const <= 0 or any(e % 2 for _, e in fs.values()):
+        return None
+    root_c = sympy.sqrt(const)
+    if not root_c.is_Rational:
+        return None
+    return root_c * sympy.Mul(*(_to_sympy(g, gens) ** (e // 2) for g, e in fs.values() if e))
+
+
+def _to_sympy(poly, gens) -> sympy.Expr:
+    return sympy.Add(
+        *(
+            sympy.Rational(int(c.p), int(c.q))
+            * sympy.Mul(*(s**e for s, e in zip(gens, m, strict=True)))
+            for m, c in poly.to_dict().items()
+        )
+    )
+
+
+def _gf2_kernel(rows: list[list[int]]) -> list[list[int]]:
+    """A basis of the left null space over GF(2) of ``rows`` (combinations of rows giving 0)."""
+    n = len(rows)
+    m = len(rows[0]) if rows else 0
+    aug = [[v % 2 for v in row] + [int(i == j) for j in range(n)] for i, row in enumerate(rows)]
+    r = 0
+    for c in range(m):
+        piv = next((i for i in range(r, n) if aug[i][c]), None)
+        if piv is None:
+            continue
+        aug[r], aug[piv] = aug[piv], aug[r]
+        for i in range(n):
+            if i != r and aug[i][c]:
+                aug[i] = [(a + b) % 2 for a, b in zip(aug[i], aug[r], strict=True)]
+        r += 1
+    return [row[m:] for row in aug[r:]]
+
+
+def _square_root_candidates(model: OnePointModel, patterns, k: int, prefix: str):
+    """Proven k-point invariants that are square roots of products over the patterns' copies."""
+    coords = model.coordinates
+    views = model.scenario.views
+    n_meas = [len(v.measurements) for v in views]
+    slots = [slot_symbol(c, s) for s in range(k) for c in coords]
+    elements = []
+    for cand in patterns:
+        if cand.arity > k:
+            continue
+        for tup in itertools.combinations(range(k), cand.arity):
+            cat = cand.catalog.xreplace(_slot_map(tup, coords, 0))
+            meas = [
+                m.xreplace(_slot_map(tup, coords, n))
+                for m, n in zip(cand.measured, n_meas, strict=True)
+            ]
+            for kind, f in enumerate(_TRANSFORMS):
+                elements.append((f(cat), [f(m) for m in meas], (cand.name, tup, kind)))
+    factored = [_factors(cat, slots) for cat, _, _ in elements]
+    keys = sorted({f for _, fs in factored for f in fs})
+    rows = [[fs[f][1] if f in fs else 0 for f in keys] for _, fs in factored]
+    measured_factored = [
+        [
+            _factors(m[v], [measurement_symbol(j + 1, s) for s in range(k) for j in range(n)])
+            for _, m, _ in elements
+        ]
+        for v, n in enumerate(n_meas)
+    ]
+    basis = _gf2_kernel(rows)
+    if len(basis) <= _MAX_KERNEL_SPAN:
+        combos = [
+            tuple(sum(col) % 2 for col in zip(*chosen, strict=True))
+            for n in range(1, len(basis) + 1)
+            for chosen in itertools.combinations(basis, n)
+        ]
+    else:
+        combos = [tuple(v) for v in basis]
+    sigma = {}
+    for _, _, (name, tup, _kind) in elements:
+        sigma.setdefault((name, tup), sympy.Symbol(f"s{len(sigma)}"))
+    proposals = []
+    for combo in combos:
+        if not any(combo):
+            continue
+        parts = tuple(e[2] for e, bit in zip(elements, combo, strict=True) if bit)
+        # Trivial when the product is already a square in the copies' own field.
+        in_copies = sympy.Mul(*(_TRANSFORMS[kind](sigma[(n, t)]) for n, t, kind in parts))
+        if not _square_class(in_copies, list(sigma.values())):
+            continue
+        product = _combine(factored, combo)
+        if any(e % 2 for _, e in product[1].values()):
+            continue
+        degree = max(
+            sum(g.total_degree() * e for g, e in product[1].values() if e > 0) // 2,
+            sum(-g.total_degree() * e for g, e in product[1].values() if e < 0) // 2,
+        )
+        proposals.append((degree, len(parts), combo, parts, product))
+    proposals.sort(key=lambda t: t[:2])
+    for *_, combo, _parts, product in proposals:
+        cat = _square_root(product, slots)
+        if cat is None or not cat.free_symbols:
+            continue
+        used = {s.name.partition("#")[2] for s in cat.free_symbols}
+        if len(used) != k:
+            continue
+        forms = []
+        for v in range(len(views)):
+            msyms = [measurement_symbol(j + 1, s) for s in range(k) for j in range(n_meas[v])]
+            form = _square_root(_combine(measured_factored[v], combo), msyms)
+            if form is None:
+                break
+            forms.append(form)
+        else:
+            for sign in (1, -1):
+                cand = Candidate(
+                    f"{prefix}1",
+                    k,
+                    sympy.factor(cat),
+                    tuple(sympy.factor(sign * f) for f in forms),
+                    tuple(range(1, k + 1)),
+                    "generation",
+                )
+                if all(p.holds for p in prove_invariance(cand, model)):
+                    return [(cand, _parts)]
+    return []
+
+
+def _rational_point(d, n_coords, seed) -> list[list[int]]:
+    rng = np.random.default_rng(seed % 2**63)
+    return [
+        [int(v) for v in rng.integers(-WITNESS_RANGE, WITNESS_RANGE + 1, size=n_coords)]
+        for _ in range(d)
+    ]
+
+
+def _evaluate(expr, point, coordinates) -> Fraction | None:
+    """``expr`` at the integer catalog ``point``, exactly (None where a denominator vanishes)."""
+    values = {
+        point_symbol(c, i): sympy.Integer(v)
+        for i, row in enumerate(point)
+        for c, v in zip(coordinates, row, strict=True)
+    }
+    num, den = sympy.fraction(sympy.together(expr))
+    n, m = num.xreplace(values), den.xreplace(values)
+    if m == 0:
+        return None
+    value = sympy.Rational(n, m)
+    return Fraction(int(value.p), int(value.q))
+
+
+def _square_class(expr, gens) -> dict:
+    """The square class of a rational function: odd-exponent factors (and constant's primes)."""
+    const, fs = _factors(expr, gens)
+    out = {key: 1 for key, (_, e) in fs.items() if e % 2}
+    if const < 0:
+        out["-1"] = 1
+    for prime, e in sympy.factorint(abs(const.p) * abs(const.q)).items():
+        if e % 2:
+            out[str(prime)] = 1
+    return out
+
+
+def _in_span(vectors: list[dict], vector: dict) -> bool:
+    """Whether ``vector`` (a set of keys, over GF(2)) is a sum of some of ``vectors``."""
+    keys = sorted({k for v in [*vectors, vector] for k in v})
+    rows = [[int(k in v) for k in keys] for v in vectors]
+    target = [int(k in vector) for k in keys]
+    rank = len(vectors) - len(_gf2_kernel(rows)) if rows else 0
+    with_target = len(vectors) + 1 - len(_gf2_kernel([*rows, target]))
+    return with_target == rank
+
+
+def _square_in_set(parts, tup, basis_index, gens_by_copy):
+    """``J^2`` on the copy ``tup`` as a rational function of the basis symbols (None if outside)."""
+    factors = []
+    for name, sub, kind in parts:
+        copy = Copy(name, tuple(tup[s] + 1 for s in sub))
+        if copy not in basis_index:
+            return None
+        factors.append(_TRANSFORMS[kind](gens_by_copy[copy]))
+    return sympy.Mul(*factors)
+
+
+def _pair(cand, points, copies, everything, coords, d, seed) -> tuple | None:
+    """Two integer catalogs differing in one point: the set equal there, ``cand`` not.
+
+    A small search: the other points are drawn (seeded), the last point of
+    ``points`` runs over a grid; values are compared modulo a prime first and
+    every pair kept is then checked exactly.
+    """
+    exprs = _copies_exprs(copies, everything, coords)
+    new = copy_expression(cand, points, coords)
+    moved = points[-1] - 1
+    gens = [point_symbol(c, i) for i in range(d) for c in coords]
+    compiled = [CompiledRational.compile(e, gens) for e in [*exprs, new]]
+    grid = list(itertools.product(range(-_GRID, _GRID + 1), repeat=len(coords)))
+    for attempt in range(_PAIR_TRIES):
+        base = _rational_point(d, len(coords), seed + attempt)
+        groups: dict = {}
+        for q in grid:
+            point = [list(row) for row in base]
+            point[moved] = list(q)
+            flat = [v for row in point for v in row]
+            try:
+                values = tuple(f.at(flat, PRIME) for f in compiled)
+            except EvaluationError:
+                continue
+            groups.setdefault(values[:-1], []).append((values[-1], point))
+        for members in groups.values():
+            for (ja, pa), (jb, pb) in itertools.combinations(members, 2):
+                if ja == jb:
+                    continue
+                va = [_evaluate(e, pa, coords) for e in exprs]
+                vb = [_evaluate(e, pb, coords) for e in exprs]
+                xa, xb = _evaluate(new, pa, coords), _evaluate(new, pb, coords)
+                if None in va or None in vb or None in (xa, xb) or va != vb or xa == xb:
+                    continue
+                return tuple(map(tuple, pa)), tuple(map(tuple, pb)), tuple(va), xa, xb
+    return None
+
+
+# --------------------------------------------------------------------------- the decision
+
+
+def decide_generation(
+    model: OnePointModel,
+    d: int,
+    target: int,
+    certified: bool,
+    invariants: tuple[Candidate, ...],
+    copies: tuple[Copy, ...],
+    *,
+    seed: int = 0,
+) -> Generation:
+    """Whether the copies of ``invariants`` generate the field of view invariants of ``d`` points.
+
+    Parameters
+    ----------
+    model : OnePointModel
+        The scenario's model.
+    d : int
+        Number of points.
+    target : int
+        The certified transcendence degree (the count's upper bound).
+    certified : bool
+        Whether ``copies`` are ``target`` independent proven invariants.
+    invariants, copies
+        The proven invariants (patterns) and their independent copies.
+    seed : int
+        Seed of the witness catalogs.
+
+    Examples
+    --------
+    >>> from viewinv.symbolic.invariants import find_invariants
+    >>> from viewinv.symbolic.presets import get_preset
+    >>> g = find_invariants(get_preset("line"), 2).generation
+    >>> g.generates, g.method, g.rewriting.solved
+    (True, 'rational coordinates', ((x_1, I1[1]*y_1), (x_2, I1[2]*y_2)))
+    """
+    start = time.perf_counter()
+
+    def done(*args, **kwargs):
+        return Generation(*args, **kwargs, seconds=time.perf_counter() - start)
+
+    coords = model.coordinates
+    if not certified:
+        return done(
+            None,
+            "none",
+            "the count is not certified (the search did not reach the upper bound)",
+            copies,
+            copies,
+        )
+    if target == 0:
+        return done(
+            True,
+            "trivial",
+            "no invariants: the field is algebraic over Q inside Q(p), so it is Q",
+            (),
+            (),
+        )
+    exprs = _copies_exprs(copies, invariants, coords)
+    rewriting = rational_coordinates(copies, exprs, coords, d)
+    if rewriting is not None:
+        return done(
+            True,
+            "rational coordinates",
+            "each catalog coordinate is a rational function of the set and of kept coordinates",
+            copies,
+            copies,
+            rewriting=rewriting,
+        )
+    # Not birational: square roots the basis misses, each proven new by its square class.
+    basis_index = set(copies)
+    gens_by_copy = {k: generator_symbol(k) for k in copies}
+    gens = list(gens_by_copy.values())
+    added: list[Candidate] = []
+    witnesses: list[Witness] = []
+    all_copies = list(copies)
+    classes: list[dict] = []
+    names = {c.name for c in invariants}
+    numbers = itertools.count(len(invariants) + 1)
+    for k in range(2, min(MAX_SQUARE_ROOT_POINTS, d) + 1):
+        for pattern, parts in _square_root_candidates(model, invariants, k, "J"):
+            name = next(f"I{n}" for n in numbers if f"I{n}" not in names)
+            names.add(name)
+            cand = Candidate(name, k, pattern.catalog, pattern.measured, pattern.labels, "generation")
+            used = False
+            for tup in itertools.combinations(range(d), k):
+                square = _square_in_set(parts, tup, basis_index, gens_by_copy)
+                if square is None:
+                    continue
+                cls = _square_class(square, gens)
+                if not cls or _in_span(classes, cls):
+                    continue
+                points = tuple(i + 1 for i in tup)
+                value = copy_expression(cand, points, coords)
+                if not _is_zero(square.xreplace(dict(zip(gens, exprs, strict=True))) - value**2):
+                    continue  # pragma: no cover - the square root is exact by construction
+                pair = _pair(cand, points, all_copies, [*invariants, *added, cand], coords, d, seed)
+                classes.append(cls)
+                catalog, measured = Candidate(
+                    name, k, cand.catalog, cand.measured, points, cand.origin
+                ).text()
+                witnesses.append(
+                    Witness(
+                        name, points, catalog, tuple(measured), square, tuple(sorted(cls)),
+                        *(pair if pair is not None else (None,) * 5),
+                    )
+                )
+                all_copies.append(Copy(name, points))
+                used = True
+            if used:
+                added.append(cand)
+    if not added:
+        return done(
+            None,
+            "none",
+            "no rational coordinates over the set were found, and no square-root invariant "
+            f"on up to {MAX_SQUARE_ROOT_POINTS} points that the set misses",
+            copies,
+            copies,
+        )
+    everything = (*invariants, *added)
+    exprs = _copies_exprs(all_copies, everything, coords)
+    rewriting = rational_coordinates(tuple(all_copies), exprs, coords, d)
+    common = dict(basis=copies, copies=tuple(all_copies), added=tuple(added), witnesses=tuple(witnesses))
+    if rewriting is not None:
+        return done(
+            True,
+            "rational coordinates",
+            "the transcendence basis does not generate (witnesses); with the invariants added, "
+            "each catalog coordinate is a rational function of the set and of kept coordinates",
+            rewriting=rewriting,
+            **common,
+        )
+    return done(
+        None,
+        "none",
+        "the transcendence basis does not generate (witnesses); the square roots it misses are "
+        "added, but generation of the larger set is not proven: no rational coordinates over "
+        "it were found",
+        **common,
+    )
