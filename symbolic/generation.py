@@ -299,7 +299,9 @@ def _slot_map(k_from: tuple[int, ...], coordinates, n_meas: int) -> dict:
 
 
 def _flint_factors(poly: sympy.Poly, ctx, sign: int, const, out: dict):
-    f = ctx.from_dict({m: int(c) if c.is_Integer else flint.fmpq(int(c.p), int(c.q)) for m, c in poly.terms()})
+    f = ctx.from_dict(
+        {m: int(c) if c.is_Integer else flint.fmpq(int(c.p), int(c.q)) for m, c in poly.terms()}
+    )
     c, fs = f.factor()
     const *= sympy.Rational(int(c.p), int(c.q)) ** sign
     for g, e in fs:
@@ -640,7 +642,9 @@ def decide_generation(
         for pattern, parts in _square_root_candidates(model, invariants, k, "J"):
             name = next(f"I{n}" for n in numbers if f"I{n}" not in names)
             names.add(name)
-            cand = Candidate(name, k, pattern.catalog, pattern.measured, pattern.labels, "generation")
+            cand = Candidate(
+                name, k, pattern.catalog, pattern.measured, pattern.labels, "generation"
+            )
             used = False
             for tup in itertools.combinations(range(d), k):
                 square = _square_in_set(parts, tup, basis_index, gens_by_copy)
@@ -660,7 +664,12 @@ def decide_generation(
                 ).text()
                 witnesses.append(
                     Witness(
-                        name, points, catalog, tuple(measured), square, tuple(sorted(cls)),
+                        name,
+                        points,
+                        catalog,
+                        tuple(measured),
+                        square,
+                        tuple(sorted(cls)),
                         *(pair if pair is not None else (None,) * 5),
                     )
                 )
@@ -680,7 +689,9 @@ def decide_generation(
     everything = (*invariants, *added)
     exprs = _copies_exprs(all_copies, everything, coords)
     rewriting = rational_coordinates(tuple(all_copies), exprs, coords, d)
-    common = dict(basis=copies, copies=tuple(all_copies), added=tuple(added), witnesses=tuple(witnesses))
+    common = dict(
+        basis=copies, copies=tuple(all_copies), added=tuple(added), witnesses=tuple(witnesses)
+    )
     if rewriting is not None:
         return done(
             True,

@@ -4,6 +4,7 @@ import json
 import sys
 
 from viewinv.symbolic.invariants import find_invariants
+from viewinv.symbolic.membership import express, parse_catalog
 
 from ._terminal import DelayedProgress
 from .count import (
@@ -23,6 +24,12 @@ def add_arguments(parser) -> None:
     parser.add_argument("--json", action="store_true", help="print one JSON object")
     add_seed_argument(parser, "seed of the samples and evaluation points (default 0)")
     add_search_arguments(parser)
+    parser.add_argument(
+        "--express",
+        metavar="EXPR",
+        help="also decide whether EXPR (catalog coordinates with point suffixes, e.g. 'x_1/y_1') "
+        "is a view invariant: its measured form and its expression in the set, proven",
+    )
 
 
 def _table(rows: list[dict]) -> list[str]:
@@ -42,17 +49,89 @@ def _table(rows: list[dict]) -> list[str]:
     return [fmt.format(*headers).rstrip()] + [fmt.format(*c).rstrip() for c in cells]
 
 
+def _short(items: list[str], shown: int = 3) -> str:
+    return ", ".join(items[:shown]) + (f", ... ({len(items)} in all)" if len(items) > shown else "")
+
+
+def generation_lines(g) -> list[str]:
+    """The ``generates`` lines: the answer, its certificate or its reason."""
+    if g is None:
+        return ["generates     not decided (not asked)"]
+    lines = []
+    for w in g.witnesses:
+        where = ",".join(map(str, w.points))
+        lines.append(
+            f"not generated {w.invariant} on ({where}) is a proven invariant outside the field of "
+            f"the set before it: its square {w.square} is not a square there (odd factors: "
+            f"{_short(list(w.square_class))})"
+        )
+        if w.catalog_a is not None:
+            lines.append(
+                f"  catalogs    {list(map(list, w.catalog_a))} and {list(map(list, w.catalog_b))}: "
+                f"the set equal, {w.invariant} = {w.value_a} and {w.value_b}"
+            )
+    if g.generates is True and g.method == "trivial":
+        lines.append("generates     yes, trivially: no invariants, the field is Q")
+    elif g.generates is True:
+        solved = [f"{c} = {e}" for c, e in g.rewriting.solved]
+        kept = [str(k) for k in g.rewriting.kept]
+        lines.append(
+            "generates     yes: rational coordinates "
+            + _short(solved)
+            + " (kept: "
+            + _short(kept)
+            + "), checked by exact substitution, so Q(p) is purely transcendental "
+            "over the set's field and no invariant is outside it"
+        )
+    else:
+        lines.append(f"generates     not decided: {g.reason}")
+    return lines
+
+
+def express_lines(m) -> list[str]:
+    """The ``express`` lines of ``--express``: the answer and its proof or witness."""
+    head = f"express       {m.expression}: "
+    if m.invariant is True:
+        lines = [head + "a view invariant, " + m.reason]
+        lines.append(f"  measured    {' | '.join(m.measured)}")
+        if m.rewritten is not None:
+            lines.append(f"  in the set  {m.rewritten}")
+        return lines
+    if m.invariant is False:
+        at = ", ".join(f"{k} = {v}" for k, v in m.point)
+        return [
+            head + f"NOT a view invariant: {m.reason}; its value at {at} is {m.derivation_value}"
+        ]
+    return [head + f"not decided: {m.reason}"]
+
+
 def run(args) -> int:
     progress = DelayedProgress("invariants", enabled=False if args.json else None)
     try:
         scenario = resolve(args.scenario, progress=progress)
+        if args.express is not None:  # refuse a bad expression before any work
+            parse_catalog(args.express, scenario.coordinates, args.points or scenario.points)
         found = find_invariants(
             scenario, args.points, seed=args.seed, progress=progress, **search_options(args)
         )
+        membership = None
+        if args.express is not None:
+            progress("deciding the expression")
+            membership = express(
+                args.express,
+                found.count.model,
+                found.points,
+                found.generation,
+                max_degree=args.max_degree,
+                seed=args.seed,
+            )
     finally:
         progress.close()
     if args.json:
-        json.dump(found.to_json(), sys.stdout, indent=2)
+        data = found.to_json()
+        if membership is not None:
+            data["express"] = membership.to_json()
+        json.dump(data, sys.stdout, indent=2)
         print()
         return 0
     c = found.count
@@ -61,7 +140,7 @@ def run(args) -> int:
         f"scenario      {found.scenario}  ({scenario.source})",
         f"points        {found.points}",
         f"count         {c.upper_bound}   {status}: upper bound N - rank = {c.n_variables} - "
-        f"{c.closure.rank} (Lie closure), {len(found.invariants)} invariant(s) below, "
+        f"{c.closure.rank} (Lie closure), {len(found.all_invariants)} invariant(s) below, "
         f"{0 if c.lower is None else c.lower.value} independent copies",
     ]
     if found.invariants:
@@ -69,10 +148,14 @@ def run(args) -> int:
         lines += _table(found.rows())
         lines.append("")
         per: dict[str, list[str]] = {}
-        for k in c.lower.copies:
+        for k in found.copies:
             per.setdefault(k.candidate, []).append("(" + ",".join(map(str, k.points)) + ")")
+        added = {a.name for a in found.all_invariants[len(found.invariants) :]}
         for name, tuples in per.items():
-            lines.append(f"copies        {name} on {' '.join(tuples)}")
+            note = "   (added to generate; the others are the transcendence basis)"
+            lines.append(
+                f"copies        {name} on {' '.join(tuples)}{note if name in added else ''}"
+            )
     elif c.upper_bound == 0:
         lines.append("invariants    none: the upper bound is 0")
     if scenario.candidates:
@@ -91,7 +174,8 @@ def run(args) -> int:
         "proof         each invariant: measured form with the model substituted minus catalog form "
         "= 0 exactly, in every view; the set: Jacobian rank over the catalog coordinates at an "
         "explicit point mod 2**61 - 1 = its number of copies",
-        "generates     not decided (a transcendence basis of the invariant field when certified)",
+        *generation_lines(found.generation),
+        *([] if membership is None else express_lines(membership)),
         f"seconds       {found.seconds:.3f}",
     ]
     print("\n".join(lines))

@@ -1,0 +1,206 @@
+r"""Is a catalog expression a view invariant, how is it measured, and how is it written in the set?
+
+:func:`express` answers for an expression ``f`` written by the user in the
+scenario's coordinate names with point suffixes (``x_1/y_1``), parsed by the
+safe parser (:func:`~viewinv.symbolic.expr.parse_expression`, never
+evaluated):
+
+* **not invariant**, with a witness: a kernel derivation of some view
+  (:mod:`viewinv.symbolic.model`; it kills every measurement of every point,
+  hence every function of the measurements) that does not kill ``f``: its
+  value on ``f`` is a non-zero rational function (reduced exactly by
+  python-flint), shown non-zero at an explicit integer point;
+* **invariant**, proven: a measured form in each view, found by the linear
+  ansatz of :mod:`viewinv.symbolic.search`, with the measurement model
+  substituted minus ``f`` reducing to exactly zero
+  (:func:`~viewinv.symbolic.lower.prove_invariance`); and, when the set's
+  generation is certified by rational coordinates
+  (:mod:`viewinv.symbolic.generation`), ``f`` rewritten in the set by
+  substituting them, checked by substituting the set's catalog forms back;
+* **not decided** otherwise (every kernel derivation kills ``f``, so it is
+  algebraic over the invariant field, but no measured form was found within
+  ``--max-degree``), with the reason.
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+import sympy
+
+from .expr import parse_expression
+from .generation import Generation, _is_zero
+from .lower import prove_invariance
+from .model import OnePointModel, point_symbol
+from .scenario import Candidate, slot_symbol
+from .search import _measured_in_view
+
+__all__ = ["Membership", "express", "parse_catalog"]
+
+#: Integer points tried to show a derivation's value non-zero.
+_POINT_TRIES = 32
+
+
+@dataclass(frozen=True)
+class Membership:
+    """The answer of :func:`express` for one expression.
+
+    ``invariant`` is True (proven: ``measured`` holds in every view), False
+    (``derivation`` does not kill it: ``derivation_value`` at ``point``) or
+    None (``reason``).  ``rewritten`` is the expression in the set's
+    generator symbols (``I1[1]``) when generation is certified.
+    """
+
+    expression: str
+    points: tuple[int, ...]
+    invariant: bool | None
+    reason: str
+    measured: tuple[str, ...] = ()
+    derivation: str = ""
+    point: tuple | None = None
+    derivation_value: str = ""
+    rewritten: str | None = None
+
+    def to_json(self) -> dict:
+        return {
+            "expression": self.expression,
+            "points": list(self.points),
+            "invariant": self.invariant,
+            "reason": self.reason,
+            "measured": list(self.measured),
+            "witness": None
+            if self.invariant is not False
+            else {
+                "derivation": self.derivation,
+                "point": {k: str(v) for k, v in self.point},
+                "value": self.derivation_value,
+            },
+            "rewritten": self.rewritten,
+        }
+
+
+def _parse(text: str, model: OnePointModel, d: int) -> sympy.Expr:
+    names = {f"{c.name}_{i + 1}": point_symbol(c, i) for i in range(d) for c in model.coordinates}
+    return parse_expression(text, names, "--express")
+
+
+def _derivation_witness(f, model, d, seed):
+    """A kernel derivation not killing ``f``, its value and a point where it is non-zero."""
+    coords = model.coordinates
+    used = sorted({i for i in range(d) for c in coords if point_symbol(c, i) in f.free_symbols})
+    rng = np.random.default_rng(seed % 2**63)
+    for template in model.generators:
+        groups = [[i] for i in used] if template.kind == "local" else [used]
+        for group in groups:
+            value = sympy.Add(
+                *(
+                    template.derivation.coefficient(c).xreplace(
+                        {x: point_symbol(x, j) for x in coords}
+                    )
+                    * sympy.diff(f, point_symbol(c, j))
+                    for j in group
+                    for c in coords
+                )
+            )
+            if value == 0 or _is_zero(value):
+                continue
+            label = template.name
+            if template.kind == "local":
+                label += f" on point {group[0] + 1}"
+            found = _nonzero_at(value, rng)
+            if found is not None:
+                return label, *found
+    return None
+
+
+def _nonzero_at(value, rng):
+    """An integer point where the non-zero rational function ``value`` is defined and non-zero."""
+    gens = sorted(value.free_symbols, key=str)
+    num, den = sympy.fraction(sympy.together(value))
+    for _ in range(_POINT_TRIES):
+        point = {g: sympy.Integer(int(rng.integers(-9, 10))) for g in gens}
+        n, m = num.xreplace(point), den.xreplace(point)
+        if m != 0 and n != 0:
+            return tuple((str(g), point[g]) for g in gens), str(sympy.Rational(n, m))
+    return None
+
+
+def express(
+    text: str,
+    model: OnePointModel,
+    d: int,
+    generation: Generation | None,
+    *,
+    max_degree: int,
+    seed: int = 0,
+) -> Membership:
+    """Decide whether ``text`` is a view invariant of ``d`` points, its measured form and rewriting.
+
+    Examples
+    --------
+    >>> from viewinv.symbolic.invariants import find_invariants
+    >>> from viewinv.symbolic.model import build_model
+    >>> from viewinv.symbolic.presets import get_preset
+    >>> found = find_invariants(get_preset("line"), 2)
+    >>> model = build_model(get_preset("line"))
+    >>> m = express("(x_1/y_1)**2", model, 2, found.generation, max_degree=4)
+    >>> m.invariant, m.measured, m.rewritten
+    (True, ('m1_1**2/m2_1**2',), 'I1[1]**2')
+    >>> express("x_1", model, 2, found.generation, max_degree=4).invariant
+    False
+    """
+    f = parse_catalog(text, model.coordinates, d)
+    coords = model.coordinates
+    used = tuple(
+        i + 1 for i in range(d) if any(point_symbol(c, i) in f.free_symbols for c in coords)
+    )
+    shown = str(f)
+    if not used:
+        return Membership(
+            shown, (), True, "a constant", (shown,) * len(model.scenario.views), rewritten=shown
+        )
+    witness = _derivation_witness(f, model, d, seed)
+    if witness is not None:
+        name, point, value = witness
+        return Membership(
+            shown,
+            used,
+            False,
+            f"the kernel derivation {name} kills every measurement but not this expression",
+            derivation=name,
+            point=point,
+            derivation_value=value,
+        )
+    to_slot = {
+        point_symbol(c, i - 1): slot_symbol(c, s) for s, i in enumerate(used) for c in coords
+    }
+    catalog = f.xreplace(to_slot)
+    k = len(used)
+    forms = []
+    for v in range(len(model.scenario.views)):
+        form = _measured_in_view(model, k, v, catalog, max_degree, seed + 7 * v)
+        if form is None:
+            return Membership(
+                shown,
+                used,
+                None,
+                "every kernel derivation kills it (so it is algebraic over the field of "
+                f"invariants), but no measured form of degree <= {max_degree} was found in view "
+                f"{v + 1} (--max-degree)",
+            )
+        forms.append(form)
+    cand = Candidate("expression", k, catalog, tuple(forms), used, "express")
+    if not all(p.holds for p in prove_invariance(cand, model)):  # pragma: no cover - ansatz slip
+        return Membership(shown, used, None, "the measured form found did not prove exactly")
+    measured = tuple(cand.text()[1])
+    rewritten = None
+    reason = "proven: measured form with the model substituted minus the expression = 0 exactly"
+    rewriting = None if generation is None else generation.rewriting
+    if rewriting is not None:
+        g = sympy.factor(sympy.cancel(f.xreplace(dict(rewriting.solved))))
+        values = dict(rewriting.generators)
+        if not (g.free_symbols & set(rewriting.kept)) and _is_zero(g.xreplace(values) - f):
+            rewritten = str(g)
+            reason += "; rewritten in the set by its rational coordinates, checked by substitution"
+    elif generation is not None:
+        reason += "; not rewritten: the set's generation is not certified by rational coordinates"
+    return Membership(shown, used, True, reason, measured, rewritten=rewritten)
