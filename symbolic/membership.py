@@ -78,8 +78,9 @@ class Membership:
         }
 
 
-def _parse(text: str, model: OnePointModel, d: int) -> sympy.Expr:
-    names = {f"{c.name}_{i + 1}": point_symbol(c, i) for i in range(d) for c in model.coordinates}
+def parse_catalog(text: str, coordinates, d: int) -> sympy.Expr:
+    """``text`` in the coordinates of ``d`` points (``x_1 .. z_d``), by the safe parser."""
+    names = {f"{c.name}_{i + 1}": point_symbol(c, i) for i in range(d) for c in coordinates}
     return parse_expression(text, names, "--express")
 
 
