@@ -164,7 +164,7 @@ def test_invariants_json_has_the_documented_keys(capsys):
         "method",
         "seconds",
     }
-    assert data["generates"] is None and data["certified"] is True and data["count"] == 3
+    assert data["generates"] is True and data["certified"] is True and data["count"] == 3
     assert data["invariants"] == [
         {"name": "I1", "points": [1], "catalog": "x_1/y_1", "measured": ["m1_1/m2_1"], "degree": 1}
     ]

@@ -1,0 +1,229 @@
+"""Generation of the invariant field and ``--express``: every certificate re-checked another way.
+
+A rewriting (rational coordinates) is re-checked by evaluating it in
+fractions.Fraction at random rational catalogs; a witness by computing the
+dot products and the squared cotangents of its two catalogs by hand, in
+Fractions; the invariants added by checking their measured forms with random
+rotations (check_exactly_with_fractions); membership answers against cases
+derived by hand.
+"""
+
+import json
+import random
+from fractions import Fraction
+
+import pytest
+import sympy
+from test_search import check_exactly_with_fractions, fraction_value
+
+from viewinv.cli import main
+from viewinv.symbolic.expr import parse_expression
+from viewinv.symbolic.generation import copy_expression
+from viewinv.symbolic.invariants import find_invariants
+from viewinv.symbolic.membership import express
+from viewinv.symbolic.model import point_symbol
+from viewinv.symbolic.presets import get_preset
+from viewinv.symbolic.scenario import Candidate, load_scenario, measurement_symbol, slot_symbol
+
+FLAGSHIP = "fixed-camera-unknown-attitude"
+
+
+def dot(a, b):
+    return sum(x * y for x, y in zip(a, b, strict=True))
+
+
+def cross(a, b):
+    return (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
+
+
+def cot2(a, b):
+    """The squared cotangent of the angle between two lines of sight, by hand."""
+    c = cross(a, b)
+    return Fraction(dot(a, b) ** 2, dot(c, c))
+
+
+def triangle(a, b, c):
+    """cos(a12) cos(a23) cos(a31) as a rational function of the bearings, by hand."""
+    return Fraction(dot(a, b) * dot(b, c) * dot(c, a), dot(a, a) * dot(b, b) * dot(c, c))
+
+
+def recheck_rewriting(found, rng, trials=3):
+    """Each solved coordinate, evaluated in Fractions from the set's values, is the coordinate."""
+    g = found.generation
+    coords = found.count.model.coordinates
+    names = {c.name: c for c in found.all_invariants}
+    for _ in range(trials):
+        point = {
+            point_symbol(c, i): Fraction(rng.randint(-30, 30) or 1, rng.randint(1, 7))
+            for i in range(found.points)
+            for c in coords
+        }
+        values = dict(point)
+        try:
+            for symbol, _expr in g.rewriting.generators:
+                name, _, pts = symbol.name.partition("[")
+                points = tuple(int(v) for v in pts.rstrip("]").split(","))
+                values[symbol] = fraction_value(copy_expression(names[name], points, coords), point)
+            for coordinate, expression in g.rewriting.solved:
+                assert fraction_value(expression, values) == point[coordinate]
+        except ZeroDivisionError:
+            continue
+
+
+@pytest.mark.parametrize(
+    ("name", "d"),
+    [("line", 3), ("two-views", 2), ("three-views-colinear", 2), ("fixed-camera", 2)],
+)
+def test_line_family_generates_with_rational_coordinates(name, d):
+    found = find_invariants(get_preset(name), d)
+    g = found.generation
+    assert g.generates is True and g.method == "rational coordinates" and not g.witnesses
+    assert len(g.rewriting.solved) == found.count.upper_bound
+    recheck_rewriting(found, random.Random(d))
+
+
+@pytest.mark.parametrize(
+    ("path", "d"),
+    [("ground-beacons.toml", 3), ("line-unknown-roll.toml", 3), ("stereo-rig.toml", 2)],
+)
+def test_examples_generate_with_rational_coordinates(path, d):
+    found = find_invariants(load_scenario(f"examples/{path}"), d)
+    assert found.generates is True
+    recheck_rewriting(found, random.Random(7))
+
+
+@pytest.mark.parametrize("name", ["free-observer", "three-views"])
+def test_zero_invariant_models_generate_trivially(name):
+    g = find_invariants(get_preset(name), 2).generation
+    assert (g.generates, g.method, g.copies) == (True, "trivial", ())
+
+
+@pytest.fixture(scope="module")
+def flagship():
+    return find_invariants(get_preset(FLAGSHIP), 3)
+
+
+def test_flagship_basis_does_not_generate_and_the_witness_holds_by_hand(flagship):
+    g = flagship.generation
+    assert g.basis_generates is False and g.generates is None
+    assert [k.points for k in g.basis] == [(1, 2), (1, 3), (2, 3)]
+    (w,) = g.witnesses
+    assert w.points == (1, 2, 3)
+    # The added invariant is the triangle product of cosines, proven in every view.
+    (added,) = g.added
+    check_exactly_with_fractions(get_preset(FLAGSHIP), added, random.Random(3))
+    # Its two catalogs, by hand: the squared cotangents agree, the triangle product does not.
+    a, b = w.catalog_a, w.catalog_b
+    for i, j in [(0, 1), (0, 2), (1, 2)]:
+        assert cot2(a[i], a[j]) == cot2(b[i], b[j])
+    assert triangle(*a) == w.value_a and triangle(*b) == w.value_b and w.value_a != w.value_b
+    # Its square in the basis (the witness's square class): cot^2/(1 + cot^2) = cos^2.
+    rng = random.Random(5)
+    for _ in range(3):
+        p = [
+            tuple(Fraction(rng.randint(-9, 9), rng.randint(1, 4)) for _ in range(3))
+            for _ in range(3)
+        ]
+        cos2 = [cot2(p[i], p[j]) / (1 + cot2(p[i], p[j])) for i, j in [(0, 1), (0, 2), (1, 2)]]
+        assert triangle(*p) ** 2 == cos2[0] * cos2[1] * cos2[2]
+
+
+def test_flipping_a_point_through_the_camera_changes_no_invariant(flagship):
+    # Why the witness is not p3 -> -p3: that catalog has the same image in every view (a line of
+    # sight is a direction up to sign), so every view invariant, the triangle product too, agrees.
+    a = flagship.generation.witnesses[0].catalog_a
+    flipped = (a[0], a[1], tuple(-v for v in a[2]))
+    assert triangle(*a) == triangle(*flipped)
+
+
+def test_flagship_json_marks_the_basis(capsys):
+    assert main(["invariants", FLAGSHIP, "-d", "3", "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert data["generates"] is None and data["generation"]["basis_generates"] is False
+    assert [c["basis"] for c in data["copies"]] == [True, True, True, False]
+    assert [r["points"] for r in data["invariants"]] == [[1, 2], [1, 2, 3]]
+    assert (
+        data["generation"]["witnesses"][0]["value_a"]
+        != data["generation"]["witnesses"][0]["value_b"]
+    )
+
+
+@pytest.fixture(scope="module")
+def line2():
+    return find_invariants(get_preset("line"), 2)
+
+
+def _parse(text, names):
+    return parse_expression(text, names, "test")
+
+
+def _measured_candidate(m, text):
+    """The membership's answer as a Candidate in slot symbols, read back from its text."""
+    k = len(m.points)
+    cat_names = {
+        f"{c}_{i}": slot_symbol(sympy.Symbol(c), s) for s, i in enumerate(m.points) for c in "xyz"
+    }
+    meas_names = {
+        f"m{j}_{i}": measurement_symbol(j, s) for s, i in enumerate(m.points) for j in (1, 2)
+    }
+    forms = tuple(_parse(f, meas_names) for f in m.measured)
+    return Candidate("expr", k, _parse(text, cat_names), forms, m.points)
+
+
+@pytest.mark.parametrize(
+    ("text", "rewritten"),
+    [
+        ("x_1/y_1", "I1[1]"),  # the clocking angle (Eq. 24)
+        ("x_1**2/y_1**2", "I1[1]**2"),  # its square
+        ("(x_1*y_2 - x_2*y_1)/(y_1*y_2)", "I1[1] - I1[2]"),  # two points, an unusual form
+        ("(y_2 + x_2)/(y_2 - x_2)", "-(I1[2] + 1)/(I1[2] - 1)"),
+    ],
+)
+def test_express_invariants_of_the_line(line2, text, rewritten):
+    m = express(text, line2.count.model, 2, line2.generation, max_degree=4)
+    assert m.invariant is True and m.rewritten == rewritten
+    check_exactly_with_fractions(get_preset("line"), _measured_candidate(m, text), random.Random(1))
+    # The rewriting, by hand: I1[i] = x_i/y_i.
+    g = {"g1": sympy.Symbol("g1"), "g2": sympy.Symbol("g2")}
+    in_set = _parse(m.rewritten.replace("I1[1]", "g1").replace("I1[2]", "g2"), g)
+    xyz = {f"{c}_{i}": sympy.Symbol(f"{c}_{i}") for c in "xyz" for i in (1, 2)}
+    f = _parse(text, xyz)
+    rng = random.Random(2)
+    for _ in range(3):
+        v = {xyz[n]: Fraction(rng.randint(1, 20), rng.randint(1, 5)) for n in xyz}
+        at = {g["g1"]: v[xyz["x_1"]] / v[xyz["y_1"]], g["g2"]: v[xyz["x_2"]] / v[xyz["y_2"]]}
+        assert fraction_value(in_set, at) == fraction_value(f, v)
+
+
+def test_express_refutes_a_non_invariant_with_a_derivation(line2):
+    # x_1 is not invariant: the line's kernel derivation D = x d/dx + y d/dy + (z - r) d/dz of
+    # point 1 kills its measurements x/(z - r), y/(z - r) but sends x_1 to x_1, non-zero.
+    m = express("x_1", line2.count.model, 2, line2.generation, max_degree=4)
+    assert m.invariant is False and m.derivation == "D on point 1"
+    point = dict(m.point)
+    assert Fraction(m.derivation_value) == point["x_1"] != 0
+
+
+def test_express_on_the_flagship_proves_but_does_not_rewrite(flagship):
+    text = (
+        "(x_1*x_2 + y_1*y_2 + z_1*z_2)**2/((x_1**2 + y_1**2 + z_1**2)*(x_2**2 + y_2**2 + z_2**2))"
+    )
+    m = express(text, flagship.count.model, 3, flagship.generation, max_degree=4)
+    assert m.invariant is True and m.rewritten is None and "not certified" in m.reason
+    check_exactly_with_fractions(
+        get_preset(FLAGSHIP), _measured_candidate(m, text), random.Random(4)
+    )
+
+
+def test_express_cli_json_and_bad_expressions(capsys):
+    assert main(["invariants", "line", "-d", "2", "--json", "--express", "x_1/y_1"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert data["express"]["invariant"] is True and data["express"]["rewritten"] == "I1[1]"
+    for bad, why in [
+        ("x_1 +", "not a valid expression"),
+        ("x_3", "undeclared name"),
+        ("f(x_1)", "calls"),
+    ]:
+        assert main(["invariants", "line", "-d", "2", "--express", bad]) == 2
+        err = capsys.readouterr().err.strip()
+        assert len(err.splitlines()) == 1 and "--express" in err and why in err, err
