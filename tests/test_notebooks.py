@@ -26,6 +26,7 @@ REQUIRED_TOPICS = (
     "runway",
     "interstellar",
     "ambiguity",
+    "generation",
 )
 
 
