@@ -429,7 +429,7 @@ THEOREMS: tuple[FormalTheorem, ...] = (
         "Sec. IV.C",
         "For every d, the range of the d clocking angles of catalogs seen by the camera: the "
         "whole product of d circles when the optical axis is not orthogonal to the line, the "
-        "product of d open half-circles when it is (a camera looking across the line sees "
+        "product of d open half-circles when it is (looking across the line, the camera sees "
         "one half-space).",
     ),
 )
