@@ -347,18 +347,31 @@ Let p := nth i P vzero.
 Lemma generic_nth : off_line p.
 Proof. apply generic_nth_any; assumption. Qed.
 
+(** A direction [v] of point [i] along which [f] is constant near [P] is
+    orthogonal to the part of [G] at point [i]. *)
+Lemma killed_if_constant (v : point) (eta : R) :
+  0 < eta -> (forall t, Rabs t < eta -> f (upd P i (fun q => vadd q (vscale t v))) = f P) ->
+  dot (nth i G vzero) v = 0.
+Proof.
+  intros Heta Hc.
+  assert (Hv : length (single P i v) = length P) by apply single_length.
+  pose proof (Hg (single P i v) Hv) as Hd.
+  rewrite gdot_single_lt in Hd by exact Hi.
+  apply (deriv_locally_constant (fun t => f (cat_line P (single P i v) t)) eta);
+    [exact Heta | | exact Hd].
+  intros t Ht. simpl. rewrite !cat_line_single, (Hc t Ht), (Hc 0); [reflexivity |].
+  rewrite Rabs_R0. exact Heta.
+Qed.
+
 (** Eq. 17: scaling point [i] about the camera at the origin. *)
 Lemma gradient_kills_scaling : dot (nth i G vzero) p = 0.
 Proof.
   destruct Hf as (e & He & Hinv).
   destruct (scaled_close e p He) as (eta & Heta & Hclose).
-  assert (Hv : length (single P i p) = length P) by apply single_length.
-  pose proof (Hg (single P i p) Hv) as Hd.
-  rewrite gdot_single_lt in Hd by exact Hi.
   set (eta' := Rmin eta 1).
   assert (Heta' : 0 < eta') by (apply Rmin_pos; lra).
-  assert (Hconst : forall t, Rabs t < eta' -> f (cat_line P (single P i p) t) = f P).
-  { intros t Ht. rewrite cat_line_single.
+  apply (killed_if_constant p eta' Heta').
+  { intros t Ht.
     assert (Ht1 : Rabs t < eta) by (pose proof (Rmin_l eta 1); unfold eta' in Ht; lra).
     assert (Ht2 : 0 < 1 + t).
     { pose proof (Rmin_r eta 1). unfold eta' in Ht. apply Rabs_def2 in Ht. lra. }
@@ -378,10 +391,6 @@ Proof.
       destruct p as [[? ?] ?].
       apply point_eq; unfold scale_about, vadd, vsub, vscale, e_k, px, py, pz; simpl; ring.
     - apply equal_meas_upd. exact Ht2. }
-  apply (deriv_locally_constant (fun t => f (cat_line P (single P i p) t)) eta');
-    [exact Heta' | | exact Hd].
-  intros t Ht. simpl. rewrite (Hconst t Ht), (Hconst 0); [reflexivity |].
-  rewrite Rabs_R0. exact Heta'.
 Qed.
 
 (** Eq. 18: translating point [i] along the line (two equal-measurement
@@ -391,13 +400,10 @@ Lemma gradient_kills_translation : dot (nth i G vzero) e_k = 0.
 Proof.
   destruct Hf as (e & He & Hinv).
   destruct (scaled_close e p He) as (eta & Heta & Hclose).
-  assert (Hv : length (single P i e_k) = length P) by apply single_length.
-  pose proof (Hg (single P i e_k) Hv) as Hd.
-  rewrite gdot_single_lt in Hd by exact Hi.
   set (eta' := Rmin (Rmin eta 1) e).
   assert (Heta' : 0 < eta') by (apply Rmin_pos; [apply Rmin_pos |]; lra).
-  assert (Hconst : forall t, Rabs t < eta' -> f (cat_line P (single P i e_k) t) = f P).
-  { intros t Ht. rewrite cat_line_single.
+  apply (killed_if_constant e_k eta' Heta').
+  { intros t Ht.
     pose proof (Rmin_l (Rmin eta 1) e); pose proof (Rmin_r (Rmin eta 1) e).
     pose proof (Rmin_l eta 1); pose proof (Rmin_r eta 1).
     assert (Ht1 : Rabs t < eta) by (unfold eta' in Ht; lra).
@@ -429,10 +435,6 @@ Proof.
       rewrite E. apply equal_meas_upd. apply Rinv_0_lt_compat. exact Ht2.
     - symmetry. apply Hinv; auto; [apply near_refl; exact He |].
       apply equal_meas_upd. exact Ht2. }
-  apply (deriv_locally_constant (fun t => f (cat_line P (single P i e_k) t)) eta');
-    [exact Heta' | | exact Hd].
-  intros t Ht. simpl. rewrite (Hconst t Ht), (Hconst 0); [reflexivity |].
-  rewrite Rabs_R0. exact Heta'.
 Qed.
 
 (** Hence the part of [G] at point [i] is a multiple of [grad_theta p_i]. *)

@@ -147,19 +147,27 @@ Proof.
   constructor; [repeat split; assumption |]. apply IH; assumption.
 Qed.
 
-(** One [D] large enough for every pair of a finite list (induction on [d]). *)
+(** A condition that holds for all large [D], pair by pair, holds for all
+    large [D] on every pair of two finite lists at once (induction on [d]). *)
+Lemma eventually_forall2 (M : point -> point -> Prop) (Q : R -> point -> point -> Prop)
+      (P P' : catalog) :
+  (forall p p', M p p' -> exists D0, forall D, D0 < D -> Q D p p') ->
+  Forall2 M P P' -> exists D0, forall D, D0 < D -> Forall2 (Q D) P P'.
+Proof.
+  intros HQ H. induction H as [| p p' P0 P0' Hm _ (D1 & H1)].
+  - exists 0. intros; constructor.
+  - destruct (HQ p p' Hm) as (D2 & H2).
+    exists (Rmax D1 D2). intros D HD. constructor.
+    + apply H2. apply Rle_lt_trans with (Rmax D1 D2); [apply Rmax_r | exact HD].
+    + apply H1. apply Rle_lt_trans with (Rmax D1 D2); [apply Rmax_l | exact HD].
+Qed.
+
+(** One [D] large enough for every pair of a finite list. *)
 Lemma big_enough_all (P P' : catalog) :
   Forall2 matched P P' -> exists D, 0 < D /\ Forall2 (big_enough D) P P'.
 Proof.
-  assert (Hgen : Forall2 matched P P' ->
-                 exists D0, forall D, D0 < D -> Forall2 (big_enough D) P P').
-  { intro H. induction H as [| p p' P0 P0' (Hp & Hp' & _) _ (D1 & H1)].
-    - exists 0. intros; constructor.
-    - destruct (big_enough_eventually p p' Hp Hp') as (D2 & H2).
-      exists (Rmax D1 D2). intros D HD. constructor.
-      + apply H2. apply Rle_lt_trans with (Rmax D1 D2); [apply Rmax_r | exact HD].
-      + apply H1. apply Rle_lt_trans with (Rmax D1 D2); [apply Rmax_l | exact HD]. }
-  intro H. destruct (Hgen H) as (D0 & HD0).
+  intro H. destruct (eventually_forall2 matched big_enough P P') as (D0 & HD0);
+    [intros p p' (Hp & Hp' & _); apply big_enough_eventually; assumption | exact H |].
   exists (Rmax D0 0 + 1). split.
   - pose proof (Rmax_r D0 0). lra.
   - apply HD0. pose proof (Rmax_l D0 0). lra.

@@ -218,12 +218,8 @@ Lemma good_all (a e : R) (P P' : catalog) :
   (e = 1 \/ e = -1) -> Forall2 matched P P' ->
   exists D0, forall D, D0 < D -> Forall2 (good a (a + e * D)) P P'.
 Proof.
-  intros He H. induction H as [| p p' P0 P0' Hm _ (D1 & H1)].
-  - exists 0. intros; constructor.
-  - destruct (good_eventually a e p p' He Hm) as (D2 & H2).
-    exists (Rmax D1 D2). intros D HD. constructor.
-    + apply H2. apply Rle_lt_trans with (Rmax D1 D2); [apply Rmax_r | exact HD].
-    + apply H1. apply Rle_lt_trans with (Rmax D1 D2); [apply Rmax_l | exact HD].
+  intro He. apply (eventually_forall2 matched (fun D => good a (a + e * D))).
+  intros p p' Hm. apply good_eventually; assumption.
 Qed.
 
 (** The side [e] of [a] on which the depth does not decrease. *)

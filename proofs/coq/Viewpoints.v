@@ -243,11 +243,16 @@ Qed.
 
 Definition off_plane (X : list point) : Prop := Forall (fun x => height x <> 0) X.
 
+(** [F] is unchanged when each point [x] moves to [hom c t x] with a ratio
+    [t] allowed by [ok]: [0 < t] for rays, [t <> 0] for whole lines. *)
+Definition constant_along_d {A : Type} (ok : R -> Prop) (F : list point -> A) (c : point) : Prop :=
+  forall X Y, off_plane X -> Forall2 (fun x y => exists t, ok t /\ y = hom c t x) X Y -> F Y = F X.
+
 Definition constant_along_rays_d {A : Type} (F : list point -> A) (c : point) : Prop :=
-  forall X Y, off_plane X -> Forall2 (fun x y => exists t, 0 < t /\ y = hom c t x) X Y -> F Y = F X.
+  constant_along_d (fun t => 0 < t) F c.
 
 Definition constant_along_lines_d {A : Type} (F : list point -> A) (c : point) : Prop :=
-  forall X Y, off_plane X -> Forall2 (fun x y => exists t, t <> 0 /\ y = hom c t x) X Y -> F Y = F X.
+  constant_along_d (fun t => t <> 0) F c.
 
 Lemma hom_1 (c x : point) : hom c 1 x = x.
 Proof.
@@ -263,37 +268,22 @@ Proof.
 Qed.
 
 (** Moving the head point, the others fixed. *)
-Lemma head_rays {A : Type} (F : list point -> A) (c : point) (X : list point) :
-  off_plane X -> constant_along_rays_d F c -> constant_along_rays (fun x => F (x :: X)) c.
+Lemma head_along {A : Type} (ok : R -> Prop) (F : list point -> A) (c : point) (X : list point) :
+  ok 1 -> off_plane X -> constant_along_d ok F c ->
+  forall x t, height x <> 0 -> ok t -> F (hom c t x :: X) = F (x :: X).
 Proof.
-  intros HX HF x t Hx Ht. apply HF.
+  intros H1 HX HF x t Hx Ht. apply HF.
   - constructor; assumption.
-  - constructor; [exists t; split; [exact Ht | reflexivity] | apply rays_refl; lra].
+  - constructor; [exists t; split; [exact Ht | reflexivity] | apply rays_refl; exact H1].
 Qed.
 
 (** Moving the tail, the head point fixed. *)
-Lemma tail_rays {A : Type} (F : list point -> A) (c b : point) :
-  height b <> 0 -> constant_along_rays_d F c -> constant_along_rays_d (fun X => F (b :: X)) c.
+Lemma tail_along {A : Type} (ok : R -> Prop) (F : list point -> A) (c b : point) :
+  ok 1 -> height b <> 0 -> constant_along_d ok F c -> constant_along_d ok (fun X => F (b :: X)) c.
 Proof.
-  intros Hb HF X Y HX HXY. apply HF.
+  intros H1 Hb HF X Y HX HXY. apply HF.
   - constructor; assumption.
-  - constructor; [exists 1; split; [lra | symmetry; apply hom_1] | exact HXY].
-Qed.
-
-Lemma head_lines {A : Type} (F : list point -> A) (c : point) (X : list point) :
-  off_plane X -> constant_along_lines_d F c -> constant_along_lines (fun x => F (x :: X)) c.
-Proof.
-  intros HX HF x t Hx Ht. apply HF.
-  - constructor; assumption.
-  - constructor; [exists t; split; [exact Ht | reflexivity] | apply rays_refl; lra].
-Qed.
-
-Lemma tail_lines {A : Type} (F : list point -> A) (c b : point) :
-  height b <> 0 -> constant_along_lines_d F c -> constant_along_lines_d (fun X => F (b :: X)) c.
-Proof.
-  intros Hb HF X Y HX HXY. apply HF.
-  - constructor; assumption.
-  - constructor; [exists 1; split; [lra | symmetry; apply hom_1] | exact HXY].
+  - constructor; [exists 1; split; [exact H1 | symmetry; apply hom_1] | exact HXY].
 Qed.
 
 (** Sec. III.C for d-tuples, viewpoints not colinear, rays: a function of
@@ -313,8 +303,9 @@ Proof.
     intro E; rewrite E in Hxy; lra. }
   transitivity (F (b :: X)).
   - apply (viewpoints_noncolinear (fun x => F (x :: X)) Hn);
-      try apply head_rays; assumption.
-  - apply (IH (fun Z => F (b :: Z))); apply tail_rays; assumption.
+      try (unfold constant_along_rays, constant_along_lines; intros x t; apply head_along);
+      (assumption || lra).
+  - apply (IH (fun Z => F (b :: Z))); apply tail_along; (assumption || lra).
 Qed.
 
 (** The same with whole lines of sight: constant on all catalogs whose
@@ -328,9 +319,11 @@ Proof.
   induction X as [| a X IH]; intros F HF HF' HF'' [| b Y] E HX HY; try discriminate; [reflexivity |].
   inversion HX as [| ? ? Ha HX']; inversion HY as [| ? ? Hb HY']; subst.
   transitivity (F (b :: X)).
-  - apply (viewpoints_noncolinear_lines (fun x => F (x :: X)) Hn);
-      try apply head_lines; assumption.
-  - apply (IH (fun Z => F (b :: Z))); try apply tail_lines; try assumption.
+  - apply (viewpoints_noncolinear_lines (fun x => F (x :: X)) Hn); try assumption;
+      [exact (head_along (fun t => t <> 0) F q X R1_neq_R0 HX' HF)
+      | exact (head_along (fun t => t <> 0) F q' X R1_neq_R0 HX' HF')
+      | exact (head_along (fun t => t <> 0) F q'' X R1_neq_R0 HX' HF'')].
+  - apply (IH (fun Z => F (b :: Z))); try apply tail_along; try (assumption || exact R1_neq_R0).
     simpl in E. lia.
 Qed.
 
