@@ -1,7 +1,9 @@
 """A train on a straight track identifies its beacons and locates itself (Sec. VI.A).
 
 Run:  python examples/locate_train.py [OUTDIR]
-With OUTDIR, also writes catalog.csv and observations.csv for `viewinv locate`.
+With OUTDIR, also writes catalog.csv and observations.csv for `viewinv locate`, and
+frames.csv (three frames 6 m apart, a frame column) and pixels.csv with camera.toml
+(the first frame as pixels of a camera looking along the track, K and T).
 """
 
 import sys
@@ -9,7 +11,7 @@ from pathlib import Path
 
 import numpy as np
 
-from viewinv.numeric import Line, identify_and_locate, position_crb
+from viewinv.numeric import Line, bearing2pixel, identify_and_locate, position_crb
 
 rng = np.random.default_rng(7)
 track = Line(origin=[0.0, 0.0, 1.5], direction=[1.0, 0.0, 0.0])  # camera 1.5 m up, along x
@@ -47,6 +49,23 @@ if len(sys.argv) > 1:
     (out / "catalog.csv").write_text("id,x,y,z\n" + "\n".join(rows) + "\n")
     obs = [f"{x!r},{y!r},{z!r}" for x, y, z in bearings.tolist()]
     (out / "observations.csv").write_text("bx,by,bz\n" + "\n".join(obs) + "\n")
+    frames = []
+    for frame, s in enumerate((250.0, 256.0, 262.0), start=1):
+        seen = catalog[along > s] - track.point_at(s)
+        seen /= np.linalg.norm(seen, axis=1, keepdims=True)
+        seen += sigma * rng.standard_normal(seen.shape)
+        frames += [f"{frame},{x!r},{y!r},{z!r}" for x, y, z in seen.tolist()]
+    (out / "frames.csv").write_text("frame,bx,by,bz\n" + "\n".join(frames) + "\n")
+    # A camera looking along the track: camera x right (-y), y down (-z), z ahead (+x).
+    K = np.array([[1000.0, 0.0, 960.0], [0.0, 1000.0, 540.0], [0.0, 0.0, 1.0]])
+    T = np.array([[0.0, -1.0, 0.0], [0.0, 0.0, -1.0], [1.0, 0.0, 0.0]])
+    uv, in_front = bearing2pixel(bearings, K, T)
+    pixels = [f"{u:.4f},{v:.4f}" for u, v in uv[in_front].tolist()]
+    (out / "pixels.csv").write_text("u,v\n" + "\n".join(pixels) + "\n")
+    (out / "camera.toml").write_text(
+        "# calibration (Eq. 7), pixels, and the world-to-camera rotation (Eq. 5), row by row\n"
+        f"K = {K.tolist()}\nT = {T.tolist()}\n"
+    )
 
 assert abs(fix.position - s_true) < 5 * fix.sigma
 assert sorted(fix.unmatched.tolist()) == [len(ahead), len(ahead) + 1]

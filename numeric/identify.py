@@ -742,7 +742,9 @@ def _misfit(fit: FitTest, k: int, near: int) -> str:
     """Why a fix that fails its goodness-of-fit test is not claimed."""
     level = f"fit_significance = {fit.significance:g}"
     if near:
-        level = f"{fit.significance:g} ({near} other detections nearly agree)"
+        level = (
+            f"{fit.significance:g} ({near} other detection{'' if near == 1 else 's'} nearly agree)"
+        )
     elif k <= FEW_MATCHES:
         level = f"{fit.significance:g} (from at most {FEW_MATCHES} matches)"
     return (
@@ -753,11 +755,11 @@ def _misfit(fit: FitTest, k: int, near: int) -> str:
     )
 
 
-def _near_misses(obs, s, s_sigma, estimate, n_sigma: float, match_obs, ambiguous) -> int:
+def _near_misses(obs, s, s_sigma, estimate, n_sigma: float, match_obs, ambiguous):
     """Observations neither matched nor ambiguous with a pair just outside the fix's gate.
 
     A pair is a near miss when its single-point position is within
-    :data:`NEAR_MISS_GATES` gates of the fix but outside one.
+    :data:`NEAR_MISS_GATES` gates of the fix but outside one.  Returns their count.
     """
     off = np.abs(s - estimate.position) / (n_sigma * np.hypot(s_sigma, estimate.sigma))
     near = np.unique(obs[(off > 1.0) & (off <= NEAR_MISS_GATES)])
