@@ -465,17 +465,13 @@ def test_many_true_detections_make_a_confident_fix():
 
 
 def test_a_chance_fix_among_spurious_detections_is_refused():
-    """Only spurious bearings in a dense catalog at coarse noise: some pair of them agrees by
-    chance, and its false-match probability says that it would."""
+    """Only spurious bearings in a dense catalog at coarse noise: some set of them agrees by
+    chance, and its residuals (the goodness of fit of issue 18) say that it is no fix."""
     scene = simulate(13, n_catalog=5000, n_seen=0, n_spurious=40, sigma=3e-3)
-    no_fit_test = {"fit_significance": 1e-300}
-    refused = identify_and_locate(scene.bearings, scene.catalog, sigma=3e-3, **no_fit_test)
-    assert refused.hypotheses  # a consistent set exists ...
-    assert refused.false_match_probability > 0.1  # ... and far too likely to be a chance one
-    assert not refused.located and refused.verdict == "ambiguous"  # another one fits better
-    # its residuals give it away as well
     refused = identify_and_locate(scene.bearings, scene.catalog, sigma=3e-3)
+    assert refused.hypotheses  # a consistent set exists ...
     assert not refused.located and "fails the goodness-of-fit test" in refused.reason
+    assert refused.hypotheses[0].observations.size >= 2 and refused.fit.p_value < 1e-6
 
 
 def test_a_single_bearing_says_why_it_is_not_a_fix():
