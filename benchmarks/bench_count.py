@@ -1,6 +1,6 @@
 """Speed of ``viewinv count``: seconds against d, and against naive baselines.
 
-Run:  python benchmarks/bench_count.py [--naive-limit 60] [--only many-unknowns|line]
+Run:  python benchmarks/bench_count.py [--naive-limit 60] [--only many-unknowns|line|large]
 
 Every measurement runs in a fresh Python process, so no cache (sympy's, or
 the engine's model cache) carries over between rows.  Reported:
@@ -23,7 +23,11 @@ the engine's model cache) carries over between rows.  Reported:
   2**61 - 1, and ``rank J - rank J_c`` (the dimension of the measurements'
   image minus that of the unknowns' orbit).  The naive bound is timed from
   the loaded scenario to its value; the ratio is engine seconds / naive
-  seconds.
+  seconds;
+* large models (issue 16): ``viewinv count FILE --points d --no-search`` on
+  the coplanar conics through a homography (``benchmarks/crater-pairs.toml``,
+  d = 1..6) and the small dense model (``benchmarks/dense-small.toml``,
+  d = 1..4), with the closure's method and the degree of its series.
 """
 
 import argparse
@@ -105,16 +109,17 @@ def many_unknowns() -> None:
         ("fixed-camera-unknown-attitude (3)", "fixed-camera-unknown-attitude", 10),
     ]
     print(
-        "| model | d | count | certified | engine s | command wall s | naive bound | naive s | ratio |"
+        "| model | d | count | certified | method | engine s | command wall s | naive bound | "
+        "naive s | ratio |"
     )
-    print("|---|---:|---:|:---:|---:|---:|---:|---:|---:|")
+    print("|---|---:|---:|:---:|---|---:|---:|---:|---:|---:|")
     for label, target, top in models:
         for d in range(1, top + 1):
             secs, wall, data = _count(target, d)
             naive = _first_order(target, d)
             print(
-                f"| {label} | {d} | {data['count']} | {data['certified']} | {secs:.3f} | "
-                f"{wall:.2f} | {naive['bound']} | {naive['seconds']:.3f} | "
+                f"| {label} | {d} | {data['count']} | {data['certified']} | {data['method']} | "
+                f"{secs:.3f} | {wall:.2f} | {naive['bound']} | {naive['seconds']:.3f} | "
                 f"{secs / naive['seconds']:.2g}x |"
             )
     _, wall, _ = _count("fixed-camera", 1)
@@ -124,8 +129,29 @@ def many_unknowns() -> None:
     )
 
 
-def _count(preset: str, d: int) -> tuple[float, float, dict]:
-    data, wall = viewinv_json("count", preset, "--points", str(d))
+def large_models() -> None:
+    """Issue 16: models whose templates are too large to expand, counted on jets (``--no-search``)."""
+    here = os.path.dirname(os.path.abspath(__file__))
+    models = [
+        ("crater pairs (5 coordinates, 8 unknowns)", os.path.join(here, "crater-pairs.toml"), 6),
+        ("small dense model (1 unknown)", os.path.join(here, "dense-small.toml"), 4),
+    ]
+    print(
+        "| model | d | upper bound | certified | method | series degree | engine s | "
+        "command wall s |"
+    )
+    print("|---|---:|---:|:---:|---|---:|---:|---:|")
+    for label, target, top in models:
+        for d in range(1, top + 1):
+            secs, wall, data = _count(target, d, "--no-search")
+            print(
+                f"| {label} | {d} | {data['upper_bound']} | {data['certified']} | "
+                f"{data['method']} | {data['closure']['series_order']} | {secs:.3f} | {wall:.2f} |"
+            )
+
+
+def _count(preset: str, d: int, *extra: str) -> tuple[float, float, dict]:
+    data, wall = viewinv_json("count", preset, "--points", str(d), *extra)
     return data["seconds"], wall, data
 
 
@@ -148,7 +174,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--naive-limit", type=float, default=60.0, help="seconds (default 60)")
     parser.add_argument(
-        "--only", choices=("line", "many-unknowns"), help="run one of the two tables"
+        "--only", choices=("line", "many-unknowns", "large"), help="run one of the tables"
     )
     args = parser.parse_args()
 
@@ -161,10 +187,13 @@ def main() -> None:
         + (f" --only {args.only}" if args.only else "")
         + "\n"
     )
-    if args.only != "line":
+    if args.only in (None, "large"):
+        large_models()
+        print()
+    if args.only in (None, "many-unknowns"):
         many_unknowns()
         print()
-    if args.only == "many-unknowns":
+    if args.only in ("many-unknowns", "large"):
         return
 
     print("| scenario | d | count | certified | engine s | command wall s |")

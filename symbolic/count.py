@@ -7,9 +7,10 @@ For ``d`` points, with :math:`N = \operatorname{trdeg}(L/\mathbb{Q})` variables:
   (Eqs. 16-20): certified whatever the point.  The closure runs on expanded
   rational templates (:data:`METHOD`, :mod:`viewinv.symbolic.closure`) when
   they are small, else on their Taylor series at the point
-  (:data:`JET_METHOD`, :mod:`viewinv.symbolic.jets`): the one-point
-  Jacobian above :data:`JACOBIAN_TERMS` terms, or a bracket above
-  :data:`BRACKET_TERMS`;
+  (:data:`JET_METHOD`, :mod:`viewinv.symbolic.jets`): a view with more than
+  :data:`EXPANDED_UNKNOWNS` unknowns, a one-point Jacobian above
+  :data:`JACOBIAN_TERMS` terms, or a bracket above :data:`BRACKET_TERMS`
+  (views with redundant measurements always expand);
 * **lower bound**: the number of independent copies of the scenario's
   proven candidate invariants (:mod:`viewinv.symbolic.lower`);
 * **second method**: the first-order Jacobian bound at sampled unknowns
@@ -42,6 +43,7 @@ from .viewpoints import view_determinant
 
 __all__ = [
     "BRACKET_TERMS",
+    "EXPANDED_UNKNOWNS",
     "JACOBIAN_TERMS",
     "JET_METHOD",
     "METHOD",
@@ -59,6 +61,10 @@ JET_METHOD = "lie-closure-jets"
 #: The presets and examples have at most 670; the conic through a homography has 10563, and
 #: its fraction-free elimination does not finish in minutes.
 JACOBIAN_TERMS = 1000
+#: Most unknowns of a view for the expanded kernel: one particular solution and one family of
+#: brackets per unknown.  With 8 (a homography, an uncalibrated camera) the expanded closure
+#: costs 4 to 8 times the jets; with at most 3 (every preset) both take well under a second.
+EXPANDED_UNKNOWNS = 4
 #: Most terms of one bracket on the expanded path: the presets' largest has 37; the small
 #: dense benchmark's reach 6704 by the second round and grow fourfold per round.
 BRACKET_TERMS = 2000
@@ -391,6 +397,10 @@ def _choose_method(scenario: Scenario) -> tuple[str, str]:
         if len(view.measurements) > len(scenario.coordinates):
             return METHOD, ""  # redundant measurements: only the expanded kernel handles them
     for v, view in enumerate(scenario.views):
+        if len(view.unknowns) > EXPANDED_UNKNOWNS:
+            return JET_METHOD, (
+                f"view {v + 1} has {len(view.unknowns)} unknowns, more than {EXPANDED_UNKNOWNS}"
+            )
         terms = jacobian_terms(view.measurements, scenario.coordinates, view.unknowns)
         if terms > JACOBIAN_TERMS:
             return JET_METHOD, (

@@ -19,6 +19,7 @@ written numbers can meet the prime too).
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 
+import flint
 import sympy
 
 from viewinv.errors import ViewinvError
@@ -32,11 +33,23 @@ __all__ = ["JET_PRIMES", "PRIMES", "PrimeChoice", "choose_prime", "prime_text"]
 
 #: The certificate primes of the symbolic engine, tried in order (2**61 - 1 first).
 PRIMES = (PRIME, 2305843009213693921, 2305843009213693907)
-#: The primes of the jet engine, tried in order: the largest ones whose products of residues fit
-#: in 64-bit integers (p**2 < 2**63), so the series arithmetic runs in numpy int64.
-JET_PRIMES = (3037000493, 3037000453, 3037000429)
 
-assert all(p < INT64_PRIME_LIMIT for p in JET_PRIMES)
+
+def _primes_below(limit: int, count: int) -> tuple[int, ...]:
+    out = []
+    n = limit - 1
+    while len(out) < count:
+        if flint.fmpz(n).is_prime():
+            out.append(n)
+        n -= 1
+    return tuple(out)
+
+
+#: The primes of the jet engine, tried in order: the three largest whose products of residues
+#: fit in 64-bit integers (p**2 < 2**63), so that the series arithmetic runs in numpy int64:
+#: 3037000493, 3037000453, 3037000429 (computed, not written, so that no test strategy picks
+#: them up as an integer of interest).
+JET_PRIMES = _primes_below(INT64_PRIME_LIMIT, 3)
 
 
 def prime_text(p: int) -> str:

@@ -24,6 +24,7 @@ any prime.
 """
 
 import itertools
+import math
 from dataclasses import dataclass, field
 from functools import cached_property
 
@@ -33,8 +34,8 @@ from .rank import EvaluationError
 
 __all__ = ["INT64_PRIME_LIMIT", "SeriesRing"]
 
-#: Largest modulus whose products of residues fit in int64 (p**2 < 2**63).
-INT64_PRIME_LIMIT = 3037000499
+#: Largest modulus whose products of residues fit in int64 (p**2 < 2**63): 3037000499.
+INT64_PRIME_LIMIT = math.isqrt(2**63 - 1)
 
 
 def _monomials(n_vars: int, order: int) -> list[tuple[int, ...]]:

@@ -124,7 +124,7 @@ def test_coplanar_conics_through_a_homography_are_counted_on_jets(d, count):
     scenario = load_scenario(BENCHMARKS / "crater-pairs.toml")
     result = count_invariants(scenario, d, search=False)
     assert result.method == JET_METHOD
-    assert "one-point Jacobian has" in result.method_note
+    assert result.method_note == "view 1 has 8 unknowns, more than 4"
     assert result.upper_bound == count == max(5 * d - 8, 0)
     assert result.jacobian.value == count  # the first-order cross-check, from degree-0 jets
 
@@ -148,7 +148,11 @@ def test_the_method_is_in_the_json_and_the_plain_output(capsys):
     assert data["method"] == JET_METHOD and data["closure"]["prime"] == P
     assert main(["count", str(BENCHMARKS / "crater-pairs.toml"), "-d", "1", "--no-search"]) == 0
     out = capsys.readouterr().out
-    assert "method        lie-closure-jets: the templates as Taylor series at the point" in out
+    assert (
+        "method        lie-closure-jets (view 1 has 8 unknowns, more than 4): templates as "
+        "Taylor series at the point, truncated at degree 1; exact ranks mod p = 3037000493 at "
+        "the point drawn from seed 0"
+    ) in out
 
 
 # -- the certificate prime ------------------------------------------------------------

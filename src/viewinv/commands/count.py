@@ -5,7 +5,7 @@ import sys
 from pathlib import Path
 
 from viewinv.errors import ScenarioError
-from viewinv.symbolic.count import JET_METHOD, METHOD, count_invariants
+from viewinv.symbolic.count import JET_METHOD, count_invariants
 from viewinv.symbolic.presets import PRESETS, get_preset
 from viewinv.symbolic.primes import prime_text
 from viewinv.symbolic.scenario import load_scenario
@@ -141,16 +141,16 @@ def shared_lines(scenario) -> list[str]:
 def method_text(result) -> str:
     """The ``method`` line: which closure ran and why, the prime and why, the point's seed."""
     c = result.closure
+    how = result.method + (f" ({result.method_note})" if result.method_note else "")
     if result.method == JET_METHOD:
-        how = (
-            f"{JET_METHOD}: the templates as Taylor series at the point, truncated at degree "
-            f"{c.order} ({result.method_note})"
-        )
+        how += f": templates as Taylor series at the point, truncated at degree {c.order};"
     else:
-        how = METHOD + (f" ({result.method_note})" if result.method_note else "")
-    prime = prime_text(c.point.prime)
+        how += ":"
     why = f" ({result.prime_note})" if result.prime_note else ""
-    return f"{how}; exact ranks mod p = {prime}{why} at the point drawn from seed {c.point.seed}"
+    return (
+        f"{how} exact ranks mod p = {prime_text(c.point.prime)}{why} at the point drawn from "
+        f"seed {c.point.seed}"
+    )
 
 
 def run(args) -> int:
