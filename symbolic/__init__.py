@@ -9,6 +9,9 @@ The pieces, in the order of the paper's argument (Sec. III.B):
   catalog, as one-point templates;
 * :mod:`.closure`: the Lie closure and its rank at an explicit point
   modulo a recorded prime (the upper bound of Eqs. 19-20);
+* :mod:`.jets` and :mod:`.series`: the same closure on the templates'
+  Taylor series at the point, for models too large to expand;
+  :mod:`.primes`: the recorded primes and the choice among them;
 * :mod:`.lower`: explicit invariants proven by exact cancellation and
   independent by a Jacobian rank (the lower bound, Sec. IV.C);
 * :mod:`.jacobian`: the first-order cross-check at sampled unknowns;
