@@ -23,7 +23,8 @@ the engine's model cache) carries over between rows.  Reported:
   2**61 - 1, and ``rank J - rank J_c`` (the dimension of the measurements'
   image minus that of the unknowns' orbit).  The naive bound is timed from
   the loaded scenario to its value; the ratio is engine seconds / naive
-  seconds;
+  seconds (with the search, and without it: ``--no-search``, the closure, the
+  cross-check and the candidates only);
 * large models (issue 16): ``viewinv count FILE --points d --no-search`` on
   the coplanar conics through a homography (``benchmarks/crater-pairs.toml``,
   d = 1..6) and the small dense model (``benchmarks/dense-small.toml``,
@@ -110,17 +111,18 @@ def many_unknowns() -> None:
     ]
     print(
         "| model | d | count | certified | method | engine s | command wall s | naive bound | "
-        "naive s | ratio |"
+        "naive s | ratio | engine s, --no-search | ratio, --no-search |"
     )
-    print("|---|---:|---:|:---:|---|---:|---:|---:|---:|---:|")
+    print("|---|---:|---:|:---:|---|---:|---:|---:|---:|---:|---:|---:|")
     for label, target, top in models:
         for d in range(1, top + 1):
             secs, wall, data = _count(target, d)
+            bare, _, _ = _count(target, d, "--no-search")
             naive = _first_order(target, d)
             print(
                 f"| {label} | {d} | {data['count']} | {data['certified']} | {data['method']} | "
                 f"{secs:.3f} | {wall:.2f} | {naive['bound']} | {naive['seconds']:.3f} | "
-                f"{secs / naive['seconds']:.2g}x |"
+                f"{secs / naive['seconds']:.2g}x | {bare:.3f} | {bare / naive['seconds']:.2g}x |"
             )
     _, wall, _ = _count("fixed-camera", 1)
     print(

@@ -55,6 +55,7 @@ import sympy
 from viewinv.errors import ViewinvError
 
 from .closure import (
+    Closure,
     ClosureStep,
     EvaluationPoint,
     _Columns,
@@ -93,25 +94,15 @@ class JetField:
 
 
 @dataclass(frozen=True)
-class JetClosure:
+class JetClosure(Closure):
     r"""The closed set of templates of the jet engine and its certified rank.
 
-    As :class:`~viewinv.symbolic.closure.Closure`: ``rank`` is the rank at
-    ``point`` modulo ``point.prime`` of all copies of ``basis`` for
-    ``point.d`` points; ``order`` is the truncation degree of the
+    As :class:`~viewinv.symbolic.closure.Closure` (``basis`` holds
+    :class:`JetField` s); ``order`` is the truncation degree of the
     generators' series that the deepest bracket needed.
     """
 
-    basis: tuple[JetField, ...]
-    steps: tuple[ClosureStep, ...]
-    rank: int
-    first_order_rank: int
-    rounds: int
-    point: EvaluationPoint
-    n_variables: int
-    order: int
-    brackets_needed: tuple[str, ...] = ()
-    closed: bool = True
+    order: int = 1
 
 
 def _series_of(expr, ring: SeriesRing, index: dict, base, cache: dict):
@@ -379,9 +370,9 @@ def jet_closure(scenario: Scenario, d: int, *, seed: int = 0, prime: int) -> Jet
         rounds,
         jets.point,
         n_vars,
-        jets.order,
         tuple(needed),
         closed,
+        order=jets.order,
     )
 
 
