@@ -66,8 +66,8 @@ JACOBIAN_TERMS = 1000
 #: costs 4 to 8 times the jets; with at most 3 (every preset) both take well under a second.
 EXPANDED_UNKNOWNS = 4
 #: Most terms of one bracket on the expanded path: the presets' largest has 37; the small
-#: dense benchmark's reach 6704 by the second round and grow fourfold per round.
-BRACKET_TERMS = 2000
+#: dense benchmark's first has 801, and they grow about fourfold per round (6704 in the second).
+BRACKET_TERMS = 500
 
 
 @dataclass(frozen=True)
