@@ -23,6 +23,11 @@ EXAMPLE_COUNTS = {
     "plane-observer.toml": lambda d: 0,
     "ground-beacons.toml": lambda d: 2 * d - 1,
     "fixed-camera-unknown-attitude.toml": lambda d: max(2 * d - 3, 0),
+    # No candidates in these files: the search finds the invariants (issue 16).
+    "colinear-affine.toml": lambda d: max(d - 2, 0),
+    "colinear-projective.toml": lambda d: max(d - 3, 0),
+    "coplanar-homography.toml": lambda d: max(2 * d - 8, 0),
+    "uncalibrated-camera.toml": lambda d: max(2 * d - 8, 0),
 }
 
 ROLL_VIEW = {
@@ -53,7 +58,9 @@ def test_every_example_file_has_an_expected_count():
 @pytest.mark.parametrize("name", sorted(EXAMPLE_COUNTS))
 @pytest.mark.parametrize("d", [1, 2, 3, 4, 5])
 def test_example_files_are_certified_with_their_formula(name, d):
-    result = count_invariants(load_scenario(EXAMPLES / name), d, search=False)
+    scenario = load_scenario(EXAMPLES / name)
+    # A file without candidates is certified by what the search finds.
+    result = count_invariants(scenario, d, search=not scenario.candidates, second_method=False)
     assert result.count == EXAMPLE_COUNTS[name](d)
     assert result.certified, result.summary()
 

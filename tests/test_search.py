@@ -196,7 +196,48 @@ def test_a_search_that_cannot_reach_the_bound_says_so(capsys):
     assert "limit         the search reached 0 of 2" in out
 
 
-@pytest.mark.parametrize("option", ["--max-degree", "--max-points-per-invariant", "--points/-d"])
+PROJECTIVE = [
+    "colinear-affine.toml",
+    "colinear-projective.toml",
+    "coplanar-homography.toml",
+    "uncalibrated-camera.toml",
+]
+
+
+@pytest.mark.parametrize("name", PROJECTIVE)
+def test_projective_examples_are_found_from_nothing_at_six_points(name):
+    scenario = load_scenario(EXAMPLES / name)
+    assert not scenario.candidates
+    found = find_invariants(scenario, 6)
+    assert found.certified and found.count.upper_bound == EXAMPLE_COUNTS[name](6)
+    rng = random.Random(6)
+    for cand in found.invariants:
+        check_exactly_with_fractions(scenario, cand, rng)
+
+
+def test_the_five_point_invariant_of_a_homography_is_a_ratio_of_brackets():
+    (row,) = find_invariants(load_scenario(EXAMPLES / "coplanar-homography.toml"), 5).rows()
+    assert row["points"] == [1, 2, 3, 4, 5] and row["degree"] == 4
+    bracket = "(m1_1*m2_2 - m1_1*m2_4 - m1_2*m2_1 + m1_2*m2_4 + m1_4*m2_1 - m1_4*m2_2)"
+    assert row["measured"][0].startswith(bracket)
+
+
+def test_the_search_budget_and_the_size_limit_are_named_when_they_stop_it(capsys):
+    camera = str(EXAMPLES / "uncalibrated-camera.toml")
+    assert main(["invariants", camera, "-d", "5", "--search-seconds", "0.001"]) == 0
+    out = capsys.readouterr().out
+    assert "count         2   NOT certified" in out
+    assert "stopped by the time budget --search-seconds 0.001 ran out" in out
+    assert main(["count", camera, "-d", "5", "--max-unknowns", "300", "--json"]) == 0
+    search = json.loads(capsys.readouterr().out)["search"]
+    assert not search["reached"] and "more than --max-unknowns 300" in search["limit"]
+    assert search["reach"]["points"] == 5 and search["reach"]["unknowns"] <= 300
+    assert search["reach"]["methods"] == ["wedge", "normalization"]
+
+
+@pytest.mark.parametrize(
+    "option", ["--max-degree", "--max-points-per-invariant", "--points/-d", "--max-unknowns"]
+)
 @pytest.mark.parametrize("command", ["invariants", "count"])
 def test_bad_search_options_are_one_line_errors(capsys, command, option):
     with pytest.raises(SystemExit) as exit_:
@@ -216,7 +257,7 @@ ENTRY = st.integers(-3, 3)
 @st.composite
 def random_camera(draw):
     entries = [draw(ENTRY) for _ in range(12)]
-    unknown = draw(st.lists(st.integers(0, 11), min_size=0, max_size=3, unique=True))
+    unknown = draw(st.lists(st.integers(0, 11), min_size=0, max_size=8, unique=True))
     cells = [f"u{k}" if k in unknown else f"({v})" for k, v in enumerate(entries)]
     rows = [
         f"{cells[4 * r]}*x + {cells[4 * r + 1]}*y + {cells[4 * r + 2]}*z + {cells[4 * r + 3]}"
@@ -234,11 +275,14 @@ def random_camera(draw):
 
 
 @settings(max_examples=12, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(random_camera(), st.integers(1, 3))
+@given(random_camera(), st.integers(1, 5))
 def test_on_random_rational_models_the_search_is_proven_and_never_exceeds_the_bound(model, d):
+    # d up to 5 reaches the normalization (k >= 3 points per invariant, one view).
     try:
         scenario = scenario_from_dict(model, "random.toml")
-        result = count_invariants(scenario, d, max_degree=2, second_method=False)
+        result = count_invariants(
+            scenario, d, max_degree=2, max_unknowns=1200, search_seconds=5, second_method=False
+        )
     except Exception as exc:  # refused models are fine: they must be ViewinvErrors
         from viewinv.errors import ViewinvError
 
