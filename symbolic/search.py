@@ -618,13 +618,44 @@ def _normalized_candidates(model, k, forms) -> list[Candidate]:
         num = to_flint(_poly(form.numerator, exps, msyms), ctx, msyms)
         den = to_flint(_poly(form.denominator, exps, msyms), ctx, msyms)
         measured = _factored(num * den.inverse(), msyms)
-        mnum, mden = sympy.fraction(measured)
-        ratio = _catalog_ratio(model, k, mnum, mden)
-        if ratio is None:
+        catalog = _catalog_at(model, k, measured, slots)
+        if catalog is None:
             continue
-        catalog = _factored(to_flint(ratio[0], flint_context(slots), slots), slots)
         cands.append(Candidate("", k, catalog, (measured,), tuple(range(1, k + 1)), "search"))
     return cands
+
+
+def _catalog_at(model, k, measured, slots) -> sympy.Expr | None:
+    """The catalog form of ``measured`` composed with the model at fixed integer unknowns.
+
+    For an invariant the composition does not depend on the unknowns, so any
+    values give the catalog form, with far smaller intermediate expressions
+    than symbolic unknowns; whether it *is* invariant is then proven exactly
+    (:func:`~viewinv.symbolic.lower.prove_invariance`, with the unknowns
+    symbolic).  Values where a denominator vanishes are skipped.
+    """
+    view = model.scenario.views[0]
+    ctx = flint_context(slots)
+    for values in ((2, 3, 5, 7, 11, 13, 17, 19), (3, -2, 7, 4, -5, 9, 6, -8), (1, 4, -3, 8, 2, -7)):
+        fixed = {
+            u: sympy.Integer(values[t % len(values)] + t // len(values))
+            for t, u in enumerate(view.unknowns)
+        }
+        at = {}
+        try:
+            for s in range(k):
+                to_slot = {c: slot_symbol(c, s) for c in model.coordinates}
+                for j, m in enumerate(view.measurements):
+                    at[measurement_symbol(j + 1, s)] = to_flint(
+                        m.xreplace(fixed).xreplace(to_slot), ctx, slots
+                    )
+            value = to_flint(measured, ctx, slots, values=at)
+        except ZeroDivisionError:
+            continue
+        if value.is_zero():
+            continue
+        return _factored(value, slots)
+    return None
 
 
 #: Normalization proposals that ran to completion, per (scenario, points, bounds, seed).
