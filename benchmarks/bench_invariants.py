@@ -1,15 +1,21 @@
 """Speed of ``viewinv invariants``: every preset at d = 1..6 and the example files at d = 1..5.
 
-Run:  python benchmarks/bench_invariants.py [--max-d 6]
+Run:  python benchmarks/bench_invariants.py [--max-d 6] [--only TEXT]
 
 Each row is a fresh Python process (``viewinv invariants ... --json``), so no
 cache carries over (the engine caches models and search proposals within a
 process).  Reported per row: the command's own seconds, the search's share
 of them (the rest is the Lie-closure count and the Jacobian certificate),
-whole-process wall time, the count and whether it is certified.
+whole-process wall time and CPU time (which a loaded machine inflates
+less), the count and whether it is certified.  The
+projective examples (issue 16: no candidates in the files) run at d = 1..6,
+with ``viewinv count`` as well as ``viewinv invariants`` (both search);
+``--only TEXT`` keeps the rows whose scenario contains TEXT.
 """
 
 import argparse
+import os
+import resource
 from pathlib import Path
 
 from _common import machine, viewinv_json
@@ -19,36 +25,69 @@ from viewinv.symbolic.presets import PRESETS
 ROOT = Path(__file__).resolve().parent.parent
 
 
-def run(target: str, d: int) -> dict:
-    data, wall = viewinv_json("invariants", target, "--points", str(d), cwd=ROOT)
-    data["wall"] = wall
+#: Examples without candidates, found by the search (issue 16), benchmarked at d = 1..6.
+PROJECTIVE = (
+    "colinear-affine.toml",
+    "colinear-projective.toml",
+    "coplanar-homography.toml",
+    "uncalibrated-camera.toml",
+)
+
+
+def _children_cpu() -> float:
+    usage = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return usage.ru_utime + usage.ru_stime
+
+
+def run(command: str, target: str, d: int) -> dict:
+    """One command in a fresh process: its JSON, wall seconds and CPU seconds (user + system)."""
+    before = _children_cpu()
+    data, wall = viewinv_json(command, target, "--points", str(d), cwd=ROOT)
+    data["wall"], data["cpu"] = wall, _children_cpu() - before
     return data
+
+
+def _summary(command: str, data: dict) -> tuple[int, int]:
+    """The count and the number of invariants found, from either command's JSON."""
+    if command == "invariants":
+        return data["count"], len(data["invariants"])
+    found = data["search"]["found"] if data["search"] else []
+    return data["upper_bound"], len(found)
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--max-d", type=int, default=6)
+    parser.add_argument("--only", default="", help="keep the rows whose scenario contains this")
     args = parser.parse_args()
-    rows = [(p, d) for p in PRESETS for d in range(1, args.max_d + 1)]
-    rows += [
-        (f"examples/{f.name}", d)
-        for f in sorted((ROOT / "examples").glob("*.toml"))
-        for d in range(1, min(5, args.max_d) + 1)
-    ]
-    print(f"machine: {machine()}")
-    print("| scenario | d | count | certified | invariants | seconds | search share | wall s |")
-    print("|---|---:|---:|---|---:|---:|---:|---:|")
-    worst = 0.0
-    for target, d in rows:
-        data = run(target, d)
+    rows = [("invariants", p, d) for p in PRESETS for d in range(1, args.max_d + 1)]
+    for f in sorted((ROOT / "examples").glob("*.toml")):
+        projective = f.name in PROJECTIVE
+        top = args.max_d if projective else min(5, args.max_d)
+        for d in range(1, top + 1):
+            for command in ("invariants", "count") if projective else ("invariants",):
+                rows.append((command, f"examples/{f.name}", d))
+    rows = [r for r in rows if args.only in r[1]]
+    print(f"machine: {machine()}; load average {os.getloadavg()[0]:.1f} at the start")
+    print(
+        "| command | scenario | d | count | certified | invariants | seconds | search share "
+        "| wall s | cpu s |"
+    )
+    print("|---|---|---:|---:|---|---:|---:|---:|---:|---:|")
+    worst = worst_cpu = 0.0
+    for command, target, d in rows:
+        data = run(command, target, d)
         search = data["search"]["seconds"] if data["search"] else 0.0
         share = search / data["seconds"] if data["seconds"] else 0.0
-        worst = max(worst, data["seconds"])
+        worst, worst_cpu = max(worst, data["wall"]), max(worst_cpu, data["cpu"])
+        count, found = _summary(command, data)
         print(
-            f"| {target} | {d} | {data['count']} | {data['certified']} | "
-            f"{len(data['invariants'])} | {data['seconds']:.2f} | {share:.0%} | {data['wall']:.2f} |"
+            f"| {command} | {target} | {d} | {count} | {data['certified']} | {found} | "
+            f"{data['seconds']:.2f} | {share:.0%} | {data['wall']:.2f} | {data['cpu']:.2f} |",
+            flush=True,
         )
-    print(f"slowest row: {worst:.2f} s (target: 10 s each)")
+    print(f"slowest row: {worst:.2f} s wall, {worst_cpu:.2f} s CPU (target: 30 s each)")
+    print(f"load average {os.getloadavg()[0]:.1f} at the end")
 
 
 if __name__ == "__main__":
