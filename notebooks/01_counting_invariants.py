@@ -171,6 +171,89 @@ assert [(r["catalog"], r["measured"]) for r in found.rows()] == [("x_1/y_1", ["m
 assert found.certified
 
 # %% [markdown]
+# ## Projective models: the cross-ratio from nothing
+#
+# Beyond the paper, view-invariant research uses projective models.  Four
+# points on a line seen through an unknown projective map of the line,
+# $m = (a x + b)/(c x + 1)$, have one invariant, the cross-ratio; no single
+# point and no pair or triple has one.  The count says so (the bound is
+# $\max(d - 3, 0)$), and the search, given no candidate, widens to four
+# points per invariant by itself and finds the cross-ratio.
+
+# %%
+import time
+
+from viewinv.symbolic import scenario_from_dict
+
+projective_line = scenario_from_dict(
+    {
+        "name": "colinear points, unknown projective map of their line",
+        "coordinates": ["x"],
+        "view": [{"unknowns": ["a", "b", "c"], "measurements": ["(a*x + b)/(c*x + 1)"]}],
+    },
+    "projective-line.toml",
+)
+found = find_invariants(projective_line, 5)
+for row in found.rows():
+    print(f"{row['name']} on points {row['points']}: catalog {row['catalog']}")
+print("count", found.count.upper_bound, "certified:", found.certified)
+print("search:", found.count.search.reach_text())
+assert found.certified and found.count.upper_bound == 2
+assert found.rows()[0]["points"] == [1, 2, 3, 4]
+
+# %% [markdown]
+# The second proposer, *normalization*, shows where the cross-ratio comes
+# from.  Fixing the first three points to $\infty$, $0$ and $1$ (the
+# standard projective frame: one linear solve per sample, since the model is
+# linear-fractional in $x$) uses up the three unknowns; the fourth point's
+# coordinate there is an invariant, and its measured form is found by a
+# *linear* interpolation, then proven exactly like every other candidate.
+
+# %%
+from viewinv.symbolic.lower import prove_invariance
+from viewinv.symbolic.normalize import choose_section, normalized_forms
+from viewinv.symbolic.search import normalized_candidates
+
+model = build_model(projective_line)
+section, _ = choose_section(model, 4)
+print("frame of points 1-3 (t_1 : t_0):", section.targets[:3])
+forms, limit, degree, unknowns = normalized_forms(
+    model, section, max_degree=4, max_unknowns=4000, deadline=time.process_time() + 60
+)
+(cross_ratio,) = normalized_candidates(model, 4, forms)
+print("normalized 4th point:", cross_ratio.text()[0], " degree (per point, total):", degree)
+print("proven:", all(p.holds for p in prove_invariance(cross_ratio, model)))
+assert all(p.holds for p in prove_invariance(cross_ratio, model))
+
+# %% [markdown]
+# Five coplanar points through an unknown homography (8 unknowns) work the
+# same way, with two cross-ratios per fifth point; the full run (not the fast
+# one used by the tests) finds them, as ratios of products of 3x3 brackets.
+
+# %%
+if not FAST:
+    homography = scenario_from_dict(
+        {
+            "name": "coplanar points, unknown homography",
+            "coordinates": ["x", "y"],
+            "view": [
+                {
+                    "unknowns": ["h11", "h12", "h13", "h21", "h22", "h23", "h31", "h32"],
+                    "measurements": [
+                        "(h11*x + h12*y + h13)/(h31*x + h32*y + 1)",
+                        "(h21*x + h22*y + h23)/(h31*x + h32*y + 1)",
+                    ],
+                }
+            ],
+        },
+        "homography.toml",
+    )
+    plane = find_invariants(homography, 5)
+    print(plane.rows()[0]["catalog"])
+    print("count", plane.count.upper_bound, "certified:", plane.certified)
+    assert plane.certified and plane.count.upper_bound == 2
+
+# %% [markdown]
 # ## Why non-colinear viewpoints kill everything (Sec. III.C)
 #
 # From three viewpoints $q, q', q''$ each point gets three scalings, one about

@@ -81,6 +81,7 @@ __all__ = [
     "WEDGE_DEGREE",
     "SearchResult",
     "SearchStep",
+    "normalized_candidates",
     "rational_degree",
     "search_invariants",
 ]
@@ -602,7 +603,7 @@ def _factored(value, symbols) -> sympy.Expr:
     return product(value.num) / product(value.den)
 
 
-def _normalized_candidates(model, k, forms) -> list[Candidate]:
+def normalized_candidates(model, k, forms) -> list[Candidate]:
     """Candidates from the measured forms of :func:`~viewinv.symbolic.normalize.normalized_forms`.
 
     The measured form is factored first (flint), so that its catalog form is
@@ -684,7 +685,7 @@ def _propose_normalized(model, k, max_degree, max_unknowns, deadline, seed, prog
         seed=seed,
         progress=progress,
     )
-    cands = _normalized_candidates(model, k, forms)
+    cands = normalized_candidates(model, k, forms)
     if "--search-seconds" not in note:
         if len(_NORMALIZED) >= _PROPOSALS_KEPT:
             _NORMALIZED.pop(next(iter(_NORMALIZED)))

@@ -19,7 +19,7 @@ from viewinv.symbolic.normalize import (
     tuple_bound,
 )
 from viewinv.symbolic.scenario import load_scenario
-from viewinv.symbolic.search import _normalized_candidates
+from viewinv.symbolic.search import normalized_candidates
 
 EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
 P = NORMALIZE_PRIMES[0]
@@ -80,7 +80,7 @@ def test_the_projective_frame_gives_the_classical_cross_ratio():
         model, section, max_degree=4, max_unknowns=4000, deadline=time.process_time() + 60
     )
     assert limit == "" and last == (1, 2)
-    (cand,) = _normalized_candidates(model, 4, forms)
+    (cand,) = normalized_candidates(model, 4, forms)
     assert all(p.holds for p in prove_invariance(cand, model))
     assert cand.text()[0] == "(x_1 - x_3)*(x_2 - x_4)/((x_1 - x_4)*(x_2 - x_3))"
 
