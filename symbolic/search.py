@@ -45,6 +45,7 @@ their number meets the upper bound.
 
 import dataclasses
 import itertools
+import math
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
@@ -68,7 +69,7 @@ from .modular import (
     rref_mod,
     span_mod,
 )
-from .normalize import choose_section, normalized_forms, tuple_bound
+from .normalize import choose_section, monomial_count, normalized_forms, tuple_bound
 from .rank import PRIME, CompiledRational, EvaluationError
 from .scenario import Candidate, measurement_symbol, slot_symbol
 
@@ -98,6 +99,8 @@ WEDGE_DEGREE = 4
 DEFAULT_MAX_UNKNOWNS = 4000
 #: Default time budget of the search in CPU seconds (``--search-seconds``), checked between steps.
 DEFAULT_SEARCH_SECONDS = 20.0
+#: The wedge is not set up when all monomials outnumber this many times sqrt(2 * max_unknowns).
+_WEDGE_MONOMIALS = 4
 #: The primes of the modular search (below 2**31, so that products fit in int64).
 SEARCH_PRIMES = (2147483629, 2147483587)
 #: Extra samples beyond the number of unknowns of each null space.
@@ -873,6 +876,16 @@ def _wedge(state, k, wedge_degree, max_unknowns, deadline, progress) -> bool:
         previous = (min(degree, total), total)
         if time.process_time() > deadline:
             return True
+        n_meas = len(state.model.scenario.views[0].measurements)
+        if monomial_count(k, n_meas, degree, total) > _WEDGE_MONOMIALS * math.isqrt(
+            2 * max_unknowns
+        ):
+            # Even the independent monomials' search would be too large to set up (the tensor
+            # needs about sqrt(2 U) of them): the enumeration itself is not started.
+            note = f"more than --max-unknowns {max_unknowns} unknowns"
+            state.steps.append(SearchStep(k, degree, 0, 0, 0, 0.0, note, "wedge", total))
+            state.limits.append(f"{k}-point wedge ansatz of degree {degree}: {note}")
+            break
         if progress is not None:
             progress(f"searching {k}-point invariants, degree {degree} per point")
         t0 = time.perf_counter()
