@@ -45,6 +45,7 @@ their number meets the upper bound.
 
 import dataclasses
 import itertools
+import math
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
@@ -68,7 +69,7 @@ from .modular import (
     rref_mod,
     span_mod,
 )
-from .normalize import choose_section, normalized_forms, tuple_bound
+from .normalize import choose_section, monomial_count, normalized_forms, tuple_bound
 from .rank import PRIME, CompiledRational, EvaluationError
 from .scenario import Candidate, measurement_symbol, slot_symbol
 
@@ -81,6 +82,7 @@ __all__ = [
     "WEDGE_DEGREE",
     "SearchResult",
     "SearchStep",
+    "normalized_candidates",
     "rational_degree",
     "search_invariants",
 ]
@@ -97,6 +99,8 @@ WEDGE_DEGREE = 4
 DEFAULT_MAX_UNKNOWNS = 4000
 #: Default time budget of the search in CPU seconds (``--search-seconds``), checked between steps.
 DEFAULT_SEARCH_SECONDS = 20.0
+#: The wedge is not set up when all monomials outnumber this many times sqrt(2 * max_unknowns).
+_WEDGE_MONOMIALS = 4
 #: The primes of the modular search (below 2**31, so that products fit in int64).
 SEARCH_PRIMES = (2147483629, 2147483587)
 #: Extra samples beyond the number of unknowns of each null space.
@@ -602,7 +606,7 @@ def _factored(value, symbols) -> sympy.Expr:
     return product(value.num) / product(value.den)
 
 
-def _normalized_candidates(model, k, forms) -> list[Candidate]:
+def normalized_candidates(model, k, forms) -> list[Candidate]:
     """Candidates from the measured forms of :func:`~viewinv.symbolic.normalize.normalized_forms`.
 
     The measured form is factored first (flint), so that its catalog form is
@@ -618,13 +622,44 @@ def _normalized_candidates(model, k, forms) -> list[Candidate]:
         num = to_flint(_poly(form.numerator, exps, msyms), ctx, msyms)
         den = to_flint(_poly(form.denominator, exps, msyms), ctx, msyms)
         measured = _factored(num * den.inverse(), msyms)
-        mnum, mden = sympy.fraction(measured)
-        ratio = _catalog_ratio(model, k, mnum, mden)
-        if ratio is None:
+        catalog = _catalog_at(model, k, measured, slots)
+        if catalog is None:
             continue
-        catalog = _factored(to_flint(ratio[0], flint_context(slots), slots), slots)
         cands.append(Candidate("", k, catalog, (measured,), tuple(range(1, k + 1)), "search"))
     return cands
+
+
+def _catalog_at(model, k, measured, slots) -> sympy.Expr | None:
+    """The catalog form of ``measured`` composed with the model at fixed integer unknowns.
+
+    For an invariant the composition does not depend on the unknowns, so any
+    values give the catalog form, with far smaller intermediate expressions
+    than symbolic unknowns; whether it *is* invariant is then proven exactly
+    (:func:`~viewinv.symbolic.lower.prove_invariance`, with the unknowns
+    symbolic).  Values where a denominator vanishes are skipped.
+    """
+    view = model.scenario.views[0]
+    ctx = flint_context(slots)
+    for values in ((2, 3, 5, 7, 11, 13, 17, 19), (3, -2, 7, 4, -5, 9, 6, -8), (1, 4, -3, 8, 2, -7)):
+        fixed = {
+            u: sympy.Integer(values[t % len(values)] + t // len(values))
+            for t, u in enumerate(view.unknowns)
+        }
+        at = {}
+        try:
+            for s in range(k):
+                to_slot = {c: slot_symbol(c, s) for c in model.coordinates}
+                for j, m in enumerate(view.measurements):
+                    at[measurement_symbol(j + 1, s)] = to_flint(
+                        m.xreplace(fixed).xreplace(to_slot), ctx, slots
+                    )
+            value = to_flint(measured, ctx, slots, values=at)
+        except ZeroDivisionError:
+            continue
+        if value.is_zero():
+            continue
+        return _factored(value, slots)
+    return None
 
 
 #: Normalization proposals that ran to completion, per (scenario, points, bounds, seed).
@@ -653,7 +688,7 @@ def _propose_normalized(model, k, max_degree, max_unknowns, deadline, seed, prog
         seed=seed,
         progress=progress,
     )
-    cands = _normalized_candidates(model, k, forms)
+    cands = normalized_candidates(model, k, forms)
     if "--search-seconds" not in note:
         if len(_NORMALIZED) >= _PROPOSALS_KEPT:
             _NORMALIZED.pop(next(iter(_NORMALIZED)))
@@ -841,6 +876,16 @@ def _wedge(state, k, wedge_degree, max_unknowns, deadline, progress) -> bool:
         previous = (min(degree, total), total)
         if time.process_time() > deadline:
             return True
+        n_meas = len(state.model.scenario.views[0].measurements)
+        if monomial_count(k, n_meas, degree, total) > _WEDGE_MONOMIALS * math.isqrt(
+            2 * max_unknowns
+        ):
+            # Even the independent monomials' search would be too large to set up (the tensor
+            # needs about sqrt(2 U) of them): the enumeration itself is not started.
+            note = f"more than --max-unknowns {max_unknowns} unknowns"
+            state.steps.append(SearchStep(k, degree, 0, 0, 0, 0.0, note, "wedge", total))
+            state.limits.append(f"{k}-point wedge ansatz of degree {degree}: {note}")
+            break
         if progress is not None:
             progress(f"searching {k}-point invariants, degree {degree} per point")
         t0 = time.perf_counter()
