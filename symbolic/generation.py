@@ -134,17 +134,30 @@ class Rewriting:
     ``solved`` maps a coordinate (``x_2``) to its expression in the
     generator symbols (:func:`generator_symbol`, ``I1[1,2]``) and the kept
     coordinates; ``generators`` lists each symbol with its catalog form.
+    ``quadratic`` is ``(w, discriminant)`` when one coordinate ``w`` is not
+    solved but is a root of a quadratic over the set and the kept
+    coordinates, whose discriminant has the irreducible factor ``odd_factor``
+    (odd exponent, involving a kept coordinate).
     """
 
     kept: tuple[sympy.Symbol, ...]
     solved: tuple[tuple[sympy.Symbol, sympy.Expr], ...]
     generators: tuple[tuple[sympy.Symbol, sympy.Expr], ...]
+    quadratic: tuple[sympy.Symbol, sympy.Expr] | None = None
+    odd_factor: str | None = None
 
     def to_json(self) -> dict:
         return {
             "kept": [str(s) for s in self.kept],
             "solved": {str(c): str(e) for c, e in self.solved},
             "generators": {str(g): str(e) for g, e in self.generators},
+            "quadratic": None
+            if self.quadratic is None
+            else {
+                "coordinate": str(self.quadratic[0]),
+                "discriminant": str(self.quadratic[1]),
+                "odd_factor": self.odd_factor,
+            },
         }
 
 
@@ -238,14 +251,41 @@ def _solve_point(eqs, unknowns) -> dict | None:
     return {u: sympy.cancel(v) for u, v in zip(unknowns, sol, strict=True)}
 
 
-def rational_coordinates(copies, exprs, coordinates, d) -> Rewriting | None:
+def _quadratic(eq, own) -> tuple | None:
+    """``(w, discriminant)`` for the first coordinate ``w`` of ``own`` in which ``eq`` is quadratic."""
+    for w in own:
+        poly = sympy.Poly(eq, w)
+        if poly.degree() == 2:
+            a, b, c = (poly.coeff_monomial(w**e) for e in (2, 1, 0))
+            return w, sympy.expand(b**2 - 4 * a * c)
+    return None
+
+
+def _odd_factor(delta, kept) -> str | None:
+    """An irreducible factor of ``delta`` with an odd exponent that involves a kept coordinate."""
+    gens = sorted(delta.free_symbols, key=str)
+    _, fs = _factors(delta, gens)
+    names = {str(k) for k in kept}
+    for g, e in fs.values():
+        if e % 2 and names & {str(gens[v]) for m in g.monoms() for v, x in enumerate(m) if x}:
+            return str(_to_sympy(g, gens))
+    return None
+
+
+def rational_coordinates(
+    copies, exprs, coordinates, d, *, allow_quadratic: bool = False
+) -> Rewriting | None:
     """Rational coordinates over the set, point by point (None if not found).
 
     The copies ending at point ``i`` (largest point) give equations in the
     coordinates of point ``i``; as many of them as there are copies are
     solved for, the others kept.  The result is checked by exact substitution:
     each solved coordinate, with the generators replaced by their catalog
-    forms, cancels to the coordinate itself.
+    forms, cancels to the coordinate itself.  With ``allow_quadratic`` (for an
+    algebraically independent set only), one equation may instead be
+    quadratic in one coordinate ``w``: then ``w`` stays a symbol in the
+    later solutions, and the discriminant must have an irreducible factor of
+    odd exponent involving a kept coordinate (:class:`Rewriting` ``quadratic``).
     """
     gens = [generator_symbol(k) for k in copies]
     by_end: dict[int, list[int]] = {}
@@ -253,6 +293,7 @@ def rational_coordinates(copies, exprs, coordinates, d) -> Rewriting | None:
         by_end.setdefault(max(k.points), []).append(t)
     solved: dict[sympy.Symbol, sympy.Expr] = {}
     kept: list[sympy.Symbol] = []
+    quadratic = None
     for i in range(1, d + 1):
         own = [point_symbol(c, i - 1) for c in coordinates]
         ts = by_end.get(i, [])
@@ -267,7 +308,13 @@ def rational_coordinates(copies, exprs, coordinates, d) -> Rewriting | None:
             if sol is not None:
                 break
         else:
-            return None
+            if not (allow_quadratic and quadratic is None and len(ts) == 1):
+                return None
+            quadratic = _quadratic(eqs[0], own)
+            if quadratic is None:
+                return None
+            kept += [c for c in own if c != quadratic[0]]
+            continue
         for c in chosen:
             solved[c] = sympy.cancel(sol[c])
         kept += [c for c in own if c not in chosen]
@@ -275,7 +322,14 @@ def rational_coordinates(copies, exprs, coordinates, d) -> Rewriting | None:
     for c, e in solved.items():
         if not _is_zero(e.xreplace(values) - c):
             return None
-    return Rewriting(tuple(kept), tuple(solved.items()), tuple(zip(gens, exprs, strict=True)))
+    odd = None
+    if quadratic is not None:
+        odd = _odd_factor(quadratic[1], kept)
+        if odd is None:
+            return None
+    return Rewriting(
+        tuple(kept), tuple(solved.items()), tuple(zip(gens, exprs, strict=True)), quadratic, odd
+    )
 
 
 # --------------------------------------------------------------------------- square roots
@@ -618,12 +672,24 @@ def decide_generation(
             (),
         )
     exprs = _copies_exprs(copies, invariants, coords)
-    rewriting = rational_coordinates(copies, exprs, coords, d)
-    if rewriting is not None:
+    rewriting = rational_coordinates(copies, exprs, coords, d, allow_quadratic=True)
+    if rewriting is not None and rewriting.quadratic is None:
         return done(
             True,
             "rational coordinates",
             "each catalog coordinate is a rational function of the set and of kept coordinates",
+            copies,
+            copies,
+            rewriting=rewriting,
+        )
+    if rewriting is not None:
+        return done(
+            True,
+            "quadratic coordinate",
+            f"each catalog coordinate but {rewriting.quadratic[0]} is a rational function of the "
+            f"set and of kept coordinates; {rewriting.quadratic[0]} is a root of a quadratic "
+            f"whose discriminant has the factor {rewriting.odd_factor} with an odd exponent, so "
+            "no algebraic extension of the set's field lies in Q(p)",
             copies,
             copies,
             rewriting=rewriting,

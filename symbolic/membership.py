@@ -199,9 +199,13 @@ def express(
     if rewriting is not None:
         g = sympy.factor(sympy.cancel(f.xreplace(dict(rewriting.solved))))
         values = dict(rewriting.generators)
-        if not (g.free_symbols & set(rewriting.kept)) and _is_zero(g.xreplace(values) - f):
+        if g.free_symbols <= set(values) and _is_zero(g.xreplace(values) - f):
             rewritten = str(g)
             reason += "; rewritten in the set by its rational coordinates, checked by substitution"
+        else:
+            reason += (
+                "; not rewritten: one coordinate of the certificate is not rational in the set"
+            )
     elif generation is not None:
         reason += "; not rewritten: the set's generation is not certified by rational coordinates"
     return Membership(shown, used, True, reason, measured, rewritten=rewritten)

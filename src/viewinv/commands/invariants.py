@@ -72,6 +72,8 @@ def generation_lines(g) -> list[str]:
             )
     if g.generates is True and g.method == "trivial":
         lines.append("generates     yes, trivially: no invariants, the field is Q")
+    elif g.generates is True and g.method == "quadratic coordinate":
+        lines.append(f"generates     yes: {g.reason}")
     elif g.generates is True:
         solved = [f"{c} = {e}" for c, e in g.rewriting.solved]
         kept = [str(k) for k in g.rewriting.kept]
