@@ -227,3 +227,27 @@ def test_express_cli_json_and_bad_expressions(capsys):
         assert main(["invariants", "line", "-d", "2", "--express", bad]) == 2
         err = capsys.readouterr().err.strip()
         assert len(err.splitlines()) == 1 and "--express" in err and why in err, err
+
+
+def test_flagship_two_points_generates_by_a_quadratic_coordinate():
+    found = find_invariants(get_preset(FLAGSHIP), 2)
+    g = found.generation
+    assert (g.generates, g.method) == (True, "quadratic coordinate")
+    w, delta = g.rewriting.quadratic
+    assert str(w) == "x_2" and g.rewriting.odd_factor == "x_1**2 + y_1**2 + z_1**2"
+    # Another route: sympy's factorisation (not flint's) has that factor with an odd exponent.
+    (s,) = [sym for sym, _ in g.rewriting.generators]
+    _, factors = sympy.factor_list(delta)
+    odd = [f for f, e in factors if e % 2]
+    assert sympy.Symbol("x_1") ** 2 + sympy.Symbol("y_1") ** 2 + sympy.Symbol("z_1") ** 2 in odd
+    # The discriminant at a rational catalog, with the squared cotangent by hand, is a rational
+    # square (x_2 is a rational root of the quadratic there).
+    rng = random.Random(9)
+    for _ in range(3):
+        a = tuple(Fraction(rng.randint(1, 9)) for _ in range(3))
+        b = tuple(Fraction(rng.randint(1, 9)) for _ in range(3))
+        values = dict(zip(sympy.symbols("x_1 y_1 z_1 x_2 y_2 z_2"), (*a, *b), strict=True))
+        values[s] = cot2(a, b)
+        value = fraction_value(delta, values)
+        root = sympy.sqrt(sympy.Rational(value.numerator, value.denominator))
+        assert root.is_Rational
