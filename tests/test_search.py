@@ -99,7 +99,7 @@ PRESET_POINTS = [(name, d) for name in PRESETS for d in range(1, 7)]
 @pytest.mark.parametrize(("name", "d"), PRESET_POINTS)
 def test_every_preset_gets_as_many_proven_independent_invariants_as_its_count(name, d):
     scenario = get_preset(name)
-    found = find_invariants(scenario, d)
+    found = find_invariants(scenario, d, generate=False)  # generation: tests/test_generation.py
     assert found.count.upper_bound == PRESETS[name].expected(d)
     assert found.certified
     if found.count.upper_bound:
@@ -126,9 +126,11 @@ def test_three_colinear_views_give_the_clocking_angle_about_their_line():
 
 
 def test_unknown_attitude_gives_an_angle_between_lines_of_sight():
-    (row,) = find_invariants(get_preset("fixed-camera-unknown-attitude"), 4).rows()
+    # The transcendence basis; the triangle product added to generate comes after it.
+    row, added = find_invariants(get_preset("fixed-camera-unknown-attitude"), 4).rows()
     assert row["points"] == [1, 2] and row["degree"] == 4
     assert row["catalog"].startswith("(x_1*x_2 + y_1*y_2 + z_1*z_2)**2/")
+    assert added["points"] == [1, 2, 3] and added["degree"] == 6
 
 
 @pytest.mark.parametrize("name", sorted(EXAMPLE_COUNTS))
