@@ -7,7 +7,11 @@ cache carries over (the engine caches models and search proposals within a
 process).  Reported per row: the command's own seconds, the search's share
 of them (the rest is the Lie-closure count and the Jacobian certificate),
 whole-process wall time and CPU time (which a loaded machine inflates
-less), the count and whether it is certified.  The
+less), the count and whether it is certified, and for ``viewinv invariants``
+whether the set generates the field of invariants (``generates``: true, false
+or null; for the transcendence basis alone ``basis``, false when a witness
+shows what it misses), with the certificate's method and the generation
+step's seconds.  A summary per scenario follows (the table the README shows).  The
 projective examples (issue 16: no candidates in the files) run at d = 1..6,
 with ``viewinv count`` as well as ``viewinv invariants`` (both search);
 ``--only TEXT`` keeps the rows whose scenario contains TEXT.
@@ -70,24 +74,56 @@ def main() -> None:
     rows = [r for r in rows if args.only in r[1]]
     print(f"machine: {machine()}; load average {os.getloadavg()[0]:.1f} at the start")
     print(
-        "| command | scenario | d | count | certified | invariants | seconds | search share "
-        "| wall s | cpu s |"
+        "| command | scenario | d | count | certified | invariants | generates | basis | method "
+        "| generation s | seconds | search share | wall s | cpu s |"
     )
-    print("|---|---|---:|---:|---|---:|---:|---:|---:|---:|")
+    print("|---|---|---:|---:|---|---:|---|---|---|---:|---:|---:|---:|---:|")
     worst = worst_cpu = 0.0
+    summary: dict[tuple[str, str], list] = {}
     for command, target, d in rows:
         data = run(command, target, d)
         search = data["search"]["seconds"] if data["search"] else 0.0
         share = search / data["seconds"] if data["seconds"] else 0.0
         worst, worst_cpu = max(worst, data["wall"]), max(worst_cpu, data["cpu"])
         count, found = _summary(command, data)
+        g = data.get("generation") or {}
         print(
             f"| {command} | {target} | {d} | {count} | {data['certified']} | {found} | "
-            f"{data['seconds']:.2f} | {share:.0%} | {data['wall']:.2f} | {data['cpu']:.2f} |",
+            f"{_answer(g, 'answer')} | {_answer(g, 'basis_generates')} | {g.get('method', '-')} | "
+            f"{_seconds(g)} | {data['seconds']:.2f} | {share:.0%} | {data['wall']:.2f} | "
+            f"{data['cpu']:.2f} |",
             flush=True,
         )
+        summary.setdefault((command, target), []).append((d, count, data, share))
     print(f"slowest row: {worst:.2f} s wall, {worst_cpu:.2f} s CPU (target: 30 s each)")
     print(f"load average {os.getloadavg()[0]:.1f} at the end")
+    print()
+    print(
+        "| command | scenario | d | counts | all certified | generates (per d) "
+        "| basis generates (per d) | slowest s | search share there | slowest wall s |"
+    )
+    print("|---|---|---|---|:---:|---|---|---:|---:|---:|")
+    for (command, target), items in summary.items():
+        slow = max(items, key=lambda t: t[2]["seconds"])
+        gens = [t[2].get("generation") or {} for t in items]
+        print(
+            f"| {command} | {target} | {items[0][0]}..{items[-1][0]} | "
+            f"{', '.join(str(t[1]) for t in items)} | {all(t[2]['certified'] for t in items)} | "
+            f"{', '.join(_answer(g, 'answer') for g in gens)} | "
+            f"{', '.join(_answer(g, 'basis_generates') for g in gens)} | "
+            f"{slow[2]['seconds']:.2f} | {slow[3]:.0%} | {max(t[2]['wall'] for t in items):.2f} |"
+        )
+
+
+def _answer(generation: dict, key: str) -> str:
+    """true, false or null from a generation record; '-' where the command gives none."""
+    if key not in generation:
+        return "-"
+    return {True: "true", False: "false", None: "null"}[generation[key]]
+
+
+def _seconds(generation: dict) -> str:
+    return f"{generation['seconds']:.2f}" if "seconds" in generation else "-"
 
 
 if __name__ == "__main__":
