@@ -55,7 +55,7 @@ import flint
 import numpy as np
 import sympy
 
-from .flintfield import flint_context, to_flint
+from .flintfield import FlintRational, flint_context, to_flint
 from .lower import Copy, prove_invariance
 from .model import OnePointModel, point_symbol
 from .rank import PRIME, CompiledRational, EvaluationError
@@ -234,21 +234,41 @@ def _copies_exprs(copies, candidates, coordinates) -> list[sympy.Expr]:
 # --------------------------------------------------------------------------- rational coordinates
 
 
-def _solve_point(eqs, unknowns) -> dict | None:
-    """The unique solution of ``eqs`` (polynomials = 0), when they are linear in ``unknowns``."""
+def _det(rows: list[list]):
+    """Determinant of a small square matrix of flint polynomials (Laplace expansion, n <= 3)."""
+    if len(rows) == 1:
+        return rows[0][0]
+    total = None
+    for j, entry in enumerate(rows[0]):
+        if entry.is_zero():
+            continue
+        minor = _det([r[:j] + r[j + 1 :] for r in rows[1:]])
+        term = entry * minor if j % 2 == 0 else -(entry * minor)
+        total = term if total is None else total + term
+    return rows[0][0] * 0 if total is None else total
+
+
+def _solve_point(eqs, unknowns: list[str]) -> dict | None:
+    """The unique solution of ``eqs`` (flint polynomials = 0), when linear in ``unknowns``.
+
+    Cramer's rule in python-flint's multivariate polynomials: ``{name: (num, den)}``.
+    """
     rows, rhs = [], []
+    names = list(eqs[0].context().names())
+    idx = [names.index(u) for u in unknowns]
+    at_zero = dict.fromkeys(unknowns, 0)
     for eq in eqs:
-        poly = sympy.Poly(eq, *unknowns)
-        if poly.total_degree() > 1:
+        if any(sum(m[i] for i in idx) > 1 for m in eq.monoms()):
             return None
-        rows.append([poly.coeff_monomial(u) for u in unknowns])
-        rhs.append(-poly.coeff_monomial(1))
-    matrix = sympy.Matrix(rows)
-    det = sympy.cancel(matrix.det())
-    if det == 0:
+        rows.append([eq.derivative(u) for u in unknowns])
+        rhs.append(-eq.subs(at_zero))
+    det = _det(rows)
+    if det.is_zero():
         return None
-    sol = matrix.adjugate() * sympy.Matrix(rhs) / det
-    return {u: sympy.cancel(v) for u, v in zip(unknowns, sol, strict=True)}
+    return {
+        u: (_det([r[:j] + [b] + r[j + 1 :] for r, b in zip(rows, rhs, strict=True)]), det)
+        for j, u in enumerate(unknowns)
+    }
 
 
 def _quadratic(eq, own) -> tuple | None:
@@ -288,6 +308,10 @@ def rational_coordinates(
     odd exponent involving a kept coordinate (:class:`Rewriting` ``quadratic``).
     """
     gens = [generator_symbol(k) for k in copies]
+    symbols = [point_symbol(c, i) for i in range(d) for c in coordinates] + gens
+    ctx = flint_context(symbols)
+    flint_gens = [to_flint(g, ctx, symbols) for g in gens]
+    solved_flint: dict = {}
     by_end: dict[int, list[int]] = {}
     for t, k in enumerate(copies):
         by_end.setdefault(max(k.points), []).append(t)
@@ -302,21 +326,26 @@ def rational_coordinates(
         if not ts:
             kept += own
             continue
-        eqs = [sympy.numer(sympy.together(exprs[t].xreplace(solved) - gens[t])) for t in ts]
+        eqs = [
+            (to_flint(exprs[t], ctx, symbols, values=dict(solved_flint)) - flint_gens[t]).num
+            for t in ts
+        ]
         for chosen in itertools.combinations(own, len(ts)):
-            sol = _solve_point(eqs, list(chosen))
+            sol = _solve_point(eqs, [c.name for c in chosen])
             if sol is not None:
                 break
         else:
             if not (allow_quadratic and quadratic is None and len(ts) == 1):
                 return None
-            quadratic = _quadratic(eqs[0], own)
+            eq = FlintRational(eqs[0], ctx.constant(1)).to_sympy(symbols)
+            quadratic = _quadratic(eq, own)
             if quadratic is None:
                 return None
             kept += [c for c in own if c != quadratic[0]]
             continue
         for c in chosen:
-            solved[c] = sympy.cancel(sol[c])
+            solved_flint[c] = FlintRational.make(*sol[c.name])
+            solved[c] = solved_flint[c].to_sympy(symbols)
         kept += [c for c in own if c not in chosen]
     values = dict(zip(gens, exprs, strict=True))
     for c, e in solved.items():

@@ -32,7 +32,7 @@ from .generation import Generation, _is_zero
 from .lower import prove_invariance
 from .model import OnePointModel, point_symbol
 from .scenario import Candidate, slot_symbol
-from .search import _measured_in_view
+from .search import measured_in_view
 
 __all__ = ["Membership", "express", "parse_catalog"]
 
@@ -178,7 +178,7 @@ def express(
     k = len(used)
     forms = []
     for v in range(len(model.scenario.views)):
-        form = _measured_in_view(model, k, v, catalog, max_degree, seed + 7 * v)
+        form = measured_in_view(model, k, v, catalog, max_degree, seed + 7 * v)
         if form is None:
             return Membership(
                 shown,

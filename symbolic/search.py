@@ -482,7 +482,9 @@ def _lift_classes(results: Sequence[_Classes], primes) -> list[list[list[Fractio
     return out
 
 
-def _measured_in_view(model, k, v, catalog, max_degree, seed, max_unknowns) -> sympy.Expr | None:
+def measured_in_view(
+    model, k, v, catalog, max_degree, seed, max_unknowns=DEFAULT_MAX_UNKNOWNS
+) -> sympy.Expr | None:
     """A measured form C/E of ``catalog`` in view ``v``: the null space of C(m) - g E(m)."""
     view = model.scenario.views[v]
     n_meas = len(view.measurements)
@@ -577,7 +579,7 @@ def _propose_uncached(
         for catalog, measured in _simplest(model, k, elements, mexps, msyms):
             forms = [measured]
             for v in range(1, len(views)):
-                form = _measured_in_view(model, k, v, catalog, max_degree, seed + v, max_unknowns)
+                form = measured_in_view(model, k, v, catalog, max_degree, seed + v, max_unknowns)
                 if form is None:
                     break
                 forms.append(form)
