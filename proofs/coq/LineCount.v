@@ -86,15 +86,22 @@ Qed.
     2: with the camera at the origin in both views, scale the result by
     [lam / kappa].  With [kappa = lam D / (z' - lam z + lam D)] this lands
     on [p'], and [kappa > 0] once [D] is large; one [D] serves all the [d]
-    points, so two equal-measurement steps connect the two catalogs. *)
+    points, so two equal-measurement steps connect the two catalogs.  The
+    steps are written for a second camera at any [a] ([kap], [mid]; here
+    [a = 0]), which [PixelCount] uses to keep every point in front. *)
 
 Definition lam (p p' : point) : R := rho p' / rho p.
 
-Definition kappa (D : R) (p p' : point) : R :=
-  lam p p' * D / (pz p' - lam p p' * pz p + lam p p' * D).
+(** Step 1 about the camera at [D1 k], step 2 about the camera at [a k]. *)
+Definition kap (a D1 : R) (p p' : point) : R :=
+  lam p p' * (D1 - a) / (pz p' - a - lam p p' * pz p + lam p p' * D1).
 
-Definition middle (D : R) (p p' : point) : point :=
-  (kappa D p p' * px p, kappa D p p' * py p, D + kappa D p p' * (pz p - D)).
+Definition mid (a D1 : R) (p p' : point) : point :=
+  (kap a D1 p p' * px p, kap a D1 p p' * py p, D1 + kap a D1 p p' * (pz p - D1)).
+
+Definition kappa (D : R) (p p' : point) : R := kap 0 D p p'.
+
+Definition middle (D : R) (p p' : point) : point := mid 0 D p p'.
 
 Lemma lam_pos (p p' : point) : off_line p -> off_line p' -> 0 < lam p p'.
 Proof.
@@ -173,52 +180,85 @@ Proof.
   - apply HD0. pose proof (Rmax_l D0 0). lra.
 Qed.
 
-Lemma kappa_pos (D : R) (p p' : point) :
-  0 < D -> off_line p -> off_line p' -> big_enough D p p' -> 0 < kappa D p p'.
+(** The condition on the two cameras for one pair: [kap > 0]. *)
+Definition good (a D1 : R) (p p' : point) : Prop :=
+  0 < (D1 - a) * (pz p' - a - lam p p' * pz p + lam p p' * D1).
+
+Lemma kap_pos (a D1 : R) (p p' : point) :
+  off_line p -> off_line p' -> good a D1 p p' -> 0 < kap a D1 p p'.
 Proof.
-  intros HD Hp Hp' Hb. pose proof (lam_pos p p' Hp Hp'). unfold kappa, big_enough in *.
-  apply Rdiv_lt_0_compat; [nra | exact Hb].
+  intros Hp Hp' Hg. pose proof (lam_pos p p' Hp Hp') as Hl. unfold kap, good in *.
+  set (N := pz p' - a - lam p p' * pz p + lam p p' * D1) in *.
+  assert (HN : N <> 0) by (intro E; rewrite E in Hg; lra).
+  replace (lam p p' * (D1 - a) / N) with (lam p p' * ((D1 - a) * N) / (N * N)) by (field; exact HN).
+  apply Rdiv_lt_0_compat; nra.
 Qed.
 
-Lemma middle_off_line (D : R) (p p' : point) :
-  0 < kappa D p p' -> off_line p -> off_line (middle D p p').
+Lemma mid_off_line (a D1 : R) (p p' : point) :
+  0 < kap a D1 p p' -> off_line p -> off_line (mid a D1 p p').
 Proof.
   intros Hk Hp. apply off_line_rho2. apply off_line_rho2 in Hp.
-  assert (Hrho : rho2 (middle D p p') = (kappa D p p' * kappa D p p') * rho2 p).
-  { unfold middle, rho2, px, py; simpl; ring. }
+  assert (Hrho : rho2 (mid a D1 p p') = (kap a D1 p p' * kap a D1 p p') * rho2 p).
+  { unfold mid, rho2, px, py; simpl; ring. }
   rewrite Hrho. apply Rmult_lt_0_compat; [apply Rmult_lt_0_compat |]; assumption.
 Qed.
 
-Lemma step_scale_at_D (D : R) (p p' : point) :
-  0 < kappa D p p' -> same_ray (meas D p) (meas D (middle D p p')).
+Lemma mid_step1 (a D1 : R) (p p' : point) :
+  0 < kap a D1 p p' -> same_ray (meas D1 p) (meas D1 (mid a D1 p p')).
 Proof.
-  intro Hk. exists (kappa D p p'). split; [exact Hk |].
-  unfold meas, middle, vscale, vsub, e_k, px, py, pz; simpl.
-  f_equal; [f_equal |]; ring.
+  intro Hk. exists (kap a D1 p p'). split; [exact Hk |].
+  unfold meas, mid, vscale, vsub, e_k, px, py, pz; simpl. f_equal; [f_equal |]; ring.
 Qed.
 
-Lemma step_scale_at_origin (D : R) (p p' : point) :
-  0 < D -> matched p p' -> big_enough D p p' ->
-  same_ray (meas 0 (middle D p p')) (meas 0 p').
+Lemma mid_step2 (a D1 : R) (p p' : point) :
+  matched p p' -> good a D1 p p' -> same_ray (meas a (mid a D1 p p')) (meas a p').
 Proof.
-  intros HD (Hp & Hp' & Hc) Hb.
+  intros (Hp & Hp' & Hc) Hg. pose proof (kap_pos a D1 p p' Hp Hp' Hg) as Hk.
   pose proof (lam_pos p p' Hp Hp') as Hl.
-  pose proof (kappa_pos D p p' HD Hp Hp' Hb) as Hk.
   destruct (clock_eq_xy p p' Hp Hp' Hc) as [Ex Ey].
-  exists (lam p p' / kappa D p p'). split; [apply Rdiv_lt_0_compat; assumption |].
-  assert (Hk' : kappa D p p' * (pz p' - lam p p' * pz p + lam p p' * D) = lam p p' * D).
-  { unfold kappa. unfold big_enough in Hb. field. lra. }
-  unfold meas, middle.
-  set (k := kappa D p p') in *. set (l := lam p p') in *. clearbody k l.
+  exists (lam p p' / kap a D1 p p'). split; [apply Rdiv_lt_0_compat; assumption |].
+  assert (Hk' : kap a D1 p p' * (pz p' - a - lam p p' * pz p + lam p p' * D1)
+                = lam p p' * (D1 - a)).
+  { unfold kap. unfold good in Hg.
+    assert (pz p' - a - lam p p' * pz p + lam p p' * D1 <> 0) by (intro E; rewrite E in Hg; lra).
+    field. assumption. }
+  unfold meas, mid.
+  set (k := kap a D1 p p') in *. set (l := lam p p') in *. clearbody k l.
   destruct p as [[x y] z], p' as [[x' y'] z'].
   unfold vscale, vsub, e_k, px, py, pz in *; simpl in *.
   apply point_eq; unfold px, py, pz; simpl.
   - rewrite Ex. field. lra.
   - rewrite Ey. field. lra.
   - apply Rmult_eq_reg_l with k; [| lra].
-    replace (k * (l / k * (D + k * (z - D) - 0 * 1))) with (l * (D + k * (z - D))) by (field; lra).
-    nra.
+    replace (k * (l / k * (D1 + k * (z - D1) - a * 1))) with (l * (D1 + k * (z - D1) - a))
+      by (field; lra).
+    lra.
 Qed.
+
+Lemma good_at_origin (D : R) (p p' : point) : 0 < D -> big_enough D p p' -> good 0 D p p'.
+Proof.
+  intros HD Hb. unfold good, big_enough in *.
+  replace (pz p' - 0 - lam p p' * pz p + lam p p' * D) with (pz p' - lam p p' * pz p + lam p p' * D)
+    by ring.
+  nra.
+Qed.
+
+Lemma kappa_pos (D : R) (p p' : point) :
+  0 < D -> off_line p -> off_line p' -> big_enough D p p' -> 0 < kappa D p p'.
+Proof. intros HD Hp Hp' Hb. apply kap_pos; [exact Hp | exact Hp' | apply good_at_origin; assumption]. Qed.
+
+Lemma middle_off_line (D : R) (p p' : point) :
+  0 < kappa D p p' -> off_line p -> off_line (middle D p p').
+Proof. apply mid_off_line. Qed.
+
+Lemma step_scale_at_D (D : R) (p p' : point) :
+  0 < kappa D p p' -> same_ray (meas D p) (meas D (middle D p p')).
+Proof. apply mid_step1. Qed.
+
+Lemma step_scale_at_origin (D : R) (p p' : point) :
+  0 < D -> matched p p' -> big_enough D p p' ->
+  same_ray (meas 0 (middle D p p')) (meas 0 p').
+Proof. intros HD Hm Hb. apply mid_step2; [exact Hm | apply good_at_origin; assumption]. Qed.
 
 (** The explicit two-step chain for every d. *)
 Theorem clocks_chain (P P' : catalog) :

@@ -139,60 +139,11 @@ Qed.
 
 (** ** The chain, with cameras where every point is in front
 
-    As [LineCount.clocks_chain], with the second camera at [a] (where both
-    catalogs are in front) and the first at [D1 = a + e D], on the side of
-    [a] away from which the depth grows ([e c <= 0]), so that every point
-    in front at [a] is in front at [D1]. *)
-
-Definition kap (a D1 : R) (p p' : point) : R :=
-  lam p p' * (D1 - a) / (pz p' - a - lam p p' * pz p + lam p p' * D1).
-
-Definition mid (a D1 : R) (p p' : point) : point :=
-  (kap a D1 p p' * px p, kap a D1 p p' * py p, D1 + kap a D1 p p' * (pz p - D1)).
-
-Definition good (a D1 : R) (p p' : point) : Prop :=
-  0 < (D1 - a) * (pz p' - a - lam p p' * pz p + lam p p' * D1).
-
-Lemma kap_pos (a D1 : R) (p p' : point) : matched p p' -> good a D1 p p' -> 0 < kap a D1 p p'.
-Proof.
-  intros (Hp & Hp' & _) Hg. pose proof (lam_pos p p' Hp Hp') as Hl. unfold kap, good in *.
-  set (N := pz p' - a - lam p p' * pz p + lam p p' * D1) in *.
-  assert (HN : N <> 0) by (intro E; rewrite E in Hg; lra).
-  replace (lam p p' * (D1 - a) / N) with (lam p p' * ((D1 - a) * N) / (N * N)) by (field; exact HN).
-  apply Rdiv_lt_0_compat; nra.
-Qed.
-
-Lemma mid_step1 (a D1 : R) (p p' : point) :
-  0 < kap a D1 p p' -> same_ray (meas D1 p) (meas D1 (mid a D1 p p')).
-Proof.
-  intro Hk. exists (kap a D1 p p'). split; [exact Hk |].
-  unfold meas, mid, vscale, vsub, e_k, px, py, pz; simpl. f_equal; [f_equal |]; ring.
-Qed.
-
-Lemma mid_step2 (a D1 : R) (p p' : point) :
-  matched p p' -> good a D1 p p' -> same_ray (meas a (mid a D1 p p')) (meas a p').
-Proof.
-  intros Hm Hg. pose proof (kap_pos a D1 p p' Hm Hg) as Hk.
-  destruct Hm as (Hp & Hp' & Hc). pose proof (lam_pos p p' Hp Hp') as Hl.
-  destruct (clock_eq_xy p p' Hp Hp' Hc) as [Ex Ey].
-  exists (lam p p' / kap a D1 p p'). split; [apply Rdiv_lt_0_compat; assumption |].
-  assert (Hk' : kap a D1 p p' * (pz p' - a - lam p p' * pz p + lam p p' * D1)
-                = lam p p' * (D1 - a)).
-  { unfold kap. unfold good in Hg.
-    assert (pz p' - a - lam p p' * pz p + lam p p' * D1 <> 0) by (intro E; rewrite E in Hg; lra).
-    field. assumption. }
-  unfold meas, mid.
-  set (k := kap a D1 p p') in *. set (l := lam p p') in *. clearbody k l.
-  destruct p as [[x y] z], p' as [[x' y'] z'].
-  unfold vscale, vsub, e_k, px, py, pz in *; simpl in *.
-  apply point_eq; unfold px, py, pz; simpl.
-  - rewrite Ex. field. lra.
-  - rewrite Ey. field. lra.
-  - apply Rmult_eq_reg_l with k; [| lra].
-    replace (k * (l / k * (D1 + k * (z - D1) - a * 1))) with (l * (D1 + k * (z - D1) - a))
-      by (field; lra).
-    lra.
-Qed.
+    As [LineCount.clocks_chain] ([LineCount.kap], [LineCount.mid]), with
+    the second camera at [a] (where both catalogs are in front) and the
+    first at [D1 = a + e D], on the side of [a] towards which the depth
+    grows ([e c <= 0]), so that every point in front at [a] is in front at
+    [D1]. *)
 
 Lemma good_eventually (a e : R) (p p' : point) :
   (e = 1 \/ e = -1) -> matched p p' -> exists D0, forall D, D0 < D -> good a (a + e * D) p p'.
@@ -235,15 +186,6 @@ Proof.
   destruct side_e_values as [_ Hs]. nra.
 Qed.
 
-Lemma mid_off_line (a D1 : R) (p p' : point) :
-  0 < kap a D1 p p' -> off_line p -> off_line (mid a D1 p p').
-Proof.
-  intros Hk Hp. apply off_line_rho2. apply off_line_rho2 in Hp.
-  assert (Hrho : rho2 (mid a D1 p p') = (kap a D1 p p' * kap a D1 p p') * rho2 p).
-  { unfold mid, rho2, px, py; simpl; ring. }
-  rewrite Hrho. apply Rmult_lt_0_compat; [apply Rmult_lt_0_compat |]; assumption.
-Qed.
-
 (** Two generic catalogs, both in front of the camera at [a], with the
     same clocking angles: two equal-pixel steps, cameras at [a + e D] and
     at [a]. *)
@@ -269,7 +211,7 @@ Proof.
     - exists nil. repeat split; constructor.
     - inversion HF as [| ? ? Hfp HF0]; inversion HF' as [| ? ? Hfp' HF0']; subst.
       destruct (IH ltac:(assumption) HF0 HF0') as (P1 & HG & G1 & G2).
-      pose proof (kap_pos a D1 p p' Hpp' ltac:(assumption)) as Hk.
+      pose proof (kap_pos a D1 p p' (proj1 Hpp') (proj1 (proj2 Hpp')) ltac:(assumption)) as Hk.
       assert (Hf1 : in_front D1 p) by (apply in_front_further; assumption).
       destruct (same_ray_pixel D1 D1 p (mid a D1 p p') Hf1 (mid_step1 a D1 p p' Hk)) as [Hm1 Ep1].
       pose proof (mid_step2 a D1 p p' Hpp' ltac:(assumption)) as S2.
