@@ -26,7 +26,13 @@ The calibration table runs the same random frames with ``max_false_match=1``
 within each bin, the fraction of wrong fixes should not exceed the mean
 probability reported for them.
 
-Run: ``python benchmarks/bench_false_match.py [--frames 10000] [--honest 10000] [--seed 0]``.
+Trap frames (issue 18, :func:`trap_frame`, :data:`TRAP_KINDS`): scenes that
+mislead, with 6 to 20 true detections; the target is at most 0.2% confident
+false fixes (located, more than 6 reported sigmas off).  The calibration
+also runs periodic-layout frames.
+
+Run: ``python benchmarks/bench_false_match.py [--frames 10000] [--honest 10000] [--traps 7000]
+[--seed 0]``.
 """
 
 import argparse
@@ -288,14 +294,18 @@ def _wrong(result, position: float) -> bool:
     return bool(abs(result.position - position) > OFF_SIGMAS * result.sigma)
 
 
-def random_frames(count: int, rng, max_false_match: float):
+EVERY_FIX = {"max_false_match": 1.0, "min_likelihood_ratio": 1.0}
+"""The calibration's thresholds: every fix that fits its noise is claimed, ambiguous or not."""
+
+
+def random_frames(count: int, rng, thresholds: dict):
     """``(false-match probability, wrong)`` of each located frame, and the frame count."""
     fixes = []
     errors = 0
     for _ in range(count):
         bearings, points, position, kwargs, _ = random_frame(rng)
         try:
-            r = identify_and_locate(bearings, points, max_false_match=max_false_match, **kwargs)
+            r = identify_and_locate(bearings, points, **thresholds, **kwargs)
         except ViewinvError:
             errors += 1
             continue
@@ -306,7 +316,7 @@ def random_frames(count: int, rng, max_false_match: float):
 
 def false_fix_table(count: int, seed: int) -> None:
     t0 = time.perf_counter()
-    fixes, errors = random_frames(count, np.random.default_rng(seed), DEFAULT_MAX_FALSE_MATCH)
+    fixes, errors = random_frames(count, np.random.default_rng(seed), {})
     wrong = int(fixes[:, 1].sum())
     print(
         f"\nRandom frames: {count:,} ({time.perf_counter() - t0:.0f} s), "
@@ -324,12 +334,36 @@ def false_fix_table(count: int, seed: int) -> None:
     )
 
 
+def periodic_frames(count: int, rng, thresholds: dict):
+    """``(false-match probability, wrong)`` of each located periodic trap frame."""
+    fixes = []
+    for k in range(count):
+        kind = TRAP_KINDS[2 + k % 2]  # periodic, with or without its end in view
+        bearings, points, position, kwargs = trap_frame(kind, rng)
+        r = identify_and_locate(bearings, points, **thresholds, **kwargs)
+        if r.located:
+            fixes.append((r.false_match_probability, _wrong(r, position)))
+    return np.array(fixes, dtype=float).reshape(-1, 2)
+
+
 def calibration_table(count: int, seed: int) -> None:
-    fixes, _ = random_frames(count, np.random.default_rng(seed), 1.0)
+    fixes, _ = random_frames(count, np.random.default_rng(seed), EVERY_FIX)
     print(
-        f"\nCalibration: the same {count:,} frames with max_false_match = 1 (every fix claimed), "
+        f"\nCalibration: the same {count:,} frames with max_false_match = 1 and "
+        "min_likelihood_ratio = 1 (every fix that passes its goodness of fit claimed), "
         "fixes sorted by their false-match probability.\n"
     )
+    _calibration_rows(fixes)
+    periodic = max(1, count // 5)
+    fixes = periodic_frames(periodic, np.random.default_rng(seed + 2), EVERY_FIX)
+    print(
+        f"\nCalibration on {periodic:,} periodic-layout frames (the trap frames' rows of equally "
+        "spaced points, half with the end in view), the same thresholds.\n"
+    )
+    _calibration_rows(fixes)
+
+
+def _calibration_rows(fixes) -> None:
     print("| P_false | fixes | off by > 6 sigma | measured rate | mean P_false |")
     print("|:---|---:|---:|---:|---:|")
     edges = [0.0, 1e-9, 1e-6, 1e-3, 1e-2, 0.1, 0.5, 1.0 + 1e-12]
@@ -382,6 +416,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--frames", type=int, default=10000, help="random frames")
     parser.add_argument("--honest", type=int, default=10000, help="honest frames with k >= 6")
+    parser.add_argument("--traps", type=int, default=7000, help="trap frames, all kinds")
     parser.add_argument("--seed", type=int, default=0)
     args = parser.parse_args()
     print("False fixes and honest success under the false-match probability.\n")
@@ -390,6 +425,7 @@ def main() -> None:
     false_fix_table(args.frames, args.seed)
     calibration_table(args.frames, args.seed)
     honest_table(args.honest, args.seed + 1)
+    trap_table(args.traps, args.seed + 5)
 
 
 if __name__ == "__main__":

@@ -102,7 +102,6 @@ from .verdict import (
     DEFAULT_FIT_SIGNIFICANCE,
     DEFAULT_MIN_LIKELIHOOD_RATIO,
     FitTest,
-    alias_probability,
     fit_test,
     hypothesis_log_likelihood,
 )
@@ -169,6 +168,12 @@ trap leaves behind.
 
 FEW_MATCH_SIGNIFICANCE = 0.05
 """Significance of the goodness-of-fit test for a fix from at most :data:`FEW_MATCHES` matches."""
+
+MAX_ALTERNATIVES = 8
+"""Most alternatives step 7 looks for (the teeth of a periodic layout's comb)."""
+
+ALTERNATIVE_SEARCH_RATIO = 1e6
+"""Step 7 stops looking for more alternatives once one is this many times less likely than the fix."""
 
 NEAR_MISS_SIGNIFICANCE = 0.01
 """Significance of the goodness-of-fit test of a fix that other detections nearly agree with.
@@ -635,15 +640,15 @@ def identify_and_locate(
         return refused(_misfit(fit, match_obs.size, near), hypotheses=(best,))
     if few and near:
         return refused(_few_with_near_misses(match_obs.size, near), hypotheses=(best,))
-    alternative = _alternative(ell, sig, catalog, obs, rows, s, s_sigma, estimate, n_sigma, prior)
-    hypotheses = (best,) if alternative is None else (best, alternative)
+    alternatives = _alternatives(ell, sig, catalog, obs, rows, s, s_sigma, best, n_sigma, prior)
+    hypotheses = (best, *alternatives[:1])
     ratio = _likelihood_ratio(hypotheses)
     chance = _false_match_probability(
         ell, sig, catalog, windows, match_obs, match_rows, ambiguous, estimate, n_sigma, prior
     )
     if match_obs.size == 1:  # every other candidate pair is a single-match fix just as good
         chance = max(chance, 1.0 - 1.0 / obs.size)
-    alias = alias_probability(ratio)
+    alias = _alias_probability(best, alternatives)
     chance = chance + alias - chance * alias  # either, written so that tiny ones keep their digits
     refused = functools.partial(refused, chance=chance, hypotheses=hypotheses, ratio=ratio)
     if not ratio >= min_likelihood_ratio:
@@ -797,16 +802,55 @@ def _hypothesis(ell, sig, catalog: Catalog, obs, rows, estimate, match_obs, matc
     )
 
 
-def _alternative(ell, sig, catalog: Catalog, obs, rows, s, s_sigma, estimate, n_sigma, prior):
-    r"""Step 7: the best consistent set among the pairs that disagree with the fix, or None.
+def _alternatives(ell, sig, catalog: Catalog, obs, rows, s, s_sigma, best, n_sigma, prior):
+    """Step 7: the alternatives to the fix ``best``, strongest first (at most :data:`MAX_ALTERNATIVES`).
+
+    Each is the best consistent set among the pairs that disagree with the
+    fix and with every alternative found before it (:func:`_alternative`);
+    the search goes on while the last one found is within
+    :data:`ALTERNATIVE_SEARCH_RATIO` of the fix (a comb of equally good
+    positions, which one alternative would undercount).
+    """
+    found = []
+    for _ in range(MAX_ALTERNATIVES):
+        other = _alternative(
+            ell, sig, catalog, obs, rows, s, s_sigma, (best, *found), n_sigma, prior
+        )
+        if other is None:
+            break
+        found.append(other)
+        if best.log_likelihood - other.log_likelihood > math.log(ALTERNATIVE_SEARCH_RATIO):
+            break
+    return sorted(found, key=lambda h: -h.log_likelihood)
+
+
+def _alias_probability(best, alternatives) -> float:
+    r"""Probability that one of the alternatives is the truth, with equal prior odds.
+
+    :math:`\sum_a L_a / (L_{fix} + \sum_a L_a)`; with one alternative
+    :func:`~viewinv.numeric.verdict.alias_probability` of the ratio.
+    """
+    if not alternatives:
+        return 0.0
+    with np.errstate(over="ignore"):
+        others = sum(
+            math.exp(min(700.0, a.log_likelihood - best.log_likelihood)) for a in alternatives
+        )
+    return others / (1.0 + others)
+
+
+def _alternative(ell, sig, catalog: Catalog, obs, rows, s, s_sigma, taken, n_sigma, prior):
+    r"""The best consistent set among the pairs that disagree with every hypothesis ``taken``.
 
     The candidate pairs whose single-point position is outside the gate of
-    the fix, :math:`|s_{ij} - \hat s| > n_\sigma \sqrt{\sigma_{s,ij}^2 +
+    each hypothesis, :math:`|s_{ij} - \hat s| > n_\sigma \sqrt{\sigma_{s,ij}^2 +
     \sigma_{\hat s}^2}`, go through steps 3-5 again (a single observation
-    may make one); the fix they settle on, if it is itself outside the fix's
-    gate, is the best alternative.
+    may make one); the fix they settle on, if it is itself outside their
+    gates, is an alternative; None if there is none.
     """
-    far = np.abs(s - estimate.position) > n_sigma * np.hypot(s_sigma, estimate.sigma)
+    far = np.ones(obs.size, dtype=bool)
+    for h in taken:
+        far &= np.abs(s - h.position) > n_sigma * np.hypot(s_sigma, h.sigma)
     a_obs, a_rows, a_s, a_sigma = obs[far], rows[far], s[far], s_sigma[far]
     chosen = _consensus(a_obs, a_s, a_sigma, n_sigma)
     if not chosen.size:
@@ -817,8 +861,9 @@ def _alternative(ell, sig, catalog: Catalog, obs, rows, s, s_sigma, estimate, n_
     if isinstance(settled, str):
         return None
     other, match_obs, match_rows, _ = settled
-    if abs(other.position - estimate.position) <= n_sigma * math.hypot(other.sigma, estimate.sigma):
-        return None  # the same position: no alternative to the fix's claim
+    for h in taken:
+        if abs(other.position - h.position) <= n_sigma * math.hypot(other.sigma, h.sigma):
+            return None  # the same position: no alternative to its claim
     return _hypothesis(ell, sig, catalog, obs, rows, other, match_obs, match_rows, prior)
 
 
