@@ -116,21 +116,25 @@ plt.show()
 # %% [markdown]
 # The hypotheses pile up in a comb with one tooth per light spacing, all
 # about as tall: moving the aircraft by one spacing maps every light onto
-# its neighbour along exactly the same bearing. Identification has to pick
-# one tooth, and nothing in the data says which.
+# its neighbour along exactly the same bearing. Identification would have to
+# pick one tooth, and nothing in the data says which: it used to pick one, a
+# confident, self-consistent and wrong fix. Now it looks for the best
+# *alternative* set of matches as well, and claims a fix only when it is
+# far more likely than that alternative.
 
 # %%
 res_only = identify_and_locate(only.bearings, only_cat, sigma=only.sigma)
+teeth = [(h.position - only.position) / SPACING for h in res_only.hypotheses]
 print(
-    f"lights only: estimate {res_only.position:.2f} m, truth {only.position:.2f} m, "
-    f"error {res_only.position - only.position:+.2f} m "
-    f"= {(res_only.position - only.position) / SPACING:+.2f} spacings, "
-    f"claimed sigma {res_only.sigma:.3f} m"
+    f"lights only: {res_only.verdict}; the fix and its best alternative are "
+    f"{teeth[0]:+.2f} and {teeth[1]:+.2f} spacings from the truth, "
+    f"likelihood ratio {res_only.likelihood_ratio:.3g}"
 )
 
 # %% [markdown]
-# A confident, self-consistent and wrong fix. Now the same frame with the
-# eight beacons, each on its own plane:
+# Two teeth of the comb, each as good as the other (and as the true one):
+# the frame is *ambiguous*, not located. Now the same frame with the eight
+# beacons, each on its own plane:
 
 # %%
 cat = prepare_catalog(scene.catalog, scene.line, ids=list(scene.labels))
@@ -181,7 +185,7 @@ plt.show()
 # Frames at random points of the first 2000 m, with and without beacons:
 
 # %%
-err_beacons, z_beacons, err_lights = [], [], []
+err_beacons, z_beacons, err_lights, verdicts, alternatives = [], [], [], [], []
 for k in range(N_FRAMES):
     sc = runway_scene(seed=100 + k)
     r = identify_and_locate(sc.bearings, cat, sigma=sc.sigma)
@@ -189,31 +193,37 @@ for k in range(N_FRAMES):
     z_beacons.append((r.position - sc.position) / r.sigma)
     lo = runway_scene(seed=100 + k, n_beacons=0)
     r = identify_and_locate(lo.bearings, only_cat, sigma=lo.sigma)
-    err_lights.append(r.position - lo.position)
+    err_lights.append(r.position - lo.position)  # NaN when not located
+    verdicts.append(r.verdict)
+    alternatives += [h.position - lo.position for h in r.hypotheses]
 err_lights = np.array(err_lights)
+alias = np.array(alternatives) / SPACING
 
 fig, ax = plt.subplots(figsize=(6, 3.4))
-ax.plot(np.arange(N_FRAMES), err_lights, "C3o", ms=5, label="edge lights only")
-ax.plot(np.arange(N_FRAMES), err_beacons, "C2s", ms=5, label="with beacons")
+ax.plot(np.arange(N_FRAMES), err_beacons, "C2s", ms=5, label="with beacons: the fix")
+ax.plot(np.arange(N_FRAMES), err_lights, "C3o", ms=5, label="lights only: a fix claimed")
 ax.set_xlabel("frame")
 ax.set_ylabel("position error [m]")
-ax.set_title("Lights alone are off by whole light spacings")
+ax.set_title("Lights alone: ambiguous, never a wrong tooth")
 ax.legend()
 fig.tight_layout()
 plt.show()
 
 # %%
-alias = err_lights / SPACING
 print(
     f"with beacons: max |error| {np.max(np.abs(err_beacons)):.3f} m, "
     f"max |error|/sigma {np.max(np.abs(z_beacons)):.2f}"
 )
 print(
-    f"lights only: {np.mean(np.abs(alias) > 0.5):.0%} of fixes on a wrong tooth; "
-    f"errors in spacings (first 12 frames) {np.round(alias[:12]).astype(int).tolist()}"
+    f"lights only: {verdicts.count('ambiguous')} of {N_FRAMES} frames ambiguous, "
+    f"{verdicts.count('located')} located; the competing hypotheses in spacings from the "
+    f"truth (first 12) {np.round(alias[:12]).astype(int).tolist()}"
 )
 assert len(distinct_lights) == 2
 assert score.wrong == 0 and abs(res.position - scene.position) < 5 * res.sigma
 assert np.max(np.abs(z_beacons)) < 5
-assert np.all(np.abs(alias - np.round(alias)) * SPACING < 1.0)  # lights only: on a tooth
-assert np.any(np.abs(alias) > 0.5)  # and not always the right one
+assert np.all(np.abs(alias - np.round(alias)) * SPACING < 1.0)  # lights only: teeth of the comb
+assert np.any(np.abs(alias) > 0.5)  # and not always the right one ...
+claimed = np.isfinite(err_lights)
+assert np.all(np.abs(err_lights[claimed]) < 1.0)  # ... but a fix claimed is never a wrong tooth
+assert verdicts.count("ambiguous") >= N_FRAMES // 2
