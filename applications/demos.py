@@ -489,7 +489,7 @@ def _verdict_lines(fix: Fix, unit: str, scale: float) -> list[str]:
     """The identification's own verdict on a fix: claimed or not, and why, with its statistics."""
     r = fix.result
     head = f"{fix.label:<24}{r.verdict}"
-    if r.located:
+    if np.isfinite(r.false_match_probability):
         head += f", false-match probability {r.false_match_probability:.2g}"
     lines = [head]
     if r.fit is not None:

@@ -265,9 +265,20 @@ def draw_runway(run: DemoRun, fig, axes) -> None:
                 ms=9,
                 label=f"{fix.label}: {fix.result.position:.1f} m",
             )
+        elif fix.result.verdict == "ambiguous":
+            positions = [h.position for h in fix.result.hypotheses]
+            ax.plot(
+                positions,
+                np.zeros(len(positions)),
+                "v",
+                mfc="none",
+                color=colour,
+                ms=9,
+                label=f"{fix.label}: ambiguous, e.g. {positions[0]:.0f} or {positions[1]:.0f} m",
+            )
     ax.set_xlabel("along the runway [m]")
     ax.set_ylabel("across the runway [m]: > 0 left")
-    ax.set_title("Runway: edge lights alone give an aliased fix", fontsize=10)
+    ax.set_title("Runway: edge lights alone are ambiguous (aliased)", fontsize=10)
     ax.legend(fontsize=7, loc="upper right")
     ax.set_ylim(-200, 300)
     _plot_section(axes[1], good, "Seen along the runway: one plane per row of lights", aspect=None)
