@@ -257,6 +257,21 @@ def trap_frame(kind: str, rng):
     return b[rng.permutation(len(b))], catalog, float(truth), {"line": given, "sigma": sigma}
 
 
+def _outcomes(count: int, make) -> tuple[int, int, int]:
+    """Frames located within 6 sigma, not located and located wrongly, of ``count`` from ``make()``."""
+    ok = missed = wrong = 0
+    for _ in range(count):
+        bearings, points, position, kwargs = make()
+        r = identify_and_locate(bearings, points, **kwargs)
+        if not r.located:
+            missed += 1
+        elif _wrong(r, position):
+            wrong += 1
+        else:
+            ok += 1
+    return ok, missed, wrong
+
+
 def trap_table(count: int, seed: int) -> None:
     rng = np.random.default_rng(seed)
     per = max(1, count // len(TRAP_KINDS))
@@ -269,16 +284,7 @@ def trap_table(count: int, seed: int) -> None:
     print("|:---|---:|---:|---:|---:|")
     total = false = 0
     for kind in TRAP_KINDS:
-        ok = missed = wrong = 0
-        for _ in range(per):
-            bearings, points, position, kwargs = trap_frame(kind, rng)
-            r = identify_and_locate(bearings, points, **kwargs)
-            if not r.located:
-                missed += 1
-            elif _wrong(r, position):
-                wrong += 1
-            else:
-                ok += 1
+        ok, missed, wrong = _outcomes(per, lambda kind=kind: trap_frame(kind, rng))
         total, false = total + per, false + wrong
         print(
             f"| {kind} | {per:,} | {ok / per:.2%} | {missed / per:.2%} | {wrong} ({wrong / per:.2%}) |"
@@ -391,16 +397,7 @@ def honest_table(count: int, seed: int) -> None:
     honest_ok = honest_n = 0
     for k in TRUE_COUNTS:
         frames = per if k >= 6 else per // 4
-        ok = missed = wrong = 0
-        for _ in range(frames):
-            bearings, points, position, kwargs = honest_frame(k, rng)
-            r = identify_and_locate(bearings, points, **kwargs)
-            if not r.located:
-                missed += 1
-            elif _wrong(r, position):
-                wrong += 1
-            else:
-                ok += 1
+        ok, missed, wrong = _outcomes(frames, lambda k=k: honest_frame(k, rng))
         if k >= 6:
             honest_ok, honest_n = honest_ok + ok, honest_n + frames
         print(
