@@ -29,7 +29,24 @@ The pipeline, for one frame of bearings:
    residual beyond :math:`n_\sigma`: a lookalike close to the observer that
    pulled the fix towards itself) is dropped.  Steps 4-5 repeat until the
    matches stop changing.
-6. **False-match probability** of the fix, the probability that a
+6. **Goodness of fit** at the fix (:func:`~viewinv.numeric.verdict.fit_test`):
+   the chi-square of the matches' normalised residuals on :math:`2K - 1`
+   degrees of freedom; a fix whose p-value is below ``fit_significance``
+   is not claimed (a wrong line, a sigma too small, an attitude bias, moved
+   catalog points).  A fix from at most :data:`FEW_MATCHES` matches is held
+   to :data:`FEW_MATCH_SIGNIFICANCE` and refused when another detection
+   nearly agrees with it (:data:`NEAR_MISS_GATES`); near misses raise the
+   level of any fix to :data:`NEAR_MISS_SIGNIFICANCE`.
+7. **Alternatives**: the candidate pairs that disagree with the fix go
+   through steps 3-5 again, which gives the best *alternative* consistent
+   set (other catalog ids: a periodic layout's next tooth), and so on, up
+   to :data:`MAX_ALTERNATIVES` while they stay within
+   :data:`ALTERNATIVE_SEARCH_RATIO` of the fix.  Each hypothesis has the
+   likelihood of all the frame's bearings
+   (:func:`~viewinv.numeric.verdict.hypothesis_log_likelihood`); the fix is
+   claimed only when its likelihood is at least ``min_likelihood_ratio``
+   times the strongest alternative's, else the verdict is ``"ambiguous"``.
+8. **False-match probability** of the fix, the probability that a
    consistent set of its size arises by chance in this catalog at these
    gates; the fix is claimed only when it is at most ``max_false_match``
    (default :data:`DEFAULT_MAX_FALSE_MATCH`), as star trackers accept a
@@ -62,7 +79,9 @@ The pipeline, for one frame of bearings:
    is judged too kindly; and the model is of a whole set arising by chance,
    not of one lookalike admitted into a true set, which only the deleted
    residual of step 5 guards against (``benchmarks/bench_false_match.py``
-   measures both).
+   measures both).  The alternatives of step 7 add the probability that
+   one of them is the truth, :math:`\sum_a L_a / (L + \sum_a L_a)` with
+   equal prior odds: :math:`P_{false} = P_c + P_a - P_c P_a`.
 
 A prior position (tracking mode) drops the candidate pairs whose
 single-point position disagrees with it before step 3.
@@ -142,14 +161,14 @@ DEFAULT_MAX_FALSE_MATCH = 1e-3
 """Default largest false-match probability of a claimed fix (tetra3's ``match_threshold`` default)."""
 
 BACKGROUND_CANDIDATES = 256
-"""Catalog entries step 6 samples around each observed invariant to measure the lookalike density.
+"""Catalog entries step 8 samples around each observed invariant to measure the lookalike density.
 
 The window is widened from :math:`h_i` until it holds this many entries on
 average (or the whole circle), so that the density of single-point
 positions along the line is measured on enough entries."""
 
 BACKGROUND_SMOOTHING = 16.0
-"""Step 6 also counts entries within this many times the position gate and divides by it.
+"""Step 8 also counts entries within this many times the position gate and divides by it.
 
 A locally uniform density of lookalike positions is measured on sixteen
 times as many entries; the larger of the two estimates is used."""
@@ -533,7 +552,7 @@ def identify_and_locate(
 ) -> Identification:
     """Match bearings to catalog points by their invariants and locate the observer.
 
-    See the module docstring for the five steps.
+    See the module docstring for the eight steps.
 
     Parameters
     ----------
@@ -563,7 +582,7 @@ def identify_and_locate(
     signed : bool
         For raw catalog points: bearings of known sign (default) or unsigned.
     max_false_match : float
-        Largest false-match probability (step 6) of a fix that is claimed,
+        Largest false-match probability (step 8) of a fix that is claimed,
         in (0, 1]; default :data:`DEFAULT_MAX_FALSE_MATCH`.  A fix above it is
         reported not located, with its probability and the reason.
     fit_significance : float
@@ -1141,7 +1160,7 @@ def _false_match_probability(
     n_sigma,
     prior,
 ) -> float:
-    r"""Step 6: probability that a consistent set of this fix's size arises by chance.
+    r"""Step 8: probability that a consistent set of this fix's size arises by chance.
 
     With :math:`K` observations agreeing at :math:`\hat s \pm \sigma_{\hat s}`
     (``estimate``; the matches and the ambiguous observations), each queried observation agrees with a position by chance with
