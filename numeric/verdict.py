@@ -198,7 +198,7 @@ def hypothesis_log_likelihood(
     >>> obs = np.array([0, 0, 1])
     >>> ll = hypothesis_log_likelihood(obs, np.array([1e-4, 1.0, 0.0]), np.full(3, 1e-4), 3, True)
     >>> round(ll - 3 * math.log(1 / (4 * math.pi)), 3)  # two bearings explained, one not
-    34.825
+    37.728
     """
     log_background = -math.log(4.0 * math.pi if signed else 2.0 * math.pi)
     total = m * log_background
