@@ -95,6 +95,14 @@ def test_identify_and_locate_recovers_simulated_truth(
         seed, n_catalog=n_catalog, n_seen=n_seen, n_spurious=n_spurious, sigma=sigma, line=line
     )
     result = identify_and_locate(scene.bearings, scene.catalog, line, sigma=sigma)
+    few = identify_module.FEW_MATCHES
+    if not result.located and result.hypotheses[0].observations.size <= few:
+        # a fix from at most FEW_MATCHES matches is held to FEW_MATCH_SIGNIFICANCE (issue 18):
+        # an honest one is refused that often, and the refused fix is the truth
+        assert result.fit.p_value < identify_module.FEW_MATCH_SIGNIFICANCE
+        fix = result.hypotheses[0]
+        assert np.array_equal(scene.truth[fix.observations], fix.catalog_index)
+        return
     assert_recovers_truth(result, scene)
     real = scene.truth >= 0
     # at this density a spurious bearing meets a catalog direction with odds ~1e-4
