@@ -58,6 +58,8 @@ def simulate(seed, *, n_catalog=500, n_seen=8, n_spurious=2, sigma=1e-4, line=Z_
 
 
 def assert_recovers_truth(result: Identification, scene, *, allow_spurious_matches=True):
+    if _refused_as_few(result, scene):
+        return
     assert result.located
     assert abs(result.position - scene.position) <= POSITION_SIGMAS * result.sigma + 1e-9
     truth = np.asarray(scene.truth)
@@ -68,6 +70,20 @@ def assert_recovers_truth(result: Identification, scene, *, allow_spurious_match
     if not allow_spurious_matches:
         assert real.all()
     assert np.allclose(result.point, scene.line.point_at(result.position))
+
+
+def _refused_as_few(result: Identification, scene) -> bool:
+    """A right fix from at most FEW_MATCHES matches refused by the fit test at its level (issue 18).
+
+    Such a fix is held to FEW_MATCH_SIGNIFICANCE, so an honest one is refused that often.
+    """
+    if result.located or result.fit is None or result.fit.passed:
+        return False
+    fix = result.hypotheses[0]
+    assert fix.observations.size <= identify_module.FEW_MATCHES
+    assert result.fit.p_value < identify_module.FEW_MATCH_SIGNIFICANCE
+    assert np.array_equal(np.asarray(scene.truth)[fix.observations], fix.catalog_index)
+    return True
 
 
 # --- property tests --------------------------------------------------------------
@@ -95,14 +111,6 @@ def test_identify_and_locate_recovers_simulated_truth(
         seed, n_catalog=n_catalog, n_seen=n_seen, n_spurious=n_spurious, sigma=sigma, line=line
     )
     result = identify_and_locate(scene.bearings, scene.catalog, line, sigma=sigma)
-    few = identify_module.FEW_MATCHES
-    if not result.located and result.hypotheses[0].observations.size <= few:
-        # a fix from at most FEW_MATCHES matches is held to FEW_MATCH_SIGNIFICANCE (issue 18):
-        # an honest one is refused that often, and the refused fix is the truth
-        assert result.fit.p_value < identify_module.FEW_MATCH_SIGNIFICANCE
-        fix = result.hypotheses[0]
-        assert np.array_equal(scene.truth[fix.observations], fix.catalog_index)
-        return
     assert_recovers_truth(result, scene)
     real = scene.truth >= 0
     # at this density a spurious bearing meets a catalog direction with odds ~1e-4
