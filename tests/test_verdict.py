@@ -1,5 +1,6 @@
 """Issue 18: a fix is claimed only when the data fit it and nothing else fits nearly as well."""
 
+import json
 import math
 from pathlib import Path
 
@@ -107,8 +108,6 @@ def test_runway_edge_lights_alone_never_land_on_a_wrong_tooth_whatever_the_round
     args = ["--catalog", cat, "--observations", obs, "--sigma", repr(scene.sigma), "--json"]
     args += ["--line-origin", "0,0,4", "--line-direction", "1,0,0", "--unit", "m"]
     code, out, err = run_cli(capsys, *args)
-    import json
-
     document = json.loads(out)
     assert code == 1 and document["verdict"] == "ambiguous" and document["position"] is None
     positions = [h["position"] for h in document["hypotheses"]]
