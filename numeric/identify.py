@@ -29,7 +29,24 @@ The pipeline, for one frame of bearings:
    residual beyond :math:`n_\sigma`: a lookalike close to the observer that
    pulled the fix towards itself) is dropped.  Steps 4-5 repeat until the
    matches stop changing.
-6. **False-match probability** of the fix, the probability that a
+6. **Goodness of fit** at the fix (:func:`~viewinv.numeric.verdict.fit_test`):
+   the chi-square of the matches' normalised residuals on :math:`2K - 1`
+   degrees of freedom; a fix whose p-value is below ``fit_significance``
+   is not claimed (a wrong line, a sigma too small, an attitude bias, moved
+   catalog points).  A fix from at most :data:`FEW_MATCHES` matches is held
+   to :data:`FEW_MATCH_SIGNIFICANCE` and refused when another detection
+   nearly agrees with it (:data:`NEAR_MISS_GATES`); near misses raise the
+   level of any fix to :data:`NEAR_MISS_SIGNIFICANCE`.
+7. **Alternatives**: the candidate pairs that disagree with the fix go
+   through steps 3-5 again, which gives the best *alternative* consistent
+   set (other catalog ids: a periodic layout's next tooth), and so on, up
+   to :data:`MAX_ALTERNATIVES` while they stay within
+   :data:`ALTERNATIVE_SEARCH_RATIO` of the fix.  Each hypothesis has the
+   likelihood of all the frame's bearings
+   (:func:`~viewinv.numeric.verdict.hypothesis_log_likelihood`); the fix is
+   claimed only when its likelihood is at least ``min_likelihood_ratio``
+   times the strongest alternative's, else the verdict is ``"ambiguous"``.
+8. **False-match probability** of the fix, the probability that a
    consistent set of its size arises by chance in this catalog at these
    gates; the fix is claimed only when it is at most ``max_false_match``
    (default :data:`DEFAULT_MAX_FALSE_MATCH`), as star trackers accept a
@@ -62,7 +79,9 @@ The pipeline, for one frame of bearings:
    is judged too kindly; and the model is of a whole set arising by chance,
    not of one lookalike admitted into a true set, which only the deleted
    residual of step 5 guards against (``benchmarks/bench_false_match.py``
-   measures both).
+   measures both).  The alternatives of step 7 add the probability that
+   one of them is the truth, :math:`\sum_a L_a / (L + \sum_a L_a)` with
+   equal prior odds: :math:`P_{false} = P_c + P_a - P_c P_a`.
 
 A prior position (tracking mode) drops the candidate pairs whose
 single-point position disagrees with it before step 3.
@@ -102,7 +121,6 @@ from .verdict import (
     DEFAULT_FIT_SIGNIFICANCE,
     DEFAULT_MIN_LIKELIHOOD_RATIO,
     FitTest,
-    alias_probability,
     fit_test,
     hypothesis_log_likelihood,
 )
@@ -143,14 +161,14 @@ DEFAULT_MAX_FALSE_MATCH = 1e-3
 """Default largest false-match probability of a claimed fix (tetra3's ``match_threshold`` default)."""
 
 BACKGROUND_CANDIDATES = 256
-"""Catalog entries step 6 samples around each observed invariant to measure the lookalike density.
+"""Catalog entries step 8 samples around each observed invariant to measure the lookalike density.
 
 The window is widened from :math:`h_i` until it holds this many entries on
 average (or the whole circle), so that the density of single-point
 positions along the line is measured on enough entries."""
 
 BACKGROUND_SMOOTHING = 16.0
-"""Step 6 also counts entries within this many times the position gate and divides by it.
+"""Step 8 also counts entries within this many times the position gate and divides by it.
 
 A locally uniform density of lookalike positions is measured on sixteen
 times as many entries; the larger of the two estimates is used."""
@@ -169,6 +187,12 @@ trap leaves behind.
 
 FEW_MATCH_SIGNIFICANCE = 0.05
 """Significance of the goodness-of-fit test for a fix from at most :data:`FEW_MATCHES` matches."""
+
+MAX_ALTERNATIVES = 8
+"""Most alternatives step 7 looks for (the teeth of a periodic layout's comb)."""
+
+ALTERNATIVE_SEARCH_RATIO = 1e6
+"""Step 7 stops looking for more alternatives once one is this many times less likely than the fix."""
 
 NEAR_MISS_SIGNIFICANCE = 0.01
 """Significance of the goodness-of-fit test of a fix that other detections nearly agree with.
@@ -528,7 +552,7 @@ def identify_and_locate(
 ) -> Identification:
     """Match bearings to catalog points by their invariants and locate the observer.
 
-    See the module docstring for the five steps.
+    See the module docstring for the eight steps.
 
     Parameters
     ----------
@@ -558,7 +582,7 @@ def identify_and_locate(
     signed : bool
         For raw catalog points: bearings of known sign (default) or unsigned.
     max_false_match : float
-        Largest false-match probability (step 6) of a fix that is claimed,
+        Largest false-match probability (step 8) of a fix that is claimed,
         in (0, 1]; default :data:`DEFAULT_MAX_FALSE_MATCH`.  A fix above it is
         reported not located, with its probability and the reason.
     fit_significance : float
@@ -635,15 +659,15 @@ def identify_and_locate(
         return refused(_misfit(fit, match_obs.size, near), hypotheses=(best,))
     if few and near:
         return refused(_few_with_near_misses(match_obs.size, near), hypotheses=(best,))
-    alternative = _alternative(ell, sig, catalog, obs, rows, s, s_sigma, estimate, n_sigma, prior)
-    hypotheses = (best,) if alternative is None else (best, alternative)
+    alternatives = _alternatives(ell, sig, catalog, obs, rows, s, s_sigma, best, n_sigma, prior)
+    hypotheses = (best, *alternatives[:1])
     ratio = _likelihood_ratio(hypotheses)
     chance = _false_match_probability(
         ell, sig, catalog, windows, match_obs, match_rows, ambiguous, estimate, n_sigma, prior
     )
     if match_obs.size == 1:  # every other candidate pair is a single-match fix just as good
         chance = max(chance, 1.0 - 1.0 / obs.size)
-    alias = alias_probability(ratio)
+    alias = _alias_probability(best, alternatives)
     chance = chance + alias - chance * alias  # either, written so that tiny ones keep their digits
     refused = functools.partial(refused, chance=chance, hypotheses=hypotheses, ratio=ratio)
     if not ratio >= min_likelihood_ratio:
@@ -797,16 +821,55 @@ def _hypothesis(ell, sig, catalog: Catalog, obs, rows, estimate, match_obs, matc
     )
 
 
-def _alternative(ell, sig, catalog: Catalog, obs, rows, s, s_sigma, estimate, n_sigma, prior):
-    r"""Step 7: the best consistent set among the pairs that disagree with the fix, or None.
+def _alternatives(ell, sig, catalog: Catalog, obs, rows, s, s_sigma, best, n_sigma, prior):
+    """Step 7: the alternatives to the fix ``best``, strongest first (at most :data:`MAX_ALTERNATIVES`).
+
+    Each is the best consistent set among the pairs that disagree with the
+    fix and with every alternative found before it (:func:`_alternative`);
+    the search goes on while the last one found is within
+    :data:`ALTERNATIVE_SEARCH_RATIO` of the fix (a comb of equally good
+    positions, which one alternative would undercount).
+    """
+    found = []
+    for _ in range(MAX_ALTERNATIVES):
+        other = _alternative(
+            ell, sig, catalog, obs, rows, s, s_sigma, (best, *found), n_sigma, prior
+        )
+        if other is None:
+            break
+        found.append(other)
+        if best.log_likelihood - other.log_likelihood > math.log(ALTERNATIVE_SEARCH_RATIO):
+            break
+    return sorted(found, key=lambda h: -h.log_likelihood)
+
+
+def _alias_probability(best, alternatives) -> float:
+    r"""Probability that one of the alternatives is the truth, with equal prior odds.
+
+    :math:`\sum_a L_a / (L_{fix} + \sum_a L_a)`; with one alternative
+    :func:`~viewinv.numeric.verdict.alias_probability` of the ratio.
+    """
+    if not alternatives:
+        return 0.0
+    with np.errstate(over="ignore"):
+        others = sum(
+            math.exp(min(700.0, a.log_likelihood - best.log_likelihood)) for a in alternatives
+        )
+    return others / (1.0 + others)
+
+
+def _alternative(ell, sig, catalog: Catalog, obs, rows, s, s_sigma, taken, n_sigma, prior):
+    r"""The best consistent set among the pairs that disagree with every hypothesis ``taken``.
 
     The candidate pairs whose single-point position is outside the gate of
-    the fix, :math:`|s_{ij} - \hat s| > n_\sigma \sqrt{\sigma_{s,ij}^2 +
+    each hypothesis, :math:`|s_{ij} - \hat s| > n_\sigma \sqrt{\sigma_{s,ij}^2 +
     \sigma_{\hat s}^2}`, go through steps 3-5 again (a single observation
-    may make one); the fix they settle on, if it is itself outside the fix's
-    gate, is the best alternative.
+    may make one); the fix they settle on, if it is itself outside their
+    gates, is an alternative; None if there is none.
     """
-    far = np.abs(s - estimate.position) > n_sigma * np.hypot(s_sigma, estimate.sigma)
+    far = np.ones(obs.size, dtype=bool)
+    for h in taken:
+        far &= np.abs(s - h.position) > n_sigma * np.hypot(s_sigma, h.sigma)
     a_obs, a_rows, a_s, a_sigma = obs[far], rows[far], s[far], s_sigma[far]
     chosen = _consensus(a_obs, a_s, a_sigma, n_sigma)
     if not chosen.size:
@@ -817,8 +880,9 @@ def _alternative(ell, sig, catalog: Catalog, obs, rows, s, s_sigma, estimate, n_
     if isinstance(settled, str):
         return None
     other, match_obs, match_rows, _ = settled
-    if abs(other.position - estimate.position) <= n_sigma * math.hypot(other.sigma, estimate.sigma):
-        return None  # the same position: no alternative to the fix's claim
+    for h in taken:
+        if abs(other.position - h.position) <= n_sigma * math.hypot(other.sigma, h.sigma):
+            return None  # the same position: no alternative to its claim
     return _hypothesis(ell, sig, catalog, obs, rows, other, match_obs, match_rows, prior)
 
 
@@ -1096,7 +1160,7 @@ def _false_match_probability(
     n_sigma,
     prior,
 ) -> float:
-    r"""Step 6: probability that a consistent set of this fix's size arises by chance.
+    r"""Step 8: probability that a consistent set of this fix's size arises by chance.
 
     With :math:`K` observations agreeing at :math:`\hat s \pm \sigma_{\hat s}`
     (``estimate``; the matches and the ambiguous observations), each queried observation agrees with a position by chance with
