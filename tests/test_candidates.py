@@ -25,7 +25,7 @@ EXAMPLE_COUNTS = {
     "plane-observer.toml": lambda d: 0,
     "ground-beacons.toml": lambda d: 2 * d - 1,
     "fixed-camera-unknown-attitude.toml": lambda d: max(2 * d - 3, 0),
-    "line-two-frames-shared-focal.toml": lambda d: max(3 * d - 3, 1),
+    "line-two-frames-shared-focal.toml": lambda d: 3 * d - 1,
 }
 
 ROLL_VIEW = {

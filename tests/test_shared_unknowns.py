@@ -86,4 +86,4 @@ def test_the_count_prints_which_views_are_measured_together(capsys):
         "shared        f: views 1, 2 of the file are measured together (one view of the count)"
         in out
     )
-    assert "invariants    3   certified" in out
+    assert "invariants    5   certified" in out
