@@ -4,6 +4,7 @@ import json
 import sys
 
 from viewinv.symbolic.invariants import find_invariants
+from viewinv.symbolic.primes import prime_text
 
 from ._terminal import DelayedProgress
 from .count import (
@@ -90,7 +91,7 @@ def run(args) -> int:
     lines += [
         "proof         each invariant: measured form with the model substituted minus catalog form "
         "= 0 exactly, in every view; the set: Jacobian rank over the catalog coordinates at an "
-        "explicit point mod 2**61 - 1 = its number of copies",
+        f"explicit point mod {prime_text(c.closure.point.prime)} = its number of copies",
         "generates     not decided (a transcendence basis of the invariant field when certified)",
         f"seconds       {found.seconds:.3f}",
     ]
