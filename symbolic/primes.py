@@ -75,8 +75,8 @@ def _coefficients(exprs: Iterable[sympy.Expr]) -> set[int]:
         gens = ordered_generators(e.free_symbols)
         try:
             value = to_flint(e, flint_context(gens), gens)
-        except ViewinvError:
-            continue
+        except (ViewinvError, ZeroDivisionError):  # not rational, or a zero denominator:
+            continue  # the written numbers above still count; the candidate is rejected later
         for poly in (value.num, value.den):
             for c in poly.coeffs():
                 out.update((abs(int(c.p)), int(c.q)))
