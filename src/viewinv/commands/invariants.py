@@ -5,6 +5,7 @@ import sys
 
 from viewinv.symbolic.invariants import find_invariants
 from viewinv.symbolic.membership import express, parse_catalog
+from viewinv.symbolic.primes import prime_text
 
 from ._terminal import DelayedProgress
 from .count import (
@@ -176,7 +177,7 @@ def run(args) -> int:
     lines += [
         "proof         each invariant: measured form with the model substituted minus catalog form "
         "= 0 exactly, in every view; the set: Jacobian rank over the catalog coordinates at an "
-        "explicit point mod 2**61 - 1 = its number of copies",
+        f"explicit point mod {prime_text(c.closure.point.prime)} = its number of copies",
         *generation_lines(found.generation),
         *([] if membership is None else express_lines(membership)),
         f"seconds       {found.seconds:.3f}",
