@@ -32,12 +32,18 @@ only when they raise the Jacobian rank at an explicit point
 (:func:`~viewinv.symbolic.lower.lower_bound`).  A wrong proposal costs time,
 never a wrong answer.
 
-Limits.  The ansatz is bounded by the points per invariant ``K`` and the
-degree ``N`` of the measured numerator and denominator (per point and in
-total); the tensor has :math:`\binom{n}{2}` unknowns for :math:`n` monomials,
-so the search stops at :data:`MAX_UNKNOWNS`.  Invariants beyond these bounds
-(e.g. the five-point cross-ratios of a plane homography) are not found; the
-search then says what it reached against the certified upper bound.  Whether
+A second proposer.  The tensor has :math:`\binom{n}{2}` unknowns for
+:math:`n` monomials, too many for invariants of five or more points; for
+one view and ``k >= 3`` points the search also proposes by normalization
+(:mod:`viewinv.symbolic.normalize`: a cross-section of the orbits, then a
+linear interpolation with :math:`2n` unknowns), proven the same way.
+
+Limits.  The search widens by points per invariant ``k`` (up to
+``max_points``, default every point) and, for each ``k``, by degree; every
+linear system is bounded by ``max_unknowns`` and the whole search by a
+budget of CPU seconds, each reported with its flag when it stops the
+search.  Invariants beyond these bounds are not found; the search then
+says how far it went against the certified upper bound.  Whether
 the invariants found *generate* the field of invariants is not decided here
 (``generates`` is None): they are proven to be a transcendence basis when
 their number meets the upper bound.
