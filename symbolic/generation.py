@@ -352,30 +352,22 @@ def _slot_map(k_from: tuple[int, ...], coordinates, n_meas: int) -> dict:
     return out
 
 
-def _flint_factors(poly: sympy.Poly, ctx, sign: int, const, out: dict):
-    f = ctx.from_dict(
-        {m: int(c) if c.is_Integer else flint.fmpq(int(c.p), int(c.q)) for m, c in poly.terms()}
-    )
-    c, fs = f.factor()
-    const *= sympy.Rational(int(c.p), int(c.q)) ** sign
-    for g, e in fs:
-        key = str(g)
-        out[key] = (g, out.get(key, (g, 0))[1] + sign * int(e))
-    return const
-
-
 def _factors(expr, gens) -> tuple[sympy.Rational, dict]:
-    """Constant and monic irreducible factors (name -> (flint poly, exponent)) of ``expr``.
+    """Constant and irreducible factors (key -> (flint poly, exponent)) of ``expr``.
 
     Exponents of the denominator's factors are negative; factoring is flint's
-    (exact, over the rationals).
+    (exact, over the rationals); the key is the factor's sympy text, the same
+    whatever the order of ``gens``.
     """
-    num, den = sympy.fraction(sympy.cancel(sympy.together(expr)))
-    ctx = flint.fmpq_mpoly_ctx.get(tuple(str(g) for g in gens), "lex")
+    value = to_flint(expr, flint_context(gens), gens)
     out: dict = {}
     const = sympy.Integer(1)
-    for part, sign in ((num, 1), (den, -1)):
-        const = _flint_factors(sympy.Poly(part, *gens), ctx, sign, const, out)
+    for part, sign in ((value.num, 1), (value.den, -1)):
+        c, fs = part.factor()
+        const *= sympy.Rational(int(c.p), int(c.q)) ** sign
+        for g, e in fs:
+            key = str(_to_sympy(g, gens))
+            out[key] = (g, out.get(key, (g, 0))[1] + sign * int(e))
     return const, out
 
 
@@ -525,19 +517,14 @@ def _rational_point(d, n_coords, seed) -> list[list[int]]:
     ]
 
 
-def _evaluate(expr, point, coordinates) -> Fraction | None:
-    """``expr`` at the integer catalog ``point``, exactly (None where a denominator vanishes)."""
-    values = {
-        point_symbol(c, i): sympy.Integer(v)
-        for i, row in enumerate(point)
-        for c, v in zip(coordinates, row, strict=True)
-    }
-    num, den = sympy.fraction(sympy.together(expr))
-    n, m = num.xreplace(values), den.xreplace(values)
-    if m == 0:
+def _evaluate(value, point) -> Fraction | None:
+    """A flint rational function at the integer catalog ``point`` (flattened), exactly."""
+    args = [flint.fmpq(v) for row in point for v in row]
+    den = value.den(*args)
+    if den == 0:
         return None
-    value = sympy.Rational(n, m)
-    return Fraction(int(value.p), int(value.q))
+    q = value.num(*args) / den
+    return Fraction(int(q.p), int(q.q))
 
 
 def _square_class(expr, gens) -> dict:
@@ -580,10 +567,14 @@ def _pair(cand, points, copies, everything, coords, d, seed) -> tuple | None:
     ``points`` runs over a grid; values are compared modulo a prime first and
     every pair kept is then checked exactly.
     """
-    exprs = _copies_exprs(copies, everything, coords)
-    new = copy_expression(cand, points, coords)
     moved = points[-1] - 1
+    # Only the copies on the moved point can change; the others are equal at both catalogs.
+    movers = [k for k in copies if moved + 1 in k.points]
+    exprs = _copies_exprs(movers, everything, coords)
+    new = copy_expression(cand, points, coords)
     gens = [point_symbol(c, i) for i in range(d) for c in coords]
+    ctx = flint_context(gens)
+    exact = [to_flint(e, ctx, gens) for e in [*exprs, new]]
     compiled = [CompiledRational.compile(e, gens) for e in [*exprs, new]]
     grid = list(itertools.product(range(-_GRID, _GRID + 1), repeat=len(coords)))
     for attempt in range(_PAIR_TRIES):
@@ -602,12 +593,15 @@ def _pair(cand, points, copies, everything, coords, d, seed) -> tuple | None:
             for (ja, pa), (jb, pb) in itertools.combinations(members, 2):
                 if ja == jb:
                     continue
-                va = [_evaluate(e, pa, coords) for e in exprs]
-                vb = [_evaluate(e, pb, coords) for e in exprs]
-                xa, xb = _evaluate(new, pa, coords), _evaluate(new, pb, coords)
-                if None in va or None in vb or None in (xa, xb) or va != vb or xa == xb:
+                va = [_evaluate(e, pa) for e in exact]
+                vb = [_evaluate(e, pb) for e in exact]
+                if None in va or None in vb or va[:-1] != vb[:-1] or va[-1] == vb[-1]:
                     continue
-                return tuple(map(tuple, pa)), tuple(map(tuple, pb)), tuple(va), xa, xb
+                every = [to_flint(e, ctx, gens) for e in _copies_exprs(copies, everything, coords)]
+                values_a = tuple(_evaluate(e, pa) for e in every)
+                if values_a != tuple(_evaluate(e, pb) for e in every):  # pragma: no cover
+                    continue
+                return tuple(map(tuple, pa)), tuple(map(tuple, pb)), values_a, va[-1], vb[-1]
     return None
 
 
