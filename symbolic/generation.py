@@ -23,27 +23,34 @@ by exact substitution (:class:`Rewriting`).  Then
 :math:`\mathbb{Q}(p)`, hence :math:`K = \mathbb{Q}(S)`.  The same substitution
 rewrites any invariant in :math:`S` (:mod:`viewinv.symbolic.membership`).
 
-``False``, by a *witness* (:class:`Witness`): a proven invariant :math:`J`
-and a rational map :math:`\tau` of the catalog (here: some points sent through
-the origin, :math:`p_i \mapsto -p_i`) with :math:`s \circ \tau = s` for every
-:math:`s \in S` and :math:`J \circ \tau \neq J`, both exact identities.  If
-:math:`J = R(S)` for a rational function :math:`R`, then
-:math:`J \circ \tau = R(S \circ \tau) = R(S) = J`, a contradiction; so
-:math:`J \notin \mathbb{Q}(S)`.  Two rational catalogs :math:`p` and
-:math:`\tau(p)` show it by exact evaluation.  The missing invariants are found
-as square roots: products of :math:`s`, :math:`1 + s` and :math:`s/(1 + s)`
-over the copies on up to three points that are perfect squares in
-:math:`\mathbb{Q}(p)` (a null space over GF(2) of their irreducible factors'
-exponents), kept when they are proven invariant and have a witness.  They are
-added (one copy per independent sign pattern) until no negation of points is a
-witness any more.
+``True``, by a *quadratic coordinate*, for an independent set: as above but
+one coordinate :math:`w` is a root of a quadratic over :math:`\mathbb{Q}(S)(y)`
+whose discriminant has an irreducible factor of odd exponent involving a kept
+coordinate.  An element of :math:`\mathbb{Q}(p)` algebraic over
+:math:`F = \mathbb{Q}(S)` but not in it would make
+:math:`\mathbb{Q}(p) = F(y)(\sqrt{c})` with :math:`c \in F`, so the
+discriminant over :math:`c` would be a square in :math:`F(y)`, which the odd
+factor (free of :math:`c`'s variables) forbids.
 
-``None`` otherwise, with the reason: the set found may generate, but neither
-certificate was reached.  For ``fixed-camera-unknown-attitude`` (d >= 2) no
-rational coordinates can exist: they would give a rational configuration with
-prescribed squared cosines, and for :math:`\cos^2 a_{12} = q` that needs
-:math:`(1 - q)/q` to be a sum of two squares in :math:`\mathbb{Q}(q)`, which
-it is not (under an ordering with :math:`q > 1` it is negative).
+``False``, by a *witness* (:class:`Witness`): a proven invariant :math:`J`
+whose square is a rational function :math:`R` of the basis (checked by exact
+substitution) that is not a square in the basis' field, nor one times a
+product of the earlier witnesses' squares: some irreducible factor has an odd
+exponent (GF(2) linear algebra over the factors).  The basis is algebraically
+independent, so its field is a rational function field and, by Kummer theory,
+:math:`J` is not in the field of the basis and the invariants added before it.
+The missing invariants are looked for as square roots of products of
+:math:`s`, :math:`1 + s` and :math:`s/(1 + s)` over the copies on up to three
+points (a null space over GF(2) of their factors' exponents), proven invariant
+like any other, and shown by two integer catalogs (a small search) on which the
+set agrees and :math:`J` does not.
+
+``None`` otherwise, with the reason: neither certificate was reached.  For
+``fixed-camera-unknown-attitude`` (d >= 3) no rational coordinates can exist:
+they would give a rational configuration with prescribed squared cosines, and
+for :math:`\cos^2 a_{12} = q` that needs :math:`(1 - q)/q` to be a sum of two
+squares in :math:`\mathbb{Q}(q)`, which it is not (under an ordering with
+:math:`q > 1` it is negative).
 """
 
 import itertools
@@ -337,7 +344,6 @@ def rational_coordinates(
 
 #: The elements whose products are tried as squares: s, 1 + s and s/(1 + s) for each copy s.
 _TRANSFORMS = (lambda e: e, lambda e: 1 + e, lambda e: e / (1 + e))
-_TRANSFORM_TEXT = ("{}", "(1 + {})", "{}/(1 + {})")
 
 
 def _slot_map(k_from: tuple[int, ...], coordinates, n_meas: int) -> dict:
