@@ -23,27 +23,34 @@ by exact substitution (:class:`Rewriting`).  Then
 :math:`\mathbb{Q}(p)`, hence :math:`K = \mathbb{Q}(S)`.  The same substitution
 rewrites any invariant in :math:`S` (:mod:`viewinv.symbolic.membership`).
 
-``False``, by a *witness* (:class:`Witness`): a proven invariant :math:`J`
-and a rational map :math:`\tau` of the catalog (here: some points sent through
-the origin, :math:`p_i \mapsto -p_i`) with :math:`s \circ \tau = s` for every
-:math:`s \in S` and :math:`J \circ \tau \neq J`, both exact identities.  If
-:math:`J = R(S)` for a rational function :math:`R`, then
-:math:`J \circ \tau = R(S \circ \tau) = R(S) = J`, a contradiction; so
-:math:`J \notin \mathbb{Q}(S)`.  Two rational catalogs :math:`p` and
-:math:`\tau(p)` show it by exact evaluation.  The missing invariants are found
-as square roots: products of :math:`s`, :math:`1 + s` and :math:`s/(1 + s)`
-over the copies on up to three points that are perfect squares in
-:math:`\mathbb{Q}(p)` (a null space over GF(2) of their irreducible factors'
-exponents), kept when they are proven invariant and have a witness.  They are
-added (one copy per independent sign pattern) until no negation of points is a
-witness any more.
+``True``, by a *quadratic coordinate*, for an independent set: as above but
+one coordinate :math:`w` is a root of a quadratic over :math:`\mathbb{Q}(S)(y)`
+whose discriminant has an irreducible factor of odd exponent involving a kept
+coordinate.  An element of :math:`\mathbb{Q}(p)` algebraic over
+:math:`F = \mathbb{Q}(S)` but not in it would make
+:math:`\mathbb{Q}(p) = F(y)(\sqrt{c})` with :math:`c \in F`, so the
+discriminant over :math:`c` would be a square in :math:`F(y)`, which the odd
+factor (free of :math:`c`'s variables) forbids.
 
-``None`` otherwise, with the reason: the set found may generate, but neither
-certificate was reached.  For ``fixed-camera-unknown-attitude`` (d >= 2) no
-rational coordinates can exist: they would give a rational configuration with
-prescribed squared cosines, and for :math:`\cos^2 a_{12} = q` that needs
-:math:`(1 - q)/q` to be a sum of two squares in :math:`\mathbb{Q}(q)`, which
-it is not (under an ordering with :math:`q > 1` it is negative).
+``False``, by a *witness* (:class:`Witness`): a proven invariant :math:`J`
+whose square is a rational function :math:`R` of the basis (checked by exact
+substitution) that is not a square in the basis' field, nor one times a
+product of the earlier witnesses' squares: some irreducible factor has an odd
+exponent (GF(2) linear algebra over the factors).  The basis is algebraically
+independent, so its field is a rational function field and, by Kummer theory,
+:math:`J` is not in the field of the basis and the invariants added before it.
+The missing invariants are looked for as square roots of products of
+:math:`s`, :math:`1 + s` and :math:`s/(1 + s)` over the copies on up to three
+points (a null space over GF(2) of their factors' exponents), proven invariant
+like any other, and shown by two integer catalogs (a small search) on which the
+set agrees and :math:`J` does not.
+
+``None`` otherwise, with the reason: neither certificate was reached.  For
+``fixed-camera-unknown-attitude`` (d >= 3) no rational coordinates can exist:
+they would give a rational configuration with prescribed squared cosines, and
+for :math:`\cos^2 a_{12} = q` that needs :math:`(1 - q)/q` to be a sum of two
+squares in :math:`\mathbb{Q}(q)`, which it is not (under an ordering with
+:math:`q > 1` it is negative).
 """
 
 import itertools
@@ -366,7 +373,6 @@ def rational_coordinates(
 
 #: The elements whose products are tried as squares: s, 1 + s and s/(1 + s) for each copy s.
 _TRANSFORMS = (lambda e: e, lambda e: 1 + e, lambda e: e / (1 + e))
-_TRANSFORM_TEXT = ("{}", "(1 + {})", "{}/(1 + {})")
 
 
 def _slot_map(k_from: tuple[int, ...], coordinates, n_meas: int) -> dict:
@@ -381,30 +387,22 @@ def _slot_map(k_from: tuple[int, ...], coordinates, n_meas: int) -> dict:
     return out
 
 
-def _flint_factors(poly: sympy.Poly, ctx, sign: int, const, out: dict):
-    f = ctx.from_dict(
-        {m: int(c) if c.is_Integer else flint.fmpq(int(c.p), int(c.q)) for m, c in poly.terms()}
-    )
-    c, fs = f.factor()
-    const *= sympy.Rational(int(c.p), int(c.q)) ** sign
-    for g, e in fs:
-        key = str(g)
-        out[key] = (g, out.get(key, (g, 0))[1] + sign * int(e))
-    return const
-
-
 def _factors(expr, gens) -> tuple[sympy.Rational, dict]:
-    """Constant and monic irreducible factors (name -> (flint poly, exponent)) of ``expr``.
+    """Constant and irreducible factors (key -> (flint poly, exponent)) of ``expr``.
 
     Exponents of the denominator's factors are negative; factoring is flint's
-    (exact, over the rationals).
+    (exact, over the rationals); the key is the factor's sympy text, the same
+    whatever the order of ``gens``.
     """
-    num, den = sympy.fraction(sympy.cancel(sympy.together(expr)))
-    ctx = flint.fmpq_mpoly_ctx.get(tuple(str(g) for g in gens), "lex")
+    value = to_flint(expr, flint_context(gens), gens)
     out: dict = {}
     const = sympy.Integer(1)
-    for part, sign in ((num, 1), (den, -1)):
-        const = _flint_factors(sympy.Poly(part, *gens), ctx, sign, const, out)
+    for part, sign in ((value.num, 1), (value.den, -1)):
+        c, fs = part.factor()
+        const *= sympy.Rational(int(c.p), int(c.q)) ** sign
+        for g, e in fs:
+            key = str(_to_sympy(g, gens))
+            out[key] = (g, out.get(key, (g, 0))[1] + sign * int(e))
     return const, out
 
 
@@ -554,19 +552,14 @@ def _rational_point(d, n_coords, seed) -> list[list[int]]:
     ]
 
 
-def _evaluate(expr, point, coordinates) -> Fraction | None:
-    """``expr`` at the integer catalog ``point``, exactly (None where a denominator vanishes)."""
-    values = {
-        point_symbol(c, i): sympy.Integer(v)
-        for i, row in enumerate(point)
-        for c, v in zip(coordinates, row, strict=True)
-    }
-    num, den = sympy.fraction(sympy.together(expr))
-    n, m = num.xreplace(values), den.xreplace(values)
-    if m == 0:
+def _evaluate(value, point) -> Fraction | None:
+    """A flint rational function at the integer catalog ``point`` (flattened), exactly."""
+    args = [flint.fmpq(v) for row in point for v in row]
+    den = value.den(*args)
+    if den == 0:
         return None
-    value = sympy.Rational(n, m)
-    return Fraction(int(value.p), int(value.q))
+    q = value.num(*args) / den
+    return Fraction(int(q.p), int(q.q))
 
 
 def _square_class(expr, gens) -> dict:
@@ -609,10 +602,14 @@ def _pair(cand, points, copies, everything, coords, d, seed) -> tuple | None:
     ``points`` runs over a grid; values are compared modulo a prime first and
     every pair kept is then checked exactly.
     """
-    exprs = _copies_exprs(copies, everything, coords)
-    new = copy_expression(cand, points, coords)
     moved = points[-1] - 1
+    # Only the copies on the moved point can change; the others are equal at both catalogs.
+    movers = [k for k in copies if moved + 1 in k.points]
+    exprs = _copies_exprs(movers, everything, coords)
+    new = copy_expression(cand, points, coords)
     gens = [point_symbol(c, i) for i in range(d) for c in coords]
+    ctx = flint_context(gens)
+    exact = [to_flint(e, ctx, gens) for e in [*exprs, new]]
     compiled = [CompiledRational.compile(e, gens) for e in [*exprs, new]]
     grid = list(itertools.product(range(-_GRID, _GRID + 1), repeat=len(coords)))
     for attempt in range(_PAIR_TRIES):
@@ -631,12 +628,15 @@ def _pair(cand, points, copies, everything, coords, d, seed) -> tuple | None:
             for (ja, pa), (jb, pb) in itertools.combinations(members, 2):
                 if ja == jb:
                     continue
-                va = [_evaluate(e, pa, coords) for e in exprs]
-                vb = [_evaluate(e, pb, coords) for e in exprs]
-                xa, xb = _evaluate(new, pa, coords), _evaluate(new, pb, coords)
-                if None in va or None in vb or None in (xa, xb) or va != vb or xa == xb:
+                va = [_evaluate(e, pa) for e in exact]
+                vb = [_evaluate(e, pb) for e in exact]
+                if None in va or None in vb or va[:-1] != vb[:-1] or va[-1] == vb[-1]:
                     continue
-                return tuple(map(tuple, pa)), tuple(map(tuple, pb)), tuple(va), xa, xb
+                every = [to_flint(e, ctx, gens) for e in _copies_exprs(copies, everything, coords)]
+                values_a = tuple(_evaluate(e, pa) for e in every)
+                if values_a != tuple(_evaluate(e, pb) for e in every):  # pragma: no cover
+                    continue
+                return tuple(map(tuple, pa)), tuple(map(tuple, pb)), values_a, va[-1], vb[-1]
     return None
 
 
