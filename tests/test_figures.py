@@ -1,4 +1,4 @@
-"""The README's application figures: committed, referenced, and made by the committed script."""
+"""The application figures of the demo page: committed, referenced, and made by the committed script."""
 
 import importlib.util
 from pathlib import Path
@@ -21,11 +21,11 @@ def test_each_application_has_a_small_committed_figure(name):
     assert len(data) < MAX_FIGURE_BYTES
 
 
-def test_the_readme_section_shows_every_figure():
-    text = (ROOT / "README.md").read_text()
+def test_the_demo_page_shows_every_figure():
+    text = (ROOT / "docs" / "demo.md").read_text()
     for name in DEMOS:
-        assert f"](docs/figures/{name}.png)" in text
-    assert "jupyter lab notebooks/" in text
+        assert f"](figures/{name}.png)" in text
+    assert "jupyter lab notebooks/" in (ROOT / "README.md").read_text()
 
 
 def test_the_figure_script_makes_every_figure(tmp_path, capsys):

@@ -1,9 +1,9 @@
-"""The README's layout table, the installed packages and the layering contracts agree.
+"""The layout table (docs/layout.md), the installed packages and the layering contracts agree.
 
 The contracts themselves are checked by import-linter (``.ci/lint-imports``,
 run by CI); these tests make sure nothing escapes them: every package that
 installs is named by a layer, and every top-level folder of the repository
-is described in the README (and nothing else is).
+is described in the layout table (and nothing else is).
 """
 
 import re
@@ -18,8 +18,8 @@ PYPROJECT = tomllib.loads((ROOT / "pyproject.toml").read_text())
 
 
 def _layout_folders() -> set[str]:
-    text = (ROOT / "README.md").read_text()
-    section = text.split("\n## Layout\n", 1)[1].split("\n## ", 1)[0]
+    text = (ROOT / "docs" / "layout.md").read_text()
+    section = text.split("# Layout\n", 1)[1].split("\n# ", 1)[0]
     return set(re.findall(r"^\| `([^`]+)/` \|", section, flags=re.MULTILINE))
 
 

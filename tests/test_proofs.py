@@ -327,9 +327,9 @@ def test_a_claim_without_per_d_instances_still_checks_max_points():
         catalog.run(10_000)
 
 
-def test_readme_describes_every_claim_in_order():
-    readme = (ROOT / "README.md").read_text(encoding="utf-8")
-    section = readme.split("## What `viewinv verify` checks", 1)[1].split("\n## ", 1)[0]
+def test_the_verify_page_describes_every_claim_in_order():
+    page = (ROOT / "docs" / "verify.md").read_text(encoding="utf-8")
+    section = page.split("# What `viewinv verify` checks", 1)[1]
     numbers = [int(n) for n in re.findall(r"^(\d+)\. \*\*", section, re.M)]
     assert numbers == [c.number for c in CLAIMS]
 

@@ -1,6 +1,9 @@
-"""Every example of README.md runs, with sybil, and prints what the README shows.
+"""Every example of README.md and of the documentation pages runs, with sybil, as shown.
 
-What is run, block by block (fenced code blocks, by their language):
+The documents are README.md and every Markdown page of the site under docs/
+(``docs/**/*.md``, not the build or the generated pages); the same rules hold
+for all of them.  What is run, block by block (fenced code blocks, by their
+language):
 
 * ```` ```python ````: run as it stands in a fresh namespace (so each block is
   self-contained, as a reader pastes it), from the repository root.  When a
@@ -14,6 +17,8 @@ What is run, block by block (fenced code blocks, by their language):
 * ```` ```bash ````: installation and interactive commands (pip, jupyter, a
   synopsis); shown, not run.  A ``$ `` prompt in a bash or text block is an
   error: write it as ``console`` so that it is run.
+* ```` ```{directive} ````: a MyST directive of the site (a table of contents,
+  an included file, an API entry); built by Sphinx, not run here.
 
 Expected output is compared line by line, exactly (trailing spaces ignored),
 except for two elision markers, and only where they are written:
@@ -42,6 +47,12 @@ from viewinv.symbolic.scenario import load_scenario
 
 ROOT = Path(__file__).resolve().parents[1]
 README = ROOT / "README.md"
+DOCS = ROOT / "docs"
+#: The documents whose examples run: the README and the site's own Markdown pages.
+DOCUMENT_PATHS = [
+    README,
+    *sorted(p for p in DOCS.rglob("*.md") if not p.relative_to(DOCS).parts[0].startswith("_")),
+]
 
 #: A line of expected output standing for any number of lines.
 ELIDED_LINES = "..."
@@ -49,6 +60,8 @@ ELIDED_LINES = "..."
 ELIDED_TEXT = "<...>"
 #: Languages of the README's fenced blocks, and whether they are run.
 LANGUAGES = {"python": True, "console": True, "toml": True, "text": False, "bash": False}
+#: A MyST directive (```{toctree}, ```{include}, ...): Sphinx builds it, it is not run.
+DIRECTIVE = re.compile(r"^\{[a-z][a-z-]*\}(?:\s|$)")
 #: Seconds any one console command may take before the test fails.
 COMMAND_TIMEOUT = 600
 
@@ -79,11 +92,11 @@ def mismatch(expected: str, actual: str) -> str | None:
     diff = difflib.unified_diff(
         _normalised(expected).splitlines(),
         actual.splitlines(),
-        "README (expected)",
+        "document (expected)",
         "printed",
         lineterm="",
     )
-    return "output differs from the README:\n" + "\n".join(diff)
+    return "output differs from the document:\n" + "\n".join(diff)
 
 
 def console_session(source: str) -> list[tuple[str, str]]:
@@ -154,13 +167,15 @@ def python_with_output(document) -> list[Region]:
         expected = str(output.lexemes["source"]) if follows else None
         source = str(block.lexemes["source"])
         line = document.text.count("\n", 0, block.start) + 2
-        regions.append(Region(block.start, end, (source, expected, line), evaluate_python))
+        regions.append(
+            Region(block.start, end, (source, expected, line, document.path), evaluate_python)
+        )
     return regions
 
 
 def evaluate_python(example) -> str | None:
-    source, expected, line = example.parsed
-    code = compile("\n" * (line - 1) + source, str(README), "exec")
+    source, expected, line, path = example.parsed
+    code = compile("\n" * (line - 1) + source, str(path), "exec")
     printed = io.StringIO()
     cwd = Path.cwd()
     try:
@@ -180,50 +195,74 @@ def evaluate_toml(example) -> str | None:
     return None
 
 
-DOCUMENT = Sybil(
+SYBIL = Sybil(
     parsers=[
         python_with_output,
         CodeBlockParser("console", evaluate_console),
         CodeBlockParser("toml", evaluate_toml),
     ]
-).parse(README)
-EXAMPLES = list(DOCUMENT)
+)
+DOCUMENTS = {path.relative_to(ROOT).as_posix(): SYBIL.parse(path) for path in DOCUMENT_PATHS}
+EXAMPLES = [(name, example) for name, document in DOCUMENTS.items() for example in document]
 
 
-@pytest.mark.parametrize("example", EXAMPLES, ids=[f"line {e.line}" for e in EXAMPLES])
+@pytest.mark.parametrize(
+    "example", [e for _, e in EXAMPLES], ids=[f"{name} line {e.line}" for name, e in EXAMPLES]
+)
 def test_readme_example(example):
     example.evaluate()
 
 
-def _fenced_blocks() -> list[tuple[int, str, str]]:
+def _fenced_blocks(document) -> list[tuple[int, str, str]]:
     lexer = FencedCodeBlockLexer(".*", mapping={"language": "language", "source": "source"})
     return [
         (
-            DOCUMENT.text.count("\n", 0, r.start) + 1,
+            document.text.count("\n", 0, r.start) + 1,
             r.lexemes["language"],
             str(r.lexemes["source"]),
         )
-        for r in lexer(DOCUMENT)
+        for r in lexer(document)
     ]
 
 
-def test_every_block_is_of_a_known_kind_and_every_runnable_one_is_run():
-    blocks = _fenced_blocks()
-    assert blocks, "no fenced blocks found in README.md"
-    unknown = [(line, lang) for line, lang, _ in blocks if lang not in LANGUAGES]
-    assert unknown == [], f"blocks of unknown language (add them to LANGUAGES): {unknown}"
+def _runs(language: str) -> bool:
+    """Whether a block of ``language`` is run (KeyError for an unknown one)."""
+    return False if DIRECTIVE.match(language) else LANGUAGES[language]
+
+
+def test_the_readme_and_the_site_pages_are_read():
+    assert "README.md" in DOCUMENTS
+    for page in ("getting-started", "verify", "count", "invariants", "locate", "demo"):
+        assert f"docs/{page}.md" in DOCUMENTS
+
+
+@pytest.mark.parametrize("name", list(DOCUMENTS))
+def test_every_block_is_of_a_known_kind_and_every_runnable_one_is_run(name):
+    document = DOCUMENTS[name]
+    blocks = _fenced_blocks(document)
+    unknown = [
+        (line, lang)
+        for line, lang, _ in blocks
+        if lang not in LANGUAGES and not DIRECTIVE.match(lang)
+    ]
+    assert unknown == [], f"{name}: blocks of unknown language (add them to LANGUAGES): {unknown}"
     prompts = [
         line
         for line, lang, source in blocks
-        if not LANGUAGES[lang] and any(s.startswith("$ ") for s in source.splitlines())
+        if not _runs(lang) and any(s.startswith("$ ") for s in source.splitlines())
     ]
-    assert prompts == [], f"shell prompts outside console blocks, never run: lines {prompts}"
-    runnable = [line for line, lang, _ in blocks if LANGUAGES[lang]]
-    assert [e.line for e in EXAMPLES] == runnable
+    assert prompts == [], f"{name}: shell prompts outside console blocks, never run: {prompts}"
+    runnable = [line for line, lang, _ in blocks if _runs(lang)]
+    assert [e.line for e in document] == runnable
 
 
-def test_text_blocks_are_outputs_of_python_blocks():
-    blocks = _fenced_blocks()
+def test_the_readme_has_examples():
+    assert _fenced_blocks(DOCUMENTS["README.md"]), "no fenced blocks found in README.md"
+
+
+@pytest.mark.parametrize("name", list(DOCUMENTS))
+def test_text_blocks_are_outputs_of_python_blocks(name):
+    blocks = _fenced_blocks(DOCUMENTS[name])
     orphans = [
         line
         for k, (line, lang, _) in enumerate(blocks)
