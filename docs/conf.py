@@ -51,6 +51,8 @@ autodoc_default_options = {"members": True, "undoc-members": False}
 napoleon_google_docstring = False
 napoleon_numpy_docstring = True
 napoleon_use_rtype = False
+# "Attributes" sections as fields: autodoc documents the dataclass fields themselves once.
+napoleon_use_ivar = True
 
 html_theme = "furo"
 html_title = "viewinv"

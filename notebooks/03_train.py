@@ -35,6 +35,7 @@ import numpy as np
 
 from viewinv.applications.scenes import train_beacons, train_scene
 from viewinv.applications.scoring import score_identification
+from viewinv.commands._terminal import DelayedProgress  # progress on a terminal only
 from viewinv.numeric import catalog2invariant, position_crb
 from viewinv.numeric.identify import identify_and_locate, prepare_catalog
 
@@ -68,7 +69,7 @@ ax.set_title("Beacons on poles (colour: clocking angle)")
 ax = fig.add_subplot(1, 2, 2, projection="polar")
 ax.scatter(theta, np.ones_like(theta), **colour)
 ax.set_yticks([])
-ax.set_title("Their clocking angles: all apart")
+ax.set_title("Their clocking angles θ (polar, deg): all apart")
 fig.tight_layout()
 plt.show()
 
@@ -111,9 +112,11 @@ print(
 # %%
 positions = np.linspace(60.0, 600.0, N_POSITIONS)
 rms, all_right, z_scores = [], [], []
-for s in positions:
+progress = DelayedProgress("03_train")
+for k, s in enumerate(positions):
     errors = []
     for trial in range(N_TRIALS):
+        progress(f"position {k + 1}/{len(positions)}, frame {trial + 1}/{N_TRIALS}")
         sc = train_scene(position=s, seed=1000 * int(s) + trial)
         res = identify_and_locate(sc.bearings, cat, sigma=sc.sigma)
         score = score_identification(sc, res)
@@ -123,6 +126,7 @@ for s in positions:
     crb_s = position_crb(sc.catalog[seen], s, sc.sigma, sc.line)
     rms.append(np.sqrt(np.mean(np.square(errors))))
     z_scores.extend(np.asarray(errors) / crb_s)
+progress.close()
 
 dense = np.linspace(60.0, 600.0, 600)
 dense_bound = []

@@ -29,6 +29,7 @@ import numpy as np
 
 from viewinv.applications.scenes import runway_scene
 from viewinv.applications.scoring import score_identification
+from viewinv.commands._terminal import DelayedProgress  # progress on a terminal only
 from viewinv.numeric import catalog2invariant, dlt_position, position_crb
 from viewinv.numeric.identify import identify_and_locate, invariant_windows, prepare_catalog
 
@@ -182,7 +183,9 @@ plt.show()
 
 # %%
 err_beacons, z_beacons, err_lights = [], [], []
+progress = DelayedProgress("04_runway")
 for k in range(N_FRAMES):
+    progress(f"frame {k + 1}/{N_FRAMES}")
     sc = runway_scene(seed=100 + k)
     r = identify_and_locate(sc.bearings, cat, sigma=sc.sigma)
     err_beacons.append(r.position - sc.position)
@@ -190,6 +193,7 @@ for k in range(N_FRAMES):
     lo = runway_scene(seed=100 + k, n_beacons=0)
     r = identify_and_locate(lo.bearings, only_cat, sigma=lo.sigma)
     err_lights.append(r.position - lo.position)
+progress.close()
 err_lights = np.array(err_lights)
 
 fig, ax = plt.subplots(figsize=(6, 3.4))

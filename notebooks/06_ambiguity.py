@@ -39,6 +39,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from viewinv.applications.scenes import perturb_bearings
+from viewinv.commands._terminal import DelayedProgress  # progress on a terminal only
 from viewinv.numeric import Z_AXIS, bearing2invariant, catalog2invariant, invariant_sigma
 from viewinv.numeric.index import CircularIndex
 
@@ -90,9 +91,12 @@ def trial(n, sigma, rng):
 
 
 results = {}
-for sigma in SIGMAS:
-    for n in SIZES:
+progress = DelayedProgress("06_ambiguity")
+for j, sigma in enumerate(SIGMAS):
+    for k, n in enumerate(SIZES):
+        progress(f"sigma {j + 1}/{len(SIGMAS)}, catalog size {k + 1}/{len(SIZES)} (N = {n})")
         results[sigma, n] = trial(int(n), sigma, rng)
+    progress.close()  # clears the progress line before the row is printed
     print(f"sigma = {sigma:g} rad: success", " ".join(f"{results[sigma, n][0]:.2f}" for n in SIZES))
 
 # %%
@@ -106,7 +110,7 @@ for j, sigma in enumerate(SIGMAS):
         SIZES, [results[sigma, n][2] for n in SIZES], f"C{j}o-", ms=4, label=f"σ = {sigma:g} rad"
     )
 ax1.set_xlabel("catalog size N")
-ax1.set_ylabel("unique correct match")
+ax1.set_ylabel("unique correct match (fraction)")
 ax1.set_title(f"Success rate (dots: Monte Carlo, ±{K_SIGMA:g}σ query)")
 ax1.legend(fontsize=8)
 ax2.axhline(1.0, color="k", lw=0.8)

@@ -147,6 +147,8 @@ class Candidate:
         Where it came from: ``"file"`` (a scenario's ``[[invariant]]``),
         ``"preset"`` or ``"search"`` (:mod:`viewinv.symbolic.search`).
 
+    Notes
+    -----
     Its copies are the candidate applied to tuples of distinct points
     (:meth:`point_tuples`); :mod:`viewinv.symbolic.lower` keeps those that
     raise the Jacobian rank.

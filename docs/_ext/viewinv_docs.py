@@ -7,6 +7,9 @@
 * ``_generated/coq-theorems.md``: the Coq theorems as
   :func:`viewinv.proofs.formal.run_formal` checks them (the ``formal`` object
   of ``viewinv verify --formal --json``);
+* the constants re-exported by ``viewinv.numeric`` and ``viewinv.symbolic``
+  get the docstring written under them where they are defined (autodoc
+  would show the docstring of ``float`` or ``dict``);
 * ``_generated/derivations.md``: the committed ``derivations.md`` included,
   with its PDF compiled here by pdflatex from ``derivations.tex``, or the
   ``.tex`` linked when pdflatex is not on ``PATH`` (the page says which).
@@ -14,15 +17,19 @@
 Under ``CI=true`` a missing ``coqc`` or ``pdflatex`` fails the build instead.
 """
 
+import importlib
 import os
+import pkgutil
 import shutil
 import subprocess
 import tempfile
+from functools import cache
 from pathlib import Path
 
 import jupytext
 from nbformat.v4 import new_markdown_cell
 from sphinx.errors import ExtensionError
+from sphinx.pycode import ModuleAnalyzer
 from sphinx.util import logging
 
 from viewinv.proofs import formal
@@ -201,6 +208,29 @@ def derivations_page(download: str) -> str:
     )
 
 
+@cache
+def attribute_docs(package: str) -> dict[str, list[str]]:
+    """The attribute docstrings (``#:`` or a string under the assignment) of ``package``'s modules."""
+    found: dict[str, list[str]] = {}
+    root = importlib.import_module(package)
+    for info in pkgutil.iter_modules(root.__path__, prefix=package + "."):
+        for (scope, name), lines in ModuleAnalyzer.for_module(info.name).find_attr_docs().items():
+            if not scope:
+                found.setdefault(name, lines)
+    return found
+
+
+def constant_docstring(app, what, name, obj, options, lines) -> None:
+    """``autodoc-process-docstring``: a re-exported constant's own docstring, not its type's."""
+    package, _, attribute = name.rpartition(".")
+    if what == "data" and package in ("viewinv.numeric", "viewinv.symbolic"):
+        doc = attribute_docs(package).get(attribute)
+        if doc is None:
+            logger.warning(f"{name}: no docstring where it is defined")
+            return
+        lines[:] = list(doc)
+
+
 def generate(app) -> None:
     """``builder-inited``: write every generated page before Sphinx reads the sources."""
     copy_notebooks()
@@ -210,4 +240,5 @@ def generate(app) -> None:
 
 def setup(app):
     app.connect("builder-inited", generate)
+    app.connect("autodoc-process-docstring", constant_docstring)
     return {"parallel_read_safe": True, "parallel_write_safe": True}
