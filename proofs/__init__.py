@@ -56,6 +56,7 @@ def _claim_modules() -> list:
 
 _CLAIM_MODULES = _claim_modules()
 #: Every claim, in order of number (1..N), one per ``claim_*`` module.
+#: Every claim of the paper, in order of number (one per ``claim_*`` module).
 CLAIMS: tuple[Claim, ...] = collect_claims(_CLAIM_MODULES)
 
 

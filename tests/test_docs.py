@@ -16,7 +16,7 @@ from viewinv.proofs import formal
 
 ROOT = Path(__file__).resolve().parents[1]
 DOCS = ROOT / "docs"
-AUTODOC = re.compile(r"^\.\. auto(?:function|class|data):: (viewinv\.\w+)\.(\w+)$", re.MULTILINE)
+AUTODOC = re.compile(r"^\.\. auto(?:function|class|data):: (viewinv[\w.]*)\.(\w+)$", re.MULTILINE)
 
 
 @pytest.fixture
@@ -30,12 +30,26 @@ def viewinv_docs():
         sys.path.remove(str(DOCS / "_ext"))
 
 
-@pytest.mark.parametrize("module", ["viewinv.numeric", "viewinv.symbolic"])
-def test_the_api_page_documents_exactly_all_of_its_module(module):
-    page = (DOCS / "api" / f"{module.split('.')[1]}.md").read_text(encoding="utf-8")
-    entries = AUTODOC.findall(page)
-    assert {m for m, _ in entries} == {module}
-    assert [name for _, name in entries] == list(importlib.import_module(module).__all__)
+API_PAGES = {
+    "numeric.md": ["viewinv.numeric"],
+    "symbolic.md": ["viewinv.symbolic"],
+    "proofs.md": ["viewinv.proofs", "viewinv.proofs.formal"],
+}
+
+
+@pytest.mark.parametrize("page", list(API_PAGES))
+def test_the_api_page_documents_exactly_all_of_its_modules(page):
+    entries = AUTODOC.findall((DOCS / "api" / page).read_text(encoding="utf-8"))
+    expected = [
+        (module, name)
+        for module in API_PAGES[page]
+        for name in importlib.import_module(module).__all__
+    ]
+    assert entries == expected
+
+
+def test_every_api_page_is_checked():
+    assert sorted(p.name for p in (DOCS / "api").glob("*.md")) == sorted([*API_PAGES, "index.md"])
 
 
 def test_every_page_is_in_a_table_of_contents():
@@ -63,7 +77,7 @@ def test_every_notebook_is_copied_with_a_note(viewinv_docs, tmp_path, monkeypatc
 
 def _run(passed: bool) -> formal.FormalRun:
     theorem = formal.THEOREMS[0]
-    axioms = tuple(sorted(formal.ALLOWED_AXIOMS)) if passed else ("Classical_Prop.classic",)
+    axioms = ("ClassicalDedekindReals.sig_not_dec",) if passed else ("Classical_Prop.classic",)
     return formal.FormalRun(
         coq_version="8.20.1",
         files=(formal.FileResult(theorem.file, 1.5, True),),
@@ -78,10 +92,10 @@ def test_the_coq_page_is_the_formal_runs_result(viewinv_docs):
     name = formal.THEOREMS[0].name
     assert "Coq 8.20.1 compiled the 1 files" in page
     assert "1 of 1 theorems passed, all passed" in page
-    assert re.search(rf"^\| `{name}` \|.*\| passed \|", page, re.MULTILINE)
+    assert re.search(rf"^\| `{name}` \(`.*\| passed, 1 of the accepted axioms \|$", page, re.M)
     failed = viewinv_docs.coq_page(_run(passed=False))
     assert "0 of 1 theorems passed, **FAILED**" in failed
-    assert "FAILED: ('Classical_Prop.classic',)" in failed or "FAILED: ['Classical_Prop" in failed
+    assert "| FAILED: rests on `Classical_Prop.classic` |" in failed
 
 
 def test_without_coqc_the_coq_page_says_nothing_was_checked(viewinv_docs):

@@ -7,7 +7,7 @@
 * ``_generated/coq-theorems.md``: the Coq theorems as
   :func:`viewinv.proofs.formal.run_formal` checks them (the ``formal`` object
   of ``viewinv verify --formal --json``);
-* the constants re-exported by ``viewinv.numeric`` and ``viewinv.symbolic``
+* the constants re-exported by ``viewinv.numeric``, ``.symbolic`` and ``.proofs``
   get the docstring written under them where they are defined (autodoc
   would show the docstring of ``float`` or ``dict``);
 * ``_generated/derivations.md``: the committed ``derivations.md`` included,
@@ -97,6 +97,17 @@ def _cell(text: str) -> str:
     return " ".join(str(text).split()).replace("|", "\\|")
 
 
+def _verdict(theorem: dict) -> str:
+    """One theorem's result as the table shows it: passed and on what, or why not."""
+    if theorem["error"]:
+        return f"FAILED: {_cell(theorem['error'])}"
+    if theorem["disallowed"]:
+        return "FAILED: rests on " + ", ".join(f"`{a}`" for a in theorem["disallowed"])
+    if not theorem["axioms"]:
+        return "passed, no axiom"
+    return f"passed, {len(theorem['axioms'])} of the accepted axioms"
+
+
 def coq_page(run: formal.FormalRun | None) -> str:
     """The Markdown page of the Coq theorems, from a formal run (``None``: coqc absent)."""
     lines = ["# Coq theorems, as checked", ""]
@@ -122,15 +133,13 @@ def coq_page(run: formal.FormalRun | None) -> str:
         "[Formal proofs (Coq)](../formal.md) says what is proven and how it differs from the "
         "computer-algebra claims.",
         "",
-        "| theorem | statement | file | equations | result | assumptions |",
-        "|---|---|---|---|---|---|",
+        "| theorem | statement | equations | checked |",
+        "|---|---|---|---|",
     ]
     for t in theorems:
-        result = "passed" if t["passed"] else f"FAILED: {_cell(t['error'] or t['disallowed'])}"
-        axioms = ", ".join(f"`{a}`" for a in t["axioms"]) or "none"
         lines.append(
-            f"| `{t['name']}` | {_cell(t['statement'])} | `proofs/coq/{t['file']}` "
-            f"| {_cell(t['equations'])} | {result} | {axioms} |"
+            f"| `{t['name']}` (`{t['file']}`) | {_cell(t['statement'])} "
+            f"| {_cell(t['equations'])} | {_verdict(t)} |"
         )
     lines += ["", "The only axioms accepted (Coq's real numbers are built on them):", ""]
     lines += [f"* `{a}`" for a in data["allowed_axioms"]]
@@ -210,11 +219,12 @@ def derivations_page(download: str) -> str:
 
 @cache
 def attribute_docs(package: str) -> dict[str, list[str]]:
-    """The attribute docstrings (``#:`` or a string under the assignment) of ``package``'s modules."""
+    """The attribute docstrings (``#:`` or a string under the assignment) of a package's modules."""
     found: dict[str, list[str]] = {}
     root = importlib.import_module(package)
-    for info in pkgutil.iter_modules(root.__path__, prefix=package + "."):
-        for (scope, name), lines in ModuleAnalyzer.for_module(info.name).find_attr_docs().items():
+    modules = [package] + [m.name for m in pkgutil.iter_modules(root.__path__, package + ".")]
+    for module in modules:
+        for (scope, name), lines in ModuleAnalyzer.for_module(module).find_attr_docs().items():
             if not scope:
                 found.setdefault(name, lines)
     return found
@@ -223,7 +233,7 @@ def attribute_docs(package: str) -> dict[str, list[str]]:
 def constant_docstring(app, what, name, obj, options, lines) -> None:
     """``autodoc-process-docstring``: a re-exported constant's own docstring, not its type's."""
     package, _, attribute = name.rpartition(".")
-    if what == "data" and package in ("viewinv.numeric", "viewinv.symbolic"):
+    if what == "data" and package in ("viewinv.numeric", "viewinv.symbolic", "viewinv.proofs"):
         doc = attribute_docs(package).get(attribute)
         if doc is None:
             logger.warning(f"{name}: no docstring where it is defined")
