@@ -188,3 +188,49 @@ def test_the_search_finds_clocking_angle(browser):
     assert len(results) >= 3, titles
     assert "clocking angle" in titles.lower(), titles
     assert _console_errors(browser) == []
+
+
+# -- the checks themselves can fail (no browser needed) ---------------------
+
+
+@pytest.mark.parametrize(
+    ("text", "raw"),
+    [
+        ("the rank $2d + 1$ of Eq. 18", ["$2d + 1$"]),
+        (r"the rank \(2d + 1\) of Eq. 18", ["\\("]),
+        ("$$\nx = 1\n$$", ["$$", "$$"]),
+        ("the rank 2d + 1 of Eq. 18, typeset", []),
+        ("a price of 5 $ and 6 $", []),
+    ],
+)
+def test_raw_maths_is_found(text, raw):
+    assert RAW_MATH.findall(text) == raw
+
+
+class _Log:
+    def __init__(self, urls):
+        self.entries = [
+            {
+                "message": json.dumps(
+                    {
+                        "message": {
+                            "method": "Network.requestWillBeSent",
+                            "params": {"request": {"url": u}},
+                        }
+                    }
+                )
+            }
+            for u in urls
+        ]
+
+    def get_log(self, kind):
+        assert kind == "performance"
+        return self.entries
+
+
+def test_requests_leaving_file_urls_are_found():
+    local = ["file:///site/index.html", "data:image/png;base64,AAAA"]
+    assert _remote_requests(_Log(local)) == []
+    assert _remote_requests(_Log([*local, "https://cdn.example/mathjax.js"])) == [
+        "https://cdn.example/mathjax.js"
+    ]
