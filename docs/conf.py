@@ -58,3 +58,5 @@ html_theme = "furo"
 html_title = "viewinv"
 html_static_path: list[str] = []
 html_show_sourcelink = False
+# A result's summary is fetched from its page, which browsers refuse on file://: titles only.
+html_show_search_summary = False
