@@ -29,6 +29,7 @@ import numpy as np
 
 from viewinv.applications.scenes import runway_scene
 from viewinv.applications.scoring import score_identification
+from viewinv.commands._terminal import DelayedProgress  # progress on a terminal only
 from viewinv.numeric import catalog2invariant, dlt_position, position_crb
 from viewinv.numeric.identify import identify_and_locate, invariant_windows, prepare_catalog
 
@@ -186,7 +187,9 @@ plt.show()
 
 # %%
 err_beacons, z_beacons, err_lights, verdicts, alternatives = [], [], [], [], []
+progress = DelayedProgress("04_runway")
 for k in range(N_FRAMES):
+    progress(f"frame {k + 1}/{N_FRAMES}")
     sc = runway_scene(seed=100 + k)
     r = identify_and_locate(sc.bearings, cat, sigma=sc.sigma)
     err_beacons.append(r.position - sc.position)
@@ -196,6 +199,7 @@ for k in range(N_FRAMES):
     err_lights.append(r.position - lo.position)  # NaN when not located
     verdicts.append(r.verdict)
     alternatives += [h.position - lo.position for h in r.hypotheses]
+progress.close()
 err_lights = np.array(err_lights)
 alias = np.array(alternatives) / SPACING
 
