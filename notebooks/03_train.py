@@ -111,7 +111,7 @@ print(
 
 # %%
 positions = np.linspace(60.0, 600.0, N_POSITIONS)
-rms, all_right, z_scores = [], [], []
+rms, all_right, z_scores, located = [], [], [], []
 progress = DelayedProgress("03_train")
 for k, s in enumerate(positions):
     errors = []
@@ -121,7 +121,11 @@ for k, s in enumerate(positions):
         res = identify_and_locate(sc.bearings, cat, sigma=sc.sigma)
         score = score_identification(sc, res)
         all_right.append(score.correct == score.real and score.wrong == 0)
-        errors.append(res.position - s)
+        located.append(res.located)
+        if (
+            res.located
+        ):  # a frame not located claims no position (its residuals or ratio refused it)
+            errors.append(res.position - s)
     seen = sc.truth[sc.truth >= 0]  # the same beacons are in view in every trial at s
     crb_s = position_crb(sc.catalog[seen], s, sc.sigma, sc.line)
     rms.append(np.sqrt(np.mean(np.square(errors))))
@@ -153,8 +157,9 @@ plt.show()
 z_rms = float(np.sqrt(np.mean(np.square(z_scores))))
 print(
     f"frames with every beacon right: {np.mean(all_right):.3f}; "
-    f"r.m.s. of error / bound: {z_rms:.3f}"
+    f"located: {np.mean(located):.3f}; r.m.s. of error / bound over the located: {z_rms:.3f}"
 )
 assert np.mean(all_right) >= 0.99
+assert np.mean(located) >= 0.99
 assert 0.8 < z_rms < 1.2
 assert abs(result.position - scene.position) < 5 * result.sigma

@@ -273,7 +273,7 @@ def _solve_point(eqs, unknowns: list[str]) -> dict | None:
     if det.is_zero():
         return None
     return {
-        u: (_det([r[:j] + [b] + r[j + 1 :] for r, b in zip(rows, rhs, strict=True)]), det)
+        u: (_det([[*r[:j], b, *r[j + 1 :]] for r, b in zip(rows, rhs, strict=True)]), det)
         for j, u in enumerate(unknowns)
     }
 

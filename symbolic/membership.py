@@ -32,7 +32,7 @@ from .generation import Generation, _is_zero
 from .lower import prove_invariance
 from .model import OnePointModel, point_symbol
 from .scenario import Candidate, slot_symbol
-from .search import measured_in_view
+from .search import WEDGE_DEGREE, measured_in_view
 
 __all__ = ["Membership", "express", "parse_catalog"]
 
@@ -131,7 +131,7 @@ def express(
     d: int,
     generation: Generation | None,
     *,
-    max_degree: int,
+    max_degree: int | None,
     seed: int = 0,
 ) -> Membership:
     """Decide whether ``text`` is a view invariant of ``d`` points, its measured form and rewriting.
@@ -159,6 +159,7 @@ def express(
         return Membership(
             shown, (), True, "a constant", (shown,) * len(model.scenario.views), rewritten=shown
         )
+    max_degree = WEDGE_DEGREE if max_degree is None else max_degree
     witness = _derivation_witness(f, model, d, seed)
     if witness is not None:
         name, point, value = witness

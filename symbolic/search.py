@@ -828,11 +828,12 @@ def search_invariants(
             out_of_time = True
             break
         try:
-            if tuple_bound(model, k, seed) == 0:
-                continue
+            k_bound = tuple_bound(model, k, seed)
         except EvaluationError:
-            pass
-        out_of_time = _wedge(state, k, wedge_degree, max_unknowns, deadline, progress)
+            k_bound = None
+        if k_bound == 0:
+            continue
+        out_of_time = _wedge(state, k, k_bound, wedge_degree, max_unknowns, deadline, progress)
         if state.reached or out_of_time:
             break
         if one_view and k >= 3:
@@ -874,8 +875,31 @@ def search_invariants(
     )
 
 
-def _wedge(state, k, wedge_degree, max_unknowns, deadline, progress) -> bool:
-    """The wedge ansatz for ``k`` points, by degree per point; True if the budget ran out."""
+def _saturated(state, k: int, k_bound: int | None) -> bool:
+    """Whether the invariants found already give ``k_bound`` independent ones on ``k`` points.
+
+    ``k_bound`` is the certified upper bound for ``k`` points (:func:`tuple_bound`): then every
+    further invariant of ``k`` points is algebraic over those found, and a higher degree of the
+    same ``k`` cannot raise the lower bound for ``d`` points.
+    """
+    if k_bound is None or not state.found:
+        return False
+    found = lower_bound(
+        state.model,
+        k,
+        candidates=tuple(state.found),
+        target=k_bound,
+        seed=state.seed + 1,
+        prime=state.prime,
+    )
+    return found.value >= k_bound
+
+
+def _wedge(state, k, k_bound, wedge_degree, max_unknowns, deadline, progress) -> bool:
+    """The wedge ansatz for ``k`` points, by degree per point; True if the budget ran out.
+
+    The degrees stop early when the invariants of ``k`` points are all found (:func:`_saturated`).
+    """
     previous = None
     for degree in range(1, wedge_degree + 1):
         total = min(wedge_degree, k * degree)
@@ -909,7 +933,7 @@ def _wedge(state, k, wedge_degree, max_unknowns, deadline, progress) -> bool:
         if note:
             state.limits.append(f"{k}-point wedge ansatz of degree {degree}: {note}")
             break
-        if state.reached:
+        if state.reached or _saturated(state, k, k_bound):
             break
     return False
 
