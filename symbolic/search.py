@@ -901,6 +901,7 @@ def _wedge(state, k, k_bound, wedge_degree, max_unknowns, deadline, progress) ->
     The degrees stop early when the invariants of ``k`` points are all found (:func:`_saturated`).
     """
     previous = None
+    tested = None
     for degree in range(1, wedge_degree + 1):
         total = min(wedge_degree, k * degree)
         if previous == (min(degree, total), total):
@@ -933,8 +934,13 @@ def _wedge(state, k, k_bound, wedge_degree, max_unknowns, deadline, progress) ->
         if note:
             state.limits.append(f"{k}-point wedge ansatz of degree {degree}: {note}")
             break
-        if state.reached or _saturated(state, k, k_bound):
+        if state.reached:
             break
+        # Saturation can only change when something new was proven since the last test.
+        if len(state.found) != tested:
+            tested = len(state.found)
+            if _saturated(state, k, k_bound):
+                break
     return False
 
 
