@@ -33,10 +33,14 @@ The pipeline, for one frame of bearings:
    the chi-square of the matches' normalised residuals on :math:`2K - 1`
    degrees of freedom; a fix whose p-value is below ``fit_significance``
    is not claimed (a wrong line, a sigma too small, an attitude bias, moved
-   catalog points).  A fix from at most :data:`FEW_MATCHES` matches is held
-   to :data:`FEW_MATCH_SIGNIFICANCE` and refused when another detection
-   nearly agrees with it (:data:`NEAR_MISS_GATES`); near misses raise the
-   level of any fix to :data:`NEAR_MISS_SIGNIFICANCE`.
+   catalog points).  Detections just outside the fix's gates (near misses,
+   :data:`NEAR_MISS_GATES`) are what such an error leaves; they count when
+   chance lookalikes, measured on the catalog as in step 8, give as many
+   with probability below :data:`NEAR_MISS_CHANCE`, and then raise the
+   level to :data:`NEAR_MISS_SIGNIFICANCE`.  A fix from at most
+   :data:`FEW_MATCHES` matches, whose residuals absorb a bias, is claimed
+   only when the fit's p-value and the chance of its near misses, combined
+   by Fisher's method, are at least :data:`FEW_MATCH_SIGNIFICANCE`.
 7. **Alternatives**: the candidate pairs that disagree with the fix go
    through steps 3-5 again, which gives the best *alternative* consistent
    set (other catalog ids: a periodic layout's next tooth), and so on, up
@@ -121,6 +125,7 @@ from .verdict import (
     DEFAULT_FIT_SIGNIFICANCE,
     DEFAULT_MIN_LIKELIHOOD_RATIO,
     FitTest,
+    chi_square_survival,
     fit_test,
     hypothesis_log_likelihood,
 )
@@ -173,20 +178,30 @@ BACKGROUND_SMOOTHING = 16.0
 A locally uniform density of lookalike positions is measured on sixteen
 times as many entries; the larger of the two estimates is used."""
 
-FEW_MATCHES = 3
+FEW_MATCHES = 4
 r"""A fix from at most this many matches has little power to reveal a systematic error.
 
-With :math:`K \le 3` bearings the residuals have at most 5 degrees of
+With :math:`K \le 4` bearings the residuals have at most 7 degrees of
 freedom and a bias (a wrong line, an attitude bias) is mostly absorbed into
-the fitted position, so such a fix is claimed only when its goodness of fit
-passes at :data:`FEW_MATCH_SIGNIFICANCE` (or ``fit_significance`` if larger)
-and no other detection nearly agrees with it (:data:`NEAR_MISS_GATES`):
-true detections a bias has pushed just outside the gates are what such a
-trap leaves behind.
+the fitted position.  What such a trap leaves behind is two pieces of weak
+evidence: residuals somewhat large, and true detections that the bias has
+pushed just outside the gates (near misses, :data:`NEAR_MISS_GATES`).  So
+the fit's p-value :math:`p_1` and the probability :math:`p_2` that chance
+lookalikes give as many near misses (:func:`_near_misses`; 1 without any)
+are combined by Fisher's method, :math:`P = P[\chi^2_4 \ge -2 \ln(p_1 p_2)]
+= p_1 p_2 (1 - \ln(p_1 p_2))` (:func:`_fisher_combination`), and the fix is
+claimed only when :math:`P \ge` :data:`FEW_MATCH_SIGNIFICANCE`.  Under the
+model both are (conservatively) uniform and independent, so an honest fix
+is refused with probability at most that level; one test per fix, not a
+test per piece of evidence.
 """
 
-FEW_MATCH_SIGNIFICANCE = 0.05
-"""Significance of the goodness-of-fit test for a fix from at most :data:`FEW_MATCHES` matches."""
+FEW_MATCH_SIGNIFICANCE = 0.03
+"""Level of the combined test of a fix from at most :data:`FEW_MATCHES` matches.
+
+Chosen on ``benchmarks/bench_false_match.py`` (docs/locate.md): 0.05 refuses
+more honest fixes from 2-4 true detections, 0.01 admits more wrong fixes in
+the trap frames."""
 
 MAX_ALTERNATIVES = 8
 """Most alternatives step 7 looks for (the teeth of a periodic layout's comb)."""
@@ -203,6 +218,9 @@ spurious detection) it is rare, so the level is raised only then."""
 
 NEAR_MISS_GATES = 10.0
 """An unmatched detection whose single-point position is within this many gates of the fix nearly agrees."""
+
+NEAR_MISS_CHANCE = 0.01
+"""Near misses count only when chance lookalikes give as many with at most this probability."""
 
 _MIN_SIN_BETA = 4.0 * ON_LINE_SIN
 r"""Bearings within this sine of the line get no invariant window (Eq. 35 needs :math:`\sin\beta > 0`)."""
@@ -647,18 +665,19 @@ def identify_and_locate(
     estimate, match_obs, match_rows, ambiguous = settled
     best = _hypothesis(ell, sig, catalog, obs, rows, estimate, match_obs, match_rows, prior)
     few = match_obs.size <= FEW_MATCHES
-    near = _near_misses(obs, s, s_sigma, estimate, n_sigma, match_obs, ambiguous)
-    level = max(
-        fit_significance,
-        FEW_MATCH_SIGNIFICANCE if few else 0.0,
-        NEAR_MISS_SIGNIFICANCE if near else 0.0,
+    near, by_chance = _near_misses(
+        ell, sig, catalog, windows, obs, s, s_sigma, estimate, n_sigma, match_obs, ambiguous
     )
+    systematic = near if by_chance < NEAR_MISS_CHANCE else 0  # as many by chance: no sign
+    level = max(fit_significance, NEAR_MISS_SIGNIFICANCE if systematic and not few else 0.0)
     fit = _goodness_of_fit(sig, catalog, match_obs, match_rows, estimate, level)
     refused = functools.partial(_not_located, m, n_candidates, fit=fit)
     if not fit.passed:
-        return refused(_misfit(fit, match_obs.size, near), hypotheses=(best,))
-    if few and near:
-        return refused(_few_with_near_misses(match_obs.size, near), hypotheses=(best,))
+        return refused(_misfit(fit, match_obs.size, systematic), hypotheses=(best,))
+    combined = _fisher_combination(fit.p_value, by_chance)
+    if few and combined < FEW_MATCH_SIGNIFICANCE:
+        why = _few_misfit(match_obs.size, fit, near, by_chance, combined)
+        return refused(why, hypotheses=(best,))
     alternatives = _alternatives(ell, sig, catalog, obs, rows, s, s_sigma, best, n_sigma, prior)
     hypotheses = (best, *alternatives[:1])
     ratio = _likelihood_ratio(hypotheses)
@@ -762,44 +781,94 @@ def _goodness_of_fit(sig, catalog: Catalog, obs, rows, estimate, significance) -
     return fit_test(estimate.residuals, sig_eq, significance)
 
 
+_CAUSES = (
+    "a wrong line (origin or direction), a sigma too small, an attitude bias of the "
+    "bearings, or catalog points that have moved"
+)
+
+
 def _misfit(fit: FitTest, k: int, near: int) -> str:
     """Why a fix that fails its goodness-of-fit test is not claimed."""
     level = f"fit_significance = {fit.significance:g}"
     if near:
         level = (
-            f"{fit.significance:g} ({near} other detection{'' if near == 1 else 's'} nearly agree)"
+            f"{fit.significance:g} ({near} other detection{'' if near == 1 else 's'} nearly agree, "
+            "more than chance explains)"
         )
-    elif k <= FEW_MATCHES:
-        level = f"{fit.significance:g} (from at most {FEW_MATCHES} matches)"
     return (
         f"the fix from {k} observations fails the goodness-of-fit test: {fit} < "
-        f"{level}; its residuals are too large for the stated "
-        "noise: a wrong line (origin or direction), a sigma too small, an attitude bias of the "
-        "bearings, or catalog points that have moved"
+        f"{level}; its residuals are too large for the stated noise: {_CAUSES}"
     )
 
 
-def _near_misses(obs, s, s_sigma, estimate, n_sigma: float, match_obs, ambiguous):
-    """Observations neither matched nor ambiguous with a pair just outside the fix's gate.
+def _few_misfit(k: int, fit: FitTest, near: int, by_chance: float, combined: float) -> str:
+    """Why a fix from at most :data:`FEW_MATCHES` matches that fails the combined test is not claimed."""
+    evidence = f"its fit ({fit})"
+    if near:
+        evidence += (
+            f" and {near} other detection{'' if near == 1 else 's'} nearly agreeing with it "
+            f"(within {NEAR_MISS_GATES:g} gates; as many by chance with p = {by_chance:.2g})"
+        )
+    return (
+        f"the fix from {k} observation{'' if k == 1 else 's'} (at most {FEW_MATCHES} matches, "
+        f"where a systematic error is absorbed into the position) fails the combined test: "
+        f"{evidence} give p = {combined:.2g} by Fisher's method, < {FEW_MATCH_SIGNIFICANCE:g}: "
+        f"{_CAUSES}"
+    )
+
+
+def _fisher_combination(p1: float, p2: float) -> float:
+    r"""Fisher's combination of two independent p-values: :math:`P[\chi^2_4 \ge -2 \ln(p_1 p_2)]`.
+
+    Examples
+    --------
+    >>> _fisher_combination(1.0, 1.0), round(_fisher_combination(0.1, 1.0), 6)
+    (1.0, 0.330259)
+    """
+    product = p1 * p2
+    if not product > 0.0:
+        return 0.0
+    return chi_square_survival(-2.0 * math.log(product), 4)
+
+
+def _near_misses(
+    ell, sig, catalog, windows, obs, s, s_sigma, estimate, n_sigma, match_obs, ambiguous
+):
+    r"""Observations that nearly agree with the fix, when more do than chance explains.
 
     A pair is a near miss when its single-point position is within
-    :data:`NEAR_MISS_GATES` gates of the fix but outside one.  Returns their count.
+    :data:`NEAR_MISS_GATES` gates of the fix but outside one, and an
+    observation neither matched nor ambiguous with such a pair nearly agrees.
+    By chance (a spurious detection, a point missing from the catalog) each
+    queried observation that is neither has :math:`\nu_i` lookalikes in that
+    band, measured on the catalog as the false-match probability measures
+    them (:func:`_lookalikes_near` with the gate widened
+    :data:`NEAR_MISS_GATES` times, the band a box rather than the re-check's
+    disc); :math:`n` near misses are a sign of a systematic error only when
+    :math:`P[\sum_i B(1 - e^{-\nu_i}) \ge n] <` :data:`NEAR_MISS_CHANCE`.
+    Returns :math:`n` and that probability (1 when :math:`n = 0`).
     """
     off = np.abs(s - estimate.position) / (n_sigma * np.hypot(s_sigma, estimate.sigma))
     near = np.unique(obs[(off > 1.0) & (off <= NEAR_MISS_GATES)])
     taken = np.union1d(match_obs, np.fromiter(ambiguous, dtype=np.intp, count=len(ambiguous)))
-    return int(np.setdiff1d(near, taken).size)
-
-
-def _few_with_near_misses(k: int, near: int) -> str:
-    """Why a fix from few matches with near misses around it is not claimed."""
-    return (
-        f"the fix from {k} observation{'' if k == 1 else 's'} has {near} other "
-        f"detection{'' if near == 1 else 's'} that nearly agree{'s' if near == 1 else ''} with "
-        f"it (within {NEAR_MISS_GATES:g} gates): with at most {FEW_MATCHES} matches a "
-        "systematic error (a wrong line, an attitude bias, a sigma too small, moved catalog "
-        "points) is absorbed into the position and cannot be told from it"
+    near = np.setdiff1d(near, taken)
+    if not near.size:
+        return 0, 1.0
+    others = np.setdiff1d(np.flatnonzero(windows.queried), taken)
+    own = np.full(ell.shape[0], -1, dtype=np.intp)
+    nu = _lookalikes_near(
+        ell,
+        sig,
+        catalog,
+        windows,
+        others,
+        own,
+        estimate.position,
+        estimate.sigma,
+        NEAR_MISS_GATES * n_sigma,
     )
+    chance = _poisson_binomial_tail(-np.expm1(-nu / (0.25 * np.pi)), int(near.size))
+    return int(near.size), chance
 
 
 def _log_likelihood(ell, sig, catalog: Catalog, obs, rows, t: float, prior) -> float:
@@ -1057,13 +1126,13 @@ def _merge_per_observation(obs, lo, hi) -> tuple[np.ndarray, np.ndarray]:
     """Union of each observation's intervals as disjoint runs (all observations together)."""
     order = np.lexsort((lo, obs))
     o, a, b = obs[order], lo[order], hi[order]
-    bounds = np.r_[0, np.flatnonzero(o[1:] != o[:-1]) + 1, o.size]
+    bounds = np.concatenate(([0], np.flatnonzero(o[1:] != o[:-1]) + 1, [o.size]))
     reach = np.empty_like(b)  # running maximum of the upper ends within each observation
     for g0, g1 in itertools.pairwise(bounds):
         np.maximum.accumulate(b[g0:g1], out=reach[g0:g1])
-    new_run = np.r_[True, (o[1:] != o[:-1]) | (a[1:] > reach[:-1])]
+    new_run = np.concatenate(([True], (o[1:] != o[:-1]) | (a[1:] > reach[:-1])))
     first = np.flatnonzero(new_run)
-    last = np.r_[first[1:], o.size] - 1
+    last = np.append(first[1:], o.size) - 1
     return a[first], reach[last]
 
 
@@ -1079,7 +1148,7 @@ def _run_starts(keys: np.ndarray) -> np.ndarray:
     """Index of the first element of each run of equal consecutive ``keys``; none for no keys."""
     if not keys.size:
         return np.zeros(0, dtype=np.intp)
-    return np.flatnonzero(np.r_[True, keys[1:] != keys[:-1]])
+    return np.flatnonzero(np.concatenate(([True], keys[1:] != keys[:-1])))
 
 
 def _one_to_one(obs, rows, score) -> tuple[np.ndarray, np.ndarray]:
@@ -1116,11 +1185,20 @@ def _distances(catalog: Catalog, rows, s) -> np.ndarray:
 def _bearing_angles(ell, catalog: Catalog, rows, observer) -> np.ndarray:
     """Angle between each bearing and the direction from ``observer`` to its catalog point."""
     d = catalog.points[rows] - observer
-    cross = np.linalg.norm(np.cross(ell, d), axis=-1)
+    cross = np.linalg.norm(_cross(ell, d), axis=-1)
     dot = np.einsum("ij,ij->i", ell, d)
     if not catalog.signed:
         dot = np.abs(dot)
     return np.arctan2(cross, dot)
+
+
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Row-wise cross product of two (K, 3) arrays, as :func:`numpy.cross` computes it, cheaper."""
+    out = np.empty(np.broadcast_shapes(a.shape, b.shape))
+    out[:, 0] = a[:, 1] * b[:, 2] - a[:, 2] * b[:, 1]
+    out[:, 1] = a[:, 2] * b[:, 0] - a[:, 0] * b[:, 2]
+    out[:, 2] = a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]
+    return out
 
 
 def _recheck(ell, sig, catalog: Catalog, obs, rows, estimate, n_sigma: float):
@@ -1138,7 +1216,7 @@ def _recheck(ell, sig, catalog: Catalog, obs, rows, estimate, n_sigma: float):
     order = np.lexsort((z, obs_ok))
     obs_ok, rows_ok, z = obs_ok[order], rows_ok[order], z[order]
     first = _run_starts(obs_ok)
-    counts = np.diff(np.r_[first, obs_ok.size])
+    counts = np.diff(np.append(first, obs_ok.size))
     single = first[counts == 1]
     ambiguous = {
         int(obs_ok[f]): tuple(int(r) for r in rows_ok[f : f + c])

@@ -206,7 +206,7 @@ def hypothesis_log_likelihood(
         with np.errstate(divide="ignore", over="ignore", invalid="ignore"):
             density = -0.5 * (angle / spread) ** 2 - np.log(2.0 * np.pi * spread**2)
         density = np.where(np.isfinite(density), density, -np.inf)
-        starts = np.flatnonzero(np.r_[True, obs[1:] != obs[:-1]])
+        starts = np.flatnonzero(np.concatenate(([True], obs[1:] != obs[:-1])))
         best = np.maximum.reduceat(density, starts)
         total += float(np.sum(np.maximum(best, log_background) - log_background))
     if prior is not None:

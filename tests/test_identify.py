@@ -73,15 +73,15 @@ def assert_recovers_truth(result: Identification, scene, *, allow_spurious_match
 
 
 def _refused_as_few(result: Identification, scene) -> bool:
-    """A right fix from at most FEW_MATCHES matches refused by the fit test at its level (issue 18).
+    """A right fix from at most FEW_MATCHES matches refused by its combined test (issue 18).
 
-    Such a fix is held to FEW_MATCH_SIGNIFICANCE, so an honest one is refused that often.
+    Such a fix is held to FEW_MATCH_SIGNIFICANCE (its fit and its near misses
+    combined), so an honest one is refused about that often.
     """
-    if result.located or result.fit is None or result.fit.passed:
+    if result.located or "fails the combined test" not in result.reason:
         return False
     fix = result.hypotheses[0]
     assert fix.observations.size <= identify_module.FEW_MATCHES
-    assert result.fit.p_value < identify_module.FEW_MATCH_SIGNIFICANCE
     assert np.array_equal(np.asarray(scene.truth)[fix.observations], fix.catalog_index)
     return True
 

@@ -6,6 +6,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from test_identify import simulate
 
 from viewinv.applications.demos import run_train
 from viewinv.applications.scenes import perturb_bearings, runway_scene, train_scene
@@ -21,6 +22,7 @@ from viewinv.numeric import (
     position_crb,
     prepare_catalog,
 )
+from viewinv.numeric import identify as identify_module
 from viewinv.numeric.verdict import alias_probability, hypothesis_log_likelihood
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples" / "train"
@@ -176,6 +178,54 @@ def test_moved_catalog_points_give_a_right_fix_or_a_reason_naming_the_causes():
                 refused += 1
                 assert "catalog points that have moved" in result.reason
     assert refused >= 3
+
+
+def _with_near_misses(monkeypatch):
+    """Record what ``_near_misses`` returns: (near misses, the chance of as many)."""
+    seen = []
+    original = identify_module._near_misses
+
+    def spy(*args):
+        seen.append(original(*args))
+        return seen[-1]
+
+    monkeypatch.setattr(identify_module, "_near_misses", spy)
+    return seen
+
+
+def test_near_misses_that_chance_explains_leave_the_fit_at_its_level(monkeypatch):
+    """An honest frame: spurious detections among 3,000 points nearly agree by chance."""
+    seen = _with_near_misses(monkeypatch)
+    scene = simulate(24, n_catalog=3000, n_seen=8, n_spurious=6, sigma=3e-4)
+    result = identify_and_locate(scene.bearings, scene.catalog, sigma=scene.sigma)
+    near, chance = seen[-1]
+    assert near >= 1 and chance >= identify_module.NEAR_MISS_CHANCE  # lookalikes explain them
+    assert result.located and abs(result.position - scene.position) <= 6 * result.sigma
+    assert result.fit.significance == DEFAULT_FIT_SIGNIFICANCE  # not raised by chance near misses
+
+
+def test_a_few_match_fix_beside_near_misses_chance_cannot_explain_is_refused(monkeypatch):
+    """A line offset 20 sigma: two matches fit (p = 0.64), two true detections just outside."""
+    seen = _with_near_misses(monkeypatch)
+    scene = simulate(19, n_catalog=500, n_seen=8, n_spurious=0, sigma=1e-4)
+    given = Line([0.0, 20 * 1e-4 * 200, 0.0], [0.0, 0.0, 1.0])
+    result = identify_and_locate(scene.bearings, scene.catalog, line=given, sigma=scene.sigma)
+    near, chance = seen[-1]
+    assert near >= 2 and chance < identify_module.NEAR_MISS_CHANCE
+    fix = result.hypotheses[0]
+    assert fix.observations.size <= identify_module.FEW_MATCHES and result.fit.passed
+    assert not result.located and "fails the combined test" in result.reason
+    assert "a wrong line (origin or direction)" in result.reason
+    wrong_ids = np.asarray(scene.truth)[fix.observations] != fix.catalog_index
+    assert wrong_ids.any() or abs(fix.position - scene.position) > 6 * fix.sigma  # a wrong fix
+
+
+def test_fisher_combination_is_the_chi_square_tail_on_four_dof():
+    combine = identify_module._fisher_combination
+    for p1, p2 in [(0.5, 0.5), (0.03, 1.0), (1e-3, 0.2)]:
+        x = p1 * p2
+        assert combine(p1, p2) == pytest.approx(x * (1.0 - math.log(x)), rel=1e-12)
+    assert combine(0.0, 0.5) == 0.0 and combine(1.0, 1.0) == 1.0
 
 
 def test_fit_significance_and_min_likelihood_ratio_are_checked():
