@@ -120,7 +120,7 @@ from ._validate import (
 from .index import TWO_PI, BruteForceIndex, CircularIndex, KVectorIndex
 from .invariant import ON_LINE_SIN, angle_difference, bearing2invariant, catalog2invariant
 from .line import Z_AXIS, Line
-from .position import dlt_position, refine_position
+from .position import _dlt, _line_frame, _refine, dlt_position
 from .verdict import (
     DEFAULT_FIT_SIGNIFICANCE,
     DEFAULT_MIN_LIKELIHOOD_RATIO,
@@ -1163,12 +1163,13 @@ def _fit(ell, sig, catalog: Catalog, rows):
     """Step 4: Eq. (35) then the ML refinement, from matched pairs; None if degenerate."""
     points = catalog.points[rows]
     try:
-        s0 = dlt_position(ell, points, catalog.line)
+        local, local_points = _line_frame(ell, points, catalog.line)  # once for both
+        s0 = _dlt(local, local_points)
         if not catalog.signed:  # unsigned lines of sight: point each bearing at its point
             towards = np.einsum("ij,ij->i", ell, points - catalog.line.point_at(s0))
-            ell = np.where(towards[:, np.newaxis] < 0, -ell, ell)
+            local = np.where(towards[:, np.newaxis] < 0, -local, local)
         sig_eq = np.hypot(sig, catalog.point_sigma[rows] / _distances(catalog, rows, s0))
-        estimate = refine_position(ell, points, catalog.line, sig_eq, s0=s0)
+        estimate = _refine(local, local_points, catalog.line, sig_eq, s0)
     except DegenerateGeometryError:
         return None
     if not np.isfinite(estimate.position) or not np.isfinite(estimate.sigma):

@@ -163,7 +163,11 @@ def dlt_position(bearings, points, line: Line = Z_AXIS, weights=None) -> float |
     >>> round(dlt_position(p - [0.0, 0.0, 2.5], p), 12)
     2.5
     """
-    ell, p = _line_frame(bearings, points, line)
+    return _dlt(*_line_frame(bearings, points, line), weights)
+
+
+def _dlt(ell: np.ndarray, p: np.ndarray, weights=None) -> float | np.ndarray:
+    """:func:`dlt_position` of unit line-frame bearings and line-frame points (:func:`_line_frame`)."""
     lead = ell.shape[:-2]
     bx, by, bz = ell[..., 0], ell[..., 1], ell[..., 2]
     den = bx * bx + by * by  # l^T B l
@@ -249,7 +253,7 @@ def refine_position(bearings, points, line: Line, sigma, s0=None) -> PositionEst
     lead = ell.shape[:-2]
     sig = as_positive(sigma, "sigma", ell.shape[:-1])
     if s0 is None:
-        s = np.asarray(dlt_position(bearings, points, line), dtype=np.float64)
+        s = np.asarray(_dlt(ell, p), dtype=np.float64)
     else:
         s = as_finite(s0, "s0")
         if broadcast_shape(s0=s.shape, bearings=lead) != lead:
@@ -257,6 +261,12 @@ def refine_position(bearings, points, line: Line, sigma, s0=None) -> PositionEst
                 f"s0 must be a scalar or broadcastable to the frames' shape {lead}, "
                 f"got shape {s.shape}"
             )
+    return _refine(ell, p, line, sig, s)
+
+
+def _refine(ell: np.ndarray, p: np.ndarray, line: Line, sig: np.ndarray, s) -> PositionEstimate:
+    """:func:`refine_position` of checked line-frame arrays (:func:`_line_frame`) from ``s``."""
+    lead = ell.shape[:-2]
     s = np.array(np.broadcast_to(s, lead), dtype=np.float64)
     inv_var = 1.0 / (sig * sig)
 
