@@ -213,14 +213,20 @@ NEAR_MISS_SIGNIFICANCE = 0.01
 """Significance of the goodness-of-fit test of a fix that other detections nearly agree with.
 
 A detection just outside the gates of a fix whose residuals are already
-large is what a systematic error leaves; by chance (a lookalike, a
-spurious detection) it is rare, so the level is raised only then."""
+large is what a systematic error leaves; the level is raised only when
+chance lookalikes (a spurious detection, a point missing from the catalog)
+would give as many near misses with probability below
+:data:`NEAR_MISS_CHANCE`."""
 
 NEAR_MISS_GATES = 10.0
 """An unmatched detection whose single-point position is within this many gates of the fix nearly agrees."""
 
 NEAR_MISS_CHANCE = 0.01
-"""Near misses count only when chance lookalikes give as many with at most this probability."""
+"""Near misses count only when chance lookalikes give as many with less than this probability.
+
+In a dense catalog a spurious detection often has a lookalike within
+:data:`NEAR_MISS_GATES` gates of any position; counted as a sign of a
+systematic error, it refused honest fixes."""
 
 _MIN_SIN_BETA = 4.0 * ON_LINE_SIN
 r"""Bearings within this sine of the line get no invariant window (Eq. 35 needs :math:`\sin\beta > 0`)."""
