@@ -26,7 +26,7 @@ the engine's model cache) carries over between rows.  Reported:
   seconds (with the search, and without it: ``--no-search``, the closure, the
   cross-check and the candidates only);
 * large models (issue 16): ``viewinv count FILE --points d --no-search`` on
-  the coplanar conics through a homography (``benchmarks/crater-pairs.toml``,
+  the coplanar conics through a homography (``examples/crater-pairs.toml``,
   d = 1..6) and the small dense model (``benchmarks/dense-small.toml``,
   d = 1..4), with the closure's method and the degree of its series.
 """
@@ -135,7 +135,7 @@ def large_models() -> None:
     """Issue 16: models whose templates are too large to expand, counted on jets (``--no-search``)."""
     here = os.path.dirname(os.path.abspath(__file__))
     models = [
-        ("crater pairs (5 coordinates, 8 unknowns)", os.path.join(here, "crater-pairs.toml"), 6),
+        ("crater pairs (5 coordinates, 8 unknowns)", os.path.join(here, "..", "examples", "crater-pairs.toml"), 6),
         ("small dense model (1 unknown)", os.path.join(here, "dense-small.toml"), 4),
     ]
     print(

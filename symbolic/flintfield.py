@@ -155,6 +155,29 @@ class FlintRational:
         return tuple((tuple(int(e) for e in m), int(c.p), int(c.q)) for m, c in p.to_dict().items())
 
 
+def _sum(parts: Sequence[FlintRational]) -> FlintRational:
+    """The sum of ``parts`` reduced once, over the least common multiple of their denominators.
+
+    Adding term by term would reduce (a multivariate gcd) after every term; the
+    result is the same canonical pair either way.
+    """
+    if len(parts) == 1:
+        return parts[0]
+    dens: list = []
+    for part in parts:
+        if not any(part.den == d for d in dens):
+            dens.append(part.den)
+    common = dens[0]
+    for d in dens[1:]:
+        common = common * (d / common.gcd(d))
+    num = parts[0].num * (common / parts[0].den)
+    for part in parts[1:]:
+        num += part.num * (common / part.den)
+    if common.is_one():
+        return FlintRational(num, common)
+    return FlintRational.make(num, common)
+
+
 def to_flint(
     expr: sympy.Expr,
     ctx,
@@ -185,9 +208,7 @@ def to_flint(
         elif e.is_Rational:
             out = FlintRational(ctx.constant(flint.fmpq(int(e.p), int(e.q))), one)
         elif e.is_Add:
-            out = walk(e.args[0])
-            for a in e.args[1:]:
-                out = out + walk(a)
+            out = _sum([walk(a) for a in e.args])
         elif e.is_Mul:
             out = walk(e.args[0])
             for a in e.args[1:]:

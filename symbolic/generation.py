@@ -63,7 +63,7 @@ import numpy as np
 import sympy
 
 from .flintfield import FlintRational, flint_context, to_flint
-from .lower import Copy, prove_invariance
+from .lower import Copy, prove_invariance, refuted_at_a_point
 from .model import OnePointModel, point_symbol
 from .rank import PRIME, CompiledRational, EvaluationError
 from .scenario import Candidate, measurement_symbol, slot_symbol
@@ -539,6 +539,8 @@ def _square_root_candidates(model: OnePointModel, patterns, k: int, prefix: str)
                     tuple(range(1, k + 1)),
                     "generation",
                 )
+                if refuted_at_a_point(cand, model):
+                    continue
                 if all(p.holds for p in prove_invariance(cand, model)):
                     return [(cand, _parts)]
     return []
@@ -652,6 +654,7 @@ def decide_generation(
     copies: tuple[Copy, ...],
     *,
     seed: int = 0,
+    square_roots: bool = True,
 ) -> Generation:
     """Whether the copies of ``invariants`` generate the field of view invariants of ``d`` points.
 
@@ -669,6 +672,9 @@ def decide_generation(
         The proven invariants (patterns) and their independent copies.
     seed : int
         Seed of the witness catalogs.
+    square_roots : bool
+        Whether to look for square-root invariants the set misses (their exact proofs
+        compose the measured forms with the model, too large for a model counted on jets).
 
     Examples
     --------
@@ -722,6 +728,15 @@ def decide_generation(
             copies,
             copies,
             rewriting=rewriting,
+        )
+    if not square_roots:
+        return done(
+            None,
+            "none",
+            "no rational coordinates over the set were found; square-root invariants were not "
+            "looked for (the model is counted on jets: their proofs are too large)",
+            copies,
+            copies,
         )
     # Not birational: square roots the basis misses, each proven new by its square class.
     basis_index = set(copies)

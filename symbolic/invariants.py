@@ -18,9 +18,9 @@ import dataclasses
 import time
 from dataclasses import dataclass
 
-from .count import InvariantCount, count_invariants
+from .count import JET_METHOD, InvariantCount, count_invariants
 from .generation import Generation, decide_generation
-from .model import build_model
+from .model import build_model, unexpanded_model
 from .scenario import Candidate, Scenario
 from .search import (
     DEFAULT_MAX_DEGREE,
@@ -162,14 +162,18 @@ def find_invariants(
     if generate:
         if progress is not None:
             progress("deciding whether the invariants generate the field")
+        # Generation needs the scenario's symbols only: the expanded kernel is built when the
+        # count built it (cached), not for a model counted on jets (too large to expand).
+        model = unexpanded_model(bare) if count.method == JET_METHOD else build_model(bare)
         generation = decide_generation(
-            build_model(bare),
+            model,
             count.points,
             count.upper_bound,
             count.certified,
             found,
             () if count.lower is None else count.lower.copies,
             seed=seed,
+            square_roots=count.method != JET_METHOD,
         )
     return FoundInvariants(
         scenario.name, count.points, count, found, time.perf_counter() - start, generation

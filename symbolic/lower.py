@@ -17,6 +17,7 @@ argument for the clocking angles).
 """
 
 import itertools
+import random
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field, replace
 from functools import lru_cache
@@ -39,6 +40,7 @@ __all__ = [
     "LowerBound",
     "lower_bound",
     "prove_invariance",
+    "refuted_at_a_point",
 ]
 
 _MAX_TRIES = 8
@@ -139,6 +141,38 @@ def prove_invariance(candidate: Candidate, model: OnePointModel) -> tuple[Invari
     key = replace(candidate, name="", origin="")
     proofs = _proofs(key, model.scenario.views, model.coordinates)
     return tuple(replace(p, candidate=candidate.name) for p in proofs)
+
+
+def refuted_at_a_point(candidate: Candidate, model: OnePointModel, seed: int = 0) -> bool:
+    """Whether ``candidate`` fails at an explicit point of some view (cheap, before a proof).
+
+    True only when ``f_v(h(p, u))`` and ``g(p)`` differ modulo :data:`PRIME` at
+    integer ``p, u`` where every denominator is non-zero: then the identity
+    :func:`prove_invariance` would check is false.  False proves nothing.
+    """
+    rng = random.Random(seed)
+    n = len(model.coordinates)
+    slots = [slot_symbol(c, s) for s in range(candidate.arity) for c in model.coordinates]
+    try:
+        catalog = CompiledRational.compile(candidate.catalog, slots)
+        for view, f in zip(model.scenario.views, candidate.measured, strict=True):
+            count = len(view.measurements)
+            msyms = [
+                measurement_symbol(j + 1, s) for s in range(candidate.arity) for j in range(count)
+            ]
+            measured = CompiledRational.compile(f, msyms)
+            gens = (*model.coordinates, *view.unknowns)
+            funcs = [CompiledRational.compile(m, gens) for m in view.measurements]
+            point = [rng.randrange(1, 2**20) for _ in slots]
+            u = [rng.randrange(1, 2**20) for _ in view.unknowns]
+            values = [
+                g.at(point[s * n : (s + 1) * n] + u) for s in range(candidate.arity) for g in funcs
+            ]
+            if measured.at(values) != catalog.at(point):
+                return True
+    except (EvaluationError, ZeroDivisionError):
+        return False
+    return False
 
 
 @lru_cache(maxsize=512)

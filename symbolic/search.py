@@ -77,6 +77,7 @@ from .modular import (
 )
 from .normalize import choose_section, monomial_count, normalized_forms, tuple_bound
 from .rank import PRIME, CompiledRational, EvaluationError
+from .relative import relative_proposals
 from .scenario import Candidate, measurement_symbol, slot_symbol
 
 __all__ = [
@@ -836,6 +837,10 @@ def search_invariants(
         out_of_time = _wedge(state, k, k_bound, wedge_degree, max_unknowns, deadline, progress)
         if state.reached or out_of_time:
             break
+        if one_view and k >= 2 and k_bound:
+            out_of_time = _relative(state, k, k_bound, max_unknowns, deadline, progress)
+            if state.reached or out_of_time:
+                break
         if one_view and k >= 3:
             out_of_time = _normalize(state, k, max_degree, max_unknowns, deadline, progress)
             if state.reached or out_of_time:
@@ -942,6 +947,39 @@ def _wedge(state, k, k_bound, wedge_degree, max_unknowns, deadline, progress) ->
             if _saturated(state, k, k_bound):
                 break
     return False
+
+
+def _relative(state, k, k_bound, max_unknowns, deadline, progress) -> bool:
+    """Relative invariants for ``k`` points (:mod:`viewinv.symbolic.relative`); True if out of time."""
+    if progress is not None:
+        progress(f"relative invariants of {k}-point tuples")
+    t0 = time.perf_counter()
+    try:
+        found = relative_proposals(
+            state.model, k, k_bound, max_unknowns=max_unknowns, deadline=deadline, seed=state.seed
+        )
+        note, unknowns = found.note, found.unknowns
+        proposals = relative_candidates(state.model, k, found.forms)
+    except EvaluationError as exc:
+        found, proposals, unknowns, note = None, [], 0, str(exc)
+    per_point, total = found.degree() if found is not None else (0, 0)
+    state.add(k, proposals, SearchStep(k, per_point, unknowns, 0, 0, 0.0, note, "relative", total))
+    state.steps[-1] = dataclasses.replace(state.steps[-1], seconds=time.perf_counter() - t0)
+    out_of_time = "--search-seconds" in note
+    if note and not out_of_time:
+        state.limits.append(f"{k}-point relative invariants: {note}")
+    return out_of_time
+
+
+def relative_candidates(model, k, forms) -> list[Candidate]:
+    """Candidates from measured forms of :func:`~viewinv.symbolic.relative.relative_proposals`."""
+    slots = [slot_symbol(c, s) for s in range(k) for c in model.coordinates]
+    cands = []
+    for measured in forms:
+        catalog = _catalog_at(model, k, measured, slots)
+        if catalog is not None:
+            cands.append(Candidate("", k, catalog, (measured,), tuple(range(1, k + 1)), "search"))
+    return cands
 
 
 def _normalize(state, k, max_degree, max_unknowns, deadline, progress) -> bool:

@@ -121,7 +121,7 @@ def test_on_random_rational_models_the_jets_bound_equals_the_expanded_one_and_ho
 # -- chosen by size -------------------------------------------------------------------
 @pytest.mark.parametrize(("d", "count"), [(1, 0), (2, 2), (3, 7)])
 def test_coplanar_conics_through_a_homography_are_counted_on_jets(d, count):
-    scenario = load_scenario(BENCHMARKS / "crater-pairs.toml")
+    scenario = load_scenario(EXAMPLES / "crater-pairs.toml")
     result = count_invariants(scenario, d, search=False)
     assert result.method == JET_METHOD
     assert result.method_note == "view 1 has 8 unknowns, more than 4"
@@ -143,10 +143,10 @@ def test_presets_stay_on_the_expanded_closure():
 
 
 def test_the_method_is_in_the_json_and_the_plain_output(capsys):
-    assert main(["count", str(BENCHMARKS / "crater-pairs.toml"), "-d", "1", "--json"]) == 0
+    assert main(["count", str(EXAMPLES / "crater-pairs.toml"), "-d", "1", "--json"]) == 0
     data = json.loads(capsys.readouterr().out)
     assert data["method"] == JET_METHOD and data["closure"]["prime"] == P
-    assert main(["count", str(BENCHMARKS / "crater-pairs.toml"), "-d", "1", "--no-search"]) == 0
+    assert main(["count", str(EXAMPLES / "crater-pairs.toml"), "-d", "1", "--no-search"]) == 0
     out = capsys.readouterr().out
     assert (
         "method        lie-closure-jets (view 1 has 8 unknowns, more than 4): templates as "
