@@ -136,11 +136,10 @@ class RelativeInvariant:
         return RelativeInvariant(k, tuple(rows), self.coefficients, self.origin)
 
     def key(self) -> tuple:
-        """A key equal for proportional polynomials (coefficients made monic)."""
-        lead = self.coefficients[0]
-        return tuple(
-            sorted((e, c / lead) for e, c in zip(self.exponents, self.coefficients, strict=True))
-        )
+        """A key equal for proportional polynomials (made monic in the sorted terms)."""
+        terms = sorted(zip(self.exponents, self.coefficients, strict=True))
+        lead = terms[0][1]
+        return tuple((e, c / lead) for e, c in terms)
 
     def to_sympy(self) -> sympy.Expr:
         M = len(self.exponents[0]) // self.k
@@ -438,7 +437,8 @@ def _matmul_batch(left, jac, right, p, full):
 def _locus_seeds(orbits, j, known, max_unknowns, deadline, seed):
     """Irreducible relative invariants of ``j``-point tuples from their degeneracy locus.
 
-    Returns the seeds and the largest interpolation set up (its number of monomials).
+    Returns the seeds and the largest interpolation set up (its number of monomials; -1
+    when the next one needed more than ``max_unknowns``).
     """
     M = orbits.M
     r = _orbit_rank(orbits, j, RELATIVE_PRIMES[0], np.random.default_rng((seed + 7717 * j) % 2**63))
@@ -457,9 +457,12 @@ def _locus_seeds(orbits, j, known, max_unknowns, deadline, seed):
         return have
 
     biggest = 0
-    for per_point, total in degree_schedule(j, M, _LOCUS_DEGREE, max_unknowns):
+    # The schedule counts 2 unknowns per monomial (numerator and denominator): here one.
+    for per_point, total in degree_schedule(j, M, _LOCUS_DEGREE, 2 * max_unknowns):
         size = monomial_count(j, M, per_point, total)
-        if size > max_unknowns or time.process_time() > deadline:
+        if size > max_unknowns:
+            return [], -1
+        if time.process_time() > deadline:
             break
         biggest = max(biggest, size)
         exps = np.array(monomial_exponents(j, M, per_point, total), dtype=np.int64)
@@ -783,15 +786,16 @@ def _improve(chosen, lattice, seeds):
 # --------------------------------------------------------------------------- the proposer
 
 
-#: Seeds found per (scenario, points, seed): those involving every point of the tuple.
+#: Seeds found per (scenario, points, seed, max_unknowns): those involving every point.
 _SEEDS: dict = {}
+_SIZES: dict = {}
 
 
-def _known_on(scenario, k: int, seed: int) -> list[RelativeInvariant]:
+def _known_on(scenario, k: int, seed: int, max_unknowns: int) -> list[RelativeInvariant]:
     """The seeds of smaller tuples put on the slots of a ``k``-tuple (each injective map)."""
     out, keys = [], set()
     for j in range(1, k):
-        for s in _SEEDS.get((scenario, j, seed), ()):
+        for s in _SEEDS.get((scenario, j, seed, max_unknowns), ()):
             for slots in itertools.permutations(range(k), j):
                 moved = s.on(slots, k)
                 if moved.key() not in keys:
@@ -803,15 +807,15 @@ def _known_on(scenario, k: int, seed: int) -> list[RelativeInvariant]:
 def _seeds_of(model, orbits, j, max_unknowns, deadline, seed) -> int:
     """Degeneracy seeds of ``j``-point tuples, computed once per scenario and kept.
 
-    Returns the size of the interpolation that found them (0 when cached).
+    Returns the size of the interpolation that found them (-1: limited by ``max_unknowns``).
     """
-    key = (model.scenario, j, seed)
-    if key in _SEEDS:
-        return 0
-    known = _known_on(model.scenario, j, seed)
-    found, size = _locus_seeds(orbits, j, known, max_unknowns, deadline, seed)
-    _SEEDS[key] = tuple(f for f in found if len(f.slots()) == j)
-    return size
+    key = (model.scenario, j, seed, max_unknowns)
+    if key not in _SEEDS:
+        known = _known_on(model.scenario, j, seed, max_unknowns)
+        found, size = _locus_seeds(orbits, j, known, max_unknowns, deadline, seed)
+        _SEEDS[key] = tuple(f for f in found if len(f.slots()) == j)
+        _SIZES[key] = size
+    return _SIZES[key]
 
 
 def relative_proposals(
@@ -844,11 +848,14 @@ def relative_proposals(
     """
     orbits = _Orbits(model)
     M = orbits.M
-    biggest = max(
-        _seeds_of(model, orbits, j, max_unknowns, deadline, seed) for j in range(1, k + 1)
-    )
-    seeds = _known_on(model.scenario, k, seed) + list(_SEEDS[(model.scenario, k, seed)])
+    sizes = [_seeds_of(model, orbits, j, max_unknowns, deadline, seed) for j in range(1, k + 1)]
+    biggest = max(sizes)
+    key = (model.scenario, k, seed, max_unknowns)
+    seeds = _known_on(model.scenario, k, seed, max_unknowns) + list(_SEEDS[key])
     note = ""
+    if not seeds and -1 in sizes:
+        note = f"a degeneracy locus needs more than --max-unknowns {max_unknowns} unknowns"
+        return RelativeProposal(k, (), (), biggest, note)
     tried: set = set()
     while True:
         if not seeds:
@@ -877,7 +884,7 @@ def relative_proposals(
             new = _weight_seeds(orbits, k, seeds, w, basis, degrees, seed)
             if new:
                 seeds += new
-                _SEEDS[(model.scenario, k, seed)] += tuple(new)
+                _SEEDS[key] += tuple(new)
                 grown = True
                 break
         if not grown:

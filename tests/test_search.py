@@ -230,11 +230,12 @@ def test_the_search_budget_and_the_size_limit_are_named_when_they_stop_it(capsys
     out = capsys.readouterr().out
     assert "count         2   NOT certified" in out
     assert "stopped by the time budget --search-seconds 0.001 ran out" in out
-    assert main(["count", camera, "-d", "5", "--max-unknowns", "300", "--json"]) == 0
+    assert main(["count", camera, "-d", "5", "--max-unknowns", "10", "--json"]) == 0
     search = json.loads(capsys.readouterr().out)["search"]
-    assert not search["reached"] and "more than --max-unknowns 300" in search["limit"]
-    assert search["reach"]["points"] == 5 and search["reach"]["unknowns"] <= 300
-    assert search["reach"]["methods"] == ["wedge", "normalization"]
+    assert not search["reached"] and "more than --max-unknowns 10" in search["limit"]
+    assert search["reach"]["points"] == 5 and search["reach"]["unknowns"] <= 10
+    assert search["reach"]["methods"] == ["wedge", "relative", "normalization"]
+    assert "a degeneracy locus needs more than --max-unknowns 10 unknowns" in search["limit"]
 
 
 @pytest.mark.parametrize(

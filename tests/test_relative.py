@@ -1,0 +1,88 @@
+"""Relative invariants (symbolic/relative.py): seeds checked against hand-derived forms, proofs."""
+
+from pathlib import Path
+
+import pytest
+import sympy
+
+from viewinv.symbolic.lower import prove_invariance
+from viewinv.symbolic.model import build_model, unexpanded_model
+from viewinv.symbolic.presets import get_preset
+from viewinv.symbolic.relative import relative_proposals
+from viewinv.symbolic.scenario import load_scenario, measurement_symbol
+from viewinv.symbolic.search import relative_candidates
+
+EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
+
+
+def conic(slot):
+    """Q = [[A, B/2, D/2], [B/2, C, E/2], [D/2, E/2, -1]] of the measured conic in ``slot``."""
+    a, b, c, d, e = (measurement_symbol(j + 1, slot) for j in range(5))
+    half = sympy.Rational(1, 2)
+    return sympy.Matrix(
+        [[a, half * b, half * d], [half * b, c, half * e], [half * d, half * e, -1]]
+    )
+
+
+def proportional(f, g) -> bool:
+    ratio = sympy.cancel(sympy.expand(f) / sympy.expand(g))
+    return ratio.is_number and ratio != 0
+
+
+@pytest.fixture(scope="module")
+def crater():
+    return unexpanded_model(load_scenario(EXAMPLES / "crater-pairs.toml"))
+
+
+def test_the_seeds_of_conics_are_the_determinant_and_the_mixed_traces(crater):
+    found = relative_proposals(crater, 2, 2, max_unknowns=4000, deadline=1e9)
+    seeds = [s.to_sympy() for s in found.seeds]
+    q1, q2 = conic(0), conic(1)
+    by_hand = [q1.det(), q2.det(), (q1.adjugate() * q2).trace(), (q2.adjugate() * q1).trace()]
+    for expected in by_hand:
+        assert sum(proportional(s, expected) for s in seeds) == 1, expected
+    assert len(seeds) == 4
+    assert [s.origin for s in found.seeds][:2] == ["degeneracy of 1-point tuples"] * 2
+    assert all(s.origin.startswith("weight ") for s in found.seeds[2:])
+
+
+def test_three_conics_add_the_mixed_coefficient_of_the_pencil(crater):
+    found = relative_proposals(crater, 3, 7, max_unknowns=4000, deadline=1e9)
+    s, t, u = sympy.symbols("s t u")
+    q = [conic(i) for i in range(3)]
+    mixed = sympy.Poly((s * q[0] + t * q[1] + u * q[2]).det(), s, t, u).coeff_monomial(s * t * u)
+    (triple,) = [x for x in found.seeds if len(x.slots()) == 3]
+    assert triple.degrees() == (1, 1, 1) and proportional(triple.to_sympy(), mixed)
+    assert len(found.forms) == 1 and found.note == ""
+
+
+def test_the_proposals_are_proven_invariants(crater):
+    found = relative_proposals(crater, 2, 2, max_unknowns=4000, deadline=1e9)
+    cands = relative_candidates(crater, 2, found.forms)
+    assert len(cands) == 2
+    for cand in cands:
+        assert all(p.holds for p in prove_invariance(cand, crater))
+
+
+def test_five_points_of_a_homography_give_ratios_of_brackets():
+    model = build_model(load_scenario(EXAMPLES / "coplanar-homography.toml"))
+    found = relative_proposals(model, 5, 2, max_unknowns=4000, deadline=1e9)
+    (x1, y1), (x2, y2), (x3, y3) = (
+        (measurement_symbol(1, s), measurement_symbol(2, s)) for s in range(3)
+    )
+    bracket = sympy.Matrix([[x1, y1, 1], [x2, y2, 1], [x3, y3, 1]]).det()
+    assert any(proportional(s.to_sympy(), bracket) for s in found.seeds)
+    assert len(found.seeds) == 10  # one bracket per triple of the five points
+    cands = relative_candidates(model, 5, found.forms)
+    # Monomial relations among brackets outnumber the 2 independent invariants (the Plucker
+    # relations are not monomial): the search keeps 2 by the Jacobian rank.
+    assert len(cands) >= 2
+    for cand in cands:
+        assert all(p.holds for p in prove_invariance(cand, model))
+
+
+def test_a_model_without_degeneracy_locus_proposes_nothing_and_says_so():
+    found = relative_proposals(
+        build_model(get_preset("line")), 2, 2, max_unknowns=4000, deadline=1e9
+    )
+    assert found.forms == () and found.note == "no relative invariants (no degeneracy locus)"
