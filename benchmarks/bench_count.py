@@ -135,7 +135,11 @@ def large_models() -> None:
     """Issue 16: models whose templates are too large to expand, counted on jets (``--no-search``)."""
     here = os.path.dirname(os.path.abspath(__file__))
     models = [
-        ("crater pairs (5 coordinates, 8 unknowns)", os.path.join(here, "..", "examples", "crater-pairs.toml"), 6),
+        (
+            "crater pairs (5 coordinates, 8 unknowns)",
+            os.path.join(here, "..", "examples", "crater-pairs.toml"),
+            6,
+        ),
         ("small dense model (1 unknown)", os.path.join(here, "dense-small.toml"), 4),
     ]
     print(

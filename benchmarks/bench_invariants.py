@@ -13,7 +13,8 @@ or null; for the transcendence basis alone ``basis``, false when a witness
 shows what it misses), with the certificate's method and the generation
 step's seconds.  A summary per scenario follows (the table the README shows).  The
 projective examples (issue 16: no candidates in the files) run at d = 1..6,
-with ``viewinv count`` as well as ``viewinv invariants`` (both search);
+with ``viewinv count`` as well as ``viewinv invariants`` (both search), the crater pairs
+likewise at d = 1..3 and with ``viewinv count --no-search`` (the upper bound) at d = 4..6;
 ``--only TEXT`` keeps the rows whose scenario contains TEXT.
 """
 
@@ -38,15 +39,24 @@ PROJECTIVE = (
 )
 
 
+#: Examples certified only up to this d (run with both commands); beyond, up to 6, the count's
+#: upper bound alone (``viewinv count --no-search``).  The crater pairs: issue 16.
+CERTIFIED_UP_TO = {"crater-pairs.toml": 3}
+
+
 def _children_cpu() -> float:
     usage = resource.getrusage(resource.RUSAGE_CHILDREN)
     return usage.ru_utime + usage.ru_stime
 
 
 def run(command: str, target: str, d: int) -> dict:
-    """One command in a fresh process: its JSON, wall seconds and CPU seconds (user + system)."""
+    """One command in a fresh process: its JSON, wall seconds and CPU seconds (user + system).
+
+    ``command`` ``"count --no-search"`` runs the count alone.
+    """
     before = _children_cpu()
-    data, wall = viewinv_json(command, target, "--points", str(d), cwd=ROOT)
+    words = command.split()
+    data, wall = viewinv_json(words[0], target, "--points", str(d), *words[1:], cwd=ROOT)
     data["wall"], data["cpu"] = wall, _children_cpu() - before
     return data
 
@@ -66,6 +76,12 @@ def main() -> None:
     args = parser.parse_args()
     rows = [("invariants", p, d) for p in PRESETS for d in range(1, args.max_d + 1)]
     for f in sorted((ROOT / "examples").glob("*.toml")):
+        if f.name in CERTIFIED_UP_TO:
+            top = CERTIFIED_UP_TO[f.name]
+            for d in range(1, args.max_d + 1):
+                commands = ("invariants", "count") if d <= top else ("count --no-search",)
+                rows.extend((command, f"examples/{f.name}", d) for command in commands)
+            continue
         projective = f.name in PROJECTIVE
         top = args.max_d if projective else min(5, args.max_d)
         for d in range(1, top + 1):

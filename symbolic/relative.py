@@ -844,7 +844,7 @@ def relative_proposals(
     ...     "measurements": ["a*x + b"]}]}, "affine.toml")
     >>> found = relative_proposals(build_model(line), 3, 1, max_unknowns=4000, deadline=1e9)
     >>> [str(f) for f in found.forms]  # ratios of distances (dependent: the search keeps one)
-    ['(m1#0 - m1#1)/(-m1#1 + m1#2)', '(m1#0 - m1#2)/(-m1#1 + m1#2)']
+    ['(m1#0 - m1#1)/(m1#1 - m1#2)', '(m1#0 - m1#2)/(m1#1 - m1#2)']
     """
     orbits = _Orbits(model)
     M = orbits.M
