@@ -71,7 +71,14 @@ def test_on_every_preset_the_jets_give_the_rank_of_the_expanded_closure(name, d)
     assert jet.certified == sym.certified
 
 
-@pytest.mark.parametrize("name", sorted(p.name for p in EXAMPLES.glob("*.toml")))
+#: Examples whose expanded kernel does not finish in minutes (counted on jets only).
+TOO_LARGE_TO_EXPAND = ("crater-pairs.toml",)
+
+
+@pytest.mark.parametrize(
+    "name",
+    sorted(p.name for p in EXAMPLES.glob("*.toml") if p.name not in TOO_LARGE_TO_EXPAND),
+)
 @pytest.mark.parametrize("d", [1, 3])
 def test_on_every_example_the_jets_give_the_rank_of_the_expanded_closure(name, d):
     scenario = load_scenario(EXAMPLES / name)
