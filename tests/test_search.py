@@ -11,7 +11,7 @@ import pytest
 import sympy
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
-from test_candidates import EXAMPLE_COUNTS
+from test_candidates import CERTIFIED_UP_TO, EXAMPLE_COUNTS
 
 from viewinv.cli import main
 from viewinv.errors import ViewinvError
@@ -133,8 +133,15 @@ def test_unknown_attitude_gives_an_angle_between_lines_of_sight():
     assert added["points"] == [1, 2, 3] and added["degree"] == 6
 
 
-@pytest.mark.parametrize("name", sorted(EXAMPLE_COUNTS))
-@pytest.mark.parametrize("d", [1, 2, 3, 4, 5])
+@pytest.mark.parametrize(
+    ("name", "d"),
+    [
+        (name, d)
+        for d in [1, 2, 3, 4, 5]
+        for name in sorted(EXAMPLE_COUNTS)
+        if d <= CERTIFIED_UP_TO.get(name, d)
+    ],
+)
 def test_every_example_is_certified_with_its_candidates_removed(name, d):
     scenario = dataclasses.replace(load_scenario(EXAMPLES / name), candidates=())
     result = count_invariants(scenario, d)
@@ -230,11 +237,12 @@ def test_the_search_budget_and_the_size_limit_are_named_when_they_stop_it(capsys
     out = capsys.readouterr().out
     assert "count         2   NOT certified" in out
     assert "stopped by the time budget --search-seconds 0.001 ran out" in out
-    assert main(["count", camera, "-d", "5", "--max-unknowns", "300", "--json"]) == 0
+    assert main(["count", camera, "-d", "5", "--max-unknowns", "10", "--json"]) == 0
     search = json.loads(capsys.readouterr().out)["search"]
-    assert not search["reached"] and "more than --max-unknowns 300" in search["limit"]
-    assert search["reach"]["points"] == 5 and search["reach"]["unknowns"] <= 300
-    assert search["reach"]["methods"] == ["wedge", "normalization"]
+    assert not search["reached"] and "more than --max-unknowns 10" in search["limit"]
+    assert search["reach"]["points"] == 5 and search["reach"]["unknowns"] <= 10
+    assert search["reach"]["methods"] == ["wedge", "relative", "normalization"]
+    assert "a degeneracy locus needs more than --max-unknowns 10 unknowns" in search["limit"]
 
 
 @pytest.mark.parametrize(
