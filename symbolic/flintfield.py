@@ -184,6 +184,8 @@ def to_flint(
             out = FlintRational(gens[index[e]], one)
         elif e.is_Rational:
             out = FlintRational(ctx.constant(flint.fmpq(int(e.p), int(e.q))), one)
+        elif e.is_Add and values and (composed := _composed_sum(e, cache, values)) is not None:
+            out = composed
         elif e.is_Add:
             out = walk(e.args[0])
             for a in e.args[1:]:
@@ -200,3 +202,59 @@ def to_flint(
         return out
 
     return walk(sympy.sympify(expr))
+
+
+def _composed_sum(expr: sympy.Expr, cache: dict, values: Mapping) -> FlintRational | None:
+    r"""A polynomial in substituted symbols, composed over one denominator per group.
+
+    With the symbols grouped by the denominator :math:`D_g` of their values
+    (:math:`m_i = N_i / D_g`, e.g. the measurements of one point),
+    :math:`P(m) = P^h(N, D) / \prod_g D_g^{e_g}`, where :math:`e_g` is
+    :math:`P`'s degree in group :math:`g` and :math:`P^h` its
+    multi-homogenization: polynomial products only, then one reduction,
+    instead of a gcd after every term (the proofs of projective invariants,
+    sums of products of measurements with different denominators, spend
+    nearly all their time in those gcds).  None when ``expr`` is not a
+    polynomial in symbols that all have values (the caller walks it then).
+    """
+    symbols = sorted(expr.free_symbols, key=lambda s: s.name)
+    if not symbols or any(s not in values for s in symbols) or not expr.is_polynomial(*symbols):
+        return None
+    groups: list = []  # [denominator, [indices of symbols]]
+    for i, s in enumerate(symbols):
+        den = cache[s].den
+        for g in groups:
+            if g[0] == den:
+                g[1].append(i)
+                break
+        else:
+            groups.append([den, [i]])
+    poly = sympy.Poly(expr, *symbols)
+    terms = poly.terms()
+    top = [max(sum(m[i] for i in g[1]) for m, _ in terms) for g in groups]
+    powers: dict = {}
+
+    def power(key, base, n):
+        if (key, n) not in powers:
+            powers[key, n] = base**n
+        return powers[key, n]
+
+    num = None
+    for monomial, coeff in terms:
+        term = cache[symbols[0]].den.context().constant(flint.fmpq(int(coeff.p), int(coeff.q)))
+        for i, e in enumerate(monomial):
+            if e:
+                term *= power(("n", i), cache[symbols[i]].num, e)
+        for t, g in enumerate(groups):
+            rest = top[t] - sum(monomial[i] for i in g[1])
+            if rest:
+                term *= power(("d", t), g[0], rest)
+        num = term if num is None else num + term
+    den = None
+    for t, g in enumerate(groups):
+        if top[t]:
+            factor = power(("d", t), g[0], top[t])
+            den = factor if den is None else den * factor
+    if den is None:
+        den = num.context().constant(1)
+    return FlintRational.make(num, den)

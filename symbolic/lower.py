@@ -184,9 +184,21 @@ class Copy:
     points: tuple[int, ...]
 
 
-def _gradients(cand: Candidate, model: OnePointModel) -> list[CompiledRational]:
-    slots = tuple(slot_symbol(c, s) for s in range(cand.arity) for c in model.coordinates)
-    return [CompiledRational.compile(sympy.diff(cand.catalog, v), slots) for v in slots]
+def _gradients(cand: Candidate, model: OnePointModel) -> tuple[CompiledRational, ...]:
+    return _catalog_gradients(cand.catalog, cand.arity, tuple(model.coordinates))
+
+
+@lru_cache(maxsize=512)
+def _catalog_gradients(catalog, arity: int, coordinates) -> tuple[CompiledRational, ...]:
+    """The catalog form's partial derivatives over its slots, compiled for evaluation mod p.
+
+    The form is converted to flint once and differentiated there (exact
+    polynomial derivatives, reduced), not by sympy; cached on the form, since
+    the search, its renumbering and the count ask for the same candidates.
+    """
+    slots = tuple(slot_symbol(c, s) for s in range(arity) for c in coordinates)
+    value = CompiledRational.compile(catalog, slots).value
+    return tuple(CompiledRational(slots, value.derivative(i)) for i in range(len(slots)))
 
 
 def _row(grads, tup, point, n_p, d, prime) -> list[int]:
