@@ -66,7 +66,9 @@ __all__ = [
     "degree_schedule",
     "monomial_count",
     "normalized_forms",
+    "scalings",
     "tuple_bound",
+    "weight_classes",
 ]
 
 #: Primes of the interpolation (below 2**31); more are used when two do not lift the coefficients.
@@ -495,6 +497,77 @@ def _samples(meas: _Measurements, section: CrossSection, count: int, p: int, rng
     )
 
 
+# --------------------------------------------------------------------------- weights
+
+
+def scalings(meas: _Measurements, k: int, seed: int = 0, p: int = NORMALIZE_PRIMES[0]):
+    r"""Scalings of the measurements that the unknowns' orbits contain, as weight rows.
+
+    The field :math:`E_j = \sum_s m_{j,s}\,\partial/\partial m_{j,s}` (measurement
+    ``j`` of every point scaled at once, as a focal length or a homography's
+    first row scales it) is tangent to the orbits when it lies in the span
+    of the columns of :math:`\partial h/\partial u`; tested by an exact rank
+    at a random point (a lower bound of the generic rank: a tangent field is
+    never missed, and a wrong "tangent" needs an unlucky point).  Returns
+    one row of weights over the ``M`` measurements per tangent scaling:
+    ``e_j`` for each tangent :math:`E_j`, else ``(1, ..., 1)`` when only their
+    sum (all measurements scaled together) is tangent; none when neither.
+    """
+    rng = np.random.default_rng((seed + 6007 * k) % 2**63)
+    for _ in range(8):
+        u = rng.integers(1, _SAMPLE_RANGE, size=meas.a, dtype=np.int64)
+        ju, value = [], []
+        for _s in range(k):
+            x = np.concatenate([rng.integers(1, _SAMPLE_RANGE, size=meas.n, dtype=np.int64), u])
+            for j in range(meas.count):
+                num, den, dn, dd = meas.part_gradients(j, x, p)
+                if den == 0:
+                    break
+                inv = pow(den, -1, p)
+                value.append(num * inv % p)
+                ju.append(((dn * den - num * dd) % p * inv % p * inv % p)[meas.n :])
+            else:
+                continue
+            break
+        else:
+            break
+    else:
+        raise EvaluationError("the measurements' denominators kept vanishing at random points")
+    rank = _rank(ju, p)
+
+    def tangent(js) -> bool:
+        field = [value[r] if r % meas.count in js else 0 for r in range(len(ju))]
+        rows = [np.append(row, f) for row, f in zip(ju, field, strict=True)]
+        return _rank(rows, p) == rank
+
+    own = [j for j in range(meas.count) if tangent({j})]
+    if own:
+        return tuple(tuple(int(i == j) for i in range(meas.count)) for j in own)
+    if tangent(set(range(meas.count))):
+        return ((1,) * meas.count,)
+    return ()
+
+
+def weight_classes(exps, M: int, scaled) -> list[list[tuple[int, ...]]]:
+    r"""Monomials grouped by their weights under the tangent scalings, smallest group first.
+
+    If :math:`C/E` is invariant and the orbits contain the scaling
+    :math:`m \mapsto t^w m`, then :math:`C(t^w m) E(m) = E(t^w m) C(m)` for every
+    :math:`t`, so each weight component satisfies :math:`C_\lambda E = C E_\lambda`:
+    :math:`C_\lambda / E_\lambda` is the same invariant for any weight :math:`\lambda`
+    with :math:`E_\lambda \ne 0`.  A form within a degree bound therefore exists
+    in one weight class of its monomials, and each class is a far smaller
+    linear system (the multi-homogeneous ansatz).
+    """
+    if not scaled:
+        return [list(exps)]
+    classes: dict[tuple[int, ...], list] = {}
+    for e in exps:
+        key = tuple(sum(w[i % M] * x for i, x in enumerate(e)) for w in scaled)
+        classes.setdefault(key, []).append(e)
+    return sorted(classes.values(), key=len)
+
+
 # --------------------------------------------------------------------------- interpolation
 
 
@@ -530,7 +603,34 @@ def degree_schedule(k: int, M: int, max_degree: int, max_unknowns: int) -> list[
     return sorted(pairs, key=lambda et: (monomial_count(k, M, *et), et[1], et[0]))
 
 
-def _system(meas, section, exps, p, seed, independent):
+class _SamplePool:
+    """Normalized samples per prime, drawn once and shared by every system of the widening.
+
+    A system of ``n`` monomials takes the first ``2 n + 24`` samples; the pool
+    grows (fresh draws) when a larger one asks.  Samples are independent of
+    the monomials, so sharing them across degree bounds and weight classes
+    changes nothing but the cost (drawing was most of it once the systems
+    were split by weight).
+    """
+
+    def __init__(self, meas: _Measurements, section: CrossSection, seed: int):
+        self.meas, self.section, self.seed = meas, section, seed
+        self.drawn: dict[int, tuple[np.ndarray, np.ndarray]] = {}
+
+    def take(self, p: int, count: int) -> tuple[np.ndarray, np.ndarray]:
+        m, g = self.drawn.get(p, (None, None))
+        have = 0 if m is None else m.shape[0]
+        if have < count:
+            more = max(count - have, have)  # at least double, so that few draws are needed
+            rng = np.random.default_rng((self.seed + 31 * have + p) % 2**63)
+            _, _, m2, g2 = _samples(self.meas, self.section, more, p, rng)
+            m = m2 if m is None else np.concatenate([m, m2])
+            g = g2 if g is None else np.concatenate([g, g2])
+            self.drawn[p] = (m, g)
+        return m[:count], g[:count]
+
+
+def _system(pool: _SamplePool, exps, p, independent):
     """Sampled measurement monomials (the independent ones) and normalized values, mod ``p``.
 
     With ``independent`` measurements (the tuple's measurement map has full
@@ -538,9 +638,8 @@ def _system(meas, section, exps, p, seed, independent):
     The first ``n`` samples' monomial matrix :math:`W_1` is inverted once
     (flint) for :func:`_form_mod`'s elimination.
     """
-    rng = np.random.default_rng((seed + 31 * len(exps)) % 2**63)
     n = len(exps)
-    _, _, m, g = _samples(meas, section, 2 * n + _EXTRA_SAMPLES, p, rng)
+    m, g = pool.take(p, 2 * n + _EXTRA_SAMPLES)
     w = monomial_values(m, np.array(exps, dtype=np.int64), p)
     if independent:
         normal = tuple(range(n))
@@ -609,6 +708,8 @@ def normalized_forms(
     meas = _Measurements(model)
     M, k = meas.count, section.k
     independent = _measurement_rank(meas, k, seed) == k * M
+    scaled = scalings(meas, k, seed)
+    pool = _SamplePool(meas, section, seed)
     todo = list(range(len(section.normalized)))
     found: list[NormalizedForm] = []
     last, biggest, limit = (0, 0), 0, ""
@@ -626,29 +727,32 @@ def normalized_forms(
             break
         if progress is not None:
             progress(f"normalizing {k}-point tuples, degree {per_point} per point, {total} in all")
-        last, biggest = (per_point, total), max(biggest, 2 * n)
-        exps = monomial_exponents(k, M, per_point, total)
-        systems: dict[int, tuple] = {}
+        last = (per_point, total)
+        for exps in weight_classes(monomial_exponents(k, M, per_point, total), M, scaled):
+            if not todo:
+                break
+            biggest = max(biggest, 2 * len(exps))
+            systems: dict[int, tuple] = {}
 
-        def system(p, exps=exps, systems=systems):
-            if p not in systems:
-                systems[p] = _system(meas, section, exps, p, seed, independent)
-            return systems[p]
+            def system(p, exps=exps, systems=systems):
+                if p not in systems:
+                    systems[p] = _system(pool, exps, p, independent)
+                return systems[p]
 
-        for index in list(todo):
-            form = _lifted_form(system, index)
-            if form is not None:
-                normal, num, den = form
-                found.append(
-                    NormalizedForm(
-                        section.normalized[index],
-                        tuple(exps[c] for c in normal),
-                        tuple(num),
-                        tuple(den),
-                        (per_point, total),
+            for index in list(todo):
+                form = _lifted_form(system, index)
+                if form is not None:
+                    normal, num, den = form
+                    found.append(
+                        NormalizedForm(
+                            section.normalized[index],
+                            tuple(exps[c] for c in normal),
+                            tuple(num),
+                            tuple(den),
+                            (per_point, total),
+                        )
                     )
-                )
-                todo.remove(index)
+                    todo.remove(index)
     else:
         if todo:
             limit = f"no form within --max-degree {max_degree}"
