@@ -49,7 +49,10 @@ class InvarianceProof:
     """The outcome of checking one candidate in one view.
 
     ``residual`` is ``cancel(f_v(model) - g)``; the candidate is invariant in
-    the view exactly when it is ``0``.
+    the view exactly when it is ``0``.  ``substituted`` is ``f_v(model)``:
+    when the proof holds it *is* the catalog form ``g`` (the residual is the
+    zero rational function), and ``g`` is stored rather than the reduced
+    composition converted back to sympy (which cost as much as the proof).
     """
 
     candidate: str
@@ -161,12 +164,14 @@ def _proofs(candidate: Candidate, views, coordinates) -> tuple[InvarianceProof, 
             # candidate is not a function there, so it is not proven; nan marks the residual.
             proofs.append(InvarianceProof(candidate.name, v + 1, sympy.nan, sympy.nan))
             continue
+        if residual.is_zero():
+            proofs.append(
+                InvarianceProof(candidate.name, v + 1, candidate.catalog, sympy.Integer(0))
+            )
+            continue
         proofs.append(
             InvarianceProof(
-                candidate.name,
-                v + 1,
-                substituted.to_sympy(gens),
-                sympy.Integer(0) if residual.is_zero() else residual.to_sympy(gens),
+                candidate.name, v + 1, substituted.to_sympy(gens), residual.to_sympy(gens)
             )
         )
     return tuple(proofs)

@@ -10,6 +10,7 @@ reconstruction (:func:`lift_rationals`), which only *proposes*: every
 invariant found this way is proven exactly afterwards.
 """
 
+import functools
 import itertools
 import math
 from collections.abc import Sequence
@@ -208,10 +209,20 @@ def monomial_exponents(k: int, n_meas: int, degree: int, total: int) -> list[tup
 
     Ordered by total degree, then lexicographically (the constant first).
     """
+    return list(_monomial_exponents(k, n_meas, degree, total))
+
+
+@functools.lru_cache(maxsize=64)
+def _monomial_exponents(k: int, n_meas: int, degree: int, total: int) -> tuple[tuple[int, ...], ...]:
     per_point = [e for e in itertools.product(range(degree + 1), repeat=n_meas) if sum(e) <= degree]
-    out = [
-        sum(combo, ())
-        for combo in itertools.product(per_point, repeat=k)
-        if sum(map(sum, combo)) <= total
-    ]
-    return sorted(out, key=lambda e: (sum(e), tuple(-x for x in e)))
+    # Point by point, pruned by the total degree left (the full product is far larger).
+    partial: list[tuple[tuple[int, ...], int]] = [((), 0)]
+    for _ in range(k):
+        partial = [
+            (head + e, used + sum(e))
+            for head, used in partial
+            for e in per_point
+            if used + sum(e) <= total
+        ]
+    out = [head for head, _ in partial]
+    return tuple(sorted(out, key=lambda e: (sum(e), tuple(-x for x in e))))

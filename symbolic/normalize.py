@@ -549,7 +549,7 @@ def scalings(meas: _Measurements, k: int, seed: int = 0, p: int = NORMALIZE_PRIM
 
 
 def weight_classes(exps, M: int, scaled) -> list[list[tuple[int, ...]]]:
-    r"""Monomials grouped by their weights under the tangent scalings, smallest group first.
+    r"""Monomials grouped by their weights under the tangent scalings, largest group first.
 
     If :math:`C/E` is invariant and the orbits contain the scaling
     :math:`m \mapsto t^w m`, then :math:`C(t^w m) E(m) = E(t^w m) C(m)` for every
@@ -565,7 +565,9 @@ def weight_classes(exps, M: int, scaled) -> list[list[tuple[int, ...]]]:
     for e in exps:
         key = tuple(sum(w[i % M] * x for i, x in enumerate(e)) for w in scaled)
         classes.setdefault(key, []).append(e)
-    return sorted(classes.values(), key=len)
+    # Largest first: for the projective groups the invariants sit in the balanced weights, the
+    # largest classes (every class of a bound is tried before the next bound, whatever the order).
+    return sorted(classes.values(), key=len, reverse=True)
 
 
 # --------------------------------------------------------------------------- interpolation
@@ -712,6 +714,7 @@ def normalized_forms(
     pool = _SamplePool(meas, section, seed)
     todo = list(range(len(section.normalized)))
     found: list[NormalizedForm] = []
+    tried: set[tuple] = set()  # classes already tried: a wider bound often repeats them
     last, biggest, limit = (0, 0), 0, ""
     for per_point, total in degree_schedule(k, M, max_degree, max_unknowns):
         if not todo:
@@ -731,6 +734,9 @@ def normalized_forms(
         for exps in weight_classes(monomial_exponents(k, M, per_point, total), M, scaled):
             if not todo:
                 break
+            if len(exps) < 2 or tuple(exps) in tried:
+                continue  # one monomial has no non-constant ratio; a failed class fails again
+            tried.add(tuple(exps))
             biggest = max(biggest, 2 * len(exps))
             systems: dict[int, tuple] = {}
 

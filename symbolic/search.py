@@ -57,6 +57,7 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from fractions import Fraction
 
+import flint
 import numpy as np
 import sympy
 
@@ -626,15 +627,24 @@ def normalized_candidates(model, k, forms) -> list[Candidate]:
     ctx = flint_context(msyms)
     cands = []
     for form in forms:
-        exps = np.array(form.exponents, dtype=np.int64)
-        num = to_flint(_poly(form.numerator, exps, msyms), ctx, msyms)
-        den = to_flint(_poly(form.denominator, exps, msyms), ctx, msyms)
+        num = _flint_poly(form.numerator, form.exponents, ctx)
+        den = _flint_poly(form.denominator, form.exponents, ctx)
         measured = _factored(num * den.inverse(), msyms)
         catalog = _catalog_at(model, k, measured, slots)
         if catalog is None:
             continue
         cands.append(Candidate("", k, catalog, (measured,), tuple(range(1, k + 1)), "search"))
     return cands
+
+
+def _flint_poly(coefficients, exponents, ctx) -> FlintRational:
+    """The polynomial with these coefficients over these monomials, built in flint directly."""
+    terms = {
+        tuple(e): flint.fmpq(c.numerator, c.denominator)
+        for c, e in zip(coefficients, exponents, strict=True)
+        if c
+    }
+    return FlintRational(ctx.from_dict(terms), ctx.constant(1))
 
 
 def _catalog_at(model, k, measured, slots) -> sympy.Expr | None:
