@@ -189,21 +189,51 @@ class Copy:
     points: tuple[int, ...]
 
 
-def _gradients(cand: Candidate, model: OnePointModel) -> tuple[CompiledRational, ...]:
+def _gradients(cand: Candidate, model: OnePointModel) -> tuple["_Partial", ...]:
     return _catalog_gradients(cand.catalog, cand.arity, tuple(model.coordinates))
 
 
 @lru_cache(maxsize=512)
-def _catalog_gradients(catalog, arity: int, coordinates) -> tuple[CompiledRational, ...]:
-    """The catalog form's partial derivatives over its slots, compiled for evaluation mod p.
+def _catalog_gradients(catalog, arity: int, coordinates) -> tuple["_Partial", ...]:
+    """The catalog form's partial derivatives over its slots, for evaluation mod p.
 
-    The form is converted to flint once and differentiated there (exact
-    polynomial derivatives, reduced), not by sympy; cached on the form, since
-    the search, its renumbering and the count ask for the same candidates.
+    The form is converted to flint once; each partial derivative is evaluated
+    by the quotient rule from the values of ``N, D, dN, dD`` at the point
+    (exact polynomial derivatives, no gcd: reducing ``N' D - N D'`` over
+    ``D**2`` cost more than sympy's derivatives on large catalog forms).
+    Cached on the form, since the search, its renumbering and the count ask
+    for the same candidates.
     """
     slots = tuple(slot_symbol(c, s) for s in range(arity) for c in coordinates)
     value = CompiledRational.compile(catalog, slots).value
-    return tuple(CompiledRational(slots, value.derivative(i)) for i in range(len(slots)))
+    return tuple(
+        _Partial(value.num, value.den, value.num.derivative(i), value.den.derivative(i))
+        for i in range(len(slots))
+    )
+
+
+@dataclass(frozen=True)
+class _Partial:
+    """``d(N/D)/dv = (N' D - N D')/D**2`` at integer points mod ``p``, from exact values."""
+
+    num: object
+    den: object
+    dnum: object
+    dden: object
+
+    def at(self, values, p: int = PRIME) -> int:
+        args = [flint.fmpq(int(v)) for v in values]
+        n, d, dn, dd = (_mod(f(*args), p) for f in (self.num, self.den, self.dnum, self.dden))
+        if d == 0:
+            raise EvaluationError(f"denominator vanishes mod {p} at the chosen point")
+        return (dn * d - n * dd) * pow(d * d, -1, p) % p
+
+
+def _mod(value, p: int) -> int:
+    """An exact rational reduced mod ``p`` (EvaluationError when its denominator vanishes)."""
+    if int(value.q) % p == 0:
+        raise EvaluationError(f"a coefficient's denominator vanishes mod {p}")
+    return int(value.p) * pow(int(value.q), -1, p) % p
 
 
 def _row(grads, tup, point, n_p, d, prime) -> list[int]:

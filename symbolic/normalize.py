@@ -42,6 +42,7 @@ import time
 from dataclasses import dataclass
 from fractions import Fraction
 
+import flint
 import numpy as np
 
 from .model import OnePointModel
@@ -653,7 +654,16 @@ def _system(pool: _SamplePool, exps, p, independent):
         w1inv = nmod_matrix(w[:n], p).inv()
     except ZeroDivisionError:
         return normal, w, g, None
-    return normal, w, g, (w1inv, nmod_matrix(w[n:], p) * w1inv)
+    w1, w2 = nmod_matrix(w[:n], p), nmod_matrix(w[n:], p)
+    return normal, w, g, (w1inv, w2 * w1inv, w1, w2)
+
+
+def _diagonal(values: np.ndarray, p: int):
+    """The diagonal matrix of ``values`` as an ``nmod_mat`` (n entries set, not n**2 converted)."""
+    out = flint.nmod_mat(len(values), len(values), p)
+    for i, v in enumerate(values.tolist()):
+        out[i, i] = v
+    return out
 
 
 def _form_mod(system, index, p):
@@ -673,9 +683,10 @@ def _form_mod(system, index, p):
         null = nullspace_mod(rows, p)
         usable = [row for row in null if row[n:].any() and row[:n].any()]
         return usable[0] if usable else None
-    w1inv, k = fast
-    gw1 = nmod_matrix(w[:n] * values[:n] % p, p)
-    reduced = k * gw1 - nmod_matrix(w[n:] * values[n:] % p, p)
+    w1inv, k, w1, w2 = fast
+    # G W as diagonal products in flint: converting each scaled copy cost more than the algebra.
+    gw1 = _diagonal(values[:n, 0], p) * w1
+    reduced = k * gw1 - _diagonal(values[n:, 0], p) * w2
     basis, nullity = reduced.nullspace()
     if nullity == 0:
         return None

@@ -6,6 +6,7 @@ import random
 from fractions import Fraction
 from pathlib import Path
 
+import flint
 import numpy as np
 import pytest
 import sympy
@@ -297,6 +298,51 @@ def test_on_random_rational_models_the_search_is_proven_and_never_exceeds_the_bo
         for cand in result.search.invariants:
             check_exactly_with_fractions(scenario, cand, rng)
         assert result.search.reached == (found >= result.upper_bound)
+
+
+# Random projective models: a fixed random integer camera P, then an unknown homography H of
+# its image (8 unknowns, h33 = 1).  They take the new paths every time: the closure on jets (more
+# than 4 unknowns), the search's normalization with weight classes (H contains the scalings of
+# each image coordinate) for five-point invariants.  With P of rank 3 the invariants are the
+# projective invariants of the images, max(2d - 8, 0), and they must be found and certified.
+@st.composite
+def random_projective_model(draw):
+    P = [[draw(ENTRY) for _ in range(4)] for _ in range(3)]
+    a = [f"(({r[0]})*x + ({r[1]})*y + ({r[2]})*z + ({r[3]}))" for r in P]
+    den = f"(h31*{a[0]} + h32*{a[1]} + {a[2]})"
+    model = {
+        "coordinates": ["x", "y", "z"],
+        "view": [
+            {
+                "unknowns": ["h11", "h12", "h13", "h21", "h22", "h23", "h31", "h32"],
+                "measurements": [
+                    f"(h11*{a[0]} + h12*{a[1]} + h13*{a[2]})/{den}",
+                    f"(h21*{a[0]} + h22*{a[1]} + h23*{a[2]})/{den}",
+                ],
+            }
+        ],
+    }
+    return model, P
+
+
+@settings(max_examples=5, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(random_projective_model(), st.integers(5, 6))
+def test_on_random_projective_models_jets_and_normalization_find_what_the_bound_says(model, d):
+    data, P = model
+    try:
+        scenario = scenario_from_dict(data, "projective.toml")
+        result = count_invariants(scenario, d, second_method=False)
+    except ViewinvError:  # e.g. a measurement that is constant for this P
+        return
+    assert result.method == "lie-closure-jets"
+    found = 0 if result.lower is None else result.lower.value
+    assert found <= result.upper_bound
+    rng = random.Random(0)
+    for cand in result.search.invariants if result.search else ():
+        check_exactly_with_fractions(scenario, cand, rng)
+    if flint.fmpz_mat(P).rank() == 3:
+        assert result.upper_bound == 2 * d - 8 and result.certified
+        assert "normalization" in result.search.reach()["methods"]
 
 
 # Regressions from an independent review: inputs of the documented shape that once ended in a
