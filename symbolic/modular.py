@@ -213,7 +213,9 @@ def monomial_exponents(k: int, n_meas: int, degree: int, total: int) -> list[tup
 
 
 @functools.lru_cache(maxsize=64)
-def _monomial_exponents(k: int, n_meas: int, degree: int, total: int) -> tuple[tuple[int, ...], ...]:
+def _monomial_exponents(
+    k: int, n_meas: int, degree: int, total: int
+) -> tuple[tuple[int, ...], ...]:
     per_point = [e for e in itertools.product(range(degree + 1), repeat=n_meas) if sum(e) <= degree]
     # Point by point, pruned by the total degree left (the full product is far larger).
     partial: list[tuple[tuple[int, ...], int]] = [((), 0)]

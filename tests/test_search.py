@@ -305,6 +305,7 @@ def test_on_random_rational_models_the_search_is_proven_and_never_exceeds_the_bo
 # than 4 unknowns), the search's normalization with weight classes (H contains the scalings of
 # each image coordinate) for five-point invariants.  With P of rank 3 the invariants are the
 # projective invariants of the images, max(2d - 8, 0), and they must be found and certified.
+# (A P of lower rank images a line or a point: the random cameras above cover such models.)
 @st.composite
 def random_projective_model(draw):
     P = [[draw(ENTRY) for _ in range(4)] for _ in range(3)]
@@ -326,9 +327,12 @@ def random_projective_model(draw):
 
 
 @settings(max_examples=5, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(random_projective_model(), st.integers(5, 6))
+@given(
+    random_projective_model().filter(lambda model: flint.fmpz_mat(model[1]).rank() == 3),
+    st.integers(5, 6),
+)
 def test_on_random_projective_models_jets_and_normalization_find_what_the_bound_says(model, d):
-    data, P = model
+    data, _ = model
     try:
         scenario = scenario_from_dict(data, "projective.toml")
         result = count_invariants(scenario, d, second_method=False)
@@ -340,9 +344,8 @@ def test_on_random_projective_models_jets_and_normalization_find_what_the_bound_
     rng = random.Random(0)
     for cand in result.search.invariants if result.search else ():
         check_exactly_with_fractions(scenario, cand, rng)
-    if flint.fmpz_mat(P).rank() == 3:
-        assert result.upper_bound == 2 * d - 8 and result.certified
-        assert "normalization" in result.search.reach()["methods"]
+    assert result.upper_bound == 2 * d - 8 and result.certified
+    assert "normalization" in result.search.reach()["methods"]
 
 
 # Regressions from an independent review: inputs of the documented shape that once ended in a
