@@ -26,6 +26,11 @@ the monomials of a degree bound (per point and in total), widened until a
 form is found: :math:`2n` unknowns for :math:`n` monomials, where the
 wedge ansatz of :mod:`viewinv.symbolic.search` needs :math:`n(n-1)/2`.
 
+Weights.  When the orbits contain the scaling of a measurement coordinate
+(:func:`scalings`), the numerator and denominator of a form can be taken of
+one weight (:func:`weight_classes`), so each degree bound is interpolated
+one weight class at a time, on samples shared by every system.
+
 What is not covered.  One view only (several views need the forms to agree
 across views); the fixed measurements must be linear-fractional in the
 coordinates solved for (the check is exact, on the measurements' terms);
