@@ -51,7 +51,10 @@ class InvarianceProof:
     """The outcome of checking one candidate in one view.
 
     ``residual`` is ``cancel(f_v(model) - g)``; the candidate is invariant in
-    the view exactly when it is ``0``.
+    the view exactly when it is ``0``.  ``substituted`` is ``f_v(model)``:
+    when the proof holds it *is* the catalog form ``g`` (the residual is the
+    zero rational function), and ``g`` is stored rather than the reduced
+    composition converted back to sympy (which cost as much as the proof).
     """
 
     candidate: str
@@ -195,12 +198,14 @@ def _proofs(candidate: Candidate, views, coordinates) -> tuple[InvarianceProof, 
             # candidate is not a function there, so it is not proven; nan marks the residual.
             proofs.append(InvarianceProof(candidate.name, v + 1, sympy.nan, sympy.nan))
             continue
+        if residual.is_zero():
+            proofs.append(
+                InvarianceProof(candidate.name, v + 1, candidate.catalog, sympy.Integer(0))
+            )
+            continue
         proofs.append(
             InvarianceProof(
-                candidate.name,
-                v + 1,
-                substituted.to_sympy(gens),
-                sympy.Integer(0) if residual.is_zero() else residual.to_sympy(gens),
+                candidate.name, v + 1, substituted.to_sympy(gens), residual.to_sympy(gens)
             )
         )
     return tuple(proofs)
@@ -218,9 +223,51 @@ class Copy:
     points: tuple[int, ...]
 
 
-def _gradients(cand: Candidate, model: OnePointModel) -> list[CompiledRational]:
-    slots = tuple(slot_symbol(c, s) for s in range(cand.arity) for c in model.coordinates)
-    return [CompiledRational.compile(sympy.diff(cand.catalog, v), slots) for v in slots]
+def _gradients(cand: Candidate, model: OnePointModel) -> tuple["_Partial", ...]:
+    return _catalog_gradients(cand.catalog, cand.arity, tuple(model.coordinates))
+
+
+@lru_cache(maxsize=512)
+def _catalog_gradients(catalog, arity: int, coordinates) -> tuple["_Partial", ...]:
+    """The catalog form's partial derivatives over its slots, for evaluation mod p.
+
+    The form is converted to flint once; each partial derivative is evaluated
+    by the quotient rule from the values of ``N, D, dN, dD`` at the point
+    (exact polynomial derivatives, no gcd: reducing ``N' D - N D'`` over
+    ``D**2`` cost more than sympy's derivatives on large catalog forms).
+    Cached on the form, since the search, its renumbering and the count ask
+    for the same candidates.
+    """
+    slots = tuple(slot_symbol(c, s) for s in range(arity) for c in coordinates)
+    value = CompiledRational.compile(catalog, slots).value
+    return tuple(
+        _Partial(value.num, value.den, value.num.derivative(i), value.den.derivative(i))
+        for i in range(len(slots))
+    )
+
+
+@dataclass(frozen=True)
+class _Partial:
+    """``d(N/D)/dv = (N' D - N D')/D**2`` at integer points mod ``p``, from exact values."""
+
+    num: object
+    den: object
+    dnum: object
+    dden: object
+
+    def at(self, values, p: int = PRIME) -> int:
+        args = [flint.fmpq(int(v)) for v in values]
+        n, d, dn, dd = (_mod(f(*args), p) for f in (self.num, self.den, self.dnum, self.dden))
+        if d == 0:
+            raise EvaluationError(f"denominator vanishes mod {p} at the chosen point")
+        return (dn * d - n * dd) * pow(d * d, -1, p) % p
+
+
+def _mod(value, p: int) -> int:
+    """An exact rational reduced mod ``p`` (EvaluationError when its denominator vanishes)."""
+    if int(value.q) % p == 0:
+        raise EvaluationError(f"a coefficient's denominator vanishes mod {p}")
+    return int(value.p) * pow(int(value.q), -1, p) % p
 
 
 def _row(grads, tup, point, n_p, d, prime) -> list[int]:
