@@ -62,6 +62,7 @@ import flint
 import numpy as np
 import sympy
 
+from .cross_section import CrossSection, cross_section_generation
 from .flintfield import FlintRational, flint_context, to_flint
 from .lower import Copy, prove_invariance
 from .model import OnePointModel, point_symbol
@@ -187,6 +188,7 @@ class Generation:
     witnesses: tuple[Witness, ...] = ()
     rewriting: Rewriting | None = None
     seconds: float = 0.0
+    section: "CrossSection | None" = None
 
     @property
     def basis_generates(self) -> bool | None:
@@ -202,6 +204,7 @@ class Generation:
             "basis_generates": self.basis_generates,
             "witnesses": [w.to_json() for w in self.witnesses],
             "rewriting": None if self.rewriting is None else self.rewriting.to_json(),
+            "cross_section": None if self.section is None else self.section.to_json(),
             "seconds": round(self.seconds, 4),
         }
 
@@ -773,11 +776,15 @@ def decide_generation(
             if used:
                 added.append(cand)
     if not added:
+        section = _on_section(model, d, target, copies, invariants, (), seed, done)
+        if not isinstance(section, str):
+            return section
         return done(
             None,
             "none",
-            "no rational coordinates over the set were found, and no square-root invariant "
-            f"on up to {MAX_SQUARE_ROOT_POINTS} points that the set misses",
+            "no rational coordinates over the set were found, no square-root invariant "
+            f"on up to {MAX_SQUARE_ROOT_POINTS} points that the set misses, and no "
+            f"cross-section certificate: {section}",
             copies,
             copies,
         )
@@ -796,11 +803,52 @@ def decide_generation(
             rewriting=rewriting,
             **common,
         )
+    section = _on_section(
+        model, d, target, tuple(all_copies), everything, tuple(witnesses), seed, done, copies
+    )
+    if not isinstance(section, str):
+        return section
     return done(
         None,
         "none",
         "the transcendence basis does not generate (witnesses); the square roots it misses are "
         "added, but generation of the larger set is not proven: no rational coordinates over "
-        "it were found",
+        f"it were found, and no cross-section certificate: {section}",
         **common,
+    )
+
+
+def _on_section(model, d, target, copies, invariants, witnesses, seed, done, basis=None):
+    """The cross-section certificate (:mod:`viewinv.symbolic.cross_section`), or why not (str)."""
+    by_name = {c.name: c for c in invariants}
+    section, all_copies, more, reason = cross_section_generation(
+        model,
+        d,
+        target,
+        copies,
+        lambda k: copy_expression(by_name[k.candidate], k.points, model.coordinates),
+        generator_symbol,
+        invariants,
+        seed=seed,
+    )
+    if section is None:
+        return reason
+    basis = copies if basis is None else basis
+    used = {k.candidate for k in all_copies}
+    added = tuple(
+        c for c in invariants if c.name in used and not any(k.candidate == c.name for k in basis)
+    )
+    return done(
+        True,
+        "cross-section",
+        f"on a cross-section ({len(section.free)} free coordinates) every coordinate is a "
+        f"polynomial in {len(section.algebraic)} algebraic one(s) over the set's field, so its "
+        f"degree over the set's field is at most {section.degree_bound}, and "
+        f"{len(section.equivalences)} proven equivalences fix every invariant there: the degree "
+        "over the invariants is at least as large, so the set generates",
+        basis,
+        all_copies,
+        added=added,
+        witnesses=(*witnesses, *more),
+        section=section,
     )

@@ -105,7 +105,7 @@ def flagship():
 
 def test_flagship_basis_does_not_generate_and_the_witness_holds_by_hand(flagship):
     g = flagship.generation
-    assert g.basis_generates is False and g.generates is None
+    assert g.basis_generates is False and (g.generates, g.method) == (True, "cross-section")
     assert [k.points for k in g.basis] == [(1, 2), (1, 3), (2, 3)]
     (w,) = g.witnesses
     assert w.points == (1, 2, 3)
@@ -139,7 +139,8 @@ def test_flipping_a_point_through_the_camera_changes_no_invariant(flagship):
 def test_flagship_json_marks_the_basis(capsys):
     assert main(["invariants", FLAGSHIP, "-d", "3", "--json"]) == 0
     data = json.loads(capsys.readouterr().out)
-    assert data["generates"] is None and data["generation"]["basis_generates"] is False
+    assert data["generates"] is True and data["generation"]["basis_generates"] is False
+    assert data["generation"]["cross_section"]["degree_bound"] == 4
     assert [c["basis"] for c in data["copies"]] == [True, True, True, False]
     assert [r["points"] for r in data["invariants"]] == [[1, 2], [1, 2, 3]]
     assert (
@@ -251,3 +252,34 @@ def test_flagship_two_points_generates_by_a_quadratic_coordinate():
         value = fraction_value(delta, values)
         root = sympy.sqrt(sympy.Rational(value.numerator, value.denominator))
         assert root.is_Rational
+
+
+def test_flagship_cross_section_certificate_rechecked_with_fractions(flagship):
+    """Each relation at rational points of the section; each equivalence at rational points."""
+    sec = flagship.generation.section
+    assert sec.degree_bound <= len(sec.equivalences) == 4
+    actions = {
+        tuple(dict(e.signs)[z.name.rpartition("_")[0]] for z in sec.free) for e in sec.equivalences
+    }
+    assert len(actions) == len(sec.equivalences)
+    rng = random.Random(11)
+    fixed = dict(sec.fixed)
+    for _ in range(3):
+        at = {
+            **fixed,
+            **{z: sympy.Rational(rng.randint(-9, 9) or 1, rng.randint(1, 5)) for z in sec.free},
+        }
+        gens = {g: e.xreplace(at) for g, e in sec.generators}
+        for rel in sec.relations:
+            assert rel.value.xreplace(gens).xreplace(at) == at[rel.coordinate] ** rel.power
+    view = flagship.count.model.scenario.views[sec.view]
+    coords = flagship.count.model.coordinates
+    for e in sec.equivalences:
+        signs = dict(e.signs)
+        for _ in range(3):
+            b = {c: sympy.Rational(rng.randint(-9, 9), rng.randint(1, 5)) for c in coords}
+            u = {s: sympy.Rational(rng.randint(1, 9), rng.randint(1, 5)) for s in view.unknowns}
+            flipped = {c: signs[c.name] * b[c] for c in coords}
+            tau = {s: v.xreplace(u) for s, v in e.unknowns}
+            for h in view.measurements:
+                assert h.xreplace(flipped).xreplace(tau) == h.xreplace(b).xreplace(u)

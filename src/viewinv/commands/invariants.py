@@ -55,6 +55,10 @@ def _short(items: list[str], shown: int = 3) -> str:
     return ", ".join(items[:shown]) + (f", ... ({len(items)} in all)" if len(items) > shown else "")
 
 
+def _signs(equivalence) -> str:
+    return "(" + ", ".join(("-" if s < 0 else "") + c for c, s in equivalence.signs) + ")"
+
+
 def generation_lines(g) -> list[str]:
     """The ``generates`` lines: the answer, its certificate or its reason."""
     if g is None:
@@ -62,6 +66,17 @@ def generation_lines(g) -> list[str]:
     lines = []
     for w in g.witnesses:
         where = ",".join(map(str, w.points))
+        if not hasattr(w, "square"):
+            lines.append(
+                f"not generated {w.invariant} on ({where}) is a proven invariant outside the field "
+                f"of the set before it: changing the sign of {', '.join(w.signs)} on the "
+                "cross-section keeps every invariant of the set and changes it"
+            )
+            lines.append(
+                f"  catalogs    {list(map(list, w.catalog_a))} and {list(map(list, w.catalog_b))}: "
+                f"the set equal, {w.invariant} = {w.value_a} and {w.value_b}"
+            )
+            continue
         lines.append(
             f"not generated {w.invariant} on ({where}) is a proven invariant outside the field of "
             f"the set before it: its square {w.square} is not a square there (odd factors: "
@@ -74,6 +89,24 @@ def generation_lines(g) -> list[str]:
             )
     if g.generates is True and g.method == "trivial":
         lines.append("generates     yes, trivially: no invariants, the field is Q")
+    elif g.generates is True and g.method == "cross-section":
+        sec = g.section
+        fixed = ", ".join(f"{c} = {v}" for c, v in sec.fixed)
+        lines.append(
+            f"generates     yes, on the cross-section {fixed}: "
+            + _short(
+                [
+                    f"{r.coordinate}{'**2' if r.power == 2 else ''} = {r.value}"
+                    for r in sec.relations
+                ],
+                1,
+            )
+            + f" (checked by exact substitution), so Q(z) has degree <= {sec.degree_bound} over "
+            f"the set's field; {len(sec.equivalences)} sign changes of the coordinates "
+            f"({_short([_signs(e) for e in sec.equivalences], 4)}), "
+            "each with a map of the unknowns keeping every measurement (exact), fix every "
+            "invariant there, so the set generates"
+        )
     elif g.generates is True and g.method == "quadratic coordinate":
         lines.append(f"generates     yes: {g.reason}")
     elif g.generates is True:

@@ -1,0 +1,758 @@
+r"""Generation certified on a cross-section: a degree count against proven equivalences.
+
+Used when no rational coordinates exist (``fixed-camera-unknown-attitude``
+at d >= 3: the orbit of a generic catalog meets every linear cross-section
+in several points).  It is Hubert and Kogan's construction (J. Symbolic
+Comput. 42, 2007, Thm 3.3) made into a finite exact check.  Let :math:`K` be
+the field of view invariants, :math:`S` a set of proven invariants and
+:math:`F = \mathbb{Q}(S) \subseteq K`.  The certificate has three parts, each
+checked exactly:
+
+1. *A cross-section* :math:`P`: some catalog coordinates fixed to 0 or 1, the
+   others :math:`z` free, such that for one view :math:`v` the map
+   :math:`\Phi(z, u_v) = h_v(\iota z, u_v)` onto the view's measurements is
+   dominant (Jacobian rank at an explicit point modulo a prime = the number
+   of measurements, a lower bound of the generic rank).  Every
+   :math:`f \in K` is :math:`F_v \circ h_v`, so :math:`F_v \circ \Phi` is
+   defined, and :math:`f` in lowest terms has a denominator not vanishing on
+   :math:`P`: restriction :math:`\psi(f) = f|_P` is a field embedding of
+   :math:`K` into :math:`E = \mathbb{Q}(z)`.
+2. *Relations* (:class:`Relation`): every free coordinate :math:`w` is either
+   a polynomial in the *algebraic* coordinates :math:`a_1 .. a_k` with
+   coefficients rational in :math:`S`, or :math:`w^2` is a rational function
+   of :math:`S`; each identity is checked on :math:`P` by exact substitution
+   of the set's catalog forms.  So :math:`E = \psi F[a_1, .., a_k]` is spanned
+   over :math:`\psi F` by the :math:`2^k` square-free monomials in the
+   :math:`a_j`: :math:`[E : \psi F] \le 2^k`.
+3. *Equivalences* (:class:`Equivalence`): :math:`2^k` distinct sign changes
+   :math:`\sigma` of the coordinates preserving :math:`P`, each with a
+   rational map :math:`\tau` of the view's unknowns (invertible: Jacobian
+   non-zero at a point) such that :math:`h_v(\sigma p, \tau(u)) = h_v(p, u)`
+   identically (checked by exact substitution).  Then
+   :math:`\psi f \circ \sigma = F_v(h_v(\sigma \iota z, \tau u)) = \psi f`:
+   the :math:`2^k` distinct automorphisms of :math:`E` fix :math:`\psi K`, so
+   :math:`[E : \psi K] \ge 2^k` (Dedekind's independence of characters).
+
+Hence :math:`[\psi K : \psi F] = 1`, and :math:`K = F`.
+
+When part 2 needs more algebraic coordinates than there are equivalences,
+a copy of a proven invariant is added (fewest points first), and the need is
+shown by a *sign witness* (:class:`SignWitness`): a sign change
+:math:`\delta` of free coordinates under which every invariant of the set,
+restricted to :math:`P`, is unchanged (an identity, checked exactly) while
+the added one changes; every element of :math:`\psi F` is then
+:math:`\delta`-invariant and the added invariant is not in :math:`F`.  Two
+rational catalogs on :math:`P`, :math:`z` and :math:`\delta z`, show it.
+"""
+
+import itertools
+from dataclasses import dataclass
+from fractions import Fraction
+
+import flint
+import numpy as np
+import sympy
+
+from .flintfield import FlintRational, flint_context, to_flint
+from .lower import Copy
+from .model import OnePointModel, point_symbol
+from .rank import PRIME, EvaluationError, dense_rank, flint_at
+
+__all__ = [
+    "MAX_SECTION_POINTS",
+    "MAX_SECTION_UNKNOWNS",
+    "CrossSection",
+    "Equivalence",
+    "Relation",
+    "SignWitness",
+    "cross_section_generation",
+    "rewrite_on_section",
+]
+
+#: The certificate is tried up to this many points: at d = 4 the relations' coefficients (rational
+#: functions of the set) grew past a minute of python-flint arithmetic in a trial run.
+MAX_SECTION_POINTS = 3
+#: Equivalences are looked for only in views with at most this many unknowns (a small solve).
+MAX_SECTION_UNKNOWNS = 3
+#: Random integer coordinates of the points used for ranks and witnesses: -_RANGE.._RANGE.
+_RANGE = 9
+#: Draws of a rational point of the cross-section tried for a witness pair.
+_POINT_TRIES = 20
+
+
+@dataclass(frozen=True)
+class Equivalence:
+    """A sign change of the coordinates and the unknowns' map that keeps every measurement."""
+
+    signs: tuple[tuple[str, int], ...]
+    unknowns: tuple[tuple[sympy.Symbol, sympy.Expr], ...]
+
+    def to_json(self) -> dict:
+        return {
+            "signs": dict(self.signs),
+            "unknowns": {str(u): str(e) for u, e in self.unknowns},
+        }
+
+
+@dataclass(frozen=True)
+class Relation:
+    """``coordinate**power = value`` on the cross-section (value in generator symbols)."""
+
+    coordinate: sympy.Symbol
+    power: int
+    value: sympy.Expr
+
+    def to_json(self) -> dict:
+        return {"coordinate": str(self.coordinate), "power": self.power, "value": str(self.value)}
+
+
+@dataclass(frozen=True)
+class CrossSection:
+    """The certificate of :func:`cross_section_generation` (see the module's argument)."""
+
+    fixed: tuple[tuple[sympy.Symbol, int], ...]
+    free: tuple[sympy.Symbol, ...]
+    view: int
+    relations: tuple[Relation, ...]
+    equivalences: tuple[Equivalence, ...]
+    generators: tuple[tuple[sympy.Symbol, sympy.Expr], ...]
+
+    @property
+    def algebraic(self) -> tuple[sympy.Symbol, ...]:
+        return tuple(r.coordinate for r in self.relations if r.power == 2)
+
+    @property
+    def degree_bound(self) -> int:
+        """2**k, the bound of the degree of Q(z) over the set's field that the relations prove."""
+        return 2 ** len(self.algebraic)
+
+    def to_json(self) -> dict:
+        return {
+            "fixed": {str(s): v for s, v in self.fixed},
+            "free": [str(s) for s in self.free],
+            "view": self.view + 1,
+            "relations": [r.to_json() for r in self.relations],
+            "algebraic": [str(s) for s in self.algebraic],
+            "degree_bound": self.degree_bound,
+            "equivalences": [e.to_json() for e in self.equivalences],
+        }
+
+
+@dataclass(frozen=True)
+class SignWitness:
+    """``invariant`` on ``points`` is outside the field of the set before it.
+
+    The sign change of the free coordinates ``signs`` keeps every invariant of
+    the set on the cross-section (identities checked exactly) and changes it;
+    ``catalog_a`` and ``catalog_b`` (a point of the cross-section and its
+    image) show it: the set takes ``set_values`` at both, the invariant
+    ``value_a`` and ``value_b``.
+    """
+
+    invariant: str
+    points: tuple[int, ...]
+    catalog: str
+    measured: tuple[str, ...]
+    signs: tuple[str, ...]
+    catalog_a: tuple
+    catalog_b: tuple
+    set_values: tuple[Fraction, ...]
+    value_a: Fraction
+    value_b: Fraction
+
+    def to_json(self) -> dict:
+        return {
+            "invariant": self.invariant,
+            "points": list(self.points),
+            "catalog": self.catalog,
+            "measured": list(self.measured),
+            "sign_change": list(self.signs),
+            "catalog_a": [list(p) for p in self.catalog_a],
+            "catalog_b": [list(p) for p in self.catalog_b],
+            "set_values": [str(v) for v in self.set_values],
+            "value_a": str(self.value_a),
+            "value_b": str(self.value_b),
+        }
+
+
+# --------------------------------------------------------------------------- the section
+
+
+def _all_symbols(coords, d):
+    return [point_symbol(c, i) for i in range(d) for c in coords]
+
+
+def _values_at(symbols, fixed: dict, rng) -> list[int]:
+    return [fixed.get(s, int(rng.integers(-_RANGE, _RANGE + 1)) or 1) for s in symbols]
+
+
+def _jacobian_rank(derivs, columns, point) -> int | None:
+    """Rank mod the prime of the Jacobian (rows: functions; the chosen columns) at ``point``."""
+    try:
+        rows = [[flint_at(row[j], point) for j in columns] for row in derivs]
+    except (EvaluationError, ZeroDivisionError):
+        return None
+    return dense_rank(rows, PRIME)
+
+
+def choose_section(exprs, coords, d, target, seed) -> dict | None:
+    """Fix coordinates to 0 or 1, greedily, while the set's Jacobian keeps rank ``target``."""
+    symbols = _all_symbols(coords, d)
+    ctx = flint_context(symbols)
+    values = [to_flint(e, ctx, symbols) for e in exprs]
+    derivs = [[v.derivative(j) for j in range(len(symbols))] for v in values]
+    rng = np.random.default_rng(seed % 2**63)
+    fixed: dict = {}
+    tries = [(point_symbol(coords[-1], i), 1) for i in range(d)]
+    tries += [(s, 0) for s in symbols] + [(s, 1) for s in symbols]
+    for s, v in tries:
+        if len(symbols) - len(fixed) == target:
+            break
+        if s in fixed:
+            continue
+        trial = {**fixed, s: v}
+        columns = [j for j, t in enumerate(symbols) if t not in trial]
+        if _jacobian_rank(derivs, columns, _values_at(symbols, trial, rng)) == target:
+            fixed = trial
+    if len(symbols) - len(fixed) != target:
+        return None
+    return fixed
+
+
+def _dominant_view(model: OnePointModel, d, fixed, seed) -> int | None:
+    """A view whose measurements of the ``d`` points are a dominant map of (section, unknowns)."""
+    coords = model.coordinates
+    symbols = _all_symbols(coords, d)
+    rng = np.random.default_rng((seed + 1) % 2**63)
+    for v, view in enumerate(model.scenario.views):
+        gens = [*symbols, *view.unknowns]
+        ctx = flint_context(gens)
+        funcs = []
+        for i in range(d):
+            sub = {c: point_symbol(c, i) for c in coords}
+            funcs += [to_flint(m.xreplace(sub), ctx, gens) for m in view.measurements]
+        columns = [j for j, s in enumerate(gens) if s not in fixed]
+        derivs = [[f.derivative(j) for j in range(len(gens))] for f in funcs]
+        point = _values_at(gens, fixed, rng)
+        if _jacobian_rank(derivs, columns, point) == len(funcs):
+            return v
+    return None
+
+
+# --------------------------------------------------------------------------- equivalences
+
+
+def _ansatz(unknowns):
+    """Candidate components of the unknowns' map: ``±u``, ``±1/u``, ``±u/w``."""
+    out = []
+    for s in (1, -1):
+        out += [s * u for u in unknowns] + [s / u for u in unknowns]
+        out += [s * u / w for u in unknowns for w in unknowns if u != w]
+    return out
+
+
+def _rational_solutions(eqs, unknowns) -> list[dict]:
+    basis = sympy.groebner(eqs, *unknowns, order="lex")
+    if list(basis) == [1]:
+        return []
+    sols = sympy.solve(list(basis), list(unknowns), dict=True)
+    return [s for s in sols if all(sympy.sympify(s.get(u, u)).is_Rational for u in unknowns)]
+
+
+def _unknowns_map(view, coords, signs, seed) -> tuple | None:
+    """``tau`` with ``h(signs * p, tau(u)) = h(p, u)``, proven by exact substitution (None if not found).
+
+    Found at one rational value of the unknowns (a zero-dimensional solve),
+    matched against the ansatz :func:`_ansatz` and then checked exactly, with
+    its Jacobian non-zero at a point (so the map is dominant).
+    """
+    us = view.unknowns
+    rng = np.random.default_rng((seed + 2) % 2**63)
+    u0 = {u: sympy.Rational(int(rng.integers(1, 12)), int(rng.integers(1, 12))) for u in us}
+    new = sympy.symbols(f"_w0:{len(us)}")
+    n = len(coords)
+    points = [tuple(int(i == j) for j in range(n)) for i in range(n)]
+    points.append(tuple(range(1, n + 1)))
+    eqs = []
+    for b in points:
+        flipped = {c: s * x for c, s, x in zip(coords, signs, b, strict=True)}
+        plain = dict(zip(coords, b, strict=True))
+        for h in view.measurements:
+            rhs = h.xreplace(plain).xreplace(u0)
+            if not rhs.is_finite:
+                continue
+            num, den = sympy.fraction(
+                sympy.together(h.xreplace(flipped).xreplace(dict(zip(us, new, strict=True))))
+            )
+            eqs.append(sympy.expand(num - rhs * den))
+    candidates = _ansatz(us)
+    gens = [*coords, *us]
+    ctx = flint_context(gens)
+    flipped_syms = {c: s * c for c, s in zip(coords, signs, strict=True)}
+    for sol in _rational_solutions(eqs, new):
+        options = [[e for e in candidates if e.xreplace(u0) == sol[w]] for w in new]
+        for combo in itertools.product(*options):
+            tau = dict(zip(us, combo, strict=True))
+            if all(
+                (
+                    to_flint(h.xreplace(flipped_syms).xreplace(tau), ctx, gens)
+                    - to_flint(h, ctx, gens)
+                ).is_zero()
+                for h in view.measurements
+            ):
+                jac = sympy.Matrix([[sympy.diff(e, u) for u in us] for e in combo])
+                if jac.xreplace(u0).det() != 0:
+                    return tuple(zip(us, combo, strict=True))
+    return None
+
+
+def _equivalences(model, fixed, free, view, seed) -> list[Equivalence]:
+    """Sign changes of the coordinate names that keep the section, distinct on it, proven."""
+    coords = model.coordinates
+    nonzero = {s.name.rpartition("_")[0] for s, v in fixed.items() if v != 0}
+    out, seen = [], set()
+    for signs in itertools.product((1, -1), repeat=len(coords)):
+        if any(s == -1 and c.name in nonzero for c, s in zip(coords, signs, strict=True)):
+            continue
+        by_name = {c.name: s for c, s in zip(coords, signs, strict=True)}
+        action = tuple(by_name[z.name.rpartition("_")[0]] for z in free)
+        if action in seen:
+            continue
+        v = model.scenario.views[view]
+        if all(s == 1 for s in signs):
+            tau = tuple((u, u) for u in v.unknowns)
+        elif len(v.unknowns) > MAX_SECTION_UNKNOWNS:
+            continue
+        else:
+            tau = _unknowns_map(v, coords, signs, seed)
+            if tau is None:
+                continue
+        seen.add(action)
+        out.append(Equivalence(tuple(by_name.items()), tau))
+    return out
+
+
+# --------------------------------------------------------------------------- relations
+
+
+class _Tower:
+    """The algebraic coordinates so far: ``a**2 = b`` with ``b`` in the generator symbols."""
+
+    def __init__(self, algebraic=()):
+        self.algebraic = list(algebraic)
+
+    def _context(self, exprs):
+        syms = set()
+        for e in [*exprs, *(b for _, b in self.algebraic)]:
+            syms |= e.free_symbols
+        gens = sorted(syms | {a for a, _ in self.algebraic}, key=str)
+        return flint_context(gens), gens
+
+    def _reduce_poly(self, poly, ctx, gens):
+        """A flint polynomial with ``a**2 -> b`` for every algebraic coordinate (a FlintRational)."""
+        one = ctx.constant(1)
+        value = FlintRational(poly, one)
+        for a, b in self.algebraic:
+            j = gens.index(a)
+            fb = to_flint(b, ctx, gens)
+            parts: dict = {}
+            for m, c in value.num.to_dict().items():
+                mono = list(m)
+                k = int(mono[j])
+                mono[j] = k % 2
+                parts.setdefault(k // 2, {})[tuple(mono)] = c
+            top = max(parts)
+            num = ctx.constant(0)
+            for k, terms in parts.items():
+                num += ctx.from_dict(terms) * fb.num**k * fb.den ** (top - k)
+            value = FlintRational.make(num, value.den * fb.den**top)
+        return value
+
+    def substitute(self, expr, nf) -> sympy.Expr:
+        """The numerator of ``expr`` with ``nf`` substituted, powers reduced (in python-flint)."""
+        ctx, gens = self._context([expr, *nf.values(), *(sympy.Symbol(w.name) for w in nf)])
+        values = {w: to_flint(v, ctx, gens) for w, v in nf.items()}
+        value = to_flint(expr, ctx, gens, values=values)
+        reduced = self._reduce_poly(value.num, ctx, gens)
+        return FlintRational(reduced.num, ctx.constant(1)).to_sympy(gens)
+
+    def reduce(self, expr) -> sympy.Expr:
+        """Powers of the algebraic coordinates reduced (``a**2 -> b``)."""
+        ctx, gens = self._context([expr])
+        value = to_flint(expr, ctx, gens)
+        num = self._reduce_poly(value.num, ctx, gens)
+        den = self._reduce_poly(value.den, ctx, gens)
+        return (num * den.inverse()).to_sympy(gens)
+
+    def normal(self, expr) -> sympy.Expr:
+        """``expr`` (a rational function) as a polynomial in the algebraic coordinates."""
+        ctx, gens = self._context([expr])
+        value = to_flint(expr, ctx, gens)
+        num = self._reduce_poly(value.num, ctx, gens)
+        den = self._reduce_poly(value.den, ctx, gens)
+        value = num * den.inverse()
+        for a, _ in reversed(self.algebraic):
+            j = gens.index(a)
+            num = self._reduce_poly(value.num, ctx, gens)
+            den = self._reduce_poly(value.den, ctx, gens)
+            value = num * den.inverse()
+            if value.den.degrees()[j] == 0:
+                continue
+            conj = _negate(value.den, j, ctx)
+            num = self._reduce_poly(value.num * conj, ctx, gens)
+            den = self._reduce_poly(value.den * conj, ctx, gens)
+            value = num * den.inverse()
+        num = self._reduce_poly(value.num, ctx, gens)
+        return (num * FlintRational(value.den, ctx.constant(1)).inverse()).to_sympy(gens)
+
+
+def _negate(poly, j, ctx):
+    """``poly`` with generator ``j`` replaced by its negative."""
+    return ctx.from_dict({m: (-c if int(m[j]) % 2 else c) for m, c in poly.to_dict().items()})
+
+
+def _rref(rows):
+    """Row echelon form over the rational functions, no pivot in the last (constant) column.
+
+    The generator symbols are treated as independent; a row left with only a
+    constant is a relation among the set (true on the set, not in free
+    symbols) and is dropped rather than used to eliminate.
+    """
+    rows = [list(r) for r in rows]
+    n_cols = len(rows[0]) if rows else 0
+    r = 0
+    for c in range(n_cols - 1):
+        piv = next((i for i in range(r, len(rows)) if sympy.cancel(rows[i][c]) != 0), None)
+        if piv is None:
+            continue
+        rows[r], rows[piv] = rows[piv], rows[r]
+        p = rows[r][c]
+        rows[r] = [sympy.cancel(x / p) for x in rows[r]]
+        for i in range(len(rows)):
+            if i != r and rows[i][c] != 0:
+                f = rows[i][c]
+                rows[i] = [sympy.cancel(x - f * y) for x, y in zip(rows[i], rows[r], strict=True)]
+        r += 1
+    return rows[:r]
+
+
+def _resolve_point(eqs, own, nf, tower, budget) -> tuple | None:
+    """Solve one point's free coordinates: linear ones first, else one squared (within budget)."""
+    nf, tower = dict(nf), _Tower(tower.algebraic)
+    eqs = [tower.substitute(e, nf) for e in eqs]
+    eqs = [e for e in eqs if e != 0]
+    open_ = [w for w in own]
+    relations = []
+    while open_:
+        if not eqs:
+            return None
+        monos = sorted(
+            {m for e in eqs for m in sympy.Poly(e, *open_).monoms()} | {(0,) * len(open_)},
+            key=lambda m: (-sum(m), tuple(-x for x in m)),
+        )
+        rows = [[sympy.Poly(e, *open_).coeff_monomial(m) for m in monos] for e in eqs]
+        reduced = _rref(rows)
+        step = None
+        for row in reduced:
+            used = [m for m, x in zip(monos, row, strict=True) if x != 0 and sum(m)]
+            if len(used) == 1 and sum(used[0]) == 1:
+                w = open_[used[0].index(1)]
+                const = row[monos.index((0,) * len(open_))] if (0,) * len(open_) in monos else 0
+                step = (w, 1, tower.normal(-const))
+                break
+        if step is None:
+            for row in reduced:
+                used = [m for m, x in zip(monos, row, strict=True) if x != 0 and sum(m)]
+                if len(used) == 1 and sorted(used[0]) == [0] * (len(open_) - 1) + [2]:
+                    if len(tower.algebraic) >= budget:
+                        return None
+                    w = open_[used[0].index(2)]
+                    zero = (0,) * len(open_)
+                    const = row[monos.index(zero)] if zero in monos else 0
+                    value = tower.normal(-const)
+                    if value.free_symbols & set(own) or value.has(*[a for a, _ in tower.algebraic]):
+                        return None
+                    step = (w, 2, value)
+                    break
+        if step is None:
+            return None
+        w, power, value = step
+        relations.append(Relation(w, power, value))
+        open_.remove(w)
+        if power == 1:
+            nf[w] = value
+        else:
+            tower.algebraic.append((w, value))
+        eqs = [tower.substitute(e, {w: value} if power == 1 else {}) for e in eqs]
+        eqs = [e for e in eqs if e != 0]
+    return relations, nf, tower
+
+
+def _section_value(expr, fixed, free):
+    """Numerator and denominator of ``expr`` restricted to the section, as sympy polynomials."""
+    ctx = flint_context(free)
+    value = to_flint(expr.xreplace(fixed), ctx, free)
+    return value
+
+
+def _equation(value, symbol, free):
+    num = FlintRational(value.num, value.num.context().constant(1)).to_sympy(free)
+    den = FlintRational(value.den, value.den.context().constant(1)).to_sympy(free)
+    return sympy.expand(num - symbol * den)
+
+
+def _sign_witness(restricted, new_value, free, first_point, fixed, coords, d, seed):
+    """A sign change of free coordinates of points >= ``first_point`` keeping the set, not ``new``."""
+    ctx = new_value.num.context()
+    gens = ctx.gens()
+    movable = [j for j, z in enumerate(free) if int(z.name.rpartition("_")[2]) >= first_point]
+    rng = np.random.default_rng((seed + 3) % 2**63)
+    point = [int(rng.integers(-_RANGE, _RANGE + 1)) or 1 for _ in free]
+    for n in range(1, len(movable) + 1):
+        for chosen in itertools.combinations(movable, n):
+            flipped = [point[j] * (-1 if j in chosen else 1) for j in range(len(free))]
+            try:
+                same = all(flint_at(v, point) == flint_at(v, flipped) for v in restricted)
+                differs = flint_at(new_value, point) != flint_at(new_value, flipped)
+            except (EvaluationError, ZeroDivisionError):
+                continue
+            if not (same and differs):
+                continue
+            sub = [
+                FlintRational(-g if j in chosen else g, ctx.constant(1)) for j, g in enumerate(gens)
+            ]
+            if not all((_compose(v, sub) - v).is_zero() for v in restricted):
+                continue
+            if (_compose(new_value, sub) - new_value).is_zero():
+                continue
+            pair = _witness_pair(restricted, new_value, chosen, free, fixed, coords, d, rng)
+            if pair is not None:
+                return tuple(str(free[j]) for j in chosen), *pair
+    return None
+
+
+def _compose(value, sub):
+    """``value`` with its generators replaced by the flint rational functions ``sub``."""
+
+    def ev(poly):
+        out = None
+        for m, c in poly.to_dict().items():
+            term = FlintRational(poly.context().constant(c), poly.context().constant(1))
+            for g, e in zip(sub, m, strict=True):
+                if e:
+                    term = term * g ** int(e)
+            out = term if out is None else out + term
+        return out if out is not None else FlintRational(poly, poly.context().constant(1))
+
+    return ev(value.num) * ev(value.den).inverse()
+
+
+def _exact(value, point) -> Fraction | None:
+    args = [flint.fmpq(v) for v in point]
+    den = value.den(*args)
+    if den == 0:
+        return None
+    q = value.num(*args) / den
+    return Fraction(int(q.p), int(q.q))
+
+
+def _witness_pair(restricted, new_value, chosen, free, fixed, coords, d, rng):
+    """Two rational catalogs on the section, ``z`` and its sign change: the set equal, ``new`` not."""
+    for _ in range(_POINT_TRIES):
+        z = [int(rng.integers(-3, 4)) or 1 for _ in free]
+        zb = [v * (-1 if j in chosen else 1) for j, v in enumerate(z)]
+        va = [_exact(v, z) for v in restricted]
+        vb = [_exact(v, zb) for v in restricted]
+        ja, jb = _exact(new_value, z), _exact(new_value, zb)
+        if None in va or None in vb or ja is None or jb is None or va != vb or ja == jb:
+            continue
+
+        def catalog(values):
+            at = {**fixed, **dict(zip(free, values, strict=True))}
+            return tuple(tuple(at[point_symbol(c, i)] for c in coords) for i in range(d))
+
+        return catalog(z), catalog(zb), tuple(va), ja, jb
+    return None
+
+
+def cross_section_generation(
+    model: OnePointModel,
+    d: int,
+    target: int,
+    copies,
+    expression,
+    symbol,
+    patterns,
+    *,
+    seed: int = 0,
+):
+    """Certify generation on a cross-section, adding copies of ``patterns`` where needed.
+
+    Parameters
+    ----------
+    model, d, target
+        The scenario's model, the number of points, the certified count.
+    copies : sequence of Copy
+        The set so far.
+    expression, symbol : callable
+        A copy's catalog form in ``x_1 ..`` and its generator symbol.
+    patterns : sequence of Candidate
+        Proven invariants whose further copies may be added.
+
+    Returns
+    -------
+    ``(CrossSection or None, the copies (the set and those added), sign witnesses, reason)``.
+    """
+    coords = model.coordinates
+    copies = list(copies)
+    if d > MAX_SECTION_POINTS:
+        return (
+            None,
+            tuple(copies),
+            (),
+            f"the cross-section certificate is tried up to {MAX_SECTION_POINTS} points only "
+            "(its relations grow too large beyond)",
+        )
+    exprs = [expression(k) for k in copies]
+    fixed = choose_section(exprs, coords, d, target, seed)
+    if fixed is None:
+        return None, (), (), "no cross-section keeps the set's Jacobian rank"
+    free = [s for s in _all_symbols(coords, d) if s not in fixed]
+    view = _dominant_view(model, d, fixed, seed)
+    if view is None:
+        return None, (), (), "no view maps the cross-section and its unknowns onto its measurements"
+    equivalences = _equivalences(model, fixed, free, view, seed)
+    budget = len(equivalences).bit_length() - 1
+    restricted = [_section_value(e, fixed, free) for e in exprs]
+    nf: dict = {}
+    tower = _Tower()
+    relations: list[Relation] = []
+    witnesses: list[SignWitness] = []
+    names = {c.name: c for c in patterns}
+    for i in range(1, d + 1):
+        own = [z for z in free if z.name.rpartition("_")[2] == str(i)]
+        if not own:
+            continue
+        eqs = [
+            _equation(v, symbol(k), free)
+            for k, v in zip(copies, restricted, strict=True)
+            if max(k.points) == i
+        ]
+        solved = _resolve_point(eqs, own, nf, tower, budget)
+        if solved is None:
+            extra = _extra_copy(
+                i, copies, patterns, expression, symbol, fixed, free, eqs, own, nf, tower, budget
+            )
+            if extra is None:
+                return (
+                    None,
+                    tuple(copies),
+                    tuple(witnesses),
+                    f"on the cross-section, point {i}'s coordinates are not resolved within "
+                    f"{budget} square root(s) ({len(equivalences)} proven equivalences), even "
+                    "with one more copy of a proven invariant",
+                )
+            copy, value, solved = extra
+            found = _sign_witness(restricted, value, free, i, fixed, coords, d, seed)
+            if found is not None:
+                signs, a, b, set_values, ja, jb = found
+                cand = names[copy.candidate]
+                catalog, measured = type(cand)(
+                    cand.name, cand.arity, cand.catalog, cand.measured, copy.points, cand.origin
+                ).text()
+                witnesses.append(
+                    SignWitness(
+                        copy.candidate,
+                        copy.points,
+                        catalog,
+                        tuple(measured),
+                        signs,
+                        a,
+                        b,
+                        set_values,
+                        ja,
+                        jb,
+                    )
+                )
+            copies.append(copy)
+            exprs.append(expression(copy))
+            restricted.append(value)
+        rels, nf, tower = solved
+        relations += rels
+    generators = tuple((symbol(k), e) for k, e in zip(copies, exprs, strict=True))
+    section = CrossSection(
+        tuple(fixed.items()), tuple(free), view, tuple(relations), tuple(equivalences), generators
+    )
+    if not check_relations(section):
+        return (
+            None,
+            tuple(copies),
+            tuple(witnesses),
+            "the relations did not check",
+        )  # pragma: no cover
+    if section.degree_bound > len(equivalences):
+        return None, tuple(copies), tuple(witnesses), "fewer equivalences than the degree bound"
+    return section, tuple(copies), tuple(witnesses), ""
+
+
+def _extra_copy(i, copies, patterns, expression, symbol, fixed, free, eqs, own, nf, tower, budget):
+    """The first further copy (fewest points, pattern order) ending at point ``i`` that resolves it."""
+    have = set(copies)
+    for cand in sorted(patterns, key=lambda c: c.arity):
+        for rest in itertools.combinations(range(1, i), cand.arity - 1):
+            copy = Copy(cand.name, (*rest, i))
+            if copy in have:
+                continue
+            value = _section_value(expression(copy), fixed, free)
+            solved = _resolve_point(
+                [*eqs, _equation(value, symbol(copy), free)], own, nf, tower, budget
+            )
+            if solved is not None:
+                return copy, value, solved
+    return None
+
+
+def check_relations(section: CrossSection) -> bool:
+    """Each relation ``w**e = value`` holds on the section: exact substitution of the set."""
+    free = list(section.free)
+    ctx = flint_context(free)
+    fixed = dict(section.fixed)
+    values = {g: to_flint(e.xreplace(fixed), ctx, free) for g, e in section.generators}
+    for rel in section.relations:
+        try:
+            lhs = to_flint(rel.value, ctx, free, values=dict(values))
+        except ZeroDivisionError:
+            return False
+        w = to_flint(rel.coordinate, ctx, free)
+        if not (lhs - w**rel.power).is_zero():
+            return False
+    return True
+
+
+def rewrite_on_section(f, section: CrossSection) -> sympy.Expr | None:
+    """An invariant ``f`` (catalog form) as a rational function of the set, via the section.
+
+    On the section, ``f`` is reduced by the relations to a polynomial in the
+    algebraic coordinates over the set's field; its constant part ``R`` is a
+    candidate, returned only when ``R`` with the set's catalog forms
+    substituted cancels to ``f`` exactly (in all catalog coordinates).
+    """
+    tower = _Tower([(r.coordinate, r.value) for r in section.relations if r.power == 2])
+    nf = {r.coordinate: r.value for r in section.relations if r.power == 1}
+    # The solved coordinates' values are in the set and the algebraic coordinates only.
+    g = f.xreplace(dict(section.fixed)).xreplace(nf)
+    reduced = tower.normal(g)
+    if reduced.free_symbols & set(section.free):
+        return None
+    gens = sorted(
+        f.free_symbols | {s for _, e in section.generators for s in e.free_symbols}, key=str
+    )
+    ctx = flint_context(gens)
+    values = {s: to_flint(e, ctx, gens) for s, e in section.generators}
+    try:
+        back = to_flint(reduced, ctx, gens, values=values)
+    except ZeroDivisionError:
+        return None
+    if not (back - to_flint(f, ctx, gens)).is_zero():
+        return None
+    return reduced
