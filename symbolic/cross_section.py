@@ -71,7 +71,7 @@ __all__ = [
 
 #: The certificate is tried up to this many points: at d = 4 the relations' coefficients (rational
 #: functions of the set) grew past a minute of python-flint arithmetic in a trial run.
-MAX_SECTION_POINTS = 3
+MAX_SECTION_POINTS = 6
 #: Equivalences are looked for only in views with at most this many unknowns (a small solve).
 MAX_SECTION_UNKNOWNS = 3
 #: Random integer coordinates of the points used for ranks and witnesses: -_RANGE.._RANGE.
@@ -335,75 +335,101 @@ def _equivalences(model, fixed, free, view, seed) -> list[Equivalence]:
 # --------------------------------------------------------------------------- relations
 
 
-class _Tower:
-    """The algebraic coordinates so far: ``a**2 = b`` with ``b`` in the generator symbols."""
+class _Field:
+    """Arithmetic over the set's symbols and the section's coordinates, in python-flint.
 
-    def __init__(self, algebraic=()):
+    ``algebraic`` lists ``(index, b)``: the coordinate of that generator index
+    is algebraic with square ``b`` (a rational function of the set's symbols).
+    The set's symbols are treated as independent; the relations found are
+    checked afterwards by exact substitution, so nothing rests on that.
+    """
+
+    def __init__(self, gens, algebraic=()):
+        self.gens = list(gens)
+        self.ctx = flint_context(self.gens)
+        self.one = self.ctx.constant(1)
         self.algebraic = list(algebraic)
 
-    def _context(self, exprs):
-        syms = set()
-        for e in [*exprs, *(b for _, b in self.algebraic)]:
-            syms |= e.free_symbols
-        gens = sorted(syms | {a for a, _ in self.algebraic}, key=str)
-        return flint_context(gens), gens
+    def copy(self) -> "_Field":
+        out = _Field.__new__(_Field)
+        out.gens, out.ctx, out.one, out.algebraic = (
+            self.gens,
+            self.ctx,
+            self.one,
+            list(self.algebraic),
+        )
+        return out
 
-    def _reduce_poly(self, poly, ctx, gens):
-        """A flint polynomial with ``a**2 -> b`` for every algebraic coordinate (a FlintRational)."""
-        one = ctx.constant(1)
-        value = FlintRational(poly, one)
-        for a, b in self.algebraic:
-            j = gens.index(a)
-            fb = to_flint(b, ctx, gens)
+    def of(self, expr) -> FlintRational:
+        return to_flint(expr, self.ctx, self.gens)
+
+    def reduce_poly(self, poly) -> FlintRational:
+        """``poly`` with ``a**2 -> b`` for every algebraic coordinate ``a``."""
+        value = FlintRational(poly, self.one)
+        for j, b in self.algebraic:
             parts: dict = {}
             for m, c in value.num.to_dict().items():
                 mono = list(m)
                 k = int(mono[j])
                 mono[j] = k % 2
                 parts.setdefault(k // 2, {})[tuple(mono)] = c
+            if not parts or max(parts) == 0:
+                continue
             top = max(parts)
-            num = ctx.constant(0)
+            num = self.ctx.constant(0)
             for k, terms in parts.items():
-                num += ctx.from_dict(terms) * fb.num**k * fb.den ** (top - k)
-            value = FlintRational.make(num, value.den * fb.den**top)
+                num += self.ctx.from_dict(terms) * b.num**k * b.den ** (top - k)
+            value = FlintRational.make(num, value.den * b.den**top)
         return value
 
-    def substitute(self, expr, nf) -> sympy.Expr:
-        """The numerator of ``expr`` with ``nf`` substituted, powers reduced (in python-flint)."""
-        ctx, gens = self._context([expr, *nf.values(), *(sympy.Symbol(w.name) for w in nf)])
-        values = {w: to_flint(v, ctx, gens) for w, v in nf.items()}
-        value = to_flint(expr, ctx, gens, values=values)
-        reduced = self._reduce_poly(value.num, ctx, gens)
-        return FlintRational(reduced.num, ctx.constant(1)).to_sympy(gens)
-
-    def reduce(self, expr) -> sympy.Expr:
-        """Powers of the algebraic coordinates reduced (``a**2 -> b``)."""
-        ctx, gens = self._context([expr])
-        value = to_flint(expr, ctx, gens)
-        num = self._reduce_poly(value.num, ctx, gens)
-        den = self._reduce_poly(value.den, ctx, gens)
-        return (num * den.inverse()).to_sympy(gens)
-
-    def normal(self, expr) -> sympy.Expr:
-        """``expr`` (a rational function) as a polynomial in the algebraic coordinates."""
-        ctx, gens = self._context([expr])
-        value = to_flint(expr, ctx, gens)
-        num = self._reduce_poly(value.num, ctx, gens)
-        den = self._reduce_poly(value.den, ctx, gens)
-        value = num * den.inverse()
-        for a, _ in reversed(self.algebraic):
-            j = gens.index(a)
-            num = self._reduce_poly(value.num, ctx, gens)
-            den = self._reduce_poly(value.den, ctx, gens)
-            value = num * den.inverse()
-            if value.den.degrees()[j] == 0:
+    def normal(self, value: FlintRational) -> FlintRational:
+        """``value`` with its denominator free of the algebraic coordinates (conjugates)."""
+        value = self.reduce_poly(value.num) * self.reduce_poly(value.den).inverse()
+        for j, _ in reversed(self.algebraic):
+            if int(value.den.degrees()[j]) == 0:
                 continue
-            conj = _negate(value.den, j, ctx)
-            num = self._reduce_poly(value.num * conj, ctx, gens)
-            den = self._reduce_poly(value.den * conj, ctx, gens)
+            conj = _negate(value.den, j, self.ctx)
+            num = self.reduce_poly(value.num * conj)
+            den = self.reduce_poly(value.den * conj)
             value = num * den.inverse()
-        num = self._reduce_poly(value.num, ctx, gens)
-        return (num * FlintRational(value.den, ctx.constant(1)).inverse()).to_sympy(gens)
+        return value
+
+    def substitute(self, poly, j, value: FlintRational):
+        """The numerator of ``poly`` with generator ``j`` replaced by ``value``, reduced."""
+        return self.reduce_poly(self._substitute(poly, j, value)).num
+
+    def _substitute(self, poly, j, value: FlintRational):
+        """``poly`` with generator ``j`` replaced by ``value``, times ``value.den**degree``."""
+        parts: dict = {}
+        for m, c in poly.to_dict().items():
+            mono = list(m)
+            k = int(mono[j])
+            mono[j] = 0
+            parts.setdefault(k, {})[tuple(mono)] = c
+        top = max(parts) if parts else 0
+        num = self.ctx.constant(0)
+        for k, terms in parts.items():
+            num += self.ctx.from_dict(terms) * value.num**k * value.den ** (top - k)
+        return num
+
+    def compose(self, value: FlintRational, j, v: FlintRational) -> FlintRational:
+        """``value`` with generator ``j`` replaced by ``v`` (a rational function), reduced."""
+        out = []
+        for poly in (value.num, value.den):
+            top = int(poly.degrees()[j])
+            out.append(FlintRational.make(self._substitute(poly, j, v), v.den**top))
+        return out[0] * out[1].inverse()
+
+    def coefficients(self, poly, open_) -> dict:
+        """``{exponents in open_: coefficient polynomial}`` of ``poly``."""
+        out: dict = {}
+        for m, c in poly.to_dict().items():
+            key = tuple(int(m[j]) for j in open_)
+            mono = list(m)
+            for j in open_:
+                mono[j] = 0
+            out.setdefault(key, {})[tuple(mono)] = c
+        return {k: self.ctx.from_dict(v) for k, v in out.items()}
 
 
 def _negate(poly, j, ctx):
@@ -411,81 +437,89 @@ def _negate(poly, j, ctx):
     return ctx.from_dict({m: (-c if int(m[j]) % 2 else c) for m, c in poly.to_dict().items()})
 
 
-def _rref(rows):
+def _rref(rows, one):
     """Row echelon form over the rational functions, no pivot in the last (constant) column.
 
-    The generator symbols are treated as independent; a row left with only a
+    The set's symbols are treated as independent; a row left with only a
     constant is a relation among the set (true on the set, not in free
     symbols) and is dropped rather than used to eliminate.
     """
-    rows = [list(r) for r in rows]
+    rows = [[FlintRational(x, one) for x in r] for r in rows]
     n_cols = len(rows[0]) if rows else 0
     r = 0
     for c in range(n_cols - 1):
-        piv = next((i for i in range(r, len(rows)) if sympy.cancel(rows[i][c]) != 0), None)
+        piv = next((i for i in range(r, len(rows)) if not rows[i][c].is_zero()), None)
         if piv is None:
             continue
         rows[r], rows[piv] = rows[piv], rows[r]
-        p = rows[r][c]
-        rows[r] = [sympy.cancel(x / p) for x in rows[r]]
+        inv = rows[r][c].inverse()
+        rows[r] = [x * inv for x in rows[r]]
         for i in range(len(rows)):
-            if i != r and rows[i][c] != 0:
+            if i != r and not rows[i][c].is_zero():
                 f = rows[i][c]
-                rows[i] = [sympy.cancel(x - f * y) for x, y in zip(rows[i], rows[r], strict=True)]
+                rows[i] = [x - f * y for x, y in zip(rows[i], rows[r], strict=True)]
         r += 1
     return rows[:r]
 
 
-def _resolve_point(eqs, own, nf, tower, budget) -> tuple | None:
-    """Solve one point's free coordinates: linear ones first, else one squared (within budget)."""
-    nf, tower = dict(nf), _Tower(tower.algebraic)
-    eqs = [tower.substitute(e, nf) for e in eqs]
-    eqs = [e for e in eqs if e != 0]
-    open_ = [w for w in own]
+def _resolve_point(eqs, own, nf, field, budget) -> tuple | None:
+    """Solve one point's free coordinates: linear ones first, else one squared (within budget).
+
+    ``eqs`` are flint polynomials, ``own`` generator indices, ``nf`` the
+    values of the coordinates solved so far.  Returns the relations (index,
+    power, value), the new ``nf`` and the new field, or None.
+    """
+    nf, field = dict(nf), field.copy()
+    eqs = [field.reduce_poly(e).num for e in eqs]
+    for j, v in nf.items():
+        eqs = [field.substitute(e, j, v) for e in eqs]
+    eqs = [e for e in eqs if not e.is_zero()]
+    open_ = list(own)
     relations = []
+    zero_key = None
     while open_:
         if not eqs:
             return None
+        zero_key = (0,) * len(open_)
+        coeffs = [field.coefficients(e, open_) for e in eqs]
         monos = sorted(
-            {m for e in eqs for m in sympy.Poly(e, *open_).monoms()} | {(0,) * len(open_)},
+            {m for c in coeffs for m in c} | {zero_key},
             key=lambda m: (-sum(m), tuple(-x for x in m)),
         )
-        rows = [[sympy.Poly(e, *open_).coeff_monomial(m) for m in monos] for e in eqs]
-        reduced = _rref(rows)
+        zero = field.ctx.constant(0)
+        reduced = _rref([[c.get(m, zero) for m in monos] for c in coeffs], field.one)
         step = None
-        for row in reduced:
-            used = [m for m, x in zip(monos, row, strict=True) if x != 0 and sum(m)]
-            if len(used) == 1 and sum(used[0]) == 1:
-                w = open_[used[0].index(1)]
-                const = row[monos.index((0,) * len(open_))] if (0,) * len(open_) in monos else 0
-                step = (w, 1, tower.normal(-const))
+        for power in (1, 2):
+            for row in reduced:
+                used = [m for m, x in zip(monos, row, strict=True) if not x.is_zero() and sum(m)]
+                if len(used) != 1 or sorted(used[0]) != [0] * (len(open_) - 1) + [power]:
+                    continue
+                if power == 2 and len(field.algebraic) >= budget:
+                    return None
+                j = open_[used[0].index(power)]
+                value = field.normal(-row[monos.index(zero_key)])
+                if power == 2 and any(
+                    int(value.num.degrees()[t]) or int(value.den.degrees()[t])
+                    for t in [*own, *(a for a, _ in field.algebraic)]
+                ):
+                    return None
+                step = (j, power, value)
+                break
+            if step is not None:
                 break
         if step is None:
-            for row in reduced:
-                used = [m for m, x in zip(monos, row, strict=True) if x != 0 and sum(m)]
-                if len(used) == 1 and sorted(used[0]) == [0] * (len(open_) - 1) + [2]:
-                    if len(tower.algebraic) >= budget:
-                        return None
-                    w = open_[used[0].index(2)]
-                    zero = (0,) * len(open_)
-                    const = row[monos.index(zero)] if zero in monos else 0
-                    value = tower.normal(-const)
-                    if value.free_symbols & set(own) or value.has(*[a for a, _ in tower.algebraic]):
-                        return None
-                    step = (w, 2, value)
-                    break
-        if step is None:
             return None
-        w, power, value = step
-        relations.append(Relation(w, power, value))
-        open_.remove(w)
+        j, power, value = step
+        relations.append(step)
+        open_.remove(j)
         if power == 1:
-            nf[w] = value
+            nf[j] = value
+            eqs = [field.substitute(e, j, value) for e in eqs]
         else:
-            tower.algebraic.append((w, value))
-        eqs = [tower.substitute(e, {w: value} if power == 1 else {}) for e in eqs]
-        eqs = [e for e in eqs if e != 0]
-    return relations, nf, tower
+            field.algebraic.append((j, value))
+            eqs = [field.reduce_poly(e).num for e in eqs]
+        eqs = [e for e in eqs if not e.is_zero()]
+    return relations, nf, field
 
 
 def _section_value(expr, fixed, free):
@@ -495,10 +529,10 @@ def _section_value(expr, fixed, free):
     return value
 
 
-def _equation(value, symbol, free):
-    num = FlintRational(value.num, value.num.context().constant(1)).to_sympy(free)
-    den = FlintRational(value.den, value.den.context().constant(1)).to_sympy(free)
-    return sympy.expand(num - symbol * den)
+def _equation(expr, symbol, fixed, field):
+    """``num - symbol * den`` of the copy's catalog form ``expr`` restricted to the section."""
+    value = field.of(expr.xreplace(fixed))
+    return value.num - field.of(symbol).num * value.den
 
 
 def _sign_witness(restricted, new_value, free, first_point, fixed, coords, d, seed):
@@ -624,24 +658,29 @@ def cross_section_generation(
     equivalences = _equivalences(model, fixed, free, view, seed)
     budget = len(equivalences).bit_length() - 1
     restricted = [_section_value(e, fixed, free) for e in exprs]
+    every = {k: symbol(k) for k in copies}
+    for cand in patterns:
+        for tup in itertools.combinations(range(1, d + 1), cand.arity):
+            every.setdefault(Copy(cand.name, tup), symbol(Copy(cand.name, tup)))
+    field = _Field([*free, *every.values()])
+    index = {z: j for j, z in enumerate(free)}
     nf: dict = {}
-    tower = _Tower()
     relations: list[Relation] = []
     witnesses: list[SignWitness] = []
     names = {c.name: c for c in patterns}
     for i in range(1, d + 1):
-        own = [z for z in free if z.name.rpartition("_")[2] == str(i)]
+        own = [index[z] for z in free if z.name.rpartition("_")[2] == str(i)]
         if not own:
             continue
         eqs = [
-            _equation(v, symbol(k), free)
-            for k, v in zip(copies, restricted, strict=True)
+            _equation(e, symbol(k), fixed, field)
+            for k, e in zip(copies, exprs, strict=True)
             if max(k.points) == i
         ]
-        solved = _resolve_point(eqs, own, nf, tower, budget)
+        solved = _resolve_point(eqs, own, nf, field, budget)
         if solved is None:
             extra = _extra_copy(
-                i, copies, patterns, expression, symbol, fixed, free, eqs, own, nf, tower, budget
+                i, copies, patterns, expression, symbol, fixed, eqs, own, nf, field, budget
             )
             if extra is None:
                 return (
@@ -652,7 +691,8 @@ def cross_section_generation(
                     f"{budget} square root(s) ({len(equivalences)} proven equivalences), even "
                     "with one more copy of a proven invariant",
                 )
-            copy, value, solved = extra
+            copy, solved = extra
+            value = _section_value(expression(copy), fixed, free)
             found = _sign_witness(restricted, value, free, i, fixed, coords, d, seed)
             if found is not None:
                 signs, a, b, set_values, ja, jb = found
@@ -677,8 +717,10 @@ def cross_section_generation(
             copies.append(copy)
             exprs.append(expression(copy))
             restricted.append(value)
-        rels, nf, tower = solved
-        relations += rels
+        rels, nf, field = solved
+        relations += [
+            Relation(field.gens[j], power, v.to_sympy(field.gens)) for j, power, v in rels
+        ]
     generators = tuple((symbol(k), e) for k, e in zip(copies, exprs, strict=True))
     section = CrossSection(
         tuple(fixed.items()), tuple(free), view, tuple(relations), tuple(equivalences), generators
@@ -695,7 +737,7 @@ def cross_section_generation(
     return section, tuple(copies), tuple(witnesses), ""
 
 
-def _extra_copy(i, copies, patterns, expression, symbol, fixed, free, eqs, own, nf, tower, budget):
+def _extra_copy(i, copies, patterns, expression, symbol, fixed, eqs, own, nf, field, budget):
     """The first further copy (fewest points, pattern order) ending at point ``i`` that resolves it."""
     have = set(copies)
     for cand in sorted(patterns, key=lambda c: c.arity):
@@ -703,28 +745,64 @@ def _extra_copy(i, copies, patterns, expression, symbol, fixed, free, eqs, own, 
             copy = Copy(cand.name, (*rest, i))
             if copy in have:
                 continue
-            value = _section_value(expression(copy), fixed, free)
-            solved = _resolve_point(
-                [*eqs, _equation(value, symbol(copy), free)], own, nf, tower, budget
-            )
+            eq = _equation(expression(copy), symbol(copy), fixed, field)
+            solved = _resolve_point([*eqs, eq], own, nf, field, budget)
             if solved is not None:
-                return copy, value, solved
+                return copy, solved
     return None
 
 
+def _at_set(poly, field, n_free, values):
+    """``poly`` (in the free coordinates and the set's symbols) at the set's catalog forms.
+
+    ``values[t]`` is the flint rational function (in the free coordinates) of
+    the set's symbol ``t``; each symbol's powers are cleared with its
+    denominator (homogenized), then one polynomial composition.  Returns the
+    numerator and denominator polynomials.
+    """
+    names = [*map(str, field.gens[:n_free])]
+    syms = field.gens[n_free:]
+    tops = [int(e) for e in poly.degrees()[n_free:]]
+    hom_names = (*names, *(str(s) for s in syms), *(f"_d{t}" for t in range(len(syms))))
+    hom_ctx = flint.fmpq_mpoly_ctx.get(hom_names, "lex")
+    terms = {}
+    for m, c in poly.to_dict().items():
+        m = [int(e) for e in m]
+        terms[tuple(m + [top - e for top, e in zip(tops, m[n_free:], strict=True)])] = c
+    hom = hom_ctx.from_dict(terms)
+    free_ctx = values[0].num.context() if values else flint_context(field.gens[:n_free])
+    gens = list(free_ctx.gens())
+    args = [*gens, *(v.num for v in values), *(v.den for v in values)]
+    num = hom.compose(*args, ctx=free_ctx)
+    den = free_ctx.constant(1)
+    for v, top in zip(values, tops, strict=True):
+        if top:
+            den *= v.den**top
+    return num, den
+
+
 def check_relations(section: CrossSection) -> bool:
-    """Each relation ``w**e = value`` holds on the section: exact substitution of the set."""
+    """Each relation ``w**e = value`` holds on the section: exact substitution of the set.
+
+    The value's numerator and denominator (polynomials in the set's symbols
+    and the algebraic coordinates) are composed with the set's catalog forms
+    restricted to the section (python-flint), and ``num - w**e den`` must be
+    the zero polynomial; a denominator vanishing there fails the check.
+    """
     free = list(section.free)
+    field = _Field([*free, *(g for g, _ in section.generators)])
     ctx = flint_context(free)
     fixed = dict(section.fixed)
-    values = {g: to_flint(e.xreplace(fixed), ctx, free) for g, e in section.generators}
+    values = [to_flint(e.xreplace(fixed), ctx, free) for _, e in section.generators]
+    n = len(free)
     for rel in section.relations:
-        try:
-            lhs = to_flint(rel.value, ctx, free, values=dict(values))
-        except ZeroDivisionError:
+        value = field.of(rel.value)
+        num, num_den = _at_set(value.num, field, n, values)
+        den, den_den = _at_set(value.den, field, n, values)
+        if den.is_zero():
             return False
-        w = to_flint(rel.coordinate, ctx, free)
-        if not (lhs - w**rel.power).is_zero():
+        w = ctx.gens()[free.index(rel.coordinate)]
+        if not (num * den_den - w**rel.power * den * num_den).is_zero():
             return False
     return True
 
@@ -737,11 +815,25 @@ def rewrite_on_section(f, section: CrossSection) -> sympy.Expr | None:
     candidate, returned only when ``R`` with the set's catalog forms
     substituted cancels to ``f`` exactly (in all catalog coordinates).
     """
-    tower = _Tower([(r.coordinate, r.value) for r in section.relations if r.power == 2])
-    nf = {r.coordinate: r.value for r in section.relations if r.power == 1}
-    # The solved coordinates' values are in the set and the algebraic coordinates only.
-    g = f.xreplace(dict(section.fixed)).xreplace(nf)
-    reduced = tower.normal(g)
+    field = _Field([*section.free, *(g for g, _ in section.generators)])
+    index = {z: j for j, z in enumerate(section.free)}
+    g = field.of(f.xreplace(dict(section.fixed)))
+    for rel in section.relations:
+        if rel.power == 2:
+            field.algebraic.append((index[rel.coordinate], field.of(rel.value)))
+    # Later solved coordinates may use earlier ones' algebraic coordinates only.
+    for rel in reversed(section.relations):
+        if rel.power == 1:
+            g = field.compose(g, index[rel.coordinate], field.of(rel.value))
+    value = field.normal(g)
+    algebraic = [j for j, _ in field.algebraic]
+    constant = {
+        m: c for m, c in value.num.to_dict().items() if not any(int(m[j]) for j in algebraic)
+    }
+    value = FlintRational(
+        field.ctx.from_dict(constant) if constant else field.ctx.constant(0), value.den
+    )
+    reduced = value.to_sympy(field.gens)
     if reduced.free_symbols & set(section.free):
         return None
     gens = sorted(

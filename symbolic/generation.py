@@ -637,7 +637,7 @@ def _pair(cand, points, copies, everything, coords, d, seed) -> tuple | None:
                     continue
                 every = [to_flint(e, ctx, gens) for e in _copies_exprs(copies, everything, coords)]
                 values_a = tuple(_evaluate(e, pa) for e in every)
-                if values_a != tuple(_evaluate(e, pb) for e in every):  # pragma: no cover
+                if None in values_a or values_a != tuple(_evaluate(e, pb) for e in every):
                     continue
                 return tuple(map(tuple, pa)), tuple(map(tuple, pb)), values_a, va[-1], vb[-1]
     return None

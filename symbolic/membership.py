@@ -17,6 +17,9 @@ evaluated):
   generation is certified by rational coordinates
   (:mod:`viewinv.symbolic.generation`), ``f`` rewritten in the set by
   substituting them, checked by substituting the set's catalog forms back;
+  when it is certified on a cross-section
+  (:mod:`viewinv.symbolic.cross_section`), ``f`` restricted to it and reduced
+  by its relations, checked the same way;
 * **not decided** otherwise (every kernel derivation kills ``f``, so it is
   algebraic over the invariant field, but no measured form was found within
   ``--max-degree``), with the reason.
@@ -27,6 +30,7 @@ from dataclasses import dataclass
 import numpy as np
 import sympy
 
+from .cross_section import rewrite_on_section
 from .expr import parse_expression
 from .generation import Generation, _is_zero
 from .lower import prove_invariance
@@ -207,6 +211,15 @@ def express(
             reason += (
                 "; not rewritten: one coordinate of the certificate is not rational in the set"
             )
+    elif generation is not None and generation.section is not None:
+        g = rewrite_on_section(f, generation.section)
+        if g is not None:
+            rewritten = str(sympy.factor(g))
+            reason += (
+                "; rewritten in the set by the cross-section's relations, checked by substitution"
+            )
+        else:
+            reason += "; not rewritten: the cross-section's relations left an algebraic coordinate"
     elif generation is not None:
         reason += "; not rewritten: the set's generation is not certified by rational coordinates"
     return Membership(shown, used, True, reason, measured, rewritten=rewritten)
