@@ -20,6 +20,7 @@ from viewinv.cli import main
 from viewinv.symbolic.expr import parse_expression
 from viewinv.symbolic.generation import copy_expression
 from viewinv.symbolic.invariants import find_invariants
+from viewinv.symbolic.lower import Copy
 from viewinv.symbolic.membership import express
 from viewinv.symbolic.model import point_symbol
 from viewinv.symbolic.presets import get_preset
@@ -205,15 +206,67 @@ def test_express_refutes_a_non_invariant_with_a_derivation(line2):
     assert Fraction(m.derivation_value) == point["x_1"] != 0
 
 
-def test_express_on_the_flagship_proves_but_does_not_rewrite(flagship):
-    text = (
-        "(x_1*x_2 + y_1*y_2 + z_1*z_2)**2/((x_1**2 + y_1**2 + z_1**2)*(x_2**2 + y_2**2 + z_2**2))"
+def _cos2(p, q):
+    return Fraction(sum(a * b for a, b in zip(p, q, strict=True))) ** 2 / (
+        sum(a * a for a in p) * sum(b * b for b in q)
     )
+
+
+@pytest.mark.parametrize(
+    "text",
+    [
+        "(x_1*x_2 + y_1*y_2 + z_1*z_2)**2/((x_1**2 + y_1**2 + z_1**2)*(x_2**2 + y_2**2 + z_2**2))",
+        # cos^2 a23, which the set has only through the triangle product and cos^2 a12, a13.
+        "(x_2*x_3 + y_2*y_3 + z_2*z_3)**2/((x_2**2 + y_2**2 + z_2**2)*(x_3**2 + y_3**2 + z_3**2))",
+    ],
+)
+def test_express_on_the_flagship_rewrites_on_the_cross_section(flagship, text):
     m = express(text, flagship.count.model, 3, flagship.generation, max_degree=4)
-    assert m.invariant is True and m.rewritten is None and "not certified" in m.reason
+    assert m.invariant is True and "cross-section" in m.reason
     check_exactly_with_fractions(
         get_preset(FLAGSHIP), _measured_candidate(m, text), random.Random(4)
     )
+    # The rewriting, by Fractions at random catalogs: I1 = cot^2 = cos^2/(1 - cos^2), I2 = triangle.
+    rng = random.Random(8)
+    for _ in range(3):
+        p = [
+            tuple(Fraction(rng.randint(-9, 9) or 1, rng.randint(1, 4)) for _ in range(3))
+            for _ in range(3)
+        ]
+        values = {}
+        for i, j in [(1, 2), (1, 3), (2, 3)]:
+            c = _cos2(p[i - 1], p[j - 1])
+            values[sympy.Symbol(f"I1[{i},{j}]")] = c / (1 - c)
+        values[sympy.Symbol("I2[1,2,3]")] = triangle(*p)
+        i, j = (1, 2) if "x_1" in text else (2, 3)
+        rewritten = m.rewritten
+        for n, name in enumerate(values):
+            rewritten = rewritten.replace(str(name), f"v{n}")
+        at = {sympy.Symbol(f"v{n}"): v for n, v in enumerate(values.values())}
+        assert sympy.sympify(rewritten).xreplace(at) == _cos2(p[i - 1], p[j - 1])
+
+
+@pytest.fixture(scope="module")
+def flagship4():
+    return find_invariants(get_preset(FLAGSHIP), 4)
+
+
+def test_flagship_at_four_points_adds_cos2_a34_and_generates(flagship4):
+    g = flagship4.generation
+    assert (g.generates, g.method, g.basis_generates) == (True, "cross-section", False)
+    added = [k for k in g.copies if k not in g.basis]
+    assert added == [Copy("I2", (1, 2, 3)), Copy("I2", (1, 2, 4)), Copy("I1", (3, 4))]
+    # The sign witness by hand: the set agrees at its two catalogs, cot^2 a34 does not.
+    (w,) = [w for w in g.witnesses if not hasattr(w, "square")]
+    a, b = w.catalog_a, w.catalog_b
+    for k in g.copies[:-1]:
+        pts = [p - 1 for p in k.points]
+        if k.candidate == "I1":
+            assert cot2(a[pts[0]], a[pts[1]]) == cot2(b[pts[0]], b[pts[1]])
+        else:
+            assert triangle(*(a[t] for t in pts)) == triangle(*(b[t] for t in pts))
+    assert cot2(a[2], a[3]) == w.value_a != w.value_b == cot2(b[2], b[3])
+    assert g.section.degree_bound == 4 == len(g.section.equivalences)
 
 
 def test_express_cli_json_and_bad_expressions(capsys):
