@@ -26,7 +26,9 @@
 # * for a camera at a known place with an unknown attitude, the squared
 #   cotangents of the angles between lines of sight do **not** generate: the
 #   product $\cos a_{12} \cos a_{13} \cos a_{23}$ is an invariant outside their
-#   field (its square is, its sign is not), and two catalogs show it;
+#   field (its square is, its sign is not), and two catalogs show it; with it
+#   added, generation is certified on a cross-section (a degree count against
+#   the four rotations by $\pi$ about the axes);
 #
 # and a user's expression tested and rewritten in the generators.
 
@@ -101,6 +103,31 @@ for label, cat in (("A", w.catalog_a), ("B", w.catalog_b)):
 ax.set_title("the same squared cosines, opposite triangle products")
 ax.legend()
 plt.show()
+
+# %% [markdown]
+# ## The triangle completes them: generation on a cross-section
+#
+# On the cross-section $b_1 = (0, 0, 1)$, $b_2 = (0, y_2, 1)$,
+# $b_3 = (x_3, y_3, 1)$, every free coordinate is a polynomial in $y_2$ and
+# $x_3$ over the set's field, and $y_2^2$, $x_3^2$ are in it: the degree of
+# $\mathbb{Q}(z)$ over the set's field is at most 4. Four sign changes of the
+# coordinates (rotations by $\pi$ about the axes, with a map of the Cayley
+# parameters that keeps every measurement, proven exactly) fix every invariant
+# there, so the degree over the invariants is at least 4: the set generates.
+# The same relations rewrite $\cos^2 a_{23}$ in the set.
+
+# %%
+sec = ga.section
+print(ga.generates, ga.method, "degree bound", sec.degree_bound)
+for r in sec.relations:
+    print(f"  {r.coordinate}{'**2' if r.power == 2 else ''} = {str(r.value)[:70]}...")
+for e in sec.equivalences:
+    print("  signs", dict(e.signs), "unknowns", dict(e.unknowns))
+cos23 = "(x_2*x_3 + y_2*y_3 + z_2*z_3)**2/((x_2**2 + y_2**2 + z_2**2)*(x_3**2 + y_3**2 + z_3**2))"
+m23 = express(cos23, att.count.model, d, ga, max_degree=4)
+print("cos^2 a23 in the set:", m23.rewritten)
+assert ga.generates is True and sec.degree_bound == len(sec.equivalences) == 4
+assert m23.rewritten is not None
 
 # %% [markdown]
 # ## A user's expression: invariant? measured how? written how?
