@@ -69,8 +69,8 @@ __all__ = [
     "rewrite_on_section",
 ]
 
-#: The certificate is tried up to this many points: at d = 4 the relations' coefficients (rational
-#: functions of the set) grew past a minute of python-flint arithmetic in a trial run.
+#: The certificate is tried up to this many points: the relations' coefficients (rational
+#: functions of the set) grow with d (about 20 s of CPU time at d = 6 on the unknown attitude).
 MAX_SECTION_POINTS = 6
 #: Equivalences are looked for only in views with at most this many unknowns (a small solve).
 MAX_SECTION_UNKNOWNS = 3
@@ -367,6 +367,8 @@ class _Field:
         """``poly`` with ``a**2 -> b`` for every algebraic coordinate ``a``."""
         value = FlintRational(poly, self.one)
         for j, b in self.algebraic:
+            if int(value.num.degrees()[j]) < 2:
+                continue
             parts: dict = {}
             for m, c in value.num.to_dict().items():
                 mono = list(m)
@@ -523,7 +525,7 @@ def _resolve_point(eqs, own, nf, field, budget) -> tuple | None:
 
 
 def _section_value(expr, fixed, free):
-    """Numerator and denominator of ``expr`` restricted to the section, as sympy polynomials."""
+    """``expr`` restricted to the section: a flint rational function of the free coordinates."""
     ctx = flint_context(free)
     value = to_flint(expr.xreplace(fixed), ctx, free)
     return value
