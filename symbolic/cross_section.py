@@ -516,9 +516,13 @@ def _resolve_point(eqs, own, nf, field, budget) -> tuple | None:
         open_.remove(j)
         if power == 1:
             nf[j] = value
-            eqs = [field.substitute(e, j, value) for e in eqs]
         else:
             field.algebraic.append((j, value))
+        if not open_:
+            break  # the point is solved: its equations are not needed any more
+        if power == 1:
+            eqs = [field.substitute(e, j, value) for e in eqs]
+        else:
             eqs = [field.reduce_poly(e).num for e in eqs]
         eqs = [e for e in eqs if not e.is_zero()]
     return relations, nf, field
