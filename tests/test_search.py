@@ -339,7 +339,7 @@ def random_projective_model(draw):
     random_projective_model().filter(lambda model: flint.fmpz_mat(model[1]).rank() == 3),
     st.integers(5, 6),
 )
-def test_on_random_projective_models_jets_and_normalization_find_what_the_bound_says(model, d):
+def test_on_random_projective_models_jets_and_the_k_point_proposers_find_what_the_bound_says(model, d):
     data, _ = model
     try:
         scenario = scenario_from_dict(data, "projective.toml")
@@ -353,7 +353,7 @@ def test_on_random_projective_models_jets_and_normalization_find_what_the_bound_
     for cand in result.search.invariants if result.search else ():
         check_exactly_with_fractions(scenario, cand, rng)
     assert result.upper_bound == 2 * d - 8 and result.certified
-    assert "normalization" in result.search.reach()["methods"]
+    assert {"relative", "normalization"} & set(result.search.reach()["methods"])  # k >= 5 points
 
 
 # Regressions from an independent review: inputs of the documented shape that once ended in a

@@ -1,0 +1,856 @@
+r"""Generation certified on a cross-section: a degree count against proven equivalences.
+
+Used when no rational coordinates exist (``fixed-camera-unknown-attitude``
+at d >= 3: the orbit of a generic catalog meets every linear cross-section
+in several points).  It is Hubert and Kogan's construction (J. Symbolic
+Comput. 42, 2007, Thm 3.3) made into a finite exact check.  Let :math:`K` be
+the field of view invariants, :math:`S` a set of proven invariants and
+:math:`F = \mathbb{Q}(S) \subseteq K`.  The certificate has three parts, each
+checked exactly:
+
+1. *A cross-section* :math:`P`: some catalog coordinates fixed to 0 or 1, the
+   others :math:`z` free, such that for one view :math:`v` the map
+   :math:`\Phi(z, u_v) = h_v(\iota z, u_v)` onto the view's measurements is
+   dominant (Jacobian rank at an explicit point modulo a prime = the number
+   of measurements, a lower bound of the generic rank).  Every
+   :math:`f \in K` is :math:`F_v \circ h_v`, so :math:`F_v \circ \Phi` is
+   defined, and :math:`f` in lowest terms has a denominator not vanishing on
+   :math:`P`: restriction :math:`\psi(f) = f|_P` is a field embedding of
+   :math:`K` into :math:`E = \mathbb{Q}(z)`.
+2. *Relations* (:class:`Relation`): every free coordinate :math:`w` is either
+   a polynomial in the *algebraic* coordinates :math:`a_1 .. a_k` with
+   coefficients rational in :math:`S`, or :math:`w^2` is a rational function
+   of :math:`S`; each identity is checked on :math:`P` by exact substitution
+   of the set's catalog forms.  So :math:`E = \psi F[a_1, .., a_k]` is spanned
+   over :math:`\psi F` by the :math:`2^k` square-free monomials in the
+   :math:`a_j`: :math:`[E : \psi F] \le 2^k`.
+3. *Equivalences* (:class:`Equivalence`): :math:`2^k` distinct sign changes
+   :math:`\sigma` of the coordinates preserving :math:`P`, each with a
+   rational map :math:`\tau` of the view's unknowns (invertible: Jacobian
+   non-zero at a point) such that :math:`h_v(\sigma p, \tau(u)) = h_v(p, u)`
+   identically (checked by exact substitution).  Then
+   :math:`\psi f \circ \sigma = F_v(h_v(\sigma \iota z, \tau u)) = \psi f`:
+   the :math:`2^k` distinct automorphisms of :math:`E` fix :math:`\psi K`, so
+   :math:`[E : \psi K] \ge 2^k` (Dedekind's independence of characters).
+
+Hence :math:`[\psi K : \psi F] = 1`, and :math:`K = F`.
+
+When part 2 needs more algebraic coordinates than there are equivalences,
+a copy of a proven invariant is added (fewest points first), and the need is
+shown by a *sign witness* (:class:`SignWitness`): a sign change
+:math:`\delta` of free coordinates under which every invariant of the set,
+restricted to :math:`P`, is unchanged (an identity, checked exactly) while
+the added one changes; every element of :math:`\psi F` is then
+:math:`\delta`-invariant and the added invariant is not in :math:`F`.  Two
+rational catalogs on :math:`P`, :math:`z` and :math:`\delta z`, show it.
+"""
+
+import itertools
+from dataclasses import dataclass
+from fractions import Fraction
+
+import flint
+import numpy as np
+import sympy
+
+from .flintfield import FlintRational, flint_context, to_flint
+from .lower import Copy
+from .model import OnePointModel, point_symbol
+from .rank import PRIME, EvaluationError, dense_rank, flint_at
+
+__all__ = [
+    "MAX_SECTION_POINTS",
+    "MAX_SECTION_UNKNOWNS",
+    "CrossSection",
+    "Equivalence",
+    "Relation",
+    "SignWitness",
+    "cross_section_generation",
+    "rewrite_on_section",
+]
+
+#: The certificate is tried up to this many points: the relations' coefficients (rational
+#: functions of the set) grow with d (about 20 s of CPU time at d = 6 on the unknown attitude).
+MAX_SECTION_POINTS = 6
+#: Equivalences are looked for only in views with at most this many unknowns (a small solve).
+MAX_SECTION_UNKNOWNS = 3
+#: Random integer coordinates of the points used for ranks and witnesses: -_RANGE.._RANGE.
+_RANGE = 9
+#: Draws of a rational point of the cross-section tried for a witness pair.
+_POINT_TRIES = 20
+
+
+@dataclass(frozen=True)
+class Equivalence:
+    """A sign change of the coordinates and the unknowns' map that keeps every measurement."""
+
+    signs: tuple[tuple[str, int], ...]
+    unknowns: tuple[tuple[sympy.Symbol, sympy.Expr], ...]
+
+    def to_json(self) -> dict:
+        return {
+            "signs": dict(self.signs),
+            "unknowns": {str(u): str(e) for u, e in self.unknowns},
+        }
+
+
+@dataclass(frozen=True)
+class Relation:
+    """``coordinate**power = value`` on the cross-section (value in generator symbols)."""
+
+    coordinate: sympy.Symbol
+    power: int
+    value: sympy.Expr
+
+    def to_json(self) -> dict:
+        return {"coordinate": str(self.coordinate), "power": self.power, "value": str(self.value)}
+
+
+@dataclass(frozen=True)
+class CrossSection:
+    """The certificate of :func:`cross_section_generation` (see the module's argument)."""
+
+    fixed: tuple[tuple[sympy.Symbol, int], ...]
+    free: tuple[sympy.Symbol, ...]
+    view: int
+    relations: tuple[Relation, ...]
+    equivalences: tuple[Equivalence, ...]
+    generators: tuple[tuple[sympy.Symbol, sympy.Expr], ...]
+
+    @property
+    def algebraic(self) -> tuple[sympy.Symbol, ...]:
+        return tuple(r.coordinate for r in self.relations if r.power == 2)
+
+    @property
+    def degree_bound(self) -> int:
+        """2**k, the bound of the degree of Q(z) over the set's field that the relations prove."""
+        return 2 ** len(self.algebraic)
+
+    def to_json(self) -> dict:
+        return {
+            "fixed": {str(s): v for s, v in self.fixed},
+            "free": [str(s) for s in self.free],
+            "view": self.view + 1,
+            "relations": [r.to_json() for r in self.relations],
+            "algebraic": [str(s) for s in self.algebraic],
+            "degree_bound": self.degree_bound,
+            "equivalences": [e.to_json() for e in self.equivalences],
+        }
+
+
+@dataclass(frozen=True)
+class SignWitness:
+    """``invariant`` on ``points`` is outside the field of the set before it.
+
+    The sign change of the free coordinates ``signs`` keeps every invariant of
+    the set on the cross-section (identities checked exactly) and changes it;
+    ``catalog_a`` and ``catalog_b`` (a point of the cross-section and its
+    image) show it: the set takes ``set_values`` at both, the invariant
+    ``value_a`` and ``value_b``.
+    """
+
+    invariant: str
+    points: tuple[int, ...]
+    catalog: str
+    measured: tuple[str, ...]
+    signs: tuple[str, ...]
+    catalog_a: tuple
+    catalog_b: tuple
+    set_values: tuple[Fraction, ...]
+    value_a: Fraction
+    value_b: Fraction
+
+    def to_json(self) -> dict:
+        return {
+            "invariant": self.invariant,
+            "points": list(self.points),
+            "catalog": self.catalog,
+            "measured": list(self.measured),
+            "sign_change": list(self.signs),
+            "catalog_a": [list(p) for p in self.catalog_a],
+            "catalog_b": [list(p) for p in self.catalog_b],
+            "set_values": [str(v) for v in self.set_values],
+            "value_a": str(self.value_a),
+            "value_b": str(self.value_b),
+        }
+
+
+# --------------------------------------------------------------------------- the section
+
+
+def _all_symbols(coords, d):
+    return [point_symbol(c, i) for i in range(d) for c in coords]
+
+
+def _values_at(symbols, fixed: dict, rng) -> list[int]:
+    return [fixed.get(s, int(rng.integers(-_RANGE, _RANGE + 1)) or 1) for s in symbols]
+
+
+def _jacobian_rank(derivs, columns, point) -> int | None:
+    """Rank mod the prime of the Jacobian (rows: functions; the chosen columns) at ``point``."""
+    try:
+        rows = [[flint_at(row[j], point) for j in columns] for row in derivs]
+    except (EvaluationError, ZeroDivisionError):
+        return None
+    return dense_rank(rows, PRIME)
+
+
+def choose_section(exprs, coords, d, target, seed) -> dict | None:
+    """Fix coordinates to 0 or 1, greedily, while the set's Jacobian keeps rank ``target``."""
+    symbols = _all_symbols(coords, d)
+    ctx = flint_context(symbols)
+    values = [to_flint(e, ctx, symbols) for e in exprs]
+    derivs = [[v.derivative(j) for j in range(len(symbols))] for v in values]
+    rng = np.random.default_rng(seed % 2**63)
+    fixed: dict = {}
+    tries = [(point_symbol(coords[-1], i), 1) for i in range(d)]
+    tries += [(s, 0) for s in symbols] + [(s, 1) for s in symbols]
+    for s, v in tries:
+        if len(symbols) - len(fixed) == target:
+            break
+        if s in fixed:
+            continue
+        trial = {**fixed, s: v}
+        columns = [j for j, t in enumerate(symbols) if t not in trial]
+        if _jacobian_rank(derivs, columns, _values_at(symbols, trial, rng)) == target:
+            fixed = trial
+    if len(symbols) - len(fixed) != target:
+        return None
+    return fixed
+
+
+def _dominant_view(model: OnePointModel, d, fixed, seed) -> int | None:
+    """A view whose measurements of the ``d`` points are a dominant map of (section, unknowns)."""
+    coords = model.coordinates
+    symbols = _all_symbols(coords, d)
+    rng = np.random.default_rng((seed + 1) % 2**63)
+    for v, view in enumerate(model.scenario.views):
+        gens = [*symbols, *view.unknowns]
+        ctx = flint_context(gens)
+        funcs = []
+        for i in range(d):
+            sub = {c: point_symbol(c, i) for c in coords}
+            funcs += [to_flint(m.xreplace(sub), ctx, gens) for m in view.measurements]
+        columns = [j for j, s in enumerate(gens) if s not in fixed]
+        derivs = [[f.derivative(j) for j in range(len(gens))] for f in funcs]
+        point = _values_at(gens, fixed, rng)
+        if _jacobian_rank(derivs, columns, point) == len(funcs):
+            return v
+    return None
+
+
+# --------------------------------------------------------------------------- equivalences
+
+
+def _ansatz(unknowns):
+    """Candidate components of the unknowns' map: ``±u``, ``±1/u``, ``±u/w``."""
+    out = []
+    for s in (1, -1):
+        out += [s * u for u in unknowns] + [s / u for u in unknowns]
+        out += [s * u / w for u in unknowns for w in unknowns if u != w]
+    return out
+
+
+def _rational_solutions(eqs, unknowns) -> list[dict]:
+    basis = sympy.groebner(eqs, *unknowns, order="lex")
+    if list(basis) == [1]:
+        return []
+    sols = sympy.solve(list(basis), list(unknowns), dict=True)
+    return [s for s in sols if all(sympy.sympify(s.get(u, u)).is_Rational for u in unknowns)]
+
+
+def _unknowns_map(view, coords, signs, seed) -> tuple | None:
+    """``tau`` with ``h(signs * p, tau(u)) = h(p, u)``, proven by exact substitution (None if not found).
+
+    Found at one rational value of the unknowns (a zero-dimensional solve),
+    matched against the ansatz :func:`_ansatz` and then checked exactly, with
+    its Jacobian non-zero at a point (so the map is dominant).
+    """
+    us = view.unknowns
+    rng = np.random.default_rng((seed + 2) % 2**63)
+    u0 = {u: sympy.Rational(int(rng.integers(1, 12)), int(rng.integers(1, 12))) for u in us}
+    new = sympy.symbols(f"_w0:{len(us)}")
+    n = len(coords)
+    points = [tuple(int(i == j) for j in range(n)) for i in range(n)]
+    points.append(tuple(range(1, n + 1)))
+    eqs = []
+    for b in points:
+        flipped = {c: s * x for c, s, x in zip(coords, signs, b, strict=True)}
+        plain = dict(zip(coords, b, strict=True))
+        for h in view.measurements:
+            rhs = h.xreplace(plain).xreplace(u0)
+            if not rhs.is_finite:
+                continue
+            num, den = sympy.fraction(
+                sympy.together(h.xreplace(flipped).xreplace(dict(zip(us, new, strict=True))))
+            )
+            eqs.append(sympy.expand(num - rhs * den))
+    candidates = _ansatz(us)
+    gens = [*coords, *us]
+    ctx = flint_context(gens)
+    flipped_syms = {c: s * c for c, s in zip(coords, signs, strict=True)}
+    for sol in _rational_solutions(eqs, new):
+        options = [[e for e in candidates if e.xreplace(u0) == sol[w]] for w in new]
+        for combo in itertools.product(*options):
+            tau = dict(zip(us, combo, strict=True))
+            if all(
+                (
+                    to_flint(h.xreplace(flipped_syms).xreplace(tau), ctx, gens)
+                    - to_flint(h, ctx, gens)
+                ).is_zero()
+                for h in view.measurements
+            ):
+                jac = sympy.Matrix([[sympy.diff(e, u) for u in us] for e in combo])
+                if jac.xreplace(u0).det() != 0:
+                    return tuple(zip(us, combo, strict=True))
+    return None
+
+
+def _equivalences(model, fixed, free, view, seed) -> list[Equivalence]:
+    """Sign changes of the coordinate names that keep the section, distinct on it, proven."""
+    coords = model.coordinates
+    nonzero = {s.name.rpartition("_")[0] for s, v in fixed.items() if v != 0}
+    out, seen = [], set()
+    for signs in itertools.product((1, -1), repeat=len(coords)):
+        if any(s == -1 and c.name in nonzero for c, s in zip(coords, signs, strict=True)):
+            continue
+        by_name = {c.name: s for c, s in zip(coords, signs, strict=True)}
+        action = tuple(by_name[z.name.rpartition("_")[0]] for z in free)
+        if action in seen:
+            continue
+        v = model.scenario.views[view]
+        if all(s == 1 for s in signs):
+            tau = tuple((u, u) for u in v.unknowns)
+        elif len(v.unknowns) > MAX_SECTION_UNKNOWNS:
+            continue
+        else:
+            tau = _unknowns_map(v, coords, signs, seed)
+            if tau is None:
+                continue
+        seen.add(action)
+        out.append(Equivalence(tuple(by_name.items()), tau))
+    return out
+
+
+# --------------------------------------------------------------------------- relations
+
+
+class _Field:
+    """Arithmetic over the set's symbols and the section's coordinates, in python-flint.
+
+    ``algebraic`` lists ``(index, b)``: the coordinate of that generator index
+    is algebraic with square ``b`` (a rational function of the set's symbols).
+    The set's symbols are treated as independent; the relations found are
+    checked afterwards by exact substitution, so nothing rests on that.
+    """
+
+    def __init__(self, gens, algebraic=()):
+        self.gens = list(gens)
+        self.ctx = flint_context(self.gens)
+        self.one = self.ctx.constant(1)
+        self.algebraic = list(algebraic)
+
+    def copy(self) -> "_Field":
+        out = _Field.__new__(_Field)
+        out.gens, out.ctx, out.one, out.algebraic = (
+            self.gens,
+            self.ctx,
+            self.one,
+            list(self.algebraic),
+        )
+        return out
+
+    def of(self, expr) -> FlintRational:
+        return to_flint(expr, self.ctx, self.gens)
+
+    def reduce_poly(self, poly) -> FlintRational:
+        """``poly`` with ``a**2 -> b`` for every algebraic coordinate ``a``."""
+        value = FlintRational(poly, self.one)
+        for j, b in self.algebraic:
+            if int(value.num.degrees()[j]) < 2:
+                continue
+            parts: dict = {}
+            for m, c in value.num.to_dict().items():
+                mono = list(m)
+                k = int(mono[j])
+                mono[j] = k % 2
+                parts.setdefault(k // 2, {})[tuple(mono)] = c
+            if not parts or max(parts) == 0:
+                continue
+            top = max(parts)
+            num = self.ctx.constant(0)
+            for k, terms in parts.items():
+                num += self.ctx.from_dict(terms) * b.num**k * b.den ** (top - k)
+            value = FlintRational.make(num, value.den * b.den**top)
+        return value
+
+    def normal(self, value: FlintRational) -> FlintRational:
+        """``value`` with its denominator free of the algebraic coordinates (conjugates)."""
+        value = self.reduce_poly(value.num) * self.reduce_poly(value.den).inverse()
+        for j, _ in reversed(self.algebraic):
+            if int(value.den.degrees()[j]) == 0:
+                continue
+            conj = _negate(value.den, j, self.ctx)
+            num = self.reduce_poly(value.num * conj)
+            den = self.reduce_poly(value.den * conj)
+            value = num * den.inverse()
+        return value
+
+    def substitute(self, poly, j, value: FlintRational):
+        """The numerator of ``poly`` with generator ``j`` replaced by ``value``, reduced."""
+        return self.reduce_poly(self._substitute(poly, j, value)).num
+
+    def _substitute(self, poly, j, value: FlintRational):
+        """``poly`` with generator ``j`` replaced by ``value``, times ``value.den**degree``."""
+        parts: dict = {}
+        for m, c in poly.to_dict().items():
+            mono = list(m)
+            k = int(mono[j])
+            mono[j] = 0
+            parts.setdefault(k, {})[tuple(mono)] = c
+        top = max(parts) if parts else 0
+        num = self.ctx.constant(0)
+        for k, terms in parts.items():
+            num += self.ctx.from_dict(terms) * value.num**k * value.den ** (top - k)
+        return num
+
+    def compose(self, value: FlintRational, j, v: FlintRational) -> FlintRational:
+        """``value`` with generator ``j`` replaced by ``v`` (a rational function), reduced."""
+        out = []
+        for poly in (value.num, value.den):
+            top = int(poly.degrees()[j])
+            out.append(FlintRational.make(self._substitute(poly, j, v), v.den**top))
+        return out[0] * out[1].inverse()
+
+    def coefficients(self, poly, open_) -> dict:
+        """``{exponents in open_: coefficient polynomial}`` of ``poly``."""
+        out: dict = {}
+        for m, c in poly.to_dict().items():
+            key = tuple(int(m[j]) for j in open_)
+            mono = list(m)
+            for j in open_:
+                mono[j] = 0
+            out.setdefault(key, {})[tuple(mono)] = c
+        return {k: self.ctx.from_dict(v) for k, v in out.items()}
+
+
+def _negate(poly, j, ctx):
+    """``poly`` with generator ``j`` replaced by its negative."""
+    return ctx.from_dict({m: (-c if int(m[j]) % 2 else c) for m, c in poly.to_dict().items()})
+
+
+def _rref(rows, one):
+    """Row echelon form over the rational functions, no pivot in the last (constant) column.
+
+    The set's symbols are treated as independent; a row left with only a
+    constant is a relation among the set (true on the set, not in free
+    symbols) and is dropped rather than used to eliminate.
+    """
+    rows = [[FlintRational(x, one) for x in r] for r in rows]
+    n_cols = len(rows[0]) if rows else 0
+    r = 0
+    for c in range(n_cols - 1):
+        piv = next((i for i in range(r, len(rows)) if not rows[i][c].is_zero()), None)
+        if piv is None:
+            continue
+        rows[r], rows[piv] = rows[piv], rows[r]
+        inv = rows[r][c].inverse()
+        rows[r] = [x * inv for x in rows[r]]
+        for i in range(len(rows)):
+            if i != r and not rows[i][c].is_zero():
+                f = rows[i][c]
+                rows[i] = [x - f * y for x, y in zip(rows[i], rows[r], strict=True)]
+        r += 1
+    return rows[:r]
+
+
+def _resolve_point(eqs, own, nf, field, budget) -> tuple | None:
+    """Solve one point's free coordinates: linear ones first, else one squared (within budget).
+
+    ``eqs`` are flint polynomials, ``own`` generator indices, ``nf`` the
+    values of the coordinates solved so far.  Returns the relations (index,
+    power, value), the new ``nf`` and the new field, or None.
+    """
+    nf, field = dict(nf), field.copy()
+    eqs = [field.reduce_poly(e).num for e in eqs]
+    for j, v in nf.items():
+        eqs = [field.substitute(e, j, v) for e in eqs]
+    eqs = [e for e in eqs if not e.is_zero()]
+    open_ = list(own)
+    relations = []
+    zero_key = None
+    while open_:
+        if not eqs:
+            return None
+        zero_key = (0,) * len(open_)
+        coeffs = [field.coefficients(e, open_) for e in eqs]
+        monos = sorted(
+            {m for c in coeffs for m in c} | {zero_key},
+            key=lambda m: (-sum(m), tuple(-x for x in m)),
+        )
+        zero = field.ctx.constant(0)
+        reduced = _rref([[c.get(m, zero) for m in monos] for c in coeffs], field.one)
+        step = None
+        for power in (1, 2):
+            for row in reduced:
+                used = [m for m, x in zip(monos, row, strict=True) if not x.is_zero() and sum(m)]
+                if len(used) != 1 or sorted(used[0]) != [0] * (len(open_) - 1) + [power]:
+                    continue
+                if power == 2 and len(field.algebraic) >= budget:
+                    return None
+                j = open_[used[0].index(power)]
+                value = field.normal(-row[monos.index(zero_key)])
+                if power == 2 and any(
+                    int(value.num.degrees()[t]) or int(value.den.degrees()[t])
+                    for t in [*own, *(a for a, _ in field.algebraic)]
+                ):
+                    return None
+                step = (j, power, value)
+                break
+            if step is not None:
+                break
+        if step is None:
+            return None
+        j, power, value = step
+        relations.append(step)
+        open_.remove(j)
+        if power == 1:
+            nf[j] = value
+        else:
+            field.algebraic.append((j, value))
+        if not open_:
+            break  # the point is solved: its equations are not needed any more
+        if power == 1:
+            eqs = [field.substitute(e, j, value) for e in eqs]
+        else:
+            eqs = [field.reduce_poly(e).num for e in eqs]
+        eqs = [e for e in eqs if not e.is_zero()]
+    return relations, nf, field
+
+
+def _section_value(expr, fixed, free):
+    """``expr`` restricted to the section: a flint rational function of the free coordinates."""
+    ctx = flint_context(free)
+    value = to_flint(expr.xreplace(fixed), ctx, free)
+    return value
+
+
+def _equation(expr, symbol, fixed, field):
+    """``num - symbol * den`` of the copy's catalog form ``expr`` restricted to the section."""
+    value = field.of(expr.xreplace(fixed))
+    return value.num - field.of(symbol).num * value.den
+
+
+def _sign_witness(restricted, new_value, free, first_point, fixed, coords, d, seed):
+    """A sign change of free coordinates of points >= ``first_point`` keeping the set, not ``new``."""
+    ctx = new_value.num.context()
+    gens = ctx.gens()
+    movable = [j for j, z in enumerate(free) if int(z.name.rpartition("_")[2]) >= first_point]
+    rng = np.random.default_rng((seed + 3) % 2**63)
+    point = [int(rng.integers(-_RANGE, _RANGE + 1)) or 1 for _ in free]
+    for n in range(1, len(movable) + 1):
+        for chosen in itertools.combinations(movable, n):
+            flipped = [point[j] * (-1 if j in chosen else 1) for j in range(len(free))]
+            try:
+                same = all(flint_at(v, point) == flint_at(v, flipped) for v in restricted)
+                differs = flint_at(new_value, point) != flint_at(new_value, flipped)
+            except (EvaluationError, ZeroDivisionError):
+                continue
+            if not (same and differs):
+                continue
+            sub = [
+                FlintRational(-g if j in chosen else g, ctx.constant(1)) for j, g in enumerate(gens)
+            ]
+            if not all((_compose(v, sub) - v).is_zero() for v in restricted):
+                continue
+            if (_compose(new_value, sub) - new_value).is_zero():
+                continue
+            pair = _witness_pair(restricted, new_value, chosen, free, fixed, coords, d, rng)
+            if pair is not None:
+                return tuple(str(free[j]) for j in chosen), *pair
+    return None
+
+
+def _compose(value, sub):
+    """``value`` with its generators replaced by the flint rational functions ``sub``."""
+
+    def ev(poly):
+        out = None
+        for m, c in poly.to_dict().items():
+            term = FlintRational(poly.context().constant(c), poly.context().constant(1))
+            for g, e in zip(sub, m, strict=True):
+                if e:
+                    term = term * g ** int(e)
+            out = term if out is None else out + term
+        return out if out is not None else FlintRational(poly, poly.context().constant(1))
+
+    return ev(value.num) * ev(value.den).inverse()
+
+
+def _exact(value, point) -> Fraction | None:
+    args = [flint.fmpq(v) for v in point]
+    den = value.den(*args)
+    if den == 0:
+        return None
+    q = value.num(*args) / den
+    return Fraction(int(q.p), int(q.q))
+
+
+def _witness_pair(restricted, new_value, chosen, free, fixed, coords, d, rng):
+    """Two rational catalogs on the section, ``z`` and its sign change: the set equal, ``new`` not."""
+    for _ in range(_POINT_TRIES):
+        z = [int(rng.integers(-3, 4)) or 1 for _ in free]
+        zb = [v * (-1 if j in chosen else 1) for j, v in enumerate(z)]
+        va = [_exact(v, z) for v in restricted]
+        vb = [_exact(v, zb) for v in restricted]
+        ja, jb = _exact(new_value, z), _exact(new_value, zb)
+        if None in va or None in vb or ja is None or jb is None or va != vb or ja == jb:
+            continue
+
+        def catalog(values):
+            at = {**fixed, **dict(zip(free, values, strict=True))}
+            return tuple(tuple(at[point_symbol(c, i)] for c in coords) for i in range(d))
+
+        return catalog(z), catalog(zb), tuple(va), ja, jb
+    return None
+
+
+def cross_section_generation(
+    model: OnePointModel,
+    d: int,
+    target: int,
+    copies,
+    expression,
+    symbol,
+    patterns,
+    *,
+    seed: int = 0,
+):
+    """Certify generation on a cross-section, adding copies of ``patterns`` where needed.
+
+    Parameters
+    ----------
+    model, d, target
+        The scenario's model, the number of points, the certified count.
+    copies : sequence of Copy
+        The set so far.
+    expression, symbol : callable
+        A copy's catalog form in ``x_1 ..`` and its generator symbol.
+    patterns : sequence of Candidate
+        Proven invariants whose further copies may be added.
+
+    Returns
+    -------
+    ``(CrossSection or None, the copies (the set and those added), sign witnesses, reason)``.
+    """
+    coords = model.coordinates
+    copies = list(copies)
+    if d > MAX_SECTION_POINTS:
+        return (
+            None,
+            tuple(copies),
+            (),
+            f"the cross-section certificate is tried up to {MAX_SECTION_POINTS} points only "
+            "(its relations grow too large beyond)",
+        )
+    exprs = [expression(k) for k in copies]
+    fixed = choose_section(exprs, coords, d, target, seed)
+    if fixed is None:
+        return None, (), (), "no cross-section keeps the set's Jacobian rank"
+    free = [s for s in _all_symbols(coords, d) if s not in fixed]
+    view = _dominant_view(model, d, fixed, seed)
+    if view is None:
+        return None, (), (), "no view maps the cross-section and its unknowns onto its measurements"
+    equivalences = _equivalences(model, fixed, free, view, seed)
+    budget = len(equivalences).bit_length() - 1
+    restricted = [_section_value(e, fixed, free) for e in exprs]
+    every = {k: symbol(k) for k in copies}
+    for cand in patterns:
+        for tup in itertools.combinations(range(1, d + 1), cand.arity):
+            every.setdefault(Copy(cand.name, tup), symbol(Copy(cand.name, tup)))
+    field = _Field([*free, *every.values()])
+    index = {z: j for j, z in enumerate(free)}
+    nf: dict = {}
+    relations: list[Relation] = []
+    witnesses: list[SignWitness] = []
+    names = {c.name: c for c in patterns}
+    for i in range(1, d + 1):
+        own = [index[z] for z in free if z.name.rpartition("_")[2] == str(i)]
+        if not own:
+            continue
+        eqs = [
+            _equation(e, symbol(k), fixed, field)
+            for k, e in zip(copies, exprs, strict=True)
+            if max(k.points) == i
+        ]
+        solved = _resolve_point(eqs, own, nf, field, budget)
+        if solved is None:
+            extra = _extra_copy(
+                i, copies, patterns, expression, symbol, fixed, eqs, own, nf, field, budget
+            )
+            if extra is None:
+                return (
+                    None,
+                    tuple(copies),
+                    tuple(witnesses),
+                    f"on the cross-section, point {i}'s coordinates are not resolved within "
+                    f"{budget} square root(s) ({len(equivalences)} proven equivalences), even "
+                    "with one more copy of a proven invariant",
+                )
+            copy, solved = extra
+            value = _section_value(expression(copy), fixed, free)
+            found = _sign_witness(restricted, value, free, i, fixed, coords, d, seed)
+            if found is not None:
+                signs, a, b, set_values, ja, jb = found
+                cand = names[copy.candidate]
+                catalog, measured = type(cand)(
+                    cand.name, cand.arity, cand.catalog, cand.measured, copy.points, cand.origin
+                ).text()
+                witnesses.append(
+                    SignWitness(
+                        copy.candidate,
+                        copy.points,
+                        catalog,
+                        tuple(measured),
+                        signs,
+                        a,
+                        b,
+                        set_values,
+                        ja,
+                        jb,
+                    )
+                )
+            copies.append(copy)
+            exprs.append(expression(copy))
+            restricted.append(value)
+        rels, nf, field = solved
+        relations += [
+            Relation(field.gens[j], power, v.to_sympy(field.gens)) for j, power, v in rels
+        ]
+    generators = tuple((symbol(k), e) for k, e in zip(copies, exprs, strict=True))
+    section = CrossSection(
+        tuple(fixed.items()), tuple(free), view, tuple(relations), tuple(equivalences), generators
+    )
+    if not check_relations(section):
+        return (
+            None,
+            tuple(copies),
+            tuple(witnesses),
+            "the relations did not check",
+        )  # pragma: no cover
+    if section.degree_bound > len(equivalences):
+        return None, tuple(copies), tuple(witnesses), "fewer equivalences than the degree bound"
+    return section, tuple(copies), tuple(witnesses), ""
+
+
+def _extra_copy(i, copies, patterns, expression, symbol, fixed, eqs, own, nf, field, budget):
+    """The first further copy (fewest points, pattern order) ending at point ``i`` that resolves it."""
+    have = set(copies)
+    for cand in sorted(patterns, key=lambda c: c.arity):
+        for rest in itertools.combinations(range(1, i), cand.arity - 1):
+            copy = Copy(cand.name, (*rest, i))
+            if copy in have:
+                continue
+            eq = _equation(expression(copy), symbol(copy), fixed, field)
+            solved = _resolve_point([*eqs, eq], own, nf, field, budget)
+            if solved is not None:
+                return copy, solved
+    return None
+
+
+def _at_set(poly, field, n_free, values):
+    """``poly`` (in the free coordinates and the set's symbols) at the set's catalog forms.
+
+    ``values[t]`` is the flint rational function (in the free coordinates) of
+    the set's symbol ``t``; each symbol's powers are cleared with its
+    denominator (homogenized), then one polynomial composition.  Returns the
+    numerator and denominator polynomials.
+    """
+    names = [*map(str, field.gens[:n_free])]
+    syms = field.gens[n_free:]
+    tops = [int(e) for e in poly.degrees()[n_free:]]
+    hom_names = (*names, *(str(s) for s in syms), *(f"_d{t}" for t in range(len(syms))))
+    hom_ctx = flint.fmpq_mpoly_ctx.get(hom_names, "lex")
+    terms = {}
+    for m, c in poly.to_dict().items():
+        m = [int(e) for e in m]
+        terms[tuple(m + [top - e for top, e in zip(tops, m[n_free:], strict=True)])] = c
+    hom = hom_ctx.from_dict(terms)
+    free_ctx = values[0].num.context() if values else flint_context(field.gens[:n_free])
+    gens = list(free_ctx.gens())
+    args = [*gens, *(v.num for v in values), *(v.den for v in values)]
+    num = hom.compose(*args, ctx=free_ctx)
+    den = free_ctx.constant(1)
+    for v, top in zip(values, tops, strict=True):
+        if top:
+            den *= v.den**top
+    return num, den
+
+
+def check_relations(section: CrossSection) -> bool:
+    """Each relation ``w**e = value`` holds on the section: exact substitution of the set.
+
+    The value's numerator and denominator (polynomials in the set's symbols
+    and the algebraic coordinates) are composed with the set's catalog forms
+    restricted to the section (python-flint), and ``num - w**e den`` must be
+    the zero polynomial; a denominator vanishing there fails the check.
+    """
+    free = list(section.free)
+    field = _Field([*free, *(g for g, _ in section.generators)])
+    ctx = flint_context(free)
+    fixed = dict(section.fixed)
+    values = [to_flint(e.xreplace(fixed), ctx, free) for _, e in section.generators]
+    n = len(free)
+    for rel in section.relations:
+        value = field.of(rel.value)
+        num, num_den = _at_set(value.num, field, n, values)
+        den, den_den = _at_set(value.den, field, n, values)
+        if den.is_zero():
+            return False
+        w = ctx.gens()[free.index(rel.coordinate)]
+        if not (num * den_den - w**rel.power * den * num_den).is_zero():
+            return False
+    return True
+
+
+def rewrite_on_section(f, section: CrossSection) -> sympy.Expr | None:
+    """An invariant ``f`` (catalog form) as a rational function of the set, via the section.
+
+    On the section, ``f`` is reduced by the relations to a polynomial in the
+    algebraic coordinates over the set's field; its constant part ``R`` is a
+    candidate, returned only when ``R`` with the set's catalog forms
+    substituted cancels to ``f`` exactly (in all catalog coordinates).
+    """
+    field = _Field([*section.free, *(g for g, _ in section.generators)])
+    index = {z: j for j, z in enumerate(section.free)}
+    g = field.of(f.xreplace(dict(section.fixed)))
+    for rel in section.relations:
+        if rel.power == 2:
+            field.algebraic.append((index[rel.coordinate], field.of(rel.value)))
+    # Later solved coordinates may use earlier ones' algebraic coordinates only.
+    for rel in reversed(section.relations):
+        if rel.power == 1:
+            g = field.compose(g, index[rel.coordinate], field.of(rel.value))
+    value = field.normal(g)
+    algebraic = [j for j, _ in field.algebraic]
+    constant = {
+        m: c for m, c in value.num.to_dict().items() if not any(int(m[j]) for j in algebraic)
+    }
+    value = FlintRational(
+        field.ctx.from_dict(constant) if constant else field.ctx.constant(0), value.den
+    )
+    reduced = value.to_sympy(field.gens)
+    if reduced.free_symbols & set(section.free):
+        return None
+    gens = sorted(
+        f.free_symbols | {s for _, e in section.generators for s in e.free_symbols}, key=str
+    )
+    ctx = flint_context(gens)
+    values = {s: to_flint(e, ctx, gens) for s, e in section.generators}
+    try:
+        back = to_flint(reduced, ctx, gens, values=values)
+    except ZeroDivisionError:
+        return None
+    if not (back - to_flint(f, ctx, gens)).is_zero():
+        return None
+    return reduced
