@@ -54,6 +54,7 @@ squares in :math:`\mathbb{Q}(q)`, which it is not (under an ordering with
 """
 
 import itertools
+import random
 import time
 from dataclasses import dataclass
 from fractions import Fraction
@@ -64,7 +65,7 @@ import sympy
 
 from .cross_section import CrossSection, cross_section_generation
 from .flintfield import FlintRational, flint_context, to_flint
-from .lower import Copy, prove_invariance, refuted_at_a_point
+from .lower import Copy, copies_largest_point_last, prove_invariance, refuted_at_a_point
 from .model import OnePointModel, point_symbol
 from .rank import PRIME, CompiledRational, EvaluationError
 from .scenario import Candidate, measurement_symbol, slot_symbol
@@ -87,6 +88,9 @@ WITNESS_RANGE = 3
 _GRID = 3
 #: Every sum of the GF(2) null space's basis is tried when it has at most this many vectors.
 _MAX_KERNEL_SPAN = 10
+
+#: Rational catalogs tried for a non-zero determinant before the rational coordinates are given up.
+_MAX_CATALOG_DRAWS = 20
 #: Draws of the fixed points tried for a witness pair.
 _PAIR_TRIES = 6
 
@@ -281,6 +285,29 @@ def _solve_point(eqs, unknowns: list[str]) -> dict | None:
     }
 
 
+def _nonzero_at_catalog_values(determinants, exprs, symbols, n_gens: int, d: int) -> bool:
+    """Whether every determinant is non-zero at a rational catalog, the generators at their values.
+
+    A polynomial in the catalog coordinates and the generators that is non-zero
+    at one catalog, with the generators replaced by their catalog forms, is
+    not identically zero after that substitution.  The catalogs tried are
+    small integers; one where a catalog form has a pole is skipped.
+    """
+    n_coords = len(symbols) - n_gens
+    coords = symbols[:n_coords]
+    rng = random.Random(n_coords * 1009 + d)
+    for _ in range(_MAX_CATALOG_DRAWS):
+        point = {c: sympy.Integer(rng.randint(-9, 9)) for c in coords}
+        values = [e.xreplace(point) for e in exprs]
+        if not all(v.is_Rational for v in values):  # a pole (zoo or nan): another catalog
+            continue
+        at = [flint.fmpq(int(point[c].p), int(point[c].q)) for c in coords]
+        at += [flint.fmpq(int(v.p), int(v.q)) for v in values]
+        if all(det(*at) != 0 for det in determinants):
+            return True
+    return False
+
+
 def _quadratic(eq, own) -> tuple | None:
     """``(w, discriminant)`` for the first coordinate ``w`` of ``own`` in which ``eq`` is quadratic."""
     for w in own:
@@ -309,9 +336,12 @@ def rational_coordinates(
 
     The copies ending at point ``i`` (largest point) give equations in the
     coordinates of point ``i``; as many of them as there are copies are
-    solved for, the others kept.  The result is checked by exact substitution:
-    each solved coordinate, with the generators replaced by their catalog
-    forms, cancels to the coordinate itself.  With ``allow_quadratic`` (for an
+    solved for, the others kept.  The result is exact: each system is linear
+    in the solved coordinates and the true coordinates solve it once the
+    generators take their catalog forms (the equations are the numerators of
+    ``copy - generator``), so Cramer's rule gives them back whenever its
+    determinant is not identically zero there, which a non-zero value at one
+    rational catalog shows (:func:`_nonzero_at_catalog_values`).  With ``allow_quadratic`` (for an
     algebraically independent set only), one equation may instead be
     quadratic in one coordinate ``w``: then ``w`` stays a symbol in the
     later solutions, and the discriminant must have an irreducible factor of
@@ -327,6 +357,7 @@ def rational_coordinates(
         by_end.setdefault(max(k.points), []).append(t)
     solved: dict[sympy.Symbol, sympy.Expr] = {}
     kept: list[sympy.Symbol] = []
+    determinants: list = []
     quadratic = None
     for i in range(1, d + 1):
         own = [point_symbol(c, i - 1) for c in coordinates]
@@ -356,11 +387,10 @@ def rational_coordinates(
         for c in chosen:
             solved_flint[c] = FlintRational.make(*sol[c.name])
             solved[c] = solved_flint[c].to_sympy(symbols)
+        determinants.append(sol[chosen[0].name][1])
         kept += [c for c in own if c not in chosen]
-    values = dict(zip(gens, exprs, strict=True))
-    for c, e in solved.items():
-        if not _is_zero(e.xreplace(values) - c):
-            return None
+    if not _nonzero_at_catalog_values(determinants, exprs, symbols, len(gens), d):
+        return None
     odd = None
     if quadratic is not None:
         odd = _odd_factor(quadratic[1], kept)
@@ -711,6 +741,15 @@ def decide_generation(
         )
     exprs = _copies_exprs(copies, invariants, coords)
     rewriting = rational_coordinates(copies, exprs, coords, d, allow_quadratic=True)
+    if rewriting is None or rewriting.quadratic is not None:
+        # The count's copies may put a point where its coordinates are not solvable linearly
+        # (two brackets on it): other independent copies of the same invariants, each with its
+        # largest point last, generate a field just as certified when they give coordinates.
+        other = copies_largest_point_last(model, d, invariants, target)
+        if other is not None and other != tuple(copies):
+            found = rational_coordinates(other, _copies_exprs(other, invariants, coords), coords, d)
+            if found is not None:
+                copies, rewriting = other, found
     if rewriting is not None and rewriting.quadratic is None:
         return done(
             True,

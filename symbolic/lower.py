@@ -322,11 +322,13 @@ def _one_point_copies(cands, grads, model, d, point, prime):
     return kept_rows, kept
 
 
-def _greedy_copies(accepted, grads, model, d, point, prime, target):
+def _greedy_copies(accepted, grads, model, d, point, prime, target, last_is_largest=False):
     """Copies of the accepted candidates kept greedily while they raise the Jacobian rank.
 
     Returns the kept copies, the number of tuples considered per candidate and
-    the candidates whose search stopped at :data:`MAX_COPIES_CONSIDERED`.
+    the candidates whose search stopped at :data:`MAX_COPIES_CONSIDERED`.  With
+    ``last_is_largest``, only tuples whose largest point comes last are tried, by
+    increasing last point.
     """
     n_p = len(model.coordinates)
     full = n_p * d if target is None else min(target, n_p * d)
@@ -337,6 +339,8 @@ def _greedy_copies(accepted, grads, model, d, point, prime, target):
     for cand in (c for c in accepted if c.arity > 1):
         considered[cand.name] = 0
         tuples = cand.point_tuples(d)
+        if last_is_largest:  # by last point, so that the copies ending at each point come together
+            tuples = iter(sorted((t for t in tuples if t[-1] == max(t)), key=lambda t: t[-1]))
         chunk_size = max(8, full - len(kept_rows))
         while len(kept_rows) < full:
             budget = MAX_COPIES_CONSIDERED - considered[cand.name]
@@ -431,3 +435,46 @@ def lower_bound(
         capped,
         tuple(candidates),
     )
+
+
+def copies_largest_point_last(
+    model: OnePointModel,
+    d: int,
+    candidates: Sequence[Candidate],
+    target: int,
+    *,
+    seed: int = 1,
+    prime: int = PRIME,
+) -> tuple[Copy, ...] | None:
+    """``target`` independent copies of proven ``candidates`` whose largest point comes last.
+
+    The same greedy choice as :func:`lower_bound` (Jacobian rank at a point
+    drawn from ``seed`` modulo ``prime``), over the tuples that end with their
+    largest point only: a set of copies that a point-by-point solve for the
+    coordinates of each copy's last point can use (for example the two
+    cross-ratios of five points, each in the frame of the first four).  The
+    candidates must already be proven invariant.  ``None`` when fewer than
+    ``target`` independent copies are found that way.
+
+    Examples
+    --------
+    >>> from viewinv.symbolic.invariants import find_invariants
+    >>> from viewinv.symbolic.model import build_model
+    >>> from viewinv.symbolic.presets import get_preset
+    >>> found = find_invariants(get_preset("line"), 2, generate=False)
+    >>> copies_largest_point_last(build_model(get_preset("line")), 2, found.invariants, 2)
+    (Copy(candidate='I1', points=(1,)), Copy(candidate='I1', points=(2,)))
+    """
+    usable = sorted((c for c in candidates if c.arity <= d), key=lambda c: c.arity)
+    grads = {id(cand): _gradients(cand, model) for cand in usable}
+    n_p = len(model.coordinates)
+    for attempt in range(_MAX_TRIES):
+        point = EvaluationPoint.draw(n_p, 0, d, seed + attempt, prime)
+        try:
+            copies, _, _ = _greedy_copies(
+                usable, grads, model, d, point, prime, target, last_is_largest=True
+            )
+        except EvaluationError:
+            continue
+        return copies if len(copies) == target else None
+    return None

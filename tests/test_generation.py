@@ -85,7 +85,15 @@ def test_line_family_generates_with_rational_coordinates(name, d):
 
 @pytest.mark.parametrize(
     ("path", "d"),
-    [("ground-beacons.toml", 3), ("line-unknown-roll.toml", 3), ("stereo-rig.toml", 2)],
+    [
+        ("ground-beacons.toml", 3),
+        ("line-unknown-roll.toml", 3),
+        ("stereo-rig.toml", 2),
+        # The count's copies of the five-point invariant put point 5 in two brackets of one copy:
+        # generation re-picks copies with each tuple's largest point last.
+        ("coplanar-homography.toml", 5),
+        ("coplanar-homography.toml", 6),
+    ],
 )
 def test_examples_generate_with_rational_coordinates(path, d):
     found = find_invariants(load_scenario(f"examples/{path}"), d)

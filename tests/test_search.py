@@ -339,7 +339,7 @@ def random_projective_model(draw):
     random_projective_model().filter(lambda model: flint.fmpz_mat(model[1]).rank() == 3),
     st.integers(5, 6),
 )
-def test_on_random_projective_models_jets_and_the_k_point_proposers_find_what_the_bound_says(model, d):
+def test_random_projective_models_jets_and_k_point_proposers_meet_the_bound(model, d):
     data, _ = model
     try:
         scenario = scenario_from_dict(data, "projective.toml")

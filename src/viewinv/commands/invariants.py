@@ -117,7 +117,8 @@ def generation_lines(g) -> list[str]:
             + _short(solved)
             + " (kept: "
             + _short(kept)
-            + "), checked by exact substitution, so Q(p) is purely transcendental "
+            + "), exact (Cramer's rule on equations the catalog satisfies, its determinant "
+            "non-zero at a rational catalog), so Q(p) is purely transcendental "
             "over the set's field and no invariant is outside it"
         )
     else:
