@@ -14,7 +14,7 @@ shows what it misses), with the certificate's method and the generation
 step's seconds.  A summary per scenario follows (the table the README shows).  The
 projective examples (issue 16: no candidates in the files) run at d = 1..6,
 with ``viewinv count`` as well as ``viewinv invariants`` (both search), the crater pairs
-likewise at d = 1..3 and with ``viewinv count --no-search`` (the upper bound) at d = 4..6;
+among them;
 ``--only TEXT`` keeps the rows whose scenario contains TEXT.
 """
 
@@ -36,12 +36,8 @@ PROJECTIVE = (
     "colinear-projective.toml",
     "coplanar-homography.toml",
     "uncalibrated-camera.toml",
+    "crater-pairs.toml",
 )
-
-
-#: Examples certified only up to this d (run with both commands); beyond, up to 6, the count's
-#: upper bound alone (``viewinv count --no-search``).  The crater pairs: issue 16.
-CERTIFIED_UP_TO = {"crater-pairs.toml": 3}
 
 
 def _children_cpu() -> float:
@@ -76,12 +72,6 @@ def main() -> None:
     args = parser.parse_args()
     rows = [("invariants", p, d) for p in PRESETS for d in range(1, args.max_d + 1)]
     for f in sorted((ROOT / "examples").glob("*.toml")):
-        if f.name in CERTIFIED_UP_TO:
-            top = CERTIFIED_UP_TO[f.name]
-            for d in range(1, args.max_d + 1):
-                commands = ("invariants", "count") if d <= top else ("count --no-search",)
-                rows.extend((command, f"examples/{f.name}", d) for command in commands)
-            continue
         projective = f.name in PROJECTIVE
         top = args.max_d if projective else min(5, args.max_d)
         for d in range(1, top + 1):

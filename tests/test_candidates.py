@@ -31,12 +31,9 @@ EXAMPLE_COUNTS = {
     "colinear-projective.toml": lambda d: max(d - 3, 0),
     "coplanar-homography.toml": lambda d: max(2 * d - 8, 0),
     "uncalibrated-camera.toml": lambda d: max(2 * d - 8, 0),
-    # Found by relative invariants (symbolic/relative.py); certified for d <= 3 only.
+    # Found by relative invariants (symbolic/relative.py).
     "crater-pairs.toml": lambda d: max(5 * d - 8, 0),
 }
-
-#: Examples certified only up to this many points; above it the count is an upper bound.
-CERTIFIED_UP_TO = {"crater-pairs.toml": 3}
 
 ROLL_VIEW = {
     "unknowns": ["r", "t"],
@@ -67,11 +64,6 @@ def test_every_example_file_has_an_expected_count():
 @pytest.mark.parametrize("d", [1, 2, 3, 4, 5])
 def test_example_files_are_certified_with_their_formula(name, d):
     scenario = load_scenario(EXAMPLES / name)
-    if d > CERTIFIED_UP_TO.get(name, d):
-        # Beyond the certified range only the upper bound is claimed (the docs say so).
-        result = count_invariants(scenario, d, search=False, second_method=False)
-        assert result.upper_bound == EXAMPLE_COUNTS[name](d)
-        return
     # A file without candidates is certified by what the search finds.
     result = count_invariants(scenario, d, search=not scenario.candidates, second_method=False)
     assert result.count == EXAMPLE_COUNTS[name](d)

@@ -12,7 +12,7 @@ import pytest
 import sympy
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
-from test_candidates import CERTIFIED_UP_TO, EXAMPLE_COUNTS
+from test_candidates import EXAMPLE_COUNTS
 
 from viewinv.cli import main
 from viewinv.errors import ViewinvError
@@ -136,12 +136,7 @@ def test_unknown_attitude_gives_an_angle_between_lines_of_sight():
 
 @pytest.mark.parametrize(
     ("name", "d"),
-    [
-        (name, d)
-        for d in [1, 2, 3, 4, 5]
-        for name in sorted(EXAMPLE_COUNTS)
-        if d <= CERTIFIED_UP_TO.get(name, d)
-    ],
+    [(name, d) for d in [1, 2, 3, 4, 5] for name in sorted(EXAMPLE_COUNTS)],
 )
 def test_every_example_is_certified_with_its_candidates_removed(name, d):
     scenario = dataclasses.replace(load_scenario(EXAMPLES / name), candidates=())
