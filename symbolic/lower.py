@@ -407,22 +407,13 @@ def lower_bound(
     names = (tuple(c.name for c in accepted), tuple(c.name for c in rejected))
     if not usable or target == 0:
         return LowerBound(0, tuple(proofs), *names, 0, None, (), {}, too_few, (), tuple(candidates))
-    grads = {id(cand): _gradients(cand, model) for cand in usable}
-    n_p = len(model.coordinates)
-    for attempt in range(_MAX_TRIES):
-        point = EvaluationPoint.draw(n_p, 0, d, seed + attempt, prime)
-        try:
-            copies, considered, capped = _greedy_copies(
-                usable, grads, model, d, point, prime, target
-            )
-        except EvaluationError:
-            continue
-        break
-    else:
+    chosen = _chosen_copies(usable, model, d, seed, prime, target)
+    if chosen is None:
         raise ScenarioError(
             f"the candidates' Jacobian has a denominator vanishing mod {prime} at {_MAX_TRIES} "
             "drawn points (a coefficient divisible by the prime?); no lower bound can be computed"
         )
+    point, (copies, considered, capped) = chosen
     return LowerBound(
         len(copies),
         tuple(proofs),
@@ -466,15 +457,25 @@ def copies_largest_point_last(
     (Copy(candidate='I1', points=(1,)), Copy(candidate='I1', points=(2,)))
     """
     usable = sorted((c for c in candidates if c.arity <= d), key=lambda c: c.arity)
+    chosen = _chosen_copies(usable, model, d, seed, prime, target, last_is_largest=True)
+    if chosen is None or len(chosen[1][0]) != target:
+        return None
+    return chosen[1][0]
+
+
+def _chosen_copies(usable, model, d, seed, prime, target, last_is_largest=False):
+    """``(point, _greedy_copies(...))`` at the first drawn point without a vanishing denominator.
+
+    None when every one of :data:`_MAX_TRIES` points has one.
+    """
     grads = {id(cand): _gradients(cand, model) for cand in usable}
     n_p = len(model.coordinates)
     for attempt in range(_MAX_TRIES):
         point = EvaluationPoint.draw(n_p, 0, d, seed + attempt, prime)
         try:
-            copies, _, _ = _greedy_copies(
-                usable, grads, model, d, point, prime, target, last_is_largest=True
+            return point, _greedy_copies(
+                usable, grads, model, d, point, prime, target, last_is_largest
             )
         except EvaluationError:
             continue
-        return copies if len(copies) == target else None
     return None
