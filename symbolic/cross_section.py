@@ -793,9 +793,20 @@ def check_relations(section: CrossSection) -> bool:
     The value's numerator and denominator (polynomials in the set's symbols
     and the algebraic coordinates) are composed with the set's catalog forms
     restricted to the section (python-flint), and ``num - w**e den`` must be
-    the zero polynomial; a denominator vanishing there fails the check.
+    the zero polynomial; a denominator vanishing there fails the check.  The
+    relations must also have the shape the degree bound needs: one per free
+    coordinate, a square's value in the set alone, a linear one's value in the
+    set and the algebraic (squared) coordinates.
     """
     free = list(section.free)
+    gens = {g for g, _ in section.generators}
+    algebraic = set(section.algebraic)
+    if sorted(map(str, (r.coordinate for r in section.relations))) != sorted(map(str, free)):
+        return False
+    for rel in section.relations:
+        allowed = gens if rel.power == 2 else gens | algebraic
+        if rel.power not in (1, 2) or not rel.value.free_symbols <= allowed:
+            return False
     field = _Field([*free, *(g for g, _ in section.generators)])
     ctx = flint_context(free)
     fixed = dict(section.fixed)

@@ -294,16 +294,17 @@ def _nonzero_at_catalog_values(determinants, exprs, symbols, n_gens: int, d: int
     small integers; one where a catalog form has a pole is skipped.
     """
     n_coords = len(symbols) - n_gens
-    coords = symbols[:n_coords]
+    coords = list(symbols[:n_coords])
+    ctx = flint_context(coords)
+    forms = [to_flint(e, ctx, coords) for e in exprs]  # reduced: a pole is a zero denominator
     rng = random.Random(n_coords * 1009 + d)
     for _ in range(_MAX_CATALOG_DRAWS):
-        point = {c: sympy.Integer(rng.randint(-9, 9)) for c in coords}
-        values = [e.xreplace(point) for e in exprs]
-        if not all(v.is_Rational for v in values):  # a pole (zoo or nan): another catalog
+        at = [flint.fmpq(rng.randint(-9, 9)) for _ in coords]
+        dens = [f.den(*at) for f in forms]
+        if any(den == 0 for den in dens):  # a pole: another catalog
             continue
-        at = [flint.fmpq(int(point[c].p), int(point[c].q)) for c in coords]
-        at += [flint.fmpq(int(v.p), int(v.q)) for v in values]
-        if all(det(*at) != 0 for det in determinants):
+        values = [f.num(*at) / den for f, den in zip(forms, dens, strict=True)]
+        if all(det(*at, *values) != 0 for det in determinants):
             return True
     return False
 
@@ -367,10 +368,13 @@ def rational_coordinates(
         if not ts:
             kept += own
             continue
-        eqs = [
-            (to_flint(exprs[t], ctx, symbols, values=dict(solved_flint)) - flint_gens[t]).num
-            for t in ts
-        ]
+        try:
+            eqs = [
+                (to_flint(exprs[t], ctx, symbols, values=dict(solved_flint)) - flint_gens[t]).num
+                for t in ts
+            ]
+        except ZeroDivisionError:  # an earlier solution makes a copy's denominator vanish
+            return None
         for chosen in itertools.combinations(own, len(ts)):
             sol = _solve_point(eqs, [c.name for c in chosen])
             if sol is not None:

@@ -8,6 +8,7 @@ rotations (check_exactly_with_fractions); membership answers against cases
 derived by hand.
 """
 
+import dataclasses
 import json
 import random
 from fractions import Fraction
@@ -17,6 +18,7 @@ import sympy
 from test_search import check_exactly_with_fractions, fraction_value
 
 from viewinv.cli import main
+from viewinv.symbolic.cross_section import Relation, check_relations
 from viewinv.symbolic.expr import parse_expression
 from viewinv.symbolic.generation import copy_expression
 from viewinv.symbolic.invariants import find_invariants
@@ -344,3 +346,13 @@ def test_flagship_cross_section_certificate_rechecked_with_fractions(flagship):
             tau = {s: v.xreplace(u) for s, v in e.unknowns}
             for h in view.measurements:
                 assert h.xreplace(flipped).xreplace(tau) == h.xreplace(b).xreplace(u)
+
+
+def test_cross_section_check_refuses_relations_of_the_wrong_shape(flagship):
+    """A relation w = w holds on the section but proves no degree bound: the check refuses it."""
+    sec = flagship.generation.section
+    assert check_relations(sec)
+    first, *rest = sec.relations
+    tautology = Relation(first.coordinate, 1, first.coordinate)
+    assert not check_relations(dataclasses.replace(sec, relations=(tautology, *rest)))
+    assert not check_relations(dataclasses.replace(sec, relations=tuple(rest)))  # one missing
