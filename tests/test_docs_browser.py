@@ -181,9 +181,12 @@ def test_the_search_finds_clocking_angle(browser):
     from selenium.webdriver.support.ui import WebDriverWait
 
     browser.get((SITE / "search.html").resolve().as_uri() + "?q=clocking+angle")
-    results = WebDriverWait(browser, PAGE_TIMEOUT).until(
-        lambda d: d.find_elements(By.CSS_SELECTOR, "#search-results ul.search li")
+    # Results are appended one by one; the summary line is written when the search has finished.
+    WebDriverWait(browser, PAGE_TIMEOUT).until(
+        lambda d: d.find_elements(By.CSS_SELECTOR, "#search-results p.search-summary")
+        and d.find_element(By.CSS_SELECTOR, "#search-results p.search-summary").text
     )
+    results = browser.find_elements(By.CSS_SELECTOR, "#search-results ul.search li")
     titles = " | ".join(r.text.split("\n", 1)[0] for r in results)
     assert len(results) >= 3, titles
     assert "clocking angle" in titles.lower(), titles
