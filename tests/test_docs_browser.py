@@ -183,8 +183,10 @@ def test_the_search_finds_clocking_angle(browser):
     browser.get((SITE / "search.html").resolve().as_uri() + "?q=clocking+angle")
     # Results are appended one by one; the summary line is written when the search has finished.
     WebDriverWait(browser, PAGE_TIMEOUT).until(
-        lambda d: d.find_elements(By.CSS_SELECTOR, "#search-results p.search-summary")
-        and d.find_element(By.CSS_SELECTOR, "#search-results p.search-summary").text
+        lambda d: (
+            d.find_elements(By.CSS_SELECTOR, "#search-results p.search-summary")
+            and d.find_element(By.CSS_SELECTOR, "#search-results p.search-summary").text
+        )
     )
     results = browser.find_elements(By.CSS_SELECTOR, "#search-results ul.search li")
     titles = " | ".join(r.text.split("\n", 1)[0] for r in results)
