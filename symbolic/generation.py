@@ -285,19 +285,18 @@ def _solve_point(eqs, unknowns: list[str]) -> dict | None:
     }
 
 
-def _nonzero_at_catalog_values(determinants, exprs, symbols, n_gens: int, d: int) -> bool:
+def _nonzero_at_catalog_values(determinants, exprs, coords, d: int) -> bool:
     """Whether every determinant is non-zero at a rational catalog, the generators at their values.
 
     A polynomial in the catalog coordinates and the generators that is non-zero
     at one catalog, with the generators replaced by their catalog forms, is
     not identically zero after that substitution.  The catalogs tried are
-    small integers; one where a catalog form has a pole is skipped.
+    small integers; one where a catalog form has a pole is skipped.  The
+    determinants' variables are ``coords`` then one generator per expression.
     """
-    n_coords = len(symbols) - n_gens
-    coords = list(symbols[:n_coords])
     ctx = flint_context(coords)
     forms = [to_flint(e, ctx, coords) for e in exprs]  # reduced: a pole is a zero denominator
-    rng = random.Random(n_coords * 1009 + d)
+    rng = random.Random(len(coords) * 1009 + d)
     for _ in range(_MAX_CATALOG_DRAWS):
         at = [flint.fmpq(rng.randint(-9, 9)) for _ in coords]
         dens = [f.den(*at) for f in forms]
@@ -349,7 +348,8 @@ def rational_coordinates(
     odd exponent involving a kept coordinate (:class:`Rewriting` ``quadratic``).
     """
     gens = [generator_symbol(k) for k in copies]
-    symbols = [point_symbol(c, i) for i in range(d) for c in coordinates] + gens
+    coords = [point_symbol(c, i) for i in range(d) for c in coordinates]
+    symbols = coords + gens
     ctx = flint_context(symbols)
     flint_gens = [to_flint(g, ctx, symbols) for g in gens]
     solved_flint: dict = {}
@@ -393,7 +393,7 @@ def rational_coordinates(
             solved[c] = solved_flint[c].to_sympy(symbols)
         determinants.append(sol[chosen[0].name][1])
         kept += [c for c in own if c not in chosen]
-    if not _nonzero_at_catalog_values(determinants, exprs, symbols, len(gens), d):
+    if not _nonzero_at_catalog_values(determinants, exprs, coords, d):
         return None
     odd = None
     if quadratic is not None:
