@@ -9,14 +9,35 @@ the field of view invariants, :math:`S` a set of proven invariants and
 checked exactly:
 
 1. *A cross-section* :math:`P`: some catalog coordinates fixed to 0 or 1, the
-   others :math:`z` free, such that for one view :math:`v` the map
-   :math:`\Phi(z, u_v) = h_v(\iota z, u_v)` onto the view's measurements is
-   dominant (Jacobian rank at an explicit point modulo a prime = the number
-   of measurements, a lower bound of the generic rank).  Every
-   :math:`f \in K` is :math:`F_v \circ h_v`, so :math:`F_v \circ \Phi` is
-   defined, and :math:`f` in lowest terms has a denominator not vanishing on
-   :math:`P`: restriction :math:`\psi(f) = f|_P` is a field embedding of
-   :math:`K` into :math:`E = \mathbb{Q}(z)`.
+   others :math:`z` free, and one view :math:`v` such that the map
+   :math:`\Phi(z, u_v) = h_v(\iota z, u_v)` is dominant onto the closure
+   :math:`V` of the image of :math:`h_v` (over all catalogs and unknowns).
+   *Views measured together* are one view here: a group of the file's views
+   sharing unknowns defines the field through one measurement map (the
+   scenario merges them, :mod:`viewinv.symbolic.scenario`: the measurements
+   concatenated, the union of the unknowns, a shared unknown one symbol), and
+   everything below is said of that map.  Dominance is checked by ranks: the
+   Jacobian rank of :math:`\Phi` at an explicit point modulo a prime (a lower
+   bound of its generic rank) equals the number of measurements (then
+   :math:`V` is the whole space), or else an upper bound of the generic rank
+   of :math:`h_v`: the number of catalog coordinates and unknowns minus the
+   number of the view's kernel vectors (its kernel derivations, a basis of
+   :math:`\ker J_p` on each point and one vector per admissible direction of
+   the unknowns, each checked to kill every measurement exactly, independent
+   by a rank at a point).  The measurements of views measured together are
+   dependent (the two frames with one focal length: 4 per point for 3
+   coordinates), so only the second test can pass for them.  The image of
+   :math:`\Phi` lies in :math:`V` and both closures are irreducible of the
+   same dimension, so they are equal.  Every :math:`f \in K` is
+   :math:`F_v \circ h_v` with a rational :math:`F_v` whose denominator does
+   not vanish on :math:`V`, hence not on the image of :math:`\Phi`: so
+   :math:`\psi(f) = F_v \circ \Phi` is defined, the same for every choice of
+   :math:`F_v` (two agree on :math:`V`), free of :math:`u_v` (its
+   :math:`u_v`-derivatives are those of :math:`f`, restricted), and equal to
+   :math:`f|_P` when :math:`f`'s denominator does not vanish on :math:`P` (as
+   for the set's members, whose restrictions the relations use).
+   :math:`\psi` is a ring homomorphism, so a field embedding of :math:`K`
+   into :math:`E = \mathbb{Q}(z)`.
 2. *Relations* (:class:`Relation`): every free coordinate :math:`w` is either
    a polynomial in the *algebraic* coordinates :math:`a_1 .. a_k` with
    coefficients rational in :math:`S`, or :math:`w^2` is a rational function
@@ -28,7 +49,9 @@ checked exactly:
    :math:`\sigma` of the coordinates preserving :math:`P`, each with a
    rational map :math:`\tau` of the view's unknowns (invertible: Jacobian
    non-zero at a point) such that :math:`h_v(\sigma p, \tau(u)) = h_v(p, u)`
-   identically (checked by exact substitution).  Then
+   identically (checked by exact substitution; for views measured together,
+   every measurement of every frame, one :math:`\tau` of all their
+   unknowns).  Then
    :math:`\psi f \circ \sigma = F_v(h_v(\sigma \iota z, \tau u)) = \psi f`:
    the :math:`2^k` distinct automorphisms of :math:`E` fix :math:`\psi K`, so
    :math:`[E : \psi K] \ge 2^k` (Dedekind's independence of characters).
@@ -53,7 +76,8 @@ import flint
 import numpy as np
 import sympy
 
-from .flintfield import FlintRational, flint_context, to_flint
+from .flintfield import FlintRational, cleared_substitution, composed, flint_context, to_flint
+from .kernel import one_point_kernel
 from .lower import Copy
 from .model import OnePointModel, point_symbol
 from .rank import PRIME, EvaluationError, dense_rank, flint_at
@@ -116,6 +140,10 @@ class CrossSection:
     relations: tuple[Relation, ...]
     equivalences: tuple[Equivalence, ...]
     generators: tuple[tuple[sympy.Symbol, sympy.Expr], ...]
+    #: The Jacobian rank of (section, unknowns) -> the view's measurements, and their number
+    #: (fewer when the view's measurements are dependent, as for views measured together).
+    image_rank: int = 0
+    measurements: int = 0
 
     @property
     def algebraic(self) -> tuple[sympy.Symbol, ...]:
@@ -131,6 +159,8 @@ class CrossSection:
             "fixed": {str(s): v for s, v in self.fixed},
             "free": [str(s) for s in self.free],
             "view": self.view + 1,
+            "image_rank": self.image_rank,
+            "measurements": self.measurements,
             "relations": [r.to_json() for r in self.relations],
             "algebraic": [str(s) for s in self.algebraic],
             "degree_bound": self.degree_bound,
@@ -219,8 +249,73 @@ def choose_section(exprs, coords, d, target, seed) -> dict | None:
     return fixed
 
 
-def _dominant_view(model: OnePointModel, d, fixed, seed) -> int | None:
-    """A view whose measurements of the ``d`` points are a dominant map of (section, unknowns)."""
+def _kernel_vectors(view, coords, d, gens, ctx) -> list[list[FlintRational]]:
+    r"""Proven kernel vectors of the ``d``-point Jacobian of ``view`` over ``gens`` (p, then u).
+
+    The view's kernel derivations (:func:`~viewinv.symbolic.kernel.one_point_kernel`):
+    a basis of :math:`\ker J_p` on each point alone, and one vector per
+    admissible direction of the unknowns, the same on every point.  Each is
+    checked by the caller to kill every measurement exactly.
+    """
+    kernel = one_point_kernel(view.measurements, coords, view.unknowns)
+    zero = to_flint(sympy.Integer(0), ctx, gens)
+    vectors = []
+    for i in range(d):
+        sub = {c: point_symbol(c, i) for c in coords}
+        for vec in kernel.local:
+            out = [zero] * len(gens)
+            for c, e in zip(coords, vec, strict=True):
+                out[gens.index(sub[c])] = to_flint(e.xreplace(sub), ctx, gens)
+            vectors.append(out)
+    for _, coeffs in kernel.globals_:
+        out = [zero] * len(gens)
+        for s, e in coeffs.items():
+            if s in view.unknowns:
+                out[gens.index(s)] = to_flint(e, ctx, gens)
+            else:
+                for i in range(d):
+                    sub = {c: point_symbol(c, i) for c in coords}
+                    out[gens.index(sub[s])] = to_flint(e.xreplace(sub), ctx, gens)
+        vectors.append(out)
+    return vectors
+
+
+def _image_rank_bound(view, coords, d, gens, ctx, derivs, seed) -> int | None:
+    """An upper bound of the generic rank of the view's ``d``-point Jacobian (None if not proven).
+
+    ``len(gens)`` minus the number of proven kernel vectors: each kills every
+    measurement (``derivs``: rows of partial derivatives) exactly, and they are
+    linearly independent (rank at a point modulo a prime = their number, a
+    lower bound of their generic rank).
+    """
+    vectors = _kernel_vectors(view, coords, d, gens, ctx)
+    for row in derivs:
+        for vec in vectors:
+            total = None
+            for a, b in zip(row, vec, strict=True):
+                if a.is_zero() or b.is_zero():
+                    continue
+                total = a * b if total is None else total + a * b
+            if total is not None and not total.is_zero():
+                return None  # pragma: no cover - the kernel is exact algebra
+    point = _values_at(gens, {}, np.random.default_rng((seed + 4) % 2**63))
+    if vectors and _jacobian_rank(vectors, range(len(gens)), point) != len(vectors):
+        return None
+    return len(gens) - len(vectors)
+
+
+def _dominant_view(model: OnePointModel, d, fixed, seed) -> tuple[int, int, int] | None:
+    """A view whose measurements of the ``d`` points are dominant from (section, unknowns).
+
+    Dominant onto the closure of the view's image: the map's Jacobian rank at
+    a point of the section (a lower bound of its generic rank) equals the
+    number of measurements, or else an upper bound of the generic rank of the
+    view's map over all catalogs and unknowns (:func:`_image_rank_bound`).  A
+    group of the file's views sharing unknowns is one view here (the
+    scenario merges them: measurements concatenated, the union of their
+    unknowns), whose measurements are dependent.  Returns ``(view, rank,
+    number of measurements)``.
+    """
     coords = model.coordinates
     symbols = _all_symbols(coords, d)
     rng = np.random.default_rng((seed + 1) % 2**63)
@@ -234,8 +329,13 @@ def _dominant_view(model: OnePointModel, d, fixed, seed) -> int | None:
         columns = [j for j, s in enumerate(gens) if s not in fixed]
         derivs = [[f.derivative(j) for j in range(len(gens))] for f in funcs]
         point = _values_at(gens, fixed, rng)
-        if _jacobian_rank(derivs, columns, point) == len(funcs):
-            return v
+        rank = _jacobian_rank(derivs, columns, point)
+        if rank is None:
+            continue
+        if rank == len(funcs) or rank == _image_rank_bound(
+            view, coords, d, gens, ctx, derivs, seed
+        ):
+            return v, rank, len(funcs)
     return None
 
 
@@ -402,25 +502,11 @@ class _Field:
 
     def _substitute(self, poly, j, value: FlintRational):
         """``poly`` with generator ``j`` replaced by ``value``, times ``value.den**degree``."""
-        parts: dict = {}
-        for m, c in poly.to_dict().items():
-            mono = list(m)
-            k = int(mono[j])
-            mono[j] = 0
-            parts.setdefault(k, {})[tuple(mono)] = c
-        top = max(parts) if parts else 0
-        num = self.ctx.constant(0)
-        for k, terms in parts.items():
-            num += self.ctx.from_dict(terms) * value.num**k * value.den ** (top - k)
-        return num
+        return cleared_substitution(poly, j, value)
 
     def compose(self, value: FlintRational, j, v: FlintRational) -> FlintRational:
         """``value`` with generator ``j`` replaced by ``v`` (a rational function), reduced."""
-        out = []
-        for poly in (value.num, value.den):
-            top = int(poly.degrees()[j])
-            out.append(FlintRational.make(self._substitute(poly, j, v), v.den**top))
-        return out[0] * out[1].inverse()
+        return composed(value, j, v)
 
     def coefficients(self, poly, open_) -> dict:
         """``{exponents in open_: coefficient polynomial}`` of ``poly``."""
@@ -658,9 +744,16 @@ def cross_section_generation(
     if fixed is None:
         return None, (), (), "no cross-section keeps the set's Jacobian rank"
     free = [s for s in _all_symbols(coords, d) if s not in fixed]
-    view = _dominant_view(model, d, fixed, seed)
-    if view is None:
-        return None, (), (), "no view maps the cross-section and its unknowns onto its measurements"
+    dominant = _dominant_view(model, d, fixed, seed)
+    if dominant is None:
+        return (
+            None,
+            (),
+            (),
+            "no view maps the cross-section and its unknowns onto its measurements (nor onto "
+            "the closure of their image, by the rank its proven kernel leaves)",
+        )
+    view, image_rank, n_measurements = dominant
     equivalences = _equivalences(model, fixed, free, view, seed)
     budget = len(equivalences).bit_length() - 1
     restricted = [_section_value(e, fixed, free) for e in exprs]
@@ -729,7 +822,14 @@ def cross_section_generation(
         ]
     generators = tuple((symbol(k), e) for k, e in zip(copies, exprs, strict=True))
     section = CrossSection(
-        tuple(fixed.items()), tuple(free), view, tuple(relations), tuple(equivalences), generators
+        tuple(fixed.items()),
+        tuple(free),
+        view,
+        tuple(relations),
+        tuple(equivalences),
+        generators,
+        image_rank,
+        n_measurements,
     )
     if not check_relations(section):
         return (

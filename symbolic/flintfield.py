@@ -24,6 +24,8 @@ from viewinv.errors import ViewinvError
 __all__ = [
     "FlintRational",
     "canonical",
+    "cleared_substitution",
+    "composed",
     "flint_context",
     "ordered_generators",
     "primitive_scale",
@@ -153,6 +155,36 @@ class FlintRational:
         """``((exponents, numerator, denominator), ...)`` of the numerator or denominator."""
         p = self.num if which == "num" else self.den
         return tuple((tuple(int(e) for e in m), int(c.p), int(c.q)) for m, c in p.to_dict().items())
+
+
+def cleared_substitution(poly, j: int, value: FlintRational):
+    """``poly`` with generator ``j`` replaced by ``value``, times ``value.den**degree`` (a polynomial).
+
+    ``degree`` is the degree of ``poly`` in generator ``j``, so the result
+    is a polynomial (in the same context) that vanishes where the
+    substituted ``poly`` does, away from the zeros of ``value.den``.
+    """
+    ctx = poly.context()
+    parts: dict = {}
+    for m, c in poly.to_dict().items():
+        mono = list(m)
+        k = int(mono[j])
+        mono[j] = 0
+        parts.setdefault(k, {})[tuple(mono)] = c
+    top = max(parts) if parts else 0
+    num = ctx.constant(0)
+    for k, terms in parts.items():
+        num += ctx.from_dict(terms) * value.num**k * value.den ** (top - k)
+    return num
+
+
+def composed(value: FlintRational, j: int, v: FlintRational) -> FlintRational:
+    """``value`` with generator ``j`` replaced by the rational function ``v``, reduced."""
+    out = []
+    for poly in (value.num, value.den):
+        top = int(poly.degrees()[j])
+        out.append(FlintRational.make(cleared_substitution(poly, j, v), v.den**top))
+    return out[0] * out[1].inverse()
 
 
 def _sum(parts: Sequence[FlintRational]) -> FlintRational:

@@ -64,7 +64,7 @@ import numpy as np
 import sympy
 
 from .cross_section import CrossSection, cross_section_generation
-from .flintfield import FlintRational, flint_context, to_flint
+from .flintfield import FlintRational, cleared_substitution, composed, flint_context, to_flint
 from .lower import Copy, copies_largest_point_last, prove_invariance, refuted_at_a_point
 from .model import OnePointModel, point_symbol
 from .rank import PRIME, CompiledRational, EvaluationError
@@ -285,6 +285,50 @@ def _solve_point(eqs, unknowns: list[str]) -> dict | None:
     }
 
 
+def _solve_in_blocks(eqs, unknowns: list[str]) -> tuple[dict, list] | None:
+    """Solve ``eqs`` for ``len(eqs)`` of ``unknowns``, block by block (None if not found).
+
+    All at once by :func:`_solve_point` when the equations are jointly linear
+    in some choice of the unknowns; else a smallest block of equations linear
+    in as many unknowns is solved first, substituted into the others (their
+    numerators, :func:`~viewinv.symbolic.flintfield.cleared_substitution`), the
+    rest solved the same way, and the block's solution back-substituted: a
+    triangular system such as ``z_2 = I1[2]`` then ``x_1 z_2 (z_2 - 1) = I3 y_2
+    (z_1 - 1)``.  Returns ``{name: FlintRational}`` (free of the solved
+    unknowns) and every block's Cramer determinant; where they are all non-zero
+    each block's solution is the unique one, so the true coordinates are given
+    back (:func:`rational_coordinates`).
+    """
+    for chosen in itertools.combinations(unknowns, len(eqs)):
+        sol = _solve_point(eqs, list(chosen))
+        if sol is not None:
+            det = sol[chosen[0]][1]
+            return {u: FlintRational.make(*nd) for u, nd in sol.items()}, [det]
+    names = list(eqs[0].context().names())
+    for size in range(1, len(eqs)):
+        for rows in itertools.combinations(range(len(eqs)), size):
+            block = [eqs[r] for r in rows]
+            for chosen in itertools.combinations(unknowns, size):
+                sol = _solve_point(block, list(chosen))
+                if sol is None:
+                    continue
+                values = {u: FlintRational.make(*nd) for u, nd in sol.items()}
+                rest = [e for r, e in enumerate(eqs) if r not in rows]
+                for u, v in values.items():
+                    rest = [cleared_substitution(e, names.index(u), v) for e in rest]
+                if any(e.is_zero() for e in rest):
+                    continue
+                inner = _solve_in_blocks(rest, [u for u in unknowns if u not in chosen])
+                if inner is None:
+                    continue
+                later, dets = inner
+                for u in chosen:
+                    for w, v in later.items():
+                        values[u] = composed(values[u], names.index(w), v)
+                return {**values, **later}, [sol[chosen[0]][1], *dets]
+    return None
+
+
 def _nonzero_at_catalog_values(determinants, exprs, coords, d: int) -> bool:
     """Whether every determinant is non-zero at a rational catalog, the generators at their values.
 
@@ -336,12 +380,15 @@ def rational_coordinates(
 
     The copies ending at point ``i`` (largest point) give equations in the
     coordinates of point ``i``; as many of them as there are copies are
-    solved for, the others kept.  The result is exact: each system is linear
-    in the solved coordinates and the true coordinates solve it once the
-    generators take their catalog forms (the equations are the numerators of
-    ``copy - generator``), so Cramer's rule gives them back whenever its
-    determinant is not identically zero there, which a non-zero value at one
-    rational catalog shows (:func:`_nonzero_at_catalog_values`).  With ``allow_quadratic`` (for an
+    solved for, the others kept, all at once or block by block when the
+    system is triangular (:func:`_solve_in_blocks`).  The result is exact:
+    each block is linear in its solved coordinates and the true coordinates
+    solve it once the generators take their catalog forms (the equations are
+    the numerators of ``copy - generator``, and of the later equations with
+    an earlier block's solution substituted), so Cramer's rule gives them back
+    whenever every block's determinant is not identically zero there, which a
+    non-zero value at one rational catalog shows
+    (:func:`_nonzero_at_catalog_values`).  With ``allow_quadratic`` (for an
     algebraically independent set only), one equation may instead be
     quadratic in one coordinate ``w``: then ``w`` stays a symbol in the
     later solutions, and the discriminant must have an irreducible factor of
@@ -375,11 +422,8 @@ def rational_coordinates(
             ]
         except ZeroDivisionError:  # an earlier solution makes a copy's denominator vanish
             return None
-        for chosen in itertools.combinations(own, len(ts)):
-            sol = _solve_point(eqs, [c.name for c in chosen])
-            if sol is not None:
-                break
-        else:
+        found = _solve_in_blocks(eqs, [c.name for c in own])
+        if found is None:
             if not (allow_quadratic and quadratic is None and len(ts) == 1):
                 return None
             eq = FlintRational(eqs[0], ctx.constant(1)).to_sympy(symbols)
@@ -388,10 +432,12 @@ def rational_coordinates(
                 return None
             kept += [c for c in own if c != quadratic[0]]
             continue
+        sol, dets = found
+        chosen = [c for c in own if c.name in sol]
         for c in chosen:
-            solved_flint[c] = FlintRational.make(*sol[c.name])
+            solved_flint[c] = sol[c.name]
             solved[c] = solved_flint[c].to_sympy(symbols)
-        determinants.append(sol[chosen[0].name][1])
+        determinants += dets
         kept += [c for c in own if c not in chosen]
     if not _nonzero_at_catalog_values(determinants, exprs, coords, d):
         return None
