@@ -322,9 +322,12 @@ def _solve_in_blocks(eqs, unknowns: list[str]) -> tuple[dict, list] | None:
                 if inner is None:
                     continue
                 later, dets = inner
-                for u in chosen:
-                    for w, v in later.items():
-                        values[u] = composed(values[u], names.index(w), v)
+                try:
+                    for u in chosen:
+                        for w, v in later.items():
+                            values[u] = composed(values[u], names.index(w), v)
+                except ZeroDivisionError:  # the block's determinant vanishes on the later solution
+                    continue
                 return {**values, **later}, [sol[chosen[0]][1], *dets]
     return None
 
