@@ -12,13 +12,19 @@ two frames as one measurement map by a rank in exact rationals and the kernel ve
 import random
 from fractions import Fraction
 
+import flint
 import pytest
 import sympy
 from test_generation import recheck_rewriting
 from test_search import check_exactly_with_fractions
 
 from viewinv.symbolic.cross_section import _dominant_view, check_relations, cross_section_generation
-from viewinv.symbolic.generation import copy_expression, generator_symbol
+from viewinv.symbolic.generation import (
+    _solve_in_blocks,
+    _solve_point,
+    copy_expression,
+    generator_symbol,
+)
 from viewinv.symbolic.invariants import find_invariants
 from viewinv.symbolic.scenario import load_scenario
 
@@ -110,3 +116,17 @@ def test_a_section_that_loses_the_image_rank_is_refused():
     assert _dominant_view(model, 2, {sympy.Symbol("x_1"): 1}, 0) == (0, 6, 8)
     fixed = {sympy.Symbol("x_1"): 1, sympy.Symbol("z_1"): Fraction(2)}
     assert _dominant_view(model, 2, fixed, 0) is None
+
+
+def test_block_solve_needs_a_triangular_system():
+    """z = a then x z**2 = b y: solved block by block; x y = a, x + y = b (a quadratic): refused."""
+    names = ["x", "y", "z", "a", "b"]
+    ctx = flint.fmpq_mpoly_ctx.get(names, "lex")
+    x, y, z, a, b = ctx.gens()
+    assert _solve_point([z - a, x * z**2 - b * y], ["x", "z"]) is None  # not jointly linear
+    solved, dets = _solve_in_blocks([z - a, x * z**2 - b * y], ["x", "y", "z"])
+    assert sorted(solved) == ["x", "z"] and len(dets) == 2
+    sx, sz = solved["x"], solved["z"]
+    # By substitution: x = b y / a**2 and z = a.
+    assert sx.num * a**2 == b * y * sx.den and sz.num == a * sz.den
+    assert _solve_in_blocks([x * y - a, x + y - b], ["x", "y"]) is None
