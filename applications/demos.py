@@ -494,6 +494,11 @@ def _verdict_lines(fix: Fix, unit: str, scale: float) -> list[str]:
     lines = [head]
     if r.fit is not None:
         lines.append(f"{'':<24}fit {r.fit} ({'passed' if r.fit.passed else 'failed'})")
+    for o, row in sorted(r.excluded.items()):
+        lines.append(
+            f"{'':<24}excluded observation {o} (catalog row {row}): {r.outlier}; "
+            "the fix is from the others"
+        )
     if len(r.hypotheses) > 1:
         fix_h, other = r.hypotheses
         lines.append(
@@ -539,6 +544,10 @@ def run_to_json(run: DemoRun) -> dict:
                     "significance": fit.significance,
                     "passed": fit.passed,
                 },
+                "excluded": [
+                    {"observation": int(o), "catalog_row": int(row)}
+                    for o, row in sorted(r.excluded.items())
+                ],
                 "likelihood_ratio": _finite(r.likelihood_ratio),
                 "hypotheses": [
                     {

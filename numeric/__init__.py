@@ -13,6 +13,7 @@ from .camera import (
     validate_attitude,
     validate_calibration,
 )
+from .exclusion import OutlierTest, outlier_test
 from .identify import (
     DEFAULT_BEARING_SIGMA,
     DEFAULT_MAX_FALSE_MATCH,
@@ -91,6 +92,7 @@ __all__ = [
     "Identification",
     "KVectorIndex",
     "Line",
+    "OutlierTest",
     "PositionEstimate",
     "RangeQueryResult",
     "angle_difference",
@@ -105,6 +107,7 @@ __all__ = [
     "invariant_sigma",
     "invariant_windows",
     "orthonormal_basis",
+    "outlier_test",
     "pixel2bearing",
     "pixel2invariant",
     "position_crb",

@@ -41,6 +41,17 @@ The pipeline, for one frame of bearings:
    :data:`FEW_MATCHES` matches, whose residuals absorb a bias, is claimed
    only when the fit's p-value and the chance of its near misses, combined
    by Fisher's method, are at least :data:`FEW_MATCH_SIGNIFICANCE`.
+   **Fault detection and exclusion** (:mod:`~viewinv.numeric.exclusion`),
+   for a fix from more than :data:`FEW_MATCHES` + 1 matches: the largest
+   deleted residual, Bonferroni over the matches, at the same level.  When
+   it or the fit fails, the worst match is excluded and the others refitted;
+   they are the fix, with the excluded observation reported, when that
+   match also stands out from the others' own scatter (the outlier test
+   with their scale, which an understated sigma or a bias does not pass) and
+   the others pass both tests (a moved catalog point, or a lookalike that
+   pulled the fix).  Otherwise a fix whose fit fails is refused, and one
+   whose fit passes is kept as it is unless the others fail without the
+   match that stands out (more than one match off).
 7. **Alternatives**: the candidate pairs that disagree with the fix go
    through steps 3-5 again, which gives the best *alternative* consistent
    set (other catalog ids: a periodic layout's next tooth), and so on, up
@@ -98,7 +109,7 @@ import functools
 import itertools
 import math
 import types
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -116,6 +127,12 @@ from ._validate import (
     as_vector_table,
     as_weights,
     readonly,
+)
+from .exclusion import (
+    OutlierTest,
+    deleted_residuals,
+    outlier_test,
+    studentized_outlier_p_value,
 )
 from .index import TWO_PI, BruteForceIndex, CircularIndex, KVectorIndex
 from .invariant import ON_LINE_SIN, angle_difference, bearing2invariant, catalog2invariant
@@ -375,6 +392,15 @@ class Identification:
     likelihood_ratio : float
         Likelihood of the fix over that of its best alternative (step 7);
         inf when there is no alternative, NaN when no fix was fitted.
+    outlier : OutlierTest or None
+        The outlier test of the fix as first fitted (step 6,
+        :mod:`~viewinv.numeric.exclusion`), before any exclusion; None for a
+        fix from at most ``FEW_MATCHES + 1`` matches or none.
+    excluded : mapping of int to int
+        The observation excluded from the fix (step 6: its match did not fit
+        the others, a moved catalog point or a wrong match) and the catalog
+        row it was matched to; empty when none was.  ``fit`` is then the fit
+        of the others.
     """
 
     observations: np.ndarray
@@ -394,6 +420,8 @@ class Identification:
     fit: FitTest | None = None
     hypotheses: tuple = ()
     likelihood_ratio: float = float("nan")
+    outlier: OutlierTest | None = None
+    excluded: types.MappingProxyType = field(default_factory=lambda: types.MappingProxyType({}))
 
     @property
     def located(self) -> bool:
@@ -677,9 +705,29 @@ def identify_and_locate(
     systematic = near if by_chance < NEAR_MISS_CHANCE else 0  # as many by chance: no sign
     level = max(fit_significance, NEAR_MISS_SIGNIFICANCE if systematic and not few else 0.0)
     fit = _goodness_of_fit(sig, catalog, match_obs, match_rows, estimate, level)
-    refused = functools.partial(_not_located, m, n_candidates, fit=fit)
-    if not fit.passed:
+    outlier = None
+    if match_obs.size - 1 >= max(FEW_MATCHES + 1, min_matches):
+        outlier = _outlier(ell, sig, catalog, windows, match_obs, match_rows, level)
+    refused = functools.partial(_not_located, m, n_candidates, fit=fit, outlier=outlier)
+    excluded = {}
+    if not fit.passed and (outlier is None or outlier.passed):
         return refused(_misfit(fit, match_obs.size, systematic), hypotheses=(best,))
+    exclusion = None
+    if outlier is not None and not (fit.passed and outlier.passed):
+        exclusion = _exclude_worst(
+            ell, sig, catalog, windows, match_obs, match_rows, outlier, level
+        )
+    if isinstance(exclusion, _Unconfirmed) and fit.passed:
+        exclusion = None  # the fit passes and no match stands out from the others: as it is
+    if isinstance(exclusion, str):
+        why = _misfit(fit, match_obs.size, systematic) if not fit.passed else _outlying(outlier)
+        return refused(f"{why}; {exclusion}", hypotheses=(best,))
+    if exclusion is not None:
+        worst = outlier.worst
+        excluded = {int(match_obs[worst]): int(match_rows[worst])}
+        estimate, match_obs, match_rows, fit = exclusion
+        best = _hypothesis(ell, sig, catalog, obs, rows, estimate, match_obs, match_rows, prior)
+        refused = functools.partial(_not_located, m, n_candidates, fit=fit, outlier=outlier)
     combined = _fisher_combination(fit.p_value, by_chance)
     if few and combined < FEW_MATCH_SIGNIFICANCE:
         why = _few_misfit(match_obs.size, fit, near, by_chance, combined)
@@ -708,6 +756,7 @@ def identify_and_locate(
     taken = np.zeros(m, dtype=bool)
     taken[match_obs] = True
     taken[list(ambiguous)] = True
+    taken[list(excluded)] = True
     return Identification(
         observations=readonly(match_obs),
         catalog_index=readonly(match_rows),
@@ -726,6 +775,8 @@ def identify_and_locate(
         fit=fit,
         hypotheses=hypotheses,
         likelihood_ratio=ratio,
+        outlier=outlier,
+        excluded=types.MappingProxyType(excluded),
     )
 
 
@@ -791,6 +842,60 @@ _CAUSES = (
     "a wrong line (origin or direction), a sigma too small, an attitude bias of the "
     "bearings, or catalog points that have moved"
 )
+
+
+def _outlier(ell, sig, catalog: Catalog, windows, match_obs, match_rows, level) -> OutlierTest:
+    """Step 6's outlier test of a fix's matches (:func:`~viewinv.numeric.exclusion.outlier_test`)."""
+    s, s_sigma = _single_point_positions(ell, sig, catalog, match_obs, match_rows)
+    diff = angle_difference(
+        windows.theta[match_obs], catalog.invariants[match_rows], catalog.period
+    )
+    cross = diff / np.hypot(windows.obs_sigma[match_obs], catalog.invariant_sigma[match_rows])
+    return outlier_test(deleted_residuals(s, s_sigma, cross), level)
+
+
+def _exclude_worst(ell, sig, catalog: Catalog, windows, match_obs, match_rows, outlier, level):
+    """Step 6's exclusion: the fix of the others, ``(estimate, obs, rows, fit)``, or why not.
+
+    The match with the largest deleted residual is left out and the others
+    refitted; they are a fix only when they pass the goodness-of-fit test and
+    the outlier test at the same level (one exclusion, not a search).
+    """
+    keep = np.arange(match_obs.size) != outlier.worst
+    obs_k, rows_k = match_obs[keep], match_rows[keep]
+    who = f"observation {int(match_obs[outlier.worst])}"
+    estimate = _fit(ell[obs_k], sig[obs_k], catalog, rows_k)
+    if estimate is None:
+        return f"without {who} the others give no information on the position"
+    fit = _goodness_of_fit(sig, catalog, obs_k, rows_k, estimate, level)
+    studentized = studentized_outlier_p_value(outlier, fit.chi_square, fit.dof)
+    if not studentized < level:
+        return _Unconfirmed(
+            f"{who} (its deleted residual the largest, {outlier.statistic:.3g} sigma) does not "
+            f"stand out from the scatter of the others (p = {studentized:.2g} with their own "
+            "scale, Bonferroni over the matches): every residual is large, not one"
+        )
+    if not fit.passed:
+        return (
+            f"without {who} (its deleted residual the largest) the others fail it too, "
+            f"{fit}: more than one match is off"
+        )
+    again = _outlier(ell, sig, catalog, windows, obs_k, rows_k, level)
+    if not again.passed:
+        return f"without {who} another match stands out ({again}): more than one match is off"
+    return estimate, obs_k, rows_k, fit
+
+
+class _Unconfirmed(str):
+    """Why no exclusion was made: the worst match does not stand out from the others' scatter."""
+
+
+def _outlying(outlier: OutlierTest) -> str:
+    """Why a fix one of whose matches stands out is not claimed as it is."""
+    return (
+        f"one match does not fit the others: {outlier} < {outlier.significance:g} "
+        "(Bonferroni over the matches): a catalog point that has moved or a wrong match"
+    )
 
 
 def _misfit(fit: FitTest, k: int, near: int) -> str:
@@ -1017,6 +1122,7 @@ def _not_located(
     fit: FitTest | None = None,
     hypotheses: tuple = (),
     ratio: float = np.nan,
+    outlier: OutlierTest | None = None,
 ) -> Identification:
     nan3 = np.full(3, np.nan)
     empty = np.zeros(0, dtype=np.intp)
@@ -1038,6 +1144,7 @@ def _not_located(
         fit=fit,
         hypotheses=hypotheses,
         likelihood_ratio=float(ratio),
+        outlier=outlier,
     )
 
 

@@ -257,3 +257,99 @@ def test_crb_is_the_bound_the_train_is_judged_against():
     seen = scene.truth[scene.truth >= 0]
     crb = position_crb(scene.catalog[seen], scene.position, scene.sigma, scene.line)
     assert crb == run_train(2).fixes[0].crb and isinstance(scene.line, Line)
+
+
+# --------------------------------------------------------------------------- fault exclusion
+
+
+def _moved_nearest(seed: int, sigmas: float):
+    """A train frame whose nearest beacon seen is moved sideways by ``sigmas`` at its distance.
+
+    The nearest point dominates the fix and pulls it towards itself, so that
+    its own residual at the fix stays small; its deleted residual does not.
+    """
+    scene, bearings = _train_frame(seed)
+    catalog = np.array(scene.catalog)
+    seen = scene.truth[scene.truth >= 0]
+    distance = np.linalg.norm(catalog[seen] - scene.observer, axis=1)
+    moved = int(seen[np.argmin(distance)])
+    catalog[moved, 1] += sigmas * scene.sigma * distance.min()
+    return scene, bearings, catalog, moved
+
+
+def test_one_moved_catalog_point_is_excluded_named_and_the_fix_is_right(capsys, tmp_path):
+    scene, bearings, catalog, moved = _moved_nearest(1, 6.0)
+    result = identify_and_locate(bearings, catalog, scene.line, scene.sigma)
+    assert result.located and abs(result.position - scene.position) <= 6 * result.sigma
+    ((observation, row),) = result.excluded.items()
+    assert row == moved and scene.truth[observation] == moved
+    assert observation not in result.observations and observation not in result.unmatched
+    assert not result.outlier.passed and result.outlier.statistic > 4.5 and result.fit.passed
+    # kept in (a level too low to see it), the moved point pulls the fix 3.6 sigma off
+    kept = identify_and_locate(bearings, catalog, scene.line, scene.sigma, fit_significance=1e-12)
+    assert kept.located and not kept.excluded and moved in kept.catalog_index
+    assert abs(kept.position - scene.position) > 3 * kept.sigma
+    assert abs(result.position - scene.position) < 0.5 * abs(kept.position - scene.position)
+    # the command line names it, the JSON carries it
+    cat, obs = tmp_path / "cat.csv", tmp_path / "obs.csv"
+    cat.write_text(
+        "id,x,y,z\n"
+        + "".join(f"P{i},{x!r},{y!r},{z!r}\n" for i, (x, y, z) in enumerate(catalog.tolist()))
+    )
+    obs.write_text("bx,by,bz\n" + "".join(f"{x!r},{y!r},{z!r}\n" for x, y, z in bearings.tolist()))
+    o, d = scene.line.origin, scene.line.direction
+    args = ["--catalog", str(cat), "--observations", str(obs), "--sigma", repr(scene.sigma)]
+    args += ["--line-origin", ",".join(map(repr, o.tolist()))]
+    args += ["--line-direction", ",".join(map(repr, d.tolist()))]
+    code, out, _ = run_cli(capsys, *args)
+    assert code == 0 and f"excluded: observation {observation} (P{moved}), largest deleted" in out
+    code, out, _ = run_cli(capsys, *args, "--json")
+    document = json.loads(out)
+    assert document["excluded"] == [{"observation": observation, "id": f"P{moved}"}]
+    assert document["outlier"]["passed"] is False and document["verdict"] == "located"
+
+
+def test_an_attitude_bias_is_not_explained_away_by_excluding_one_match():
+    """A bias of 4 sigma over 16 bearings: the worst match stands out in stated sigma, not from the others."""
+    axis, bias = np.array([1.0, 0.0, 0.0]), 4e-4
+    k = np.array([[0.0, -axis[2], axis[1]], [axis[2], 0.0, -axis[0]], [-axis[1], axis[0], 0]])
+    rotation = np.eye(3) + np.sin(bias) * k + (1 - np.cos(bias)) * (k @ k)
+    tried = 0
+    for seed in range(8):
+        scene = simulate(seed, n_catalog=500, n_seen=16, n_spurious=0, sigma=1e-4)
+        bearings = scene.bearings @ rotation.T
+        result = identify_and_locate(bearings, scene.catalog, sigma=scene.sigma)
+        assert not result.located and not result.excluded and not result.fit.passed
+        assert not result.outlier.passed or "fails the goodness-of-fit test" in result.reason
+        tried += "does not stand out from the scatter of the others" in result.reason
+    assert tried >= 5
+
+
+def test_an_understated_sigma_is_not_explained_away_by_excluding_one_match():
+    refused = 0
+    for seed in range(8):
+        scene, bearings = _train_frame(seed, noise_factor=3.0)
+        result = identify_and_locate(bearings, scene.catalog, scene.line, scene.sigma)
+        assert not result.excluded
+        if result.located:
+            assert abs(result.position - scene.position) <= 6 * result.sigma
+        refused += not result.located and "every residual is large, not one" in result.reason
+    assert refused >= 2
+
+
+def test_the_deleted_residual_tests_every_match_against_the_fix_of_the_others():
+    from viewinv.numeric.exclusion import deleted_residuals, outlier_test
+
+    rng = np.random.default_rng(3)
+    s_sigma = rng.uniform(0.5, 2.0, 12)
+    s = s_sigma * rng.standard_normal(12)
+    z = deleted_residuals(s, s_sigma, np.zeros(12))
+    for j in range(12):  # the others' weighted mean and its variance, by hand
+        w = np.delete(1.0 / s_sigma**2, j)
+        mean = np.sum(w * np.delete(s, j)) / w.sum()
+        assert z[j] == pytest.approx(abs(s[j] - mean) / math.sqrt(s_sigma[j] ** 2 + 1 / w.sum()))
+    assert deleted_residuals(s, s_sigma, np.full(12, 3.0)) == pytest.approx(np.hypot(z, 3.0))
+    test = outlier_test(np.array([1.0, np.nan, 4.0]), 0.05)
+    assert (test.worst, test.matches) == (2, 3)
+    assert test.p_value == pytest.approx(3 * math.exp(-8.0)) and not test.passed
+    assert outlier_test(np.zeros(5), 1e-4).p_value == 1.0

@@ -237,6 +237,11 @@ def result_to_json(
             "significance": fit.significance,
             "passed": fit.passed,
         },
+        "outlier": _outlier_json(result.outlier),
+        "excluded": [
+            {"observation": int(o), "id": catalog_ids[r]}
+            for o, r in sorted(result.excluded.items())
+        ],
         "likelihood_ratio": _number(result.likelihood_ratio),
         "hypotheses": [
             {
@@ -266,6 +271,27 @@ def result_to_json(
     }
 
 
+def _exclusion_texts(result, catalog_ids) -> list[str]:
+    """The match excluded from the fix (it did not fit the others) and its outlier test."""
+    return [
+        f"observation {o} ({catalog_ids[r]}), {result.outlier}: a moved catalog point or a "
+        "wrong match; the fix is from the others"
+        for o, r in sorted(result.excluded.items())
+    ]
+
+
+def _outlier_json(outlier):
+    if outlier is None:
+        return None
+    return {
+        "statistic": _number(outlier.statistic),
+        "matches": outlier.matches,
+        "p_value": _number(outlier.p_value),
+        "significance": outlier.significance,
+        "passed": outlier.passed,
+    }
+
+
 def _ratio_text(ratio: float) -> str:
     return "none" if ratio == math.inf else f"{ratio:.3g}"
 
@@ -278,6 +304,7 @@ def _verdict_lines(result, catalog_ids, unit: str) -> list[str]:
             f"fit: {result.fit} ({'passed' if result.fit.passed else 'failed'} at "
             f"{result.fit.significance:g})"
         )
+    lines += [f"excluded: {text}" for text in _exclusion_texts(result, catalog_ids)]
     if len(result.hypotheses) > 1:
         lines.append(
             f"likelihood ratio to the best alternative {_ratio_text(result.likelihood_ratio)}"
