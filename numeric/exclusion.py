@@ -48,11 +48,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .verdict import SignificanceTest
+
 __all__ = ["OutlierTest", "deleted_residuals", "outlier_test", "studentized_outlier_p_value"]
 
 
 @dataclass(frozen=True)
-class OutlierTest:
+class OutlierTest(SignificanceTest):
     r"""The outlier test of one fix (:func:`outlier_test`).
 
     Attributes
@@ -66,7 +68,8 @@ class OutlierTest:
     p_value : float
         :math:`\min(1, K e^{-z_j^2/2})`.
     significance : float
-        The level the p-value is compared with.
+        The level the p-value is compared with; ``passed`` when no match
+        stands out, the p-value at least that.
     """
 
     worst: int
@@ -74,11 +77,6 @@ class OutlierTest:
     matches: int
     p_value: float
     significance: float
-
-    @property
-    def passed(self) -> bool:
-        """True when no match stands out: the p-value is at least the significance."""
-        return bool(self.p_value >= self.significance)
 
     def __str__(self) -> str:
         return (

@@ -74,8 +74,20 @@ At :math:`10^3` the alternative's probability :math:`1/(1 + \Lambda)` is at
 most the default ``max_false_match`` of identify-and-locate, 1e-3."""
 
 
+class SignificanceTest:
+    """What a test's result shares: ``p_value`` and ``significance``, and whether it passed."""
+
+    p_value: float
+    significance: float
+
+    @property
+    def passed(self) -> bool:
+        """True when the p-value is at least the significance."""
+        return bool(self.p_value >= self.significance)
+
+
 @dataclass(frozen=True)
-class FitTest:
+class FitTest(SignificanceTest):
     r"""The goodness-of-fit test of one fix (:func:`fit_test`).
 
     Attributes
@@ -94,11 +106,6 @@ class FitTest:
     dof: int
     p_value: float
     significance: float
-
-    @property
-    def passed(self) -> bool:
-        """True when the p-value is at least the significance."""
-        return bool(self.p_value >= self.significance)
 
     def __str__(self) -> str:
         return f"chi-square {self.chi_square:.3g} on {self.dof} dof, p = {self.p_value:.2g}"
