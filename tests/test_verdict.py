@@ -1,5 +1,6 @@
 """Issue 18: a fix is claimed only when the data fit it and nothing else fits nearly as well."""
 
+import dataclasses
 import json
 import math
 from pathlib import Path
@@ -353,3 +354,18 @@ def test_the_deleted_residual_tests_every_match_against_the_fix_of_the_others():
     assert (test.worst, test.matches) == (2, 3)
     assert test.p_value == pytest.approx(3 * math.exp(-8.0)) and not test.passed
     assert outlier_test(np.zeros(5), 1e-4).p_value == 1.0
+
+
+def test_the_demo_report_names_an_excluded_match():
+    from viewinv.applications import demos
+
+    scene, bearings, catalog, moved = _moved_nearest(1, 6.0)
+    result = identify_and_locate(bearings, catalog, scene.line, scene.sigma)
+    ((observation, _),) = result.excluded.items()
+    run = run_train(0)
+    fix = dataclasses.replace(run.fixes[0], result=result)
+    report = demos.format_table(dataclasses.replace(run, fixes=(fix,)))
+    assert f"excluded observation {observation} (catalog row {moved}): largest deleted" in report
+    document = demos.run_to_json(dataclasses.replace(run, fixes=(fix,)))
+    assert document["fixes"][0]["excluded"] == [{"observation": observation, "catalog_row": moved}]
+    assert demos.run_to_json(run)["fixes"][0]["excluded"] == []
