@@ -78,6 +78,7 @@ def measurement_jacobian(p: np.ndarray, r: float) -> np.ndarray:
 @example([(1.0, 3 * np.pi / 2, 0.0)], [-1.0, 5.0, 1.0])  # theta = 0: tan = 0
 @example([(1.0, np.pi / 2 + 1e-9, 2.0)], [-1.0, 0.0, 1.0])  # theta just above pi
 @example([(1.0, 1e-9, 2.0)], [-1.0, 0.0, 1.0])  # y -> 0: tan -> infinity
+@example([(1.0, 1.1125369292536007e-308, 0.0)], [-34.5])  # y subnormal: tan near overflow
 def test_numeric_invariant_is_tan_inverse_of_the_symbolic_expressions(cyl, rs):
     p = cartesian(cyl)
     theta = catalog2invariant(p)
@@ -94,7 +95,10 @@ def test_numeric_invariant_is_tan_inverse_of_the_symbolic_expressions(cyl, rs):
         m1, m2 = measurements(p[:, 0], p[:, 1], p[:, 2], r)
         with np.errstate(divide="ignore", over="ignore"):
             tan_measured = measured_expr(m1, m2)  # the same for every r: a view invariant
-        assert tan_measured == pytest.approx(tan_sym, rel=tan_ulps * EPS)
+        # near tan -> infinity y (and m2) can be subnormal, with fewer significant bits:
+        # compare the ratio where it is moderate and the angles everywhere
+        assert tan_measured[finite_tan] == pytest.approx(tan_sym[finite_tan], rel=tan_ulps * EPS)
+        assert np.all(np.abs(angle_difference(np.arctan(tan_measured), theta, np.pi)) <= atol_angle)
         # m1, m2 are the pixel coordinates of a camera with K = T = I: Eq. (27) from pixels
         uv = np.stack([m1, m2], axis=-1)
         from_pixels = pixel2invariant(uv, np.eye(3), np.eye(3), signed=False)
