@@ -53,12 +53,14 @@ import flint
 import numpy as np
 import sympy
 
+from .equivalences import sign_equivalences, sign_unknowns_map
 from .flintfield import FlintRational, flint_context, to_flint
 from .lower import Copy
 from .model import OnePointModel, point_symbol
 from .rank import PRIME, EvaluationError, dense_rank, flint_at
 
 __all__ = [
+    "MAX_SECTIONS",
     "MAX_SECTION_POINTS",
     "MAX_SECTION_UNKNOWNS",
     "CrossSection",
@@ -72,8 +74,11 @@ __all__ = [
 #: The certificate is tried up to this many points: the relations' coefficients (rational
 #: functions of the set) grow with d (about 20 s of CPU time at d = 6 on the unknown attitude).
 MAX_SECTION_POINTS = 6
-#: Equivalences are looked for only in views with at most this many unknowns (a small solve).
+#: The ansatz solve for an equivalence's map of the unknowns (when no sign change of them does)
+#: is run only in views with at most this many unknowns (a small solve).
 MAX_SECTION_UNKNOWNS = 3
+#: When the greedy section gives no certificate, at most this many symmetric sections are tried.
+MAX_SECTIONS = 4
 #: Random integer coordinates of the points used for ranks and witnesses: -_RANGE.._RANGE.
 _RANGE = 9
 #: Draws of a rational point of the cross-section tried for a witness pair.
@@ -195,16 +200,17 @@ def _jacobian_rank(derivs, columns, point) -> int | None:
     return dense_rank(rows, PRIME)
 
 
-def choose_section(exprs, coords, d, target, seed) -> dict | None:
-    """Fix coordinates to 0 or 1, greedily, while the set's Jacobian keeps rank ``target``."""
+def _set_derivatives(exprs, coords, d):
+    """The catalog symbols and the set's derivatives by each (flint), for the rank tests."""
     symbols = _all_symbols(coords, d)
     ctx = flint_context(symbols)
     values = [to_flint(e, ctx, symbols) for e in exprs]
-    derivs = [[v.derivative(j) for j in range(len(symbols))] for v in values]
-    rng = np.random.default_rng(seed % 2**63)
-    fixed: dict = {}
-    tries = [(point_symbol(coords[-1], i), 1) for i in range(d)]
-    tries += [(s, 0) for s in symbols] + [(s, 1) for s in symbols]
+    return symbols, [[v.derivative(j) for j in range(len(symbols))] for v in values]
+
+
+def _greedy(symbols, derivs, start: dict, tries, target, rng) -> dict | None:
+    """``start`` and then each ``(symbol, value)`` of ``tries`` kept while the rank stays ``target``."""
+    fixed = dict(start)
     for s, v in tries:
         if len(symbols) - len(fixed) == target:
             break
@@ -217,6 +223,48 @@ def choose_section(exprs, coords, d, target, seed) -> dict | None:
     if len(symbols) - len(fixed) != target:
         return None
     return fixed
+
+
+def choose_section(exprs, coords, d, target, seed) -> dict | None:
+    """Fix coordinates to 0 or 1, greedily, while the set's Jacobian keeps rank ``target``."""
+    symbols, derivs = _set_derivatives(exprs, coords, d)
+    rng = np.random.default_rng(seed % 2**63)
+    tries = [(point_symbol(coords[-1], i), 1) for i in range(d)]
+    tries += [(s, 0) for s in symbols] + [(s, 1) for s in symbols]
+    return _greedy(symbols, derivs, {}, tries, target, rng)
+
+
+def symmetric_sections(exprs, coords, d, target, signs, seed):
+    """Sections keeping sign symmetries: the first point fixed to a 0/1 pattern, zeros first after.
+
+    ``signs`` are the coordinates' sign changes known to be equivalences;
+    the first point's patterns come in the order of how many of them keep
+    it (a coordinate fixed to 1 cannot change sign), then fewest ones.  Each
+    pattern must keep the set's Jacobian rank (a degenerate first point
+    does not); the other points' coordinates are then fixed greedily, to 0
+    before 1.  Yields the sections (dicts) one by one.
+    """
+    symbols, derivs = _set_derivatives(exprs, coords, d)
+    rng = np.random.default_rng((seed + 4) % 2**63)
+
+    def kept(pattern):
+        return sum(all(s == 1 or v == 0 for s, v in zip(g, pattern, strict=True)) for g in signs)
+
+    patterns = sorted(
+        itertools.product((0, 1), repeat=len(coords)), key=lambda p: (-kept(p), sum(p), p)
+    )
+    rest = [s for s in symbols if s.name.rpartition("_")[2] != "1"]
+    tries = [(s, 0) for s in rest] + [(s, 1) for s in rest]
+    for pattern in patterns:
+        start = {point_symbol(c, 0): v for c, v in zip(coords, pattern, strict=True)}
+        if len(symbols) - len(start) < target:
+            return
+        columns = [j for j, t in enumerate(symbols) if t not in start]
+        if _jacobian_rank(derivs, columns, _values_at(symbols, start, rng)) != target:
+            continue
+        fixed = _greedy(symbols, derivs, start, tries, target, rng)
+        if fixed is not None:
+            yield fixed
 
 
 def _dominant_view(model: OnePointModel, d, fixed, seed) -> int | None:
@@ -321,10 +369,10 @@ def _equivalences(model, fixed, free, view, seed) -> list[Equivalence]:
         v = model.scenario.views[view]
         if all(s == 1 for s in signs):
             tau = tuple((u, u) for u in v.unknowns)
-        elif len(v.unknowns) > MAX_SECTION_UNKNOWNS:
-            continue
         else:
-            tau = _unknowns_map(v, coords, signs, seed)
+            tau = sign_unknowns_map(v, coords, signs, seed)
+            if tau is None and len(v.unknowns) <= MAX_SECTION_UNKNOWNS:
+                tau = _unknowns_map(v, coords, signs, seed)
             if tau is None:
                 continue
         seen.add(action)
@@ -528,6 +576,99 @@ def _resolve_point(eqs, own, nf, field, budget) -> tuple | None:
     return relations, nf, field
 
 
+def _halve(poly, j, ctx):
+    """``poly`` (even in generator ``j``) as a polynomial in ``j``'s square: exponents halved."""
+    return ctx.from_dict(
+        {
+            tuple(e // 2 if t == j else e for t, e in enumerate(map(int, m))): c
+            for m, c in poly.to_dict().items()
+        }
+    )
+
+
+def _elimination_step(eqs, open_, field):
+    """An equation of degree 1 in an open coordinate, solved for it (coefficient free first)."""
+    steps = []
+    for e in eqs:
+        for j in open_:
+            if int(e.degrees()[j]) != 1:
+                continue
+            coef = e.derivative(j)
+            rest = e - coef * field.ctx.gens()[j]
+            bound = any(int(coef.degrees()[t]) for t in open_)
+            steps.append((bound, j, FlintRational.make(-rest, coef)))
+    return min(steps, key=lambda s: s[0])[1:] if steps else None
+
+
+def _resolve_by_elimination(eqs, own, nf, field, budget) -> tuple | None:
+    """Solve one point's free coordinates by elimination, each in turn from an equation of degree 1.
+
+    A coordinate ``w`` of even degree in every equation is solved for as
+    ``w**2`` (its exponents halved): a square relation, within ``budget``
+    algebraic coordinates, whose value must be in the set alone.  The values
+    are back-substituted, so each is in the set's symbols and the algebraic
+    coordinates of earlier points.  Nothing rests on the elimination (a
+    factor it introduces is harmless): the relations are checked afterwards
+    by exact substitution (:func:`check_relations`).  Returns what
+    :func:`_resolve_point` returns, or None.
+    """
+    nf, field = dict(nf), field.copy()
+    eqs = [field.reduce_poly(e).num for e in eqs]
+    for j, v in nf.items():
+        eqs = [field.substitute(e, j, v) for e in eqs]
+    eqs = [e for e in eqs if not e.is_zero()]
+    halved = [
+        j
+        for j in own
+        if any(int(m[j]) for e in eqs for m in e.monoms())
+        and all(int(m[j]) % 2 == 0 for e in eqs for m in e.monoms())
+    ]
+    if len(field.algebraic) + len(halved) > budget:
+        return None
+    for j in halved:
+        eqs = [_halve(e, j, field.ctx) for e in eqs]
+    open_, steps = list(own), []
+    while open_:
+        step = _elimination_step(eqs, open_, field)
+        if step is None:
+            return None
+        j, value = step
+        steps.append(step)
+        open_.remove(j)
+        eqs = [e for e in (field.substitute(e, j, value) for e in eqs) if not e.is_zero()]
+    final: dict = {}
+    try:
+        for j, value in reversed(steps):
+            for t, v in final.items():
+                value = field.compose(value, t, v)
+            final[j] = field.normal(value)
+    except ZeroDivisionError:
+        return None
+    relations = []
+    earlier = [a for a, _ in field.algebraic]
+    for j in own:
+        value = final[j]
+        if j in halved:
+            if any(
+                int(value.num.degrees()[t]) or int(value.den.degrees()[t]) for t in [*own, *earlier]
+            ):
+                return None
+            relations.append((j, 2, value))
+            field.algebraic.append((j, value))
+        else:
+            relations.append((j, 1, value))
+            nf[j] = value
+    return relations, nf, field
+
+
+def _resolve(eqs, own, nf, field, budget) -> tuple | None:
+    """One point's relations: by linear algebra on monomials first, else by elimination."""
+    solved = _resolve_point(eqs, own, nf, field, budget)
+    if solved is None:
+        solved = _resolve_by_elimination(eqs, own, nf, field, budget)
+    return solved
+
+
 def _section_value(expr, fixed, free):
     """``expr`` restricted to the section: a flint rational function of the free coordinates."""
     ctx = flint_context(free)
@@ -657,6 +798,31 @@ def cross_section_generation(
     fixed = choose_section(exprs, coords, d, target, seed)
     if fixed is None:
         return None, (), (), "no cross-section keeps the set's Jacobian rank"
+    found = _certify_on(fixed, model, d, copies, expression, symbol, patterns, seed)
+    if found[0] is not None:
+        return found
+    signs = {g for view in model.scenario.views for g in sign_equivalences(view, coords, seed)}
+    others = symmetric_sections(exprs, coords, d, target, sorted(signs), seed)
+    tried = 0
+    for other in itertools.islice((f for f in others if f != fixed), MAX_SECTIONS):
+        tried += 1
+        again = _certify_on(other, model, d, copies, expression, symbol, patterns, seed)
+        if again[0] is not None:
+            return again
+    if not tried:
+        return found
+    return (
+        *found[:3],
+        f"{found[3]}; and {tried} further section(s), the first point fixed to a 0/1 pattern "
+        "that keeps sign changes, gave no certificate either",
+    )
+
+
+def _certify_on(fixed, model, d, copies, expression, symbol, patterns, seed):
+    """:func:`cross_section_generation` on the section ``fixed`` (same result)."""
+    coords = model.coordinates
+    copies = list(copies)
+    exprs = [expression(k) for k in copies]
     free = [s for s in _all_symbols(coords, d) if s not in fixed]
     view = _dominant_view(model, d, fixed, seed)
     if view is None:
@@ -683,7 +849,7 @@ def cross_section_generation(
             for k, e in zip(copies, exprs, strict=True)
             if max(k.points) == i
         ]
-        solved = _resolve_point(eqs, own, nf, field, budget)
+        solved = _resolve(eqs, own, nf, field, budget)
         if solved is None:
             extra = _extra_copy(
                 i, copies, patterns, expression, symbol, fixed, eqs, own, nf, field, budget
@@ -752,7 +918,7 @@ def _extra_copy(i, copies, patterns, expression, symbol, fixed, eqs, own, nf, fi
             if copy in have:
                 continue
             eq = _equation(expression(copy), symbol(copy), fixed, field)
-            solved = _resolve_point([*eqs, eq], own, nf, field, budget)
+            solved = _resolve([*eqs, eq], own, nf, field, budget)
             if solved is not None:
                 return copy, solved
     return None

@@ -776,11 +776,16 @@ def decide_generation(
             rewriting=rewriting,
         )
     if not square_roots:
+        # The cross-section needs no new proof: only the set's catalog forms and the view.
+        section = _on_section(model, d, target, copies, invariants, (), seed, done)
+        if not isinstance(section, str):
+            return section
         return done(
             None,
             "none",
             "no rational coordinates over the set were found; square-root invariants were not "
-            "looked for (the model is counted on jets: their proofs are too large)",
+            "looked for (the model is counted on jets: their proofs are too large); no "
+            f"cross-section certificate: {section}",
             copies,
             copies,
         )
