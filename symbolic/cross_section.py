@@ -1,8 +1,8 @@
 r"""Generation certified on a cross-section: a degree count against proven equivalences.
 
 Used when no rational coordinates exist (``fixed-camera-unknown-attitude``
-at d >= 3: the orbit of a generic catalog meets every linear cross-section
-in several points).  It is Hubert and Kogan's construction (J. Symbolic
+at d >= 3, the crater pairs at d = 2: the orbit of a generic catalog meets
+every linear cross-section in several points).  It is Hubert and Kogan's construction (J. Symbolic
 Comput. 42, 2007, Thm 3.3) made into a finite exact check.  Let :math:`K` be
 the field of view invariants, :math:`S` a set of proven invariants and
 :math:`F = \mathbb{Q}(S) \subseteq K`.  The certificate has three parts, each
@@ -35,6 +35,31 @@ checked exactly:
 
 Hence :math:`[\psi K : \psi F] = 1`, and :math:`K = F`.
 
+How each part is found (nothing below is part of the proof, which is the
+three checks).  The section: greedily (:func:`choose_section`); when that
+one gives no certificate, up to :data:`MAX_SECTIONS` sections whose first
+point is a 0/1 pattern keeping the most sign equivalences
+(:func:`symmetric_sections`; for conics the unit circle
+:math:`x^2 + y^2 = 1`, whose stabilizer contains :math:`\mathrm{diag}(\pm 1,
+\pm 1, 1)`).  The relations: by linear algebra on the monomials of each
+point's coordinates, else by elimination (a coordinate of even degree in
+every equation solved for as its square).  The maps :math:`\tau`: among
+the sign changes of the unknowns (:mod:`viewinv.symbolic.equivalences`, any
+view of at most 12 unknowns: the homography of the crater pairs), else, in
+views of at most :data:`MAX_SECTION_UNKNOWNS` unknowns, by a small exact
+solve matched against the maps ``±u``, ``±1/u``, ``±u/w``.
+
+The equivalences are automorphisms of :math:`E` defined over
+:math:`\mathbb{Q}`, so they bound :math:`[E : \psi K]` from below only by
+their number.  When the generic orbit meets the section in more points than
+that (:math:`E / \psi K` not Galois), no relations can close the count.
+That is why the crater pairs stay undecided from three conics on (an
+argument, not checked by the tool): the stabilizer of a generic conic pair
+is a Klein four-group (diagonal in the pair's self-polar triangle, whose
+vertices need the roots of the pencil's cubic), so the orbit of three
+conics meets a section that fixes the first two up to the 4 sign changes
+in 16 points, and the 12 others are not rational maps of the section.
+
 When part 2 needs more algebraic coordinates than there are equivalences,
 a copy of a proven invariant is added (fewest points first), and the need is
 shown by a *sign witness* (:class:`SignWitness`): a sign change
@@ -45,6 +70,7 @@ the added one changes; every element of :math:`\psi F` is then
 rational catalogs on :math:`P`, :math:`z` and :math:`\delta z`, show it.
 """
 
+import functools
 import itertools
 from dataclasses import dataclass
 from fractions import Fraction
@@ -78,7 +104,7 @@ MAX_SECTION_POINTS = 6
 #: is run only in views with at most this many unknowns (a small solve).
 MAX_SECTION_UNKNOWNS = 3
 #: When the greedy section gives no certificate, at most this many symmetric sections are tried.
-MAX_SECTIONS = 4
+MAX_SECTIONS = 2
 #: Random integer coordinates of the points used for ranks and witnesses: -_RANGE.._RANGE.
 _RANGE = 9
 #: Draws of a rational point of the cross-section tried for a witness pair.
@@ -200,7 +226,8 @@ def _jacobian_rank(derivs, columns, point) -> int | None:
     return dense_rank(rows, PRIME)
 
 
-def _set_derivatives(exprs, coords, d):
+@functools.lru_cache(maxsize=4)
+def _set_derivatives(exprs: tuple, coords: tuple, d: int):
     """The catalog symbols and the set's derivatives by each (flint), for the rank tests."""
     symbols = _all_symbols(coords, d)
     ctx = flint_context(symbols)
@@ -227,7 +254,7 @@ def _greedy(symbols, derivs, start: dict, tries, target, rng) -> dict | None:
 
 def choose_section(exprs, coords, d, target, seed) -> dict | None:
     """Fix coordinates to 0 or 1, greedily, while the set's Jacobian keeps rank ``target``."""
-    symbols, derivs = _set_derivatives(exprs, coords, d)
+    symbols, derivs = _set_derivatives(tuple(exprs), tuple(coords), d)
     rng = np.random.default_rng(seed % 2**63)
     tries = [(point_symbol(coords[-1], i), 1) for i in range(d)]
     tries += [(s, 0) for s in symbols] + [(s, 1) for s in symbols]
@@ -244,7 +271,7 @@ def symmetric_sections(exprs, coords, d, target, signs, seed):
     does not); the other points' coordinates are then fixed greedily, to 0
     before 1.  Yields the sections (dicts) one by one.
     """
-    symbols, derivs = _set_derivatives(exprs, coords, d)
+    symbols, derivs = _set_derivatives(tuple(exprs), tuple(coords), d)
     rng = np.random.default_rng((seed + 4) % 2**63)
 
     def kept(pattern):

@@ -1,0 +1,104 @@
+"""Crater pairs: generation certified on a cross-section, re-checked by other routes.
+
+The relations at rational points of the section, in exact rationals (sympy),
+from the set's catalog forms; each equivalence as the conic law by hand
+(``adj(H D)^T (D Q D) adj(H D) = adj(H)^T Q adj(H)`` for ``D = diag(s1, s2, 1)``,
+symbolic matrices, not the tool's model) and at rational points of the
+model's measurements; the equivalences' actions distinct on the free
+coordinates; and the sign maps' search against the hand-derived group.
+"""
+
+import random
+
+import pytest
+import sympy
+
+from viewinv.symbolic.equivalences import sign_equivalences, sign_unknowns_map
+from viewinv.symbolic.invariants import find_invariants
+from viewinv.symbolic.scenario import load_scenario
+
+CRATERS = "examples/crater-pairs.toml"
+
+
+@pytest.fixture(scope="module")
+def crater2():
+    return find_invariants(load_scenario(CRATERS), 2)
+
+
+def conic(a, b, c, d, e):
+    half = sympy.Rational(1, 2)
+    return sympy.Matrix(
+        [[a, half * b, half * d], [half * b, c, half * e], [half * d, half * e, -1]]
+    )
+
+
+def test_two_craters_generate_on_a_cross_section(crater2):
+    g = crater2.generation
+    assert (g.generates, g.method, g.basis_generates) == (True, "cross-section", True)
+    sec = g.section
+    assert sec.degree_bound == 4 == len(sec.equivalences)
+    assert len(sec.free) == crater2.count.upper_bound == 2
+    assert all(r.power == 2 for r in sec.relations)
+
+
+def test_crater_relations_rechecked_at_rational_points(crater2):
+    sec = crater2.generation.section
+    fixed = dict(sec.fixed)
+    rng = random.Random(5)
+    for _ in range(4):
+        at = {
+            **fixed,
+            **{z: sympy.Rational(rng.randint(-9, 9) or 1, rng.randint(1, 5)) for z in sec.free},
+        }
+        gens = {g: sympy.sympify(e).xreplace(at) for g, e in sec.generators}
+        for rel in sec.relations:
+            assert rel.value.xreplace(gens).xreplace(at) == at[rel.coordinate] ** rel.power
+
+
+def test_crater_equivalences_are_the_conic_law_by_hand(crater2):
+    """Each equivalence's coordinate signs are ``D Q D`` and its map of the unknowns is ``H D``."""
+    sec = crater2.generation.section
+    actions = {
+        tuple(dict(e.signs)[z.name.rpartition("_")[0]] for z in sec.free) for e in sec.equivalences
+    }
+    assert len(actions) == len(sec.equivalences)
+    a, b, c, d, e = sympy.symbols("a b c d e")
+    hs = sympy.symbols("h1:9")
+    h = sympy.Matrix([[hs[0], hs[1], hs[2]], [hs[3], hs[4], hs[5]], [hs[6], hs[7], 1]])
+    q = conic(a, b, c, d, e)
+    image = h.adjugate().T * q * h.adjugate()
+    for eq in sec.equivalences:
+        signs = dict(eq.signs)
+        s1, s2 = signs["D"], signs["E"]
+        assert (signs["A"], signs["B"], signs["C"]) == (1, s1 * s2, 1)
+        diag = sympy.diag(s1, s2, 1)
+        moved = conic(a, s1 * s2 * b, c, s1 * d, s2 * e)
+        assert (diag * q * diag - moved).expand() == sympy.zeros(3, 3)
+        hd = h.xreplace({sympy.Symbol(str(u)): sympy.sympify(str(v)) for u, v in eq.unknowns})
+        assert (hd - h * diag).expand() == sympy.zeros(3, 3)
+        assert (hd.adjugate().T * moved * hd.adjugate() - image).expand() == sympy.zeros(3, 3)
+
+
+def test_crater_equivalences_keep_the_measurements_at_rational_points(crater2):
+    sec = crater2.generation.section
+    view = crater2.count.model.scenario.views[sec.view]
+    coords = crater2.count.model.coordinates
+    rng = random.Random(13)
+    for e in sec.equivalences:
+        signs = dict(e.signs)
+        for _ in range(2):
+            p = {c: sympy.Rational(rng.randint(-9, 9), rng.randint(1, 5)) for c in coords}
+            u = {s: sympy.Rational(rng.randint(1, 9), rng.randint(1, 5)) for s in view.unknowns}
+            flipped = {c: signs[c.name] * p[c] for c in coords}
+            tau = {s: v.xreplace(u) for s, v in e.unknowns}
+            for m in view.measurements:
+                assert m.xreplace(flipped).xreplace(tau) == m.xreplace(p).xreplace(u)
+
+
+def test_sign_search_finds_exactly_the_diagonal_sign_group():
+    """Of the 32 sign changes of (A, B, C, D, E), the four of ``D Q D`` (and no other) have one."""
+    scenario = load_scenario(CRATERS)
+    view, coords = scenario.views[0], scenario.coordinates
+    expected = {(1, s1 * s2, 1, s1, s2) for s1 in (1, -1) for s2 in (1, -1)}
+    assert set(sign_equivalences(view, coords, 0)) == expected
+    assert sign_unknowns_map(view, coords, (-1, 1, 1, 1, 1), 0) is None
