@@ -228,11 +228,45 @@ def _jacobian_rank(derivs, columns, point) -> int | None:
 
 @functools.lru_cache(maxsize=4)
 def _set_derivatives(exprs: tuple, coords: tuple, d: int):
-    """The catalog symbols and the set's derivatives by each (flint), for the rank tests."""
+    """The catalog symbols and, per copy, its numerator, denominator and their derivatives."""
     symbols = _all_symbols(coords, d)
     ctx = flint_context(symbols)
-    values = [to_flint(e, ctx, symbols) for e in exprs]
-    return symbols, [[v.derivative(j) for j in range(len(symbols))] for v in values]
+    out = []
+    for e in exprs:
+        v = to_flint(e, ctx, symbols)
+        n = len(symbols)
+        out.append(
+            (
+                v.num,
+                v.den,
+                [v.num.derivative(j) for j in range(n)],
+                [v.den.derivative(j) for j in range(n)],
+            )
+        )
+    return symbols, out
+
+
+def _set_rank(derivs, columns, point) -> int | None:
+    """Rank mod the prime of the set's Jacobian (the chosen columns) at ``point``, or None.
+
+    Each entry is the quotient rule ``(num' den - num den') / den**2`` at the
+    point, in exact rationals and then reduced mod the prime (None where a
+    denominator vanishes).
+    """
+    args = [flint.fmpq(int(v)) for v in point]
+    rows = []
+    for num, den, dnums, ddens in derivs:
+        n, dv = num(*args), den(*args)
+        if dv == 0:
+            return None
+        row = []
+        for j in columns:
+            q = (dnums[j](*args) * dv - n * ddens[j](*args)) / (dv * dv)
+            if int(q.q) % PRIME == 0:
+                return None
+            row.append(int(q.p) * pow(int(q.q), -1, PRIME) % PRIME)
+        rows.append(row)
+    return dense_rank(rows, PRIME)
 
 
 def _greedy(symbols, derivs, start: dict, tries, target, rng) -> dict | None:
@@ -245,7 +279,7 @@ def _greedy(symbols, derivs, start: dict, tries, target, rng) -> dict | None:
             continue
         trial = {**fixed, s: v}
         columns = [j for j, t in enumerate(symbols) if t not in trial]
-        if _jacobian_rank(derivs, columns, _values_at(symbols, trial, rng)) == target:
+        if _set_rank(derivs, columns, _values_at(symbols, trial, rng)) == target:
             fixed = trial
     if len(symbols) - len(fixed) != target:
         return None
@@ -287,7 +321,7 @@ def symmetric_sections(exprs, coords, d, target, signs, seed):
         if len(symbols) - len(start) < target:
             return
         columns = [j for j, t in enumerate(symbols) if t not in start]
-        if _jacobian_rank(derivs, columns, _values_at(symbols, start, rng)) != target:
+        if _set_rank(derivs, columns, _values_at(symbols, start, rng)) != target:
             continue
         fixed = _greedy(symbols, derivs, start, tries, target, rng)
         if fixed is not None:
