@@ -335,11 +335,17 @@ def test_flagship_cross_section_certificate_rechecked_with_fractions(flagship):
         gens = {g: e.xreplace(at) for g, e in sec.generators}
         for rel in sec.relations:
             assert rel.value.xreplace(gens).xreplace(at) == at[rel.coordinate] ** rel.power
-    view = flagship.count.model.scenario.views[sec.view]
-    coords = flagship.count.model.coordinates
+    recheck_equivalences_at_points(flagship, rng, trials=3)
+
+
+def recheck_equivalences_at_points(found, rng, trials):
+    """Each equivalence keeps the view's measurements at rational points (exact substitution)."""
+    sec = found.generation.section
+    view = found.count.model.scenario.views[sec.view]
+    coords = found.count.model.coordinates
     for e in sec.equivalences:
         signs = dict(e.signs)
-        for _ in range(3):
+        for _ in range(trials):
             b = {c: sympy.Rational(rng.randint(-9, 9), rng.randint(1, 5)) for c in coords}
             u = {s: sympy.Rational(rng.randint(1, 9), rng.randint(1, 5)) for s in view.unknowns}
             flipped = {c: signs[c.name] * b[c] for c in coords}

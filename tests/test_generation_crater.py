@@ -12,6 +12,7 @@ import random
 
 import pytest
 import sympy
+from test_generation import recheck_equivalences_at_points
 
 from viewinv.symbolic.equivalences import sign_equivalences, sign_unknowns_map
 from viewinv.symbolic.invariants import find_invariants
@@ -80,19 +81,7 @@ def test_crater_equivalences_are_the_conic_law_by_hand(crater2):
 
 
 def test_crater_equivalences_keep_the_measurements_at_rational_points(crater2):
-    sec = crater2.generation.section
-    view = crater2.count.model.scenario.views[sec.view]
-    coords = crater2.count.model.coordinates
-    rng = random.Random(13)
-    for e in sec.equivalences:
-        signs = dict(e.signs)
-        for _ in range(2):
-            p = {c: sympy.Rational(rng.randint(-9, 9), rng.randint(1, 5)) for c in coords}
-            u = {s: sympy.Rational(rng.randint(1, 9), rng.randint(1, 5)) for s in view.unknowns}
-            flipped = {c: signs[c.name] * p[c] for c in coords}
-            tau = {s: v.xreplace(u) for s, v in e.unknowns}
-            for m in view.measurements:
-                assert m.xreplace(flipped).xreplace(tau) == m.xreplace(p).xreplace(u)
+    recheck_equivalences_at_points(crater2, random.Random(13), trials=2)
 
 
 def test_sign_search_finds_exactly_the_diagonal_sign_group():
