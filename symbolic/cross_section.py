@@ -2,8 +2,9 @@ r"""Generation certified on a cross-section: a degree count against proven equiv
 
 Used when no rational coordinates exist (``fixed-camera-unknown-attitude``
 at d >= 3, the crater pairs at d = 2: the orbit of a generic catalog meets
-every linear cross-section in several points).  It is Hubert and Kogan's construction (J. Symbolic
-Comput. 42, 2007, Thm 3.3) made into a finite exact check.  Let :math:`K` be
+every linear cross-section in several points).  It is Hubert and Kogan's
+construction (J. Symbolic Comput. 42, 2007, Thm 3.3) made into a finite
+exact check.  Let :math:`K` be
 the field of view invariants, :math:`S` a set of proven invariants and
 :math:`F = \mathbb{Q}(S) \subseteq K`.  The certificate has three parts, each
 checked exactly:
@@ -45,7 +46,7 @@ point is a 0/1 pattern keeping the most sign equivalences
 point's coordinates, else by elimination (a coordinate of even degree in
 every equation solved for as its square).  The maps :math:`\tau`: among
 the sign changes of the unknowns (:mod:`viewinv.symbolic.equivalences`, any
-view of at most 12 unknowns: the homography of the crater pairs), else, in
+view of at most 8 unknowns: the homography of the crater pairs), else, in
 views of at most :data:`MAX_SECTION_UNKNOWNS` unknowns, by a small exact
 solve matched against the maps ``±u``, ``±1/u``, ``±u/w``.
 

@@ -29,7 +29,7 @@ from .flintfield import flint_context, to_flint
 __all__ = ["MAX_SIGN_UNKNOWNS", "sign_equivalences", "sign_unknowns_map"]
 
 #: Sign changes of the unknowns are tried in views of at most this many unknowns (2**n of them).
-MAX_SIGN_UNKNOWNS = 12
+MAX_SIGN_UNKNOWNS = 8
 #: Random integer coordinates of the filter's point: 1.._RANGE with a random sign.
 _RANGE = 9
 
