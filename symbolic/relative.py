@@ -207,25 +207,28 @@ class _Orbits:
 
         ``pts`` is S x k x n.  With ``cleared`` the rows of the derivative are
         multiplied by the squared denominators (polynomials in the catalog).
+        The ``k`` slots are evaluated together, as ``S * k`` rows (one pass
+        over each term list), and every denominator is inverted in one batch.
         """
-        meas, M = self.meas, self.M
-        size, k, _ = pts.shape
-        ok = np.ones(size, dtype=bool)
-        m = np.zeros((size, k * M), dtype=np.int64)
-        jac = np.zeros((size, k * M, meas.a), dtype=np.int64)
-        for s in range(k):
-            table = meas.table(np.concatenate([pts[:, s], u], axis=1), p)
-            for j in range(M):
-                num, den = meas.parts(j, table, p)
-                ok &= den != 0
-                inv = inverse_mod(np.where(den != 0, den, 1), p)
-                m[:, s * M + j] = num * inv % p
-                scale = np.ones_like(den) if cleared else inv * inv % p
-                for g in range(meas.a):
-                    dn = evaluate_terms(self.dnum[j][g], table, p)
-                    dd = evaluate_terms(self.dden[j][g], table, p)
-                    jac[:, s * M + j, g] = (dn * den - num * dd) % p * scale % p
-        return m, jac, ok
+        meas, M, a = self.meas, self.M, self.meas.a
+        size, k, n = pts.shape
+        rows = np.concatenate([pts.reshape(size * k, n), np.repeat(u, k, axis=0)], axis=1)
+        table = meas.table(rows, p)
+        parts = [meas.parts(j, table, p) for j in range(M)]
+        num = np.stack([q[0] for q in parts], axis=1)  # (S k) x M
+        den = np.stack([q[1] for q in parts], axis=1)
+        good = den != 0
+        inv = inverse_mod(np.where(good, den, 1), p)
+        scale = np.ones_like(den) if cleared else inv * inv % p
+        jac = np.empty((size * k, M, a), dtype=np.int64)
+        for j in range(M):
+            for g in range(a):
+                dn = evaluate_terms(self.dnum[j][g], table, p)
+                dd = evaluate_terms(self.dden[j][g], table, p)
+                jac[:, j, g] = (dn * den[:, j] - num[:, j] * dd) % p * scale[:, j] % p
+        m = (num * inv % p).reshape(size, k * M)
+        ok = good.reshape(size, k * M).all(axis=1)
+        return m, jac.reshape(size, k * M, a), ok
 
     def samples(self, k: int, count: int, p: int, rng):
         """``count`` random tuples: measurements and orbit directions (no zero measurement)."""
@@ -400,13 +403,18 @@ def _locus_points(orbits: _Orbits, j: int, r: int, known, needed: int, p: int, r
         if found_pts:
             cand = np.array(found_pts, dtype=np.int64).reshape(-1, j, n)
             u_at = np.array(found_u, dtype=np.int64)
-            _, jac, ok = orbits.at(cand, u_at, p)
+            m_at, jac, ok = orbits.at(cand, u_at, p)
+            if known:
+                # A relative invariant vanishes on whole orbits: a point where a known seed
+                # vanishes lies on a locus already explained, and so do its pushes.
+                ok &= np.stack([_values(s, m_at, p) for s in known], axis=1).all(axis=1)
             keep = [i for i in range(cand.shape[0]) if ok[i] and _rank(jac[i], p) < r]
-            for i in keep:
-                pushed = np.repeat(cand[i : i + 1], _PUSHES, axis=0)
-                us = rng.integers(1, _SAMPLE_RANGE, size=(_PUSHES, a), dtype=np.int64)
-                us[0] = u_at[i]
-                m, _, good = orbits.at(pushed, us, p)
+            if keep:
+                # Every kept point measured at _PUSHES values of the unknowns (its own first).
+                pushed = np.repeat(cand[keep], _PUSHES, axis=0)
+                us = rng.integers(1, _SAMPLE_RANGE, size=(len(keep), _PUSHES, a), dtype=np.int64)
+                us[:, 0] = u_at[keep]
+                m, _, good = orbits.at(pushed, us.reshape(-1, a), p)
                 m = m[good]
                 if known:
                     vals = np.stack([_values(s, m, p) for s in known], axis=1)
