@@ -38,6 +38,7 @@ __all__ = [
     "Copy",
     "InvarianceProof",
     "LowerBound",
+    "copies_rank",
     "lower_bound",
     "prove_invariance",
     "refuted_at_a_point",
@@ -426,6 +427,30 @@ def lower_bound(
         capped,
         tuple(candidates),
     )
+
+
+def copies_rank(
+    model: OnePointModel,
+    d: int,
+    candidates: Sequence[Candidate],
+    target: int | None = None,
+    *,
+    seed: int = 1,
+    prime: int = PRIME,
+) -> int | None:
+    """The number of copies :func:`lower_bound` would keep of ``candidates``, without proofs.
+
+    The same greedy choice at the same point (drawn from ``seed`` modulo
+    ``prime``), on the catalog forms as given: a cheap test of whether a new
+    candidate would raise the bound, before its exact proof.  Not a
+    certificate (nothing is proven).  None when every drawn point meets a
+    vanishing denominator.
+    """
+    usable = sorted((c for c in candidates if c.arity <= d), key=lambda c: c.arity)
+    if not usable or target == 0:
+        return 0
+    chosen = _chosen_copies(usable, model, d, seed, prime, target)
+    return None if chosen is None else len(chosen[1][0])
 
 
 def copies_largest_point_last(

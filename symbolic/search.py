@@ -53,7 +53,7 @@ import dataclasses
 import itertools
 import math
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
 from fractions import Fraction
 
@@ -62,7 +62,7 @@ import numpy as np
 import sympy
 
 from .flintfield import FlintRational, flint_context, to_flint
-from .lower import LowerBound, lower_bound, prove_invariance
+from .lower import LowerBound, copies_rank, lower_bound, prove_invariance
 from .model import OnePointModel
 from .modular import (
     evaluate_rational,
@@ -124,7 +124,8 @@ class SearchStep:
     ``unknowns`` is the size of the largest linear system set up (the tensor
     of the wedge ansatz, or the numerator and denominator coefficients of the
     normalization); ``proposed`` and ``proven`` count the candidates it gave
-    and those proven; ``method`` is ``"wedge"`` or ``"normalization"`` and
+    and those proven (only those that raised the bound are proven, until it is
+    met); ``method`` is ``"wedge"`` or ``"normalization"`` and
     ``total`` the bound on the total degree (the last one tried).
     """
 
@@ -734,23 +735,46 @@ class _Search:
     def reached(self) -> bool:
         return self.lower is not None and self.lower.value >= self.target
 
-    def add(self, k, proposals, step) -> None:
-        """Prove the proposals, keep them, update the lower bound and record the step."""
-        proven = [
-            cand
-            for cand in proposals
-            if cand.catalog.free_symbols
-            and _uses_every_slot(cand)
-            and all(p.holds for p in prove_invariance(cand, self.model))
-        ]
-        base = len(self.found)
-        for t, cand in enumerate(proven):
-            self.found.append(
-                Candidate(
-                    f"search {base + t + 1}", k, cand.catalog, cand.measured, cand.labels, "search"
-                )
+    def add(self, k, proposals, step, proposed: int | None = None) -> None:
+        """Prove the proposals that raise the bound, keep them, and record the step.
+
+        ``proposals`` may be lazy (each catalog form composed when reached).  A
+        proposal is proven only when its copies would raise the Jacobian rank of
+        those found (:func:`~viewinv.symbolic.lower.copies_rank`, the same greedy
+        choice as the lower bound): one that does not would never be kept.  The
+        proposals stop being read once the target is reached.  ``proposed`` is
+        their number (default ``len(proposals)``).
+        """
+        total = len(proposals) if proposed is None else proposed
+        proven = 0
+        for cand in proposals:
+            if self.reached:
+                break
+            if not (cand.catalog.free_symbols and _uses_every_slot(cand)):
+                continue
+            named = Candidate(
+                f"search {len(self.found) + 1}",
+                k,
+                cand.catalog,
+                cand.measured,
+                cand.labels,
+                "search",
             )
-        if proven:
+            if self.lower is not None:
+                rank = copies_rank(
+                    self.model,
+                    self.d,
+                    (*self.found, named),
+                    self.target,
+                    seed=self.seed + 1,
+                    prime=self.prime,
+                )
+                if rank is not None and rank <= self.lower.value:
+                    continue
+            if not all(p.holds for p in prove_invariance(named, self.model)):
+                continue
+            self.found.append(named)
+            proven += 1
             self.lower = lower_bound(
                 self.model,
                 self.d,
@@ -759,7 +783,7 @@ class _Search:
                 seed=self.seed + 1,
                 prime=self.prime,
             )
-        self.steps.append(dataclasses.replace(step, proposed=len(proposals), proven=len(proven)))
+        self.steps.append(dataclasses.replace(step, proposed=total, proven=proven))
 
 
 def search_invariants(
@@ -969,11 +993,12 @@ def _relative(state, k, k_bound, max_unknowns, deadline, progress) -> bool:
             state.model, k, k_bound, max_unknowns=max_unknowns, deadline=deadline, seed=state.seed
         )
         note, unknowns = found.note, found.unknowns
-        proposals = relative_candidates(state.model, k, found.forms)
+        proposals = _relative_candidates(state.model, k, found.forms)
     except EvaluationError as exc:
         found, proposals, unknowns, note = None, [], 0, str(exc)
     per_point, total = found.degree() if found is not None else (0, 0)
-    state.add(k, proposals, SearchStep(k, per_point, unknowns, 0, 0, 0.0, note, "relative", total))
+    step = SearchStep(k, per_point, unknowns, 0, 0, 0.0, note, "relative", total)
+    state.add(k, proposals, step, proposed=0 if found is None else len(found.forms))
     state.steps[-1] = dataclasses.replace(state.steps[-1], seconds=time.perf_counter() - t0)
     out_of_time = "--search-seconds" in note
     if note and not out_of_time:
@@ -983,13 +1008,16 @@ def _relative(state, k, k_bound, max_unknowns, deadline, progress) -> bool:
 
 def relative_candidates(model, k, forms) -> list[Candidate]:
     """Candidates from measured forms of :func:`~viewinv.symbolic.relative.relative_proposals`."""
+    return list(_relative_candidates(model, k, forms))
+
+
+def _relative_candidates(model, k, forms) -> Iterator[Candidate]:
+    """:func:`relative_candidates` one at a time: each catalog form composed when it is asked for."""
     slots = [slot_symbol(c, s) for s in range(k) for c in model.coordinates]
-    cands = []
     for measured in forms:
         catalog = _catalog_at(model, k, measured, slots)
         if catalog is not None:
-            cands.append(Candidate("", k, catalog, (measured,), tuple(range(1, k + 1)), "search"))
-    return cands
+            yield Candidate("", k, catalog, (measured,), tuple(range(1, k + 1)), "search")
 
 
 def _normalize(state, k, max_degree, max_unknowns, deadline, progress) -> bool:
