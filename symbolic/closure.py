@@ -51,6 +51,7 @@ __all__ = [
     "Closure",
     "ClosureStep",
     "EvaluationPoint",
+    "IncrementalRank",
     "TemplatesTooLarge",
     "bracket_rounds",
     "columns_rank",
@@ -267,6 +268,86 @@ def columns_rank(
     if not locals_:
         local_blocks = [[] for _ in range(d)]
     return block_rank(local_blocks, global_blocks, shared, point.prime)
+
+
+class IncrementalRank:
+    """The rank of all copies of evaluated templates, kept as reduced echelon forms, one at a time.
+
+    The same rank as :func:`columns_rank` (the formula of
+    :func:`~viewinv.symbolic.rank.block_rank`: the local copies point by point,
+    plus the globals modulo the locals' span), but a template is tested
+    against the echelon forms of those kept instead of re-ranking every
+    column: a global one costs one reduction, a local one a reduction per
+    point (and, when it is new at a point, re-reducing the kept globals).
+    The closure decides with it which templates to keep; its certificate's
+    rank is still recomputed once by :func:`columns_rank`.
+    """
+
+    def __init__(self, n_p: int, n_unknowns: int, d: int, prime: int):
+        self.n_p, self.n_unknowns, self.d, self.prime = n_p, n_unknowns, d, prime
+        self.locals: list[dict[int, list[int]]] = [{} for _ in range(d)]  # per point: pivot -> row
+        self.globals: list[_Columns] = []  # the kept global columns, as evaluated
+        self.echelon: dict[int, list[int]] = {}  # of the globals modulo the locals
+        self.rank = 0
+
+    def _reduce(self, vector, echelon: dict[int, list[int]]) -> list[int]:
+        """``vector`` minus its part on the rows of a reduced echelon form (zero at its pivots)."""
+        p = self.prime
+        v = [x % p for x in vector]
+        for pivot, row in echelon.items():
+            c = v[pivot]
+            if c:
+                v = [(x - c * y) % p for x, y in zip(v, row, strict=True)]
+        return v
+
+    def _insert(self, echelon: dict[int, list[int]], v: list[int]) -> None:
+        """Add a reduced non-zero ``v`` to ``echelon``, keeping it reduced (pivot entries 1)."""
+        p = self.prime
+        pivot = next(i for i, x in enumerate(v) if x)
+        inv = pow(v[pivot], -1, p)
+        v = [x * inv % p for x in v]
+        for key, row in echelon.items():
+            c = row[pivot]
+            if c:
+                echelon[key] = [(x - c * y) % p for x, y in zip(row, v, strict=True)]
+        echelon[pivot] = v
+
+    def _quotient(self, col: _Columns, locals_) -> list[int]:
+        """A global column modulo the locals' span: each point's part reduced, then the unknowns."""
+        out: list[int] = []
+        for i in range(self.d):
+            out += self._reduce(col.per_point[i], locals_[i])
+        return out + [x % self.prime for x in col.shared]
+
+    def add(self, kind: str, col: _Columns) -> bool:
+        """Add the template's copies if they raise the rank; whether they did."""
+        if kind == GLOBAL:
+            v = self._reduce(self._quotient(col, self.locals), self.echelon)
+            if not any(v):
+                return False
+            self._insert(self.echelon, v)
+            self.globals.append(col)
+            self.rank += 1
+            return True
+        new_locals = None
+        for i in range(self.d):
+            r = self._reduce(col.per_point[i], self.locals[i])
+            if any(r):
+                if new_locals is None:
+                    new_locals = [dict(e) for e in self.locals]
+                self._insert(new_locals[i], r)
+        if new_locals is None:
+            return False
+        echelon: dict[int, list[int]] = {}
+        for g in self.globals:
+            v = self._reduce(self._quotient(g, new_locals), echelon)
+            if any(v):
+                self._insert(echelon, v)
+        rank = sum(len(e) for e in new_locals) + len(echelon)
+        if rank <= self.rank:
+            return False
+        self.locals, self.echelon, self.rank = new_locals, echelon, rank
+        return True
 
 
 @dataclass(frozen=True)

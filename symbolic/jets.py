@@ -50,6 +50,7 @@ import random
 from dataclasses import dataclass, field
 
 import flint
+import numpy as np
 import sympy
 
 from viewinv.errors import ViewinvError
@@ -58,6 +59,7 @@ from .closure import (
     Closure,
     ClosureStep,
     EvaluationPoint,
+    IncrementalRank,
     _Columns,
     bracket_rounds,
     columns_rank,
@@ -180,6 +182,7 @@ class JetAlgebra:
         self.n_p = len(self.coordinates)
         self.base = [coords + point.unknowns for coords in point.coordinates]
         self.generators = self._generator_fields()
+        self._columns: dict[int, tuple[JetField, _Columns]] = {}
         self._set_order(order)
 
     def _generator_fields(self) -> list[JetField]:
@@ -207,7 +210,8 @@ class JetAlgebra:
         self.order = order
         # One degree more than the templates need: the Jacobian is a derivative.
         self.ring = SeriesRing(len(self.symbols), order + 1, self.point.prime)
-        self._memo: dict[int, list] = {}
+        self._memo: dict[int, tuple[JetField, np.ndarray]] = {}
+        self._gradients: dict[int, tuple[JetField, np.ndarray]] = {}
         self._view_fields = [self._view_series(v) for v in range(len(self.scenario.views))]
 
     def _view_series(self, v: int) -> tuple[list, list]:
@@ -230,19 +234,23 @@ class JetAlgebra:
         A = [[J[r][j] for j in pivots] for r in range(len(u))]
         rhs = [[ring.neg(J[r][j]) for j in free + unknown_columns] for r in range(len(u))]
         X = _solve(ring, A, rhs)
-        batch = len(self.base)
-        one = ring.constant([1] * batch)
         fields = []
         for col, var in enumerate(free + unknown_columns):
-            comps = [None] * len(self.symbols)
-            comps[var] = one
+            comps = self._zero_field()
+            comps[var, :, 0] = 1
             for t, c in enumerate(pivots):
                 comps[c] = X[t][col]
             fields.append(comps)
         return fields[: len(free)], fields[len(free) :]
 
-    def components(self, f: JetField) -> list:
-        """The series of ``f``'s coefficients (None for a zero one), valid to ``order - depth``."""
+    def _zero_field(self) -> np.ndarray:
+        return np.zeros((len(self.symbols), len(self.base), self.ring.size), dtype=self.ring.dtype)
+
+    def components(self, f: JetField) -> np.ndarray:
+        """The series of ``f``'s coefficients, ``(symbols, points, monomials)``.
+
+        Valid to degree ``order - depth``; coefficients above are 0 or not known.
+        """
         if f.depth > self.order:
             self._set_order(f.depth + 1)
         key = id(f)
@@ -250,13 +258,21 @@ class JetAlgebra:
             self._memo[key] = (f, self._compute(f))
         return self._memo[key][1]
 
-    def _compute(self, f: JetField) -> list:
+    def _gradient(self, f: JetField) -> np.ndarray:
+        """``d f_k / d v_j`` as ``(k, j, points, monomials)``, once per field (every bracket uses it)."""
+        comps = self.components(f)
+        key = id(f)
+        if key not in self._gradients:
+            self._gradients[key] = (f, self.ring.gradient(comps))
+        return self._gradients[key][1]
+
+    def _compute(self, f: JetField) -> np.ndarray:
         kind = f.recipe[0]
         if kind == "bracket":
-            return self._bracket(self.components(f.recipe[1]), self.components(f.recipe[2]))
+            return self._bracket(f.recipe[1], f.recipe[2], self.order - f.depth)
         if kind == "d/d":
-            comps = [None] * len(self.symbols)
-            comps[self.symbols.index(f.recipe[2])] = self.ring.constant([1] * len(self.base))
+            comps = self._zero_field()
+            comps[self.symbols.index(f.recipe[2]), :, 0] = 1
             return comps
         _, _, v, what, *rest = f.recipe
         locals_, globals_ = self._view_fields[v]
@@ -264,37 +280,31 @@ class JetAlgebra:
             return locals_[rest[0]]
         return globals_[self.scenario.views[v].unknowns.index(what)]
 
-    def _bracket(self, X: list, Y: list) -> list:
-        r""":math:`[X, Y]_k = \sum_j X_j \partial_j Y_k - Y_j \partial_j X_k` on the series."""
-        ring = self.ring
-        out = []
-        for k in range(len(self.symbols)):
-            acc = None
-            for left, right, sign in ((X, Y, 1), (Y, X, -1)):
-                if right[k] is None:
-                    continue
-                for j, lj in enumerate(left):
-                    if lj is None:
-                        continue
-                    term = ring.mul(lj, ring.derivative(right[k], j))
-                    if sign < 0:
-                        term = ring.neg(term)
-                    acc = term if acc is None else ring.add(acc, term)
-            out.append(acc)
-        return out
+    def _bracket(self, a: JetField, b: JetField, degree: int) -> np.ndarray:
+        r""":math:`[X, Y]_k = \sum_j X_j \partial_j Y_k - Y_j \partial_j X_k` on the series.
+
+        Only the coefficients of degree <= ``degree`` (those the bracket's depth
+        leaves valid) are computed; every ``(k, j)`` product at once.
+        """
+        ring, p = self.ring, self.point.prime
+        X, Y = self.components(a), self.components(b)
+        forward = ring.mul(X[None], self._gradient(b), degree)  # X_j d_j Y_k: (k, j, B, M)
+        backward = ring.mul(Y[None], self._gradient(a), degree)
+        return (forward.sum(axis=1) - backward.sum(axis=1)) % p
 
     def columns(self, f: JetField) -> _Columns:
-        """The template's values at every catalog point (degree 0 of its series)."""
-        comps = self.components(f)
-        d = len(self.base)
-        per_point = [
-            [0 if c is None else int(c[i, 0]) for c in comps[: self.n_p]] for i in range(d)
-        ]
-        shared = []
-        if f.kind == GLOBAL:
+        """The template's values at every catalog point (degree 0 of its series), cached.
+
+        A value does not depend on the truncation, so the cache outlives a change of order.
+        """
+        key = id(f)
+        if key not in self._columns:
+            comps = self.components(f)[:, :, 0]
+            per_point = [[int(v) for v in comps[: self.n_p, i]] for i in range(len(self.base))]
             # Coefficients on the unknowns depend on the unknowns only: equal at every point.
-            shared = [0 if c is None else int(c[0, 0]) for c in comps[self.n_p :]]
-        return _Columns(per_point, shared)
+            shared = [int(v) for v in comps[self.n_p :, 0]] if f.kind == GLOBAL else []
+            self._columns[key] = (f, _Columns(per_point, shared))
+        return self._columns[key][1]
 
 
 def _draw(scenario: Scenario, d: int, seed: int, prime: int, order: int = 1):
@@ -339,13 +349,14 @@ def jet_closure(scenario: Scenario, d: int, *, seed: int = 0, prime: int) -> Jet
             [(f.kind, jets.columns(f)) for f in fields] + list(extra), n_p, n_u, jets.point
         )
 
+    tracker = IncrementalRank(n_p, n_u, d, jets.point.prime)
+
     def consider(name: str, kind: str, origin: str, f: JetField) -> bool:
         nonlocal rank
-        new_rank = rank_of([*basis, f])
-        kept = new_rank > rank
+        kept = tracker.add(f.kind, jets.columns(f))
         if kept:
             basis.append(f)
-            rank = new_rank
+            rank = tracker.rank
         steps.append(ClosureStep(name, kind, origin, rank, kept))
         return kept
 

@@ -748,8 +748,6 @@ class _Search:
         total = len(proposals) if proposed is None else proposed
         proven = 0
         for cand in proposals:
-            if self.reached:
-                break
             if not (cand.catalog.free_symbols and _uses_every_slot(cand)):
                 continue
             named = Candidate(
@@ -783,6 +781,8 @@ class _Search:
                 seed=self.seed + 1,
                 prime=self.prime,
             )
+            if self.reached:
+                break  # before a lazy proposal composes its next catalog form
         self.steps.append(dataclasses.replace(step, proposed=total, proven=proven))
 
 

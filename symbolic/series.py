@@ -94,6 +94,28 @@ class SeriesRing:
         return left, right, starts, target[starts]
 
     @cached_property
+    def _prefix(self) -> list[int]:
+        """``prefix[t]``: the number of monomials of degree <= t (a prefix in graded order)."""
+        degree = [sum(m) for m in self.monomials]
+        return [sum(1 for g in degree if g <= t) for t in range(self.order + 1)]
+
+    def _product_table_to(self, degree: int):
+        """:meth:`_product_table` restricted to products of degree <= ``degree``.
+
+        The triples are sorted by their product's index, and the monomials of
+        degree <= ``degree`` come first, so the restriction is a prefix.
+        """
+        if degree >= self.order:
+            return self._product_table
+        cache = self.__dict__.setdefault("_product_tables", {})
+        if degree not in cache:
+            left, right, starts, targets = self._product_table
+            n = int(np.searchsorted(targets, self._prefix[degree]))  # groups kept
+            cut = int(starts[n]) if n < len(starts) else len(left)
+            cache[degree] = (left[:cut], right[:cut], starts[:n], targets[:n])
+        return cache[degree]
+
+    @cached_property
     def _derivative_tables(self):
         """For each variable j: the source index of alpha + e_j and the factor alpha_j + 1."""
         index = self._index
@@ -141,11 +163,18 @@ class SeriesRing:
     def scale(self, a, factor: int):
         return a * (int(factor) % self.prime) % self.prime
 
-    def mul(self, a, b):
-        left, right, starts, targets = self._product_table
-        products = a[:, left] * b[:, right] % self.prime
-        out = self.zeros(a.shape[0])
-        out[:, targets] = np.add.reduceat(products, starts, axis=1) % self.prime
+    def mul(self, a, b, degree: int | None = None):
+        """``a * b``; with ``degree``, only its coefficients of degree <= ``degree`` (others 0).
+
+        ``a`` and ``b`` may carry leading axes (``(..., B, M)``, broadcast together).
+        """
+        left, right, starts, targets = (
+            self._product_table if degree is None else self._product_table_to(degree)
+        )
+        products = a[..., left] * b[..., right] % self.prime
+        out = np.zeros((*products.shape[:-1], self.size), dtype=self.dtype)
+        if len(starts):
+            out[..., targets] = np.add.reduceat(products, starts, axis=-1) % self.prime
         return out
 
     def inverse(self, a):
@@ -185,9 +214,16 @@ class SeriesRing:
     def derivative(self, a, j: int):
         r""":math:`\partial a / \partial v_j`; its top-degree coefficients are 0 (not known)."""
         targets, sources, factors = self._derivative_tables[j]
-        out = self.zeros(a.shape[0])
-        out[:, targets] = a[:, sources] * factors % self.prime
+        out = np.zeros(a.shape, dtype=self.dtype)
+        out[..., targets] = a[..., sources] * factors % self.prime
         return out
+
+    def gradient(self, a):
+        r"""Every :math:`\partial a / \partial v_j`, along a new axis before the last two.
+
+        ``a`` of shape ``(..., B, M)`` gives ``(..., n_vars, B, M)``.
+        """
+        return np.stack([self.derivative(a, j) for j in range(self.n_vars)], axis=-3)
 
     def is_constant_in(self, a, variables) -> bool:
         """Whether no monomial involving ``variables`` has a non-zero coefficient."""
