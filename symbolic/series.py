@@ -23,6 +23,7 @@ once, otherwise Python integers (``dtype=object``), slower but exact for
 any prime.
 """
 
+import functools
 import itertools
 import math
 from dataclasses import dataclass, field
@@ -50,6 +51,75 @@ def _monomials(n_vars: int, order: int) -> list[tuple[int, ...]]:
     return out
 
 
+class _Tables:
+    """The index tables of series in ``n_vars`` variables to degree ``order`` (any prime).
+
+    Built once per ``(n_vars, order)`` (:func:`_tables`) and shared by every
+    ring of that shape: the jets build a ring per point drawn and per order.
+    """
+
+    def __init__(self, n_vars: int, order: int):
+        self.n_vars, self.order = n_vars, order
+        self.monomials = tuple(_monomials(n_vars, order))
+        self.index = {m: k for k, m in enumerate(self.monomials)}
+        degree = [sum(m) for m in self.monomials]
+        # Graded order: the monomials of degree <= t are a prefix of the list.
+        self.prefix = [sum(1 for g in degree if g <= t) for t in range(order + 1)]
+        self.restricted: dict[int, tuple] = {}
+
+    @cached_property
+    def product(self):
+        """Pairs (i, j) of monomials with deg i + deg j <= order, grouped by the product's index."""
+        index, prefix = self.index, self.prefix
+        triples = []
+        for i, a in enumerate(self.monomials):
+            for j in range(prefix[self.order - sum(a)]):
+                b = self.monomials[j]
+                triples.append((index[tuple(x + y for x, y in zip(a, b, strict=True))], i, j))
+        triples.sort()
+        target = np.array([t[0] for t in triples])
+        left = np.array([t[1] for t in triples])
+        right = np.array([t[2] for t in triples])
+        starts = np.flatnonzero(np.r_[True, target[1:] != target[:-1]])
+        return left, right, starts, target[starts]
+
+    def product_to(self, degree: int):
+        """:attr:`product` restricted to products of degree <= ``degree``.
+
+        The triples are sorted by their product's index, and the monomials of
+        degree <= ``degree`` come first, so the restriction is a prefix.
+        """
+        if degree >= self.order:
+            return self.product
+        if degree not in self.restricted:
+            left, right, starts, targets = self.product
+            n = int(np.searchsorted(targets, self.prefix[degree]))  # groups kept
+            cut = int(starts[n]) if n < len(starts) else len(left)
+            self.restricted[degree] = (left[:cut], right[:cut], starts[:n], targets[:n])
+        return self.restricted[degree]
+
+    @cached_property
+    def derivative(self):
+        """For each variable j: the source index of alpha + e_j and the factor alpha_j + 1."""
+        out = []
+        for j in range(self.n_vars):
+            targets, sources, factors = [], [], []
+            for k, m in enumerate(self.monomials):
+                if sum(m) < self.order:
+                    up = list(m)
+                    up[j] += 1
+                    targets.append(k)
+                    sources.append(self.index[tuple(up)])
+                    factors.append(m[j] + 1)
+            out.append((np.array(targets), np.array(sources), np.array(factors)))
+        return out
+
+
+@functools.lru_cache(maxsize=32)
+def _tables(n_vars: int, order: int) -> _Tables:
+    return _Tables(n_vars, order)
+
+
 @dataclass(frozen=True)
 class SeriesRing:
     """Series in ``n_vars`` variables truncated at total degree ``order``, modulo ``prime``."""
@@ -60,7 +130,7 @@ class SeriesRing:
     monomials: tuple[tuple[int, ...], ...] = field(init=False, repr=False)
 
     def __post_init__(self):
-        object.__setattr__(self, "monomials", tuple(_monomials(self.n_vars, self.order)))
+        object.__setattr__(self, "monomials", _tables(self.n_vars, self.order).monomials)
 
     @property
     def size(self) -> int:
@@ -70,67 +140,16 @@ class SeriesRing:
     def dtype(self):
         return np.int64 if self.prime < INT64_PRIME_LIMIT else object
 
-    @cached_property
-    def _index(self) -> dict[tuple[int, ...], int]:
-        return {m: k for k, m in enumerate(self.monomials)}
-
-    @cached_property
+    @property
     def _product_table(self):
-        """Pairs (i, j) of monomials with deg i + deg j <= order, grouped by the product's index."""
-        index = self._index
-        degree = [sum(m) for m in self.monomials]
-        # Graded order: the monomials of degree <= t are a prefix of the list.
-        prefix = [sum(1 for g in degree if g <= t) for t in range(self.order + 1)]
-        triples = []
-        for i, a in enumerate(self.monomials):
-            for j in range(prefix[self.order - degree[i]]):
-                b = self.monomials[j]
-                triples.append((index[tuple(x + y for x, y in zip(a, b, strict=True))], i, j))
-        triples.sort()
-        target = np.array([t[0] for t in triples])
-        left = np.array([t[1] for t in triples])
-        right = np.array([t[2] for t in triples])
-        starts = np.flatnonzero(np.r_[True, target[1:] != target[:-1]])
-        return left, right, starts, target[starts]
-
-    @cached_property
-    def _prefix(self) -> list[int]:
-        """``prefix[t]``: the number of monomials of degree <= t (a prefix in graded order)."""
-        degree = [sum(m) for m in self.monomials]
-        return [sum(1 for g in degree if g <= t) for t in range(self.order + 1)]
+        return _tables(self.n_vars, self.order).product
 
     def _product_table_to(self, degree: int):
-        """:meth:`_product_table` restricted to products of degree <= ``degree``.
+        return _tables(self.n_vars, self.order).product_to(degree)
 
-        The triples are sorted by their product's index, and the monomials of
-        degree <= ``degree`` come first, so the restriction is a prefix.
-        """
-        if degree >= self.order:
-            return self._product_table
-        cache = self.__dict__.setdefault("_product_tables", {})
-        if degree not in cache:
-            left, right, starts, targets = self._product_table
-            n = int(np.searchsorted(targets, self._prefix[degree]))  # groups kept
-            cut = int(starts[n]) if n < len(starts) else len(left)
-            cache[degree] = (left[:cut], right[:cut], starts[:n], targets[:n])
-        return cache[degree]
-
-    @cached_property
+    @property
     def _derivative_tables(self):
-        """For each variable j: the source index of alpha + e_j and the factor alpha_j + 1."""
-        index = self._index
-        out = []
-        for j in range(self.n_vars):
-            targets, sources, factors = [], [], []
-            for k, m in enumerate(self.monomials):
-                if sum(m) < self.order:
-                    up = list(m)
-                    up[j] += 1
-                    targets.append(k)
-                    sources.append(index[tuple(up)])
-                    factors.append(m[j] + 1)
-            out.append((np.array(targets), np.array(sources), np.array(factors)))
-        return out
+        return _tables(self.n_vars, self.order).derivative
 
     # -- construction --------------------------------------------------
     def zeros(self, batch: int) -> np.ndarray:
