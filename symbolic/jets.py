@@ -173,14 +173,18 @@ class JetAlgebra:
     recomputes them at a larger order when a deeper bracket asks for it.
     """
 
-    def __init__(self, scenario: Scenario, point: EvaluationPoint, order: int = 1):
+    def __init__(self, scenario: Scenario, point: EvaluationPoint, order: int = 1, base=None):
         self.scenario = scenario
         self.point = point
         self.coordinates = scenario.coordinates
         self.unknowns = scenario.unknowns
         self.symbols = self.coordinates + self.unknowns
         self.n_p = len(self.coordinates)
-        self.base = [coords + point.unknowns for coords in point.coordinates]
+        # The base points (coordinates, then unknowns): the point's catalog points by default;
+        # the first-order bound passes every (point, sampled unknowns) pair at once.
+        if base is None:
+            base = [coords + point.unknowns for coords in point.coordinates]
+        self.base = [tuple(b) for b in base]
         self.generators = self._generator_fields()
         self._columns: dict[int, tuple[JetField, _Columns]] = {}
         self._set_order(order)
@@ -400,18 +404,21 @@ def jet_first_order_bound(
     for attempt in range(_MAX_TRIES):
         rng = random.Random(seed + attempt)
         base = EvaluationPoint.draw(n_p, n_c, d, rng.randrange(2**32), prime)
-        columns = []
+        values = [tuple(rng.randrange(1, prime) for _ in range(n_c)) for _ in range(samples)]
         try:
-            for _ in range(samples):
-                c = tuple(rng.randrange(1, prime) for _ in range(n_c))
-                jets = JetAlgebra(
-                    scenario, EvaluationPoint(prime, base.seed, base.coordinates, c), 0
-                )
-                columns += [
-                    (f.kind, _Columns(jets.columns(f).per_point, []))
-                    for f in jets.generators
-                    if f.origin.startswith("ker J")
-                ]
+            # Every sample's catalog points in one batch of base points (sample-major).
+            jets = JetAlgebra(
+                scenario,
+                base,
+                0,
+                base=[coords + c for c in values for coords in base.coordinates],
+            )
+            kernel = [f for f in jets.generators if f.origin.startswith("ker J")]
+            columns = [
+                (f.kind, _Columns(jets.columns(f).per_point[s * d : (s + 1) * d], []))
+                for s in range(samples)
+                for f in kernel
+            ]
         except EvaluationError:
             continue
         rank = columns_rank(columns, n_p, 0, base)
