@@ -46,6 +46,7 @@ import math
 import time
 from dataclasses import dataclass
 from fractions import Fraction
+from functools import cached_property
 
 import flint
 import numpy as np
@@ -70,6 +71,7 @@ __all__ = [
     "NormalizedForm",
     "choose_section",
     "degree_schedule",
+    "measurements_independent",
     "monomial_count",
     "normalized_forms",
     "scalings",
@@ -157,19 +159,42 @@ class _Measurements:
     def parts(self, j: int, table, p: int) -> tuple[np.ndarray, np.ndarray]:
         return evaluate_terms(self.num[j], table, p), evaluate_terms(self.den[j], table, p)
 
+    @cached_property
+    def _derivatives(self) -> list[tuple[list, list]]:
+        """Per measurement: the term lists of its numerator's and denominator's partials."""
+        gens = range(self.n + self.a)
+        return [
+            ([_derivative(num, g) for g in gens], [_derivative(den, g) for g in gens])
+            for num, den in zip(self.num, self.den, strict=True)
+        ]
+
     def part_gradients(self, j: int, point: np.ndarray, p: int):
         """Numerator, denominator of ``m_j`` and their gradients over (coordinates, unknowns)."""
         table = self.table(point[None, :], p)
         num, den = (int(v[0]) for v in self.parts(j, table, p))
-        dn = [
-            int(evaluate_terms(_derivative(self.num[j], g), table, p)[0])
-            for g in range(point.shape[0])
-        ]
-        dd = [
-            int(evaluate_terms(_derivative(self.den[j], g), table, p)[0])
-            for g in range(point.shape[0])
-        ]
+        dnum, dden = self._derivatives[j]
+        dn = [int(evaluate_terms(t, table, p)[0]) for t in dnum]
+        dd = [int(evaluate_terms(t, table, p)[0]) for t in dden]
         return num, den, np.array(dn, dtype=np.int64), np.array(dd, dtype=np.int64)
+
+    def gradients(self, points: np.ndarray, p: int) -> tuple[np.ndarray, np.ndarray]:
+        """``d m_j`` over (coordinates, unknowns) at each row of ``points``: ``(rows, M, n + a)``.
+
+        Also the mask of the rows where every denominator is non-zero (their
+        gradients are meaningless elsewhere).  One pass over each term list.
+        """
+        table = self.table(points, p)
+        rows = points.shape[0]
+        out = np.zeros((rows, self.count, self.n + self.a), dtype=np.int64)
+        ok = np.ones(rows, dtype=bool)
+        for j in range(self.count):
+            num, den = self.parts(j, table, p)
+            ok &= den != 0
+            inv2 = inverse_mod(np.where(den != 0, den, 1), p) ** 2 % p
+            for g, (tn, td) in enumerate(zip(*self._derivatives[j], strict=True)):
+                dn, dd = evaluate_terms(tn, table, p), evaluate_terms(td, table, p)
+                out[:, j, g] = (dn * den - num * dd) % p * inv2 % p
+        return out, ok
 
     def gradient(self, j: int, point: np.ndarray, p: int) -> np.ndarray | None:
         """``d m_j`` over (coordinates, unknowns) at one point (None where the denominator is 0)."""
@@ -233,15 +258,11 @@ def _jacobians(meas: _Measurements, k: int, rng, p: int):
     """Rows d m_(s, j) / d u and the per-slot blocks d m_j / d p_s at a random point, mod ``p``."""
     for _ in range(8):
         u = rng.integers(1, _SAMPLE_RANGE, size=meas.a, dtype=np.int64)
-        ju, jp = [], []
-        for _s in range(k):
-            x = rng.integers(1, _SAMPLE_RANGE, size=meas.n, dtype=np.int64)
-            grads = [meas.gradient(j, np.concatenate([x, u]), p) for j in range(meas.count)]
-            if any(g is None for g in grads):
-                break
-            ju += [g[meas.n :] for g in grads]
-            jp.append([g[: meas.n] for g in grads])
-        if len(jp) == k:
+        xs = [rng.integers(1, _SAMPLE_RANGE, size=meas.n, dtype=np.int64) for _s in range(k)]
+        grads, ok = meas.gradients(np.stack([np.concatenate([x, u]) for x in xs]), p)
+        if ok.all():
+            ju = [grads[s, j, meas.n :] for s in range(k) for j in range(meas.count)]
+            jp = [[grads[s, j, : meas.n] for j in range(meas.count)] for s in range(k)]
             return ju, jp
     raise EvaluationError("the measurements' denominators kept vanishing at random points")
 
@@ -264,6 +285,22 @@ def _measurement_rank(meas, k, seed, p=NORMALIZE_PRIMES[0]) -> int:
     return _rank(_full_rows(meas, k, ju, jp), p)
 
 
+#: ``(rank over coordinates and unknowns, rank over the unknowns)`` per (scenario, k, seed, p).
+_TUPLE_RANKS: dict = {}
+
+
+def _tuple_ranks(model: OnePointModel, k: int, seed: int, p: int) -> tuple[int, int]:
+    key = (model.scenario, k, seed, p)
+    if key not in _TUPLE_RANKS:
+        if len(_TUPLE_RANKS) >= 256:
+            _TUPLE_RANKS.pop(next(iter(_TUPLE_RANKS)))
+        meas = _Measurements(model)
+        rng = np.random.default_rng((seed + 7919 * k) % 2**63)
+        ju, jp = _jacobians(meas, k, rng, p)
+        _TUPLE_RANKS[key] = (_rank(_full_rows(meas, k, ju, jp), p), _rank(ju, p))
+    return _TUPLE_RANKS[key]
+
+
 def tuple_bound(model: OnePointModel, k: int, seed: int = 0, p: int = NORMALIZE_PRIMES[0]) -> int:
     """An upper bound on the invariants of ``k`` points seen in view 1, at a random point.
 
@@ -274,10 +311,20 @@ def tuple_bound(model: OnePointModel, k: int, seed: int = 0, p: int = NORMALIZE_
     point is a lower bound of the generic rank, so a wrong 0 needs an
     unlucky point; the search only uses it to skip work.
     """
-    meas = _Measurements(model)
-    rng = np.random.default_rng((seed + 7919 * k) % 2**63)
-    ju, jp = _jacobians(meas, k, rng, p)
-    return _rank(_full_rows(meas, k, ju, jp), p) - _rank(ju, p)
+    full, orbit = _tuple_ranks(model, k, seed, p)
+    return full - orbit
+
+
+def measurements_independent(model: OnePointModel, k: int, seed: int = 0) -> bool:
+    """Whether the measurements of ``k`` points in view 1 are algebraically independent.
+
+    True when their Jacobian over coordinates and unknowns has full row rank
+    at a random point (a rank at a point is a lower bound of the generic
+    rank, so True is certain): then no polynomial vanishes on them, and every
+    monomial in them is independent of the others.
+    """
+    count = len(model.scenario.views[0].measurements)
+    return _tuple_ranks(model, k, seed, NORMALIZE_PRIMES[0])[0] == k * count
 
 
 def choose_section(

@@ -76,7 +76,13 @@ from .modular import (
     rref_mod,
     span_mod,
 )
-from .normalize import choose_section, monomial_count, normalized_forms, tuple_bound
+from .normalize import (
+    choose_section,
+    measurements_independent,
+    monomial_count,
+    normalized_forms,
+    tuple_bound,
+)
 from .rank import PRIME, CompiledRational, EvaluationError
 from .relative import relative_proposals
 from .scenario import Candidate, measurement_symbol, slot_symbol
@@ -262,6 +268,11 @@ def _classes_mod(model, k, exps_all, degree, total, p, seed, max_unknowns) -> _C
     for its own number of measurements.
     """
     views = model.scenario.views
+    n_all = exps_all.shape[0]
+    # Independent measurements make every monomial normal: too large, known without sampling.
+    too_many = n_all * (n_all - 1) // 2 > max_unknowns
+    if len(views) == 1 and too_many and measurements_independent(model, k, seed):
+        return None
     sampler = _Sampler(model, k, seed)
     normal = _normal_monomials(sampler, 0, exps_all, p)
     exps = exps_all[normal]

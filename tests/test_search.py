@@ -229,10 +229,12 @@ def test_the_five_point_invariant_of_a_homography_is_a_ratio_of_brackets():
 
 def test_the_search_budget_and_the_size_limit_are_named_when_they_stop_it(capsys):
     camera = str(EXAMPLES / "uncalibrated-camera.toml")
-    assert main(["invariants", camera, "-d", "5", "--search-seconds", "0.001"]) == 0
+    # A budget that no step fits in (the search's caches can make a whole warm search take
+    # less than a millisecond of CPU).
+    assert main(["invariants", camera, "-d", "5", "--search-seconds", "1e-9"]) == 0
     out = capsys.readouterr().out
     assert "count         2   NOT certified" in out
-    assert "stopped by the time budget --search-seconds 0.001 ran out" in out
+    assert "stopped by the time budget --search-seconds 1e-09 ran out" in out
     assert main(["count", camera, "-d", "5", "--max-unknowns", "10", "--json"]) == 0
     search = json.loads(capsys.readouterr().out)["search"]
     assert not search["reached"] and "more than --max-unknowns 10" in search["limit"]
