@@ -264,6 +264,22 @@ class _Partial:
         return (dn * d - n * dd) * pow(d * d, -1, p) % p
 
 
+def _gradient_at(grads: Sequence[_Partial], values, p: int = PRIME) -> list[int]:
+    """Every partial of one catalog form at ``values`` mod ``p``: ``N`` and ``D`` evaluated once.
+
+    The partials of a form share its numerator and denominator
+    (:func:`_catalog_gradients`), so only their derivatives differ.
+    """
+    if not grads:
+        return []
+    args = [flint.fmpq(int(v)) for v in values]
+    n, d = _mod(grads[0].num(*args), p), _mod(grads[0].den(*args), p)
+    if d == 0:
+        raise EvaluationError(f"denominator vanishes mod {p} at the chosen point")
+    inv = pow(d * d, -1, p)
+    return [(_mod(g.dnum(*args), p) * d - n * _mod(g.dden(*args), p)) * inv % p for g in grads]
+
+
 def _mod(value, p: int) -> int:
     """An exact rational reduced mod ``p`` (EvaluationError when its denominator vanishes)."""
     if int(value.q) % p == 0:
@@ -274,10 +290,10 @@ def _mod(value, p: int) -> int:
 def _row(grads, tup, point, n_p, d, prime) -> list[int]:
     """The gradient of one copy over all ``n_p * d`` catalog coordinates, mod ``prime``."""
     values = tuple(v for i in tup for v in point.coordinates[i])
+    gradient = _gradient_at(grads, values, prime)
     row = [0] * (n_p * d)
     for s, i in enumerate(tup):
-        for k in range(n_p):
-            row[i * n_p + k] = grads[s * n_p + k].at(values, prime)
+        row[i * n_p : (i + 1) * n_p] = gradient[s * n_p : (s + 1) * n_p]
     return row
 
 
@@ -314,7 +330,7 @@ def _one_point_copies(cands, grads, model, d, point, prime):
     kept: list[Copy] = []
     for i in range(d):
         values = point.coordinates[i]
-        block = [[g.at(values, prime) for g in grads[id(c)]] for c in cands]
+        block = [_gradient_at(grads[id(c)], values, prime) for c in cands]
         for j in _new_pivots([], block, prime) if block else []:
             row = [0] * (n_p * d)
             row[i * n_p : (i + 1) * n_p] = block[j]

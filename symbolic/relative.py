@@ -53,6 +53,7 @@ import math
 import time
 from dataclasses import dataclass
 from fractions import Fraction
+from functools import cached_property
 
 import flint
 import numpy as np
@@ -112,13 +113,22 @@ class RelativeInvariant:
 
     def slots(self) -> frozenset[int]:
         """The slots (0-based) whose measurements it involves."""
+        return self._slots
+
+    def degrees(self) -> tuple[int, ...]:
+        """Its degree in each slot's measurements."""
+        return self._degrees
+
+    # Computed once per polynomial (the relations and their degrees ask for them often).
+    @cached_property
+    def _slots(self) -> frozenset[int]:
         M = len(self.exponents[0]) // self.k
         return frozenset(
             s for row in self.exponents for s in range(self.k) if any(row[s * M : (s + 1) * M])
         )
 
-    def degrees(self) -> tuple[int, ...]:
-        """Its degree in each slot's measurements."""
+    @cached_property
+    def _degrees(self) -> tuple[int, ...]:
         M = len(self.exponents[0]) // self.k
         return tuple(
             max(sum(row[s * M : (s + 1) * M]) for row in self.exponents) for s in range(self.k)
@@ -137,6 +147,10 @@ class RelativeInvariant:
 
     def key(self) -> tuple:
         """A key equal for proportional polynomials (made monic in the sorted terms)."""
+        return self._key
+
+    @cached_property
+    def _key(self) -> tuple:
         terms = sorted(zip(self.exponents, self.coefficients, strict=True))
         lead = terms[0][1]
         return tuple((e, c / lead) for e, c in terms)
@@ -320,10 +334,16 @@ def _lifted(solve):
 
 
 def _det_batch(mats: np.ndarray, p: int) -> np.ndarray:
-    """Determinants mod ``p`` of a batch of square matrices (Gaussian elimination)."""
+    """Determinants mod ``p`` of a batch of square matrices (Gaussian elimination).
+
+    Division-free: eliminating below a pivot scales each lower row by the
+    pivot, which multiplies the determinant by it; the scales are collected
+    and divided out once at the end (one inversion per batch, not per column).
+    """
     a = mats.copy() % p
     count, q, _ = a.shape
     det = np.ones(count, dtype=np.int64)
+    scale = np.ones(count, dtype=np.int64)
     rows = np.arange(count)
     for col in range(q):
         nonzero = a[:, col:, col] != 0
@@ -334,11 +354,12 @@ def _det_batch(mats: np.ndarray, p: int) -> np.ndarray:
         det = np.where(swap, (-det) % p, det)
         pivot = np.where(has, a[:, col, col], 0)
         det = det * pivot % p
-        inv = inverse_mod(np.where(has, pivot, 1), p)
+        lift = np.where(has, pivot, 1)
         for other in range(col + 1, q):
-            f = a[:, other, col] * inv % p
-            a[:, other] = (a[:, other] - f[:, None] * a[:, col]) % p
-    return det
+            f = a[:, other, col]
+            a[:, other] = (a[:, other] * lift[:, None] - f[:, None] * a[:, col]) % p
+            scale = scale * lift % p
+    return det * inverse_mod(scale, p) % p
 
 
 def _interpolation_inverse(count: int, p: int):
