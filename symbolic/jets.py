@@ -292,6 +292,14 @@ class JetAlgebra:
         """
         ring, p = self.ring, self.point.prime
         X, Y = self.components(a), self.components(b)
+        if degree == 0:
+            # Values only: d_j Y_k at the point is Y_k's coefficient of v_j (monomial 1 + j).
+            n = len(self.symbols)
+            out = np.zeros_like(X)
+            forward = (Y[:, :, 1 : 1 + n] * X[:, :, 0].T[None] % p).sum(axis=2)
+            backward = (X[:, :, 1 : 1 + n] * Y[:, :, 0].T[None] % p).sum(axis=2)
+            out[:, :, 0] = (forward - backward) % p
+            return out
         forward = ring.mul(X[None], self._gradient(b), degree)  # X_j d_j Y_k: (k, j, B, M)
         backward = ring.mul(Y[None], self._gradient(a), degree)
         return (forward.sum(axis=1) - backward.sum(axis=1)) % p

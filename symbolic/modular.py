@@ -167,8 +167,16 @@ def evaluate_terms(terms, table, p) -> np.ndarray:
     return total
 
 
+#: Below this many entries :func:`inverse_mod` inverts one by one (Fermat's 62 array
+#: operations cost more than that many Python inversions).
+_SMALL_INVERSE = 32
+
+
 def inverse_mod(values: np.ndarray, p: int) -> np.ndarray:
     """Elementwise inverse mod ``p`` (Fermat), for non-zero entries below 2**31."""
+    if values.size < _SMALL_INVERSE:
+        flat = [pow(int(v), p - 2, p) for v in (values % p).ravel()]
+        return np.array(flat, dtype=values.dtype).reshape(values.shape)
     out = np.ones_like(values)
     base, e = values % p, p - 2
     while e:

@@ -41,6 +41,7 @@ caller proves each invariant exactly and keeps it by the exact Jacobian
 rank.
 """
 
+import functools
 import itertools
 import math
 import time
@@ -626,6 +627,7 @@ def weight_classes(exps, M: int, scaled) -> list[list[tuple[int, ...]]]:
 # --------------------------------------------------------------------------- interpolation
 
 
+@functools.lru_cache(maxsize=4096)
 def monomial_count(k: int, M: int, per_point: int, total: int) -> int:
     """Number of monomials over ``k`` points of ``M`` measurements, degree <= per_point each, <= total."""
     one = [math.comb(i + M - 1, M - 1) for i in range(per_point + 1)]
