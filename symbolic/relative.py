@@ -156,12 +156,17 @@ class RelativeInvariant:
         return tuple((e, c / lead) for e, c in terms)
 
     def to_sympy(self) -> sympy.Expr:
+        """The polynomial in the slot measurements ``m{j}#{s}`` (built once)."""
+        return self._sympy
+
+    @cached_property
+    def _sympy(self) -> sympy.Expr:
         M = len(self.exponents[0]) // self.k
         syms = [measurement_symbol(j + 1, s) for s in range(self.k) for j in range(M)]
         return sympy.Add(
             *(
                 sympy.Rational(c.numerator, c.denominator)
-                * sympy.Mul(*(x**e for x, e in zip(syms, row, strict=True)))
+                * sympy.Mul(*(x**e for x, e in zip(syms, row, strict=True) if e))
                 for row, c in zip(self.exponents, self.coefficients, strict=True)
             )
         )
@@ -886,12 +891,13 @@ def relative_proposals(
         note = f"a degeneracy locus needs more than --max-unknowns {max_unknowns} unknowns"
         return RelativeProposal(k, (), (), biggest, note)
     tried: set = set()
+    memo: dict = {}
     while True:
         if not seeds:
             return RelativeProposal(
                 k, (), (), biggest, "no relative invariants (no degeneracy locus)"
             )
-        lattice = _lattice(orbits, k, seeds, seed)
+        lattice = _lattice(orbits, k, seeds, seed, memo)
         if lattice is None:
             return RelativeProposal(
                 k, (), tuple(seeds), biggest, "the primes disagree on the relations"
@@ -900,7 +906,7 @@ def relative_proposals(
             if len(lattice) < bound:
                 note = "the time budget --search-seconds ran out"
             break
-        cof = _lattice_cofactors(orbits, k, seeds, seed, RELATIVE_PRIMES[0])
+        cof = _lattice_cofactors(orbits, k, seeds, seed, RELATIVE_PRIMES[0], memo)
         basis = pivot_columns_mod(cof, RELATIVE_PRIMES[0])
         grown = False
         for size, degrees, w in _weights(seeds, basis, k, M, max_unknowns):
@@ -920,7 +926,7 @@ def relative_proposals(
             note = note or f"no new relative invariant within --max-unknowns {max_unknowns}"
             break
     p0 = RELATIVE_PRIMES[0]
-    cof = _lattice_cofactors(orbits, k, seeds, seed, p0)
+    cof = _lattice_cofactors(orbits, k, seeds, seed, p0, memo)
     chosen = _improve(_new_relations(lattice, seeds, k, cof, p0), lattice, seeds)
     forms = []
     for vector in chosen:
@@ -930,14 +936,25 @@ def relative_proposals(
     return RelativeProposal(k, tuple(forms), tuple(seeds), biggest, note)
 
 
-def _lattice_cofactors(orbits, k, seeds, seed, p):
+def _lattice_cofactors(orbits, k, seeds, seed, p, memo=None):
+    """The seeds' cofactors at samples drawn for ``(k, seed, p)``; ``memo`` keeps them per count.
+
+    The seeds only grow, so the cofactors of the same number of seeds at the same prime are
+    the same samples' (the lattice and the relations ask for them again).
+    """
+    key = (len(seeds), p)
+    if memo is not None and key in memo:
+        return memo[key]
     rng = np.random.default_rng((seed + 977 * k + p) % 2**63)
     count = -(-(len(seeds) + _EXTRA) // orbits.meas.a)
     m, jac = orbits.samples(k, count, p, rng)
-    return _cofactors(seeds, m, jac, p)
+    out = _cofactors(seeds, m, jac, p)
+    if memo is not None:
+        memo[key] = out
+    return out
 
 
-def _lattice(orbits, k, seeds, seed):
+def _lattice(orbits, k, seeds, seed, memo=None):
     primes = RELATIVE_PRIMES[:2]
-    images = [_lattice_cofactors(orbits, k, seeds, seed, p) for p in primes]
+    images = [_lattice_cofactors(orbits, k, seeds, seed, p, memo) for p in primes]
     return _relation_lattice(images, primes)
