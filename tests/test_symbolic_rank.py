@@ -19,8 +19,10 @@ from viewinv.symbolic import (
     scenario_from_dict,
     symbolic_rank,
 )
+from viewinv.symbolic.closure import EvaluationPoint, IncrementalRank, _Columns, columns_rank
 from viewinv.symbolic.count import instance_derivations
 from viewinv.symbolic.flintfield import flint_context, to_flint
+from viewinv.symbolic.model import GLOBAL, LOCAL
 from viewinv.symbolic.rank import CompiledRational, block_rank, dense_rank
 
 residues = functools.partial(st.integers, min_value=0, max_value=6)
@@ -72,6 +74,36 @@ def test_block_rank_equals_dense_rank_of_assembled_matrix(data):
     loc_arg = locs if a else [[] for _ in range(d)]
     glob_arg = globs if b else [[[] for _ in range(n)] for _ in range(d)]
     assert block_rank(loc_arg, glob_arg, shared if b else [], P_SMALL) == dense_rank(rows, P_SMALL)
+
+
+@st.composite
+def template_columns(draw):
+    """A sequence of evaluated templates, local or global, for ``d`` points (tiny prime)."""
+    d = draw(st.integers(1, 4))
+    n_p = draw(st.integers(1, 3))
+    n_u = draw(st.integers(0, 2))
+    out = []
+    for _ in range(draw(st.integers(1, 9))):
+        kind = draw(st.sampled_from([LOCAL, GLOBAL]))
+        per_point = [[draw(residues()) for _ in range(n_p)] for _ in range(d)]
+        shared = [draw(residues()) for _ in range(n_u)] if kind == GLOBAL else []
+        out.append((kind, _Columns(per_point, shared)))
+    return d, n_p, n_u, out
+
+
+@settings(max_examples=300, deadline=None)
+@given(template_columns())
+def test_the_incremental_rank_keeps_exactly_the_templates_that_raise_the_block_rank(data):
+    d, n_p, n_u, columns = data
+    point = EvaluationPoint(P_SMALL, 0, tuple((0,) * n_p for _ in range(d)), (0,) * n_u)
+    tracker = IncrementalRank(n_p, n_u, d, P_SMALL)
+    kept = []
+    for kind, col in columns:
+        raised = columns_rank([*kept, (kind, col)], n_p, n_u, point) > tracker.rank
+        assert tracker.add(kind, col) == raised
+        if raised:
+            kept.append((kind, col))
+        assert tracker.rank == columns_rank(kept, n_p, n_u, point)
 
 
 def test_symbolic_rank_over_fraction_field_matches_closure_for_small_d():
