@@ -217,6 +217,20 @@ class _Measurements:
         )
 
 
+#: View 1's measurements as term lists, per scenario (read-only once built).
+_MEASUREMENTS: dict = {}
+
+
+def _measurements_of(model: OnePointModel) -> _Measurements:
+    """:class:`_Measurements` of the model, built once per scenario (every proposer reads it)."""
+    key = model.scenario
+    if key not in _MEASUREMENTS:
+        if len(_MEASUREMENTS) >= 64:
+            _MEASUREMENTS.pop(next(iter(_MEASUREMENTS)))
+        _MEASUREMENTS[key] = _Measurements(model)
+    return _MEASUREMENTS[key]
+
+
 def _derivative(terms, g: int):
     out = []
     for e, cp, cq in terms:
@@ -295,7 +309,7 @@ def _tuple_ranks(model: OnePointModel, k: int, seed: int, p: int) -> tuple[int, 
     if key not in _TUPLE_RANKS:
         if len(_TUPLE_RANKS) >= 256:
             _TUPLE_RANKS.pop(next(iter(_TUPLE_RANKS)))
-        meas = _Measurements(model)
+        meas = _measurements_of(model)
         rng = np.random.default_rng((seed + 7919 * k) % 2**63)
         ju, jp = _jacobians(meas, k, rng, p)
         _TUPLE_RANKS[key] = (_rank(_full_rows(meas, k, ju, jp), p), _rank(ju, p))
@@ -339,7 +353,7 @@ def choose_section(
     the slot's coordinates.  Every slot but the last must take part, so that
     the last slot's free coordinates are invariants of all ``k`` points.
     """
-    meas = _Measurements(model)
+    meas = _measurements_of(model)
     rng = np.random.default_rng((seed + 104729 * k) % 2**63)
     ju, jp = _jacobians(meas, k, rng, p)
     r = _rank(ju, p)
@@ -772,7 +786,7 @@ def normalized_forms(
     and the largest number of unknowns set up.  ``deadline`` is a
     :func:`time.process_time` value checked before each bound.
     """
-    meas = _Measurements(model)
+    meas = _measurements_of(model)
     M, k = meas.count, section.k
     independent = _measurement_rank(meas, k, seed) == k * M
     scaled = scalings(meas, k, seed)

@@ -71,7 +71,7 @@ from .modular import (
     nullspace_mod,
     pivot_columns_mod,
 )
-from .normalize import _derivative, _Measurements, degree_schedule, monomial_count
+from .normalize import _derivative, _measurements_of, degree_schedule, monomial_count
 from .rank import EvaluationError
 from .scenario import measurement_symbol
 
@@ -203,7 +203,7 @@ class _Orbits:
     """Measurements of ``k``-point tuples and their orbit directions, mod a prime."""
 
     def __init__(self, model: OnePointModel):
-        self.meas = _Measurements(model)
+        self.meas = _measurements_of(model)
         n, a = self.meas.n, self.meas.a
         self.dnum = [[_derivative(t, n + g) for g in range(a)] for t in self.meas.num]
         self.dden = [[_derivative(t, n + g) for g in range(a)] for t in self.meas.den]

@@ -676,14 +676,13 @@ def _catalog_at(model, k, measured, slots) -> sympy.Expr | None:
             u: sympy.Integer(values[t % len(values)] + t // len(values))
             for t, u in enumerate(view.unknowns)
         }
+        measurements = [m.xreplace(fixed) for m in view.measurements]  # once, not per slot
         at = {}
         try:
             for s in range(k):
                 to_slot = {c: slot_symbol(c, s) for c in model.coordinates}
-                for j, m in enumerate(view.measurements):
-                    at[measurement_symbol(j + 1, s)] = to_flint(
-                        m.xreplace(fixed).xreplace(to_slot), ctx, slots
-                    )
+                for j, m in enumerate(measurements):
+                    at[measurement_symbol(j + 1, s)] = to_flint(m.xreplace(to_slot), ctx, slots)
             value = to_flint(measured, ctx, slots, values=at)
         except ZeroDivisionError:
             continue
