@@ -38,6 +38,7 @@ __all__ = [
     "Copy",
     "InvarianceProof",
     "LowerBound",
+    "copies_rank",
     "lower_bound",
     "prove_invariance",
     "refuted_at_a_point",
@@ -263,6 +264,22 @@ class _Partial:
         return (dn * d - n * dd) * pow(d * d, -1, p) % p
 
 
+def _gradient_at(grads: Sequence[_Partial], values, p: int = PRIME) -> list[int]:
+    """Every partial of one catalog form at ``values`` mod ``p``: ``N`` and ``D`` evaluated once.
+
+    The partials of a form share its numerator and denominator
+    (:func:`_catalog_gradients`), so only their derivatives differ.
+    """
+    if not grads:
+        return []
+    args = [flint.fmpq(int(v)) for v in values]
+    n, d = _mod(grads[0].num(*args), p), _mod(grads[0].den(*args), p)
+    if d == 0:
+        raise EvaluationError(f"denominator vanishes mod {p} at the chosen point")
+    inv = pow(d * d, -1, p)
+    return [(_mod(g.dnum(*args), p) * d - n * _mod(g.dden(*args), p)) * inv % p for g in grads]
+
+
 def _mod(value, p: int) -> int:
     """An exact rational reduced mod ``p`` (EvaluationError when its denominator vanishes)."""
     if int(value.q) % p == 0:
@@ -273,10 +290,10 @@ def _mod(value, p: int) -> int:
 def _row(grads, tup, point, n_p, d, prime) -> list[int]:
     """The gradient of one copy over all ``n_p * d`` catalog coordinates, mod ``prime``."""
     values = tuple(v for i in tup for v in point.coordinates[i])
+    gradient = _gradient_at(grads, values, prime)
     row = [0] * (n_p * d)
     for s, i in enumerate(tup):
-        for k in range(n_p):
-            row[i * n_p + k] = grads[s * n_p + k].at(values, prime)
+        row[i * n_p : (i + 1) * n_p] = gradient[s * n_p : (s + 1) * n_p]
     return row
 
 
@@ -313,7 +330,7 @@ def _one_point_copies(cands, grads, model, d, point, prime):
     kept: list[Copy] = []
     for i in range(d):
         values = point.coordinates[i]
-        block = [[g.at(values, prime) for g in grads[id(c)]] for c in cands]
+        block = [_gradient_at(grads[id(c)], values, prime) for c in cands]
         for j in _new_pivots([], block, prime) if block else []:
             row = [0] * (n_p * d)
             row[i * n_p : (i + 1) * n_p] = block[j]
@@ -426,6 +443,30 @@ def lower_bound(
         capped,
         tuple(candidates),
     )
+
+
+def copies_rank(
+    model: OnePointModel,
+    d: int,
+    candidates: Sequence[Candidate],
+    target: int | None = None,
+    *,
+    seed: int = 1,
+    prime: int = PRIME,
+) -> int | None:
+    """The number of copies :func:`lower_bound` would keep of ``candidates``, without proofs.
+
+    The same greedy choice at the same point (drawn from ``seed`` modulo
+    ``prime``), on the catalog forms as given: a cheap test of whether a new
+    candidate would raise the bound, before its exact proof.  Not a
+    certificate (nothing is proven).  None when every drawn point meets a
+    vanishing denominator.
+    """
+    usable = sorted((c for c in candidates if c.arity <= d), key=lambda c: c.arity)
+    if not usable or target == 0:
+        return 0
+    chosen = _chosen_copies(usable, model, d, seed, prime, target)
+    return None if chosen is None else len(chosen[1][0])
 
 
 def copies_largest_point_last(

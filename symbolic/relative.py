@@ -53,6 +53,7 @@ import math
 import time
 from dataclasses import dataclass
 from fractions import Fraction
+from functools import cached_property
 
 import flint
 import numpy as np
@@ -70,7 +71,7 @@ from .modular import (
     nullspace_mod,
     pivot_columns_mod,
 )
-from .normalize import _derivative, _Measurements, degree_schedule, monomial_count
+from .normalize import _derivative, _measurements_of, degree_schedule, monomial_count
 from .rank import EvaluationError
 from .scenario import measurement_symbol
 
@@ -112,13 +113,22 @@ class RelativeInvariant:
 
     def slots(self) -> frozenset[int]:
         """The slots (0-based) whose measurements it involves."""
+        return self._slots
+
+    def degrees(self) -> tuple[int, ...]:
+        """Its degree in each slot's measurements."""
+        return self._degrees
+
+    # Computed once per polynomial (the relations and their degrees ask for them often).
+    @cached_property
+    def _slots(self) -> frozenset[int]:
         M = len(self.exponents[0]) // self.k
         return frozenset(
             s for row in self.exponents for s in range(self.k) if any(row[s * M : (s + 1) * M])
         )
 
-    def degrees(self) -> tuple[int, ...]:
-        """Its degree in each slot's measurements."""
+    @cached_property
+    def _degrees(self) -> tuple[int, ...]:
         M = len(self.exponents[0]) // self.k
         return tuple(
             max(sum(row[s * M : (s + 1) * M]) for row in self.exponents) for s in range(self.k)
@@ -137,17 +147,26 @@ class RelativeInvariant:
 
     def key(self) -> tuple:
         """A key equal for proportional polynomials (made monic in the sorted terms)."""
+        return self._key
+
+    @cached_property
+    def _key(self) -> tuple:
         terms = sorted(zip(self.exponents, self.coefficients, strict=True))
         lead = terms[0][1]
         return tuple((e, c / lead) for e, c in terms)
 
     def to_sympy(self) -> sympy.Expr:
+        """The polynomial in the slot measurements ``m{j}#{s}`` (built once)."""
+        return self._sympy
+
+    @cached_property
+    def _sympy(self) -> sympy.Expr:
         M = len(self.exponents[0]) // self.k
         syms = [measurement_symbol(j + 1, s) for s in range(self.k) for j in range(M)]
         return sympy.Add(
             *(
                 sympy.Rational(c.numerator, c.denominator)
-                * sympy.Mul(*(x**e for x, e in zip(syms, row, strict=True)))
+                * sympy.Mul(*(x**e for x, e in zip(syms, row, strict=True) if e))
                 for row, c in zip(self.exponents, self.coefficients, strict=True)
             )
         )
@@ -184,7 +203,7 @@ class _Orbits:
     """Measurements of ``k``-point tuples and their orbit directions, mod a prime."""
 
     def __init__(self, model: OnePointModel):
-        self.meas = _Measurements(model)
+        self.meas = _measurements_of(model)
         n, a = self.meas.n, self.meas.a
         self.dnum = [[_derivative(t, n + g) for g in range(a)] for t in self.meas.num]
         self.dden = [[_derivative(t, n + g) for g in range(a)] for t in self.meas.den]
@@ -207,25 +226,28 @@ class _Orbits:
 
         ``pts`` is S x k x n.  With ``cleared`` the rows of the derivative are
         multiplied by the squared denominators (polynomials in the catalog).
+        The ``k`` slots are evaluated together, as ``S * k`` rows (one pass
+        over each term list), and every denominator is inverted in one batch.
         """
-        meas, M = self.meas, self.M
-        size, k, _ = pts.shape
-        ok = np.ones(size, dtype=bool)
-        m = np.zeros((size, k * M), dtype=np.int64)
-        jac = np.zeros((size, k * M, meas.a), dtype=np.int64)
-        for s in range(k):
-            table = meas.table(np.concatenate([pts[:, s], u], axis=1), p)
-            for j in range(M):
-                num, den = meas.parts(j, table, p)
-                ok &= den != 0
-                inv = inverse_mod(np.where(den != 0, den, 1), p)
-                m[:, s * M + j] = num * inv % p
-                scale = np.ones_like(den) if cleared else inv * inv % p
-                for g in range(meas.a):
-                    dn = evaluate_terms(self.dnum[j][g], table, p)
-                    dd = evaluate_terms(self.dden[j][g], table, p)
-                    jac[:, s * M + j, g] = (dn * den - num * dd) % p * scale % p
-        return m, jac, ok
+        meas, M, a = self.meas, self.M, self.meas.a
+        size, k, n = pts.shape
+        rows = np.concatenate([pts.reshape(size * k, n), np.repeat(u, k, axis=0)], axis=1)
+        table = meas.table(rows, p)
+        parts = [meas.parts(j, table, p) for j in range(M)]
+        num = np.stack([q[0] for q in parts], axis=1)  # (S k) x M
+        den = np.stack([q[1] for q in parts], axis=1)
+        good = den != 0
+        inv = inverse_mod(np.where(good, den, 1), p)
+        scale = np.ones_like(den) if cleared else inv * inv % p
+        jac = np.empty((size * k, M, a), dtype=np.int64)
+        for j in range(M):
+            for g in range(a):
+                dn = evaluate_terms(self.dnum[j][g], table, p)
+                dd = evaluate_terms(self.dden[j][g], table, p)
+                jac[:, j, g] = (dn * den[:, j] - num[:, j] * dd) % p * scale[:, j] % p
+        m = (num * inv % p).reshape(size, k * M)
+        ok = good.reshape(size, k * M).all(axis=1)
+        return m, jac.reshape(size, k * M, a), ok
 
     def samples(self, k: int, count: int, p: int, rng):
         """``count`` random tuples: measurements and orbit directions (no zero measurement)."""
@@ -317,10 +339,16 @@ def _lifted(solve):
 
 
 def _det_batch(mats: np.ndarray, p: int) -> np.ndarray:
-    """Determinants mod ``p`` of a batch of square matrices (Gaussian elimination)."""
+    """Determinants mod ``p`` of a batch of square matrices (Gaussian elimination).
+
+    Division-free: eliminating below a pivot scales each lower row by the
+    pivot, which multiplies the determinant by it; the scales are collected
+    and divided out once at the end (one inversion per batch, not per column).
+    """
     a = mats.copy() % p
     count, q, _ = a.shape
     det = np.ones(count, dtype=np.int64)
+    scale = np.ones(count, dtype=np.int64)
     rows = np.arange(count)
     for col in range(q):
         nonzero = a[:, col:, col] != 0
@@ -331,11 +359,12 @@ def _det_batch(mats: np.ndarray, p: int) -> np.ndarray:
         det = np.where(swap, (-det) % p, det)
         pivot = np.where(has, a[:, col, col], 0)
         det = det * pivot % p
-        inv = inverse_mod(np.where(has, pivot, 1), p)
+        lift = np.where(has, pivot, 1)
         for other in range(col + 1, q):
-            f = a[:, other, col] * inv % p
-            a[:, other] = (a[:, other] - f[:, None] * a[:, col]) % p
-    return det
+            f = a[:, other, col]
+            a[:, other] = (a[:, other] * lift[:, None] - f[:, None] * a[:, col]) % p
+            scale = scale * lift % p
+    return det * inverse_mod(scale, p) % p
 
 
 def _interpolation_inverse(count: int, p: int):
@@ -400,13 +429,18 @@ def _locus_points(orbits: _Orbits, j: int, r: int, known, needed: int, p: int, r
         if found_pts:
             cand = np.array(found_pts, dtype=np.int64).reshape(-1, j, n)
             u_at = np.array(found_u, dtype=np.int64)
-            _, jac, ok = orbits.at(cand, u_at, p)
+            m_at, jac, ok = orbits.at(cand, u_at, p)
+            if known:
+                # A relative invariant vanishes on whole orbits: a point where a known seed
+                # vanishes lies on a locus already explained, and so do its pushes.
+                ok &= np.stack([_values(s, m_at, p) for s in known], axis=1).all(axis=1)
             keep = [i for i in range(cand.shape[0]) if ok[i] and _rank(jac[i], p) < r]
-            for i in keep:
-                pushed = np.repeat(cand[i : i + 1], _PUSHES, axis=0)
-                us = rng.integers(1, _SAMPLE_RANGE, size=(_PUSHES, a), dtype=np.int64)
-                us[0] = u_at[i]
-                m, _, good = orbits.at(pushed, us, p)
+            if keep:
+                # Every kept point measured at _PUSHES values of the unknowns (its own first).
+                pushed = np.repeat(cand[keep], _PUSHES, axis=0)
+                us = rng.integers(1, _SAMPLE_RANGE, size=(len(keep), _PUSHES, a), dtype=np.int64)
+                us[:, 0] = u_at[keep]
+                m, _, good = orbits.at(pushed, us.reshape(-1, a), p)
                 m = m[good]
                 if known:
                     vals = np.stack([_values(s, m, p) for s in known], axis=1)
@@ -857,12 +891,13 @@ def relative_proposals(
         note = f"a degeneracy locus needs more than --max-unknowns {max_unknowns} unknowns"
         return RelativeProposal(k, (), (), biggest, note)
     tried: set = set()
+    memo: dict = {}
     while True:
         if not seeds:
             return RelativeProposal(
                 k, (), (), biggest, "no relative invariants (no degeneracy locus)"
             )
-        lattice = _lattice(orbits, k, seeds, seed)
+        lattice = _lattice(orbits, k, seeds, seed, memo)
         if lattice is None:
             return RelativeProposal(
                 k, (), tuple(seeds), biggest, "the primes disagree on the relations"
@@ -871,7 +906,7 @@ def relative_proposals(
             if len(lattice) < bound:
                 note = "the time budget --search-seconds ran out"
             break
-        cof = _lattice_cofactors(orbits, k, seeds, seed, RELATIVE_PRIMES[0])
+        cof = _lattice_cofactors(orbits, k, seeds, seed, RELATIVE_PRIMES[0], memo)
         basis = pivot_columns_mod(cof, RELATIVE_PRIMES[0])
         grown = False
         for size, degrees, w in _weights(seeds, basis, k, M, max_unknowns):
@@ -891,7 +926,7 @@ def relative_proposals(
             note = note or f"no new relative invariant within --max-unknowns {max_unknowns}"
             break
     p0 = RELATIVE_PRIMES[0]
-    cof = _lattice_cofactors(orbits, k, seeds, seed, p0)
+    cof = _lattice_cofactors(orbits, k, seeds, seed, p0, memo)
     chosen = _improve(_new_relations(lattice, seeds, k, cof, p0), lattice, seeds)
     forms = []
     for vector in chosen:
@@ -901,14 +936,25 @@ def relative_proposals(
     return RelativeProposal(k, tuple(forms), tuple(seeds), biggest, note)
 
 
-def _lattice_cofactors(orbits, k, seeds, seed, p):
+def _lattice_cofactors(orbits, k, seeds, seed, p, memo=None):
+    """The seeds' cofactors at samples drawn for ``(k, seed, p)``; ``memo`` keeps them per count.
+
+    The seeds only grow, so the cofactors of the same number of seeds at the same prime are
+    the same samples' (the lattice and the relations ask for them again).
+    """
+    key = (len(seeds), p)
+    if memo is not None and key in memo:
+        return memo[key]
     rng = np.random.default_rng((seed + 977 * k + p) % 2**63)
     count = -(-(len(seeds) + _EXTRA) // orbits.meas.a)
     m, jac = orbits.samples(k, count, p, rng)
-    return _cofactors(seeds, m, jac, p)
+    out = _cofactors(seeds, m, jac, p)
+    if memo is not None:
+        memo[key] = out
+    return out
 
 
-def _lattice(orbits, k, seeds, seed):
+def _lattice(orbits, k, seeds, seed, memo=None):
     primes = RELATIVE_PRIMES[:2]
-    images = [_lattice_cofactors(orbits, k, seeds, seed, p) for p in primes]
+    images = [_lattice_cofactors(orbits, k, seeds, seed, p, memo) for p in primes]
     return _relation_lattice(images, primes)

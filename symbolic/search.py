@@ -53,7 +53,7 @@ import dataclasses
 import itertools
 import math
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
 from fractions import Fraction
 
@@ -62,7 +62,7 @@ import numpy as np
 import sympy
 
 from .flintfield import FlintRational, flint_context, to_flint
-from .lower import LowerBound, lower_bound, prove_invariance
+from .lower import LowerBound, copies_rank, lower_bound, prove_invariance
 from .model import OnePointModel
 from .modular import (
     evaluate_rational,
@@ -76,7 +76,13 @@ from .modular import (
     rref_mod,
     span_mod,
 )
-from .normalize import choose_section, monomial_count, normalized_forms, tuple_bound
+from .normalize import (
+    choose_section,
+    measurements_independent,
+    monomial_count,
+    normalized_forms,
+    tuple_bound,
+)
 from .rank import PRIME, CompiledRational, EvaluationError
 from .relative import relative_proposals
 from .scenario import Candidate, measurement_symbol, slot_symbol
@@ -124,7 +130,8 @@ class SearchStep:
     ``unknowns`` is the size of the largest linear system set up (the tensor
     of the wedge ansatz, or the numerator and denominator coefficients of the
     normalization); ``proposed`` and ``proven`` count the candidates it gave
-    and those proven; ``method`` is ``"wedge"`` or ``"normalization"`` and
+    and those proven (only those that raised the bound are proven, until it is
+    met); ``method`` is ``"wedge"`` or ``"normalization"`` and
     ``total`` the bound on the total degree (the last one tried).
     """
 
@@ -261,6 +268,11 @@ def _classes_mod(model, k, exps_all, degree, total, p, seed, max_unknowns) -> _C
     for its own number of measurements.
     """
     views = model.scenario.views
+    n_all = exps_all.shape[0]
+    # Independent measurements make every monomial normal: too large, known without sampling.
+    too_many = n_all * (n_all - 1) // 2 > max_unknowns
+    if len(views) == 1 and too_many and measurements_independent(model, k, seed):
+        return None
     sampler = _Sampler(model, k, seed)
     normal = _normal_monomials(sampler, 0, exps_all, p)
     exps = exps_all[normal]
@@ -664,14 +676,13 @@ def _catalog_at(model, k, measured, slots) -> sympy.Expr | None:
             u: sympy.Integer(values[t % len(values)] + t // len(values))
             for t, u in enumerate(view.unknowns)
         }
+        measurements = [m.xreplace(fixed) for m in view.measurements]  # once, not per slot
         at = {}
         try:
             for s in range(k):
                 to_slot = {c: slot_symbol(c, s) for c in model.coordinates}
-                for j, m in enumerate(view.measurements):
-                    at[measurement_symbol(j + 1, s)] = to_flint(
-                        m.xreplace(fixed).xreplace(to_slot), ctx, slots
-                    )
+                for j, m in enumerate(measurements):
+                    at[measurement_symbol(j + 1, s)] = to_flint(m.xreplace(to_slot), ctx, slots)
             value = to_flint(measured, ctx, slots, values=at)
         except ZeroDivisionError:
             continue
@@ -734,23 +745,44 @@ class _Search:
     def reached(self) -> bool:
         return self.lower is not None and self.lower.value >= self.target
 
-    def add(self, k, proposals, step) -> None:
-        """Prove the proposals, keep them, update the lower bound and record the step."""
-        proven = [
-            cand
-            for cand in proposals
-            if cand.catalog.free_symbols
-            and _uses_every_slot(cand)
-            and all(p.holds for p in prove_invariance(cand, self.model))
-        ]
-        base = len(self.found)
-        for t, cand in enumerate(proven):
-            self.found.append(
-                Candidate(
-                    f"search {base + t + 1}", k, cand.catalog, cand.measured, cand.labels, "search"
-                )
+    def add(self, k, proposals, step, proposed: int | None = None) -> None:
+        """Prove the proposals that raise the bound, keep them, and record the step.
+
+        ``proposals`` may be lazy (each catalog form composed when reached).  A
+        proposal is proven only when its copies would raise the Jacobian rank of
+        those found (:func:`~viewinv.symbolic.lower.copies_rank`, the same greedy
+        choice as the lower bound): one that does not would never be kept.  The
+        proposals stop being read once the target is reached.  ``proposed`` is
+        their number (default ``len(proposals)``).
+        """
+        total = len(proposals) if proposed is None else proposed
+        proven = 0
+        for cand in proposals:
+            if not (cand.catalog.free_symbols and _uses_every_slot(cand)):
+                continue
+            named = Candidate(
+                f"search {len(self.found) + 1}",
+                k,
+                cand.catalog,
+                cand.measured,
+                cand.labels,
+                "search",
             )
-        if proven:
+            if self.lower is not None:
+                rank = copies_rank(
+                    self.model,
+                    self.d,
+                    (*self.found, named),
+                    self.target,
+                    seed=self.seed + 1,
+                    prime=self.prime,
+                )
+                if rank is not None and rank <= self.lower.value:
+                    continue
+            if not all(p.holds for p in prove_invariance(named, self.model)):
+                continue
+            self.found.append(named)
+            proven += 1
             self.lower = lower_bound(
                 self.model,
                 self.d,
@@ -759,7 +791,9 @@ class _Search:
                 seed=self.seed + 1,
                 prime=self.prime,
             )
-        self.steps.append(dataclasses.replace(step, proposed=len(proposals), proven=len(proven)))
+            if self.reached:
+                break  # before a lazy proposal composes its next catalog form
+        self.steps.append(dataclasses.replace(step, proposed=total, proven=proven))
 
 
 def search_invariants(
@@ -969,11 +1003,12 @@ def _relative(state, k, k_bound, max_unknowns, deadline, progress) -> bool:
             state.model, k, k_bound, max_unknowns=max_unknowns, deadline=deadline, seed=state.seed
         )
         note, unknowns = found.note, found.unknowns
-        proposals = relative_candidates(state.model, k, found.forms)
+        proposals = _relative_candidates(state.model, k, found.forms)
     except EvaluationError as exc:
         found, proposals, unknowns, note = None, [], 0, str(exc)
     per_point, total = found.degree() if found is not None else (0, 0)
-    state.add(k, proposals, SearchStep(k, per_point, unknowns, 0, 0, 0.0, note, "relative", total))
+    step = SearchStep(k, per_point, unknowns, 0, 0, 0.0, note, "relative", total)
+    state.add(k, proposals, step, proposed=0 if found is None else len(found.forms))
     state.steps[-1] = dataclasses.replace(state.steps[-1], seconds=time.perf_counter() - t0)
     out_of_time = "--search-seconds" in note
     if note and not out_of_time:
@@ -983,13 +1018,16 @@ def _relative(state, k, k_bound, max_unknowns, deadline, progress) -> bool:
 
 def relative_candidates(model, k, forms) -> list[Candidate]:
     """Candidates from measured forms of :func:`~viewinv.symbolic.relative.relative_proposals`."""
+    return list(_relative_candidates(model, k, forms))
+
+
+def _relative_candidates(model, k, forms) -> Iterator[Candidate]:
+    """:func:`relative_candidates` one at a time: each catalog form composed when it is asked for."""
     slots = [slot_symbol(c, s) for s in range(k) for c in model.coordinates]
-    cands = []
     for measured in forms:
         catalog = _catalog_at(model, k, measured, slots)
         if catalog is not None:
-            cands.append(Candidate("", k, catalog, (measured,), tuple(range(1, k + 1)), "search"))
-    return cands
+            yield Candidate("", k, catalog, (measured,), tuple(range(1, k + 1)), "search")
 
 
 def _normalize(state, k, max_degree, max_unknowns, deadline, progress) -> bool:

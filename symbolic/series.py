@@ -23,6 +23,7 @@ once, otherwise Python integers (``dtype=object``), slower but exact for
 any prime.
 """
 
+import functools
 import itertools
 import math
 from dataclasses import dataclass, field
@@ -50,6 +51,75 @@ def _monomials(n_vars: int, order: int) -> list[tuple[int, ...]]:
     return out
 
 
+class _Tables:
+    """The index tables of series in ``n_vars`` variables to degree ``order`` (any prime).
+
+    Built once per ``(n_vars, order)`` (:func:`_tables`) and shared by every
+    ring of that shape: the jets build a ring per point drawn and per order.
+    """
+
+    def __init__(self, n_vars: int, order: int):
+        self.n_vars, self.order = n_vars, order
+        self.monomials = tuple(_monomials(n_vars, order))
+        self.index = {m: k for k, m in enumerate(self.monomials)}
+        degree = [sum(m) for m in self.monomials]
+        # Graded order: the monomials of degree <= t are a prefix of the list.
+        self.prefix = [sum(1 for g in degree if g <= t) for t in range(order + 1)]
+        self.restricted: dict[int, tuple] = {}
+
+    @cached_property
+    def product(self):
+        """Pairs (i, j) of monomials with deg i + deg j <= order, grouped by the product's index."""
+        index, prefix = self.index, self.prefix
+        triples = []
+        for i, a in enumerate(self.monomials):
+            for j in range(prefix[self.order - sum(a)]):
+                b = self.monomials[j]
+                triples.append((index[tuple(x + y for x, y in zip(a, b, strict=True))], i, j))
+        triples.sort()
+        target = np.array([t[0] for t in triples])
+        left = np.array([t[1] for t in triples])
+        right = np.array([t[2] for t in triples])
+        starts = np.flatnonzero(np.r_[True, target[1:] != target[:-1]])
+        return left, right, starts, target[starts]
+
+    def product_to(self, degree: int):
+        """:attr:`product` restricted to products of degree <= ``degree``.
+
+        The triples are sorted by their product's index, and the monomials of
+        degree <= ``degree`` come first, so the restriction is a prefix.
+        """
+        if degree >= self.order:
+            return self.product
+        if degree not in self.restricted:
+            left, right, starts, targets = self.product
+            n = int(np.searchsorted(targets, self.prefix[degree]))  # groups kept
+            cut = int(starts[n]) if n < len(starts) else len(left)
+            self.restricted[degree] = (left[:cut], right[:cut], starts[:n], targets[:n])
+        return self.restricted[degree]
+
+    @cached_property
+    def derivative(self):
+        """For each variable j: the source index of alpha + e_j and the factor alpha_j + 1."""
+        out = []
+        for j in range(self.n_vars):
+            targets, sources, factors = [], [], []
+            for k, m in enumerate(self.monomials):
+                if sum(m) < self.order:
+                    up = list(m)
+                    up[j] += 1
+                    targets.append(k)
+                    sources.append(self.index[tuple(up)])
+                    factors.append(m[j] + 1)
+            out.append((np.array(targets), np.array(sources), np.array(factors)))
+        return out
+
+
+@functools.lru_cache(maxsize=32)
+def _tables(n_vars: int, order: int) -> _Tables:
+    return _Tables(n_vars, order)
+
+
 @dataclass(frozen=True)
 class SeriesRing:
     """Series in ``n_vars`` variables truncated at total degree ``order``, modulo ``prime``."""
@@ -60,7 +130,7 @@ class SeriesRing:
     monomials: tuple[tuple[int, ...], ...] = field(init=False, repr=False)
 
     def __post_init__(self):
-        object.__setattr__(self, "monomials", tuple(_monomials(self.n_vars, self.order)))
+        object.__setattr__(self, "monomials", _tables(self.n_vars, self.order).monomials)
 
     @property
     def size(self) -> int:
@@ -70,45 +140,16 @@ class SeriesRing:
     def dtype(self):
         return np.int64 if self.prime < INT64_PRIME_LIMIT else object
 
-    @cached_property
-    def _index(self) -> dict[tuple[int, ...], int]:
-        return {m: k for k, m in enumerate(self.monomials)}
-
-    @cached_property
+    @property
     def _product_table(self):
-        """Pairs (i, j) of monomials with deg i + deg j <= order, grouped by the product's index."""
-        index = self._index
-        degree = [sum(m) for m in self.monomials]
-        # Graded order: the monomials of degree <= t are a prefix of the list.
-        prefix = [sum(1 for g in degree if g <= t) for t in range(self.order + 1)]
-        triples = []
-        for i, a in enumerate(self.monomials):
-            for j in range(prefix[self.order - degree[i]]):
-                b = self.monomials[j]
-                triples.append((index[tuple(x + y for x, y in zip(a, b, strict=True))], i, j))
-        triples.sort()
-        target = np.array([t[0] for t in triples])
-        left = np.array([t[1] for t in triples])
-        right = np.array([t[2] for t in triples])
-        starts = np.flatnonzero(np.r_[True, target[1:] != target[:-1]])
-        return left, right, starts, target[starts]
+        return _tables(self.n_vars, self.order).product
 
-    @cached_property
+    def _product_table_to(self, degree: int):
+        return _tables(self.n_vars, self.order).product_to(degree)
+
+    @property
     def _derivative_tables(self):
-        """For each variable j: the source index of alpha + e_j and the factor alpha_j + 1."""
-        index = self._index
-        out = []
-        for j in range(self.n_vars):
-            targets, sources, factors = [], [], []
-            for k, m in enumerate(self.monomials):
-                if sum(m) < self.order:
-                    up = list(m)
-                    up[j] += 1
-                    targets.append(k)
-                    sources.append(index[tuple(up)])
-                    factors.append(m[j] + 1)
-            out.append((np.array(targets), np.array(sources), np.array(factors)))
-        return out
+        return _tables(self.n_vars, self.order).derivative
 
     # -- construction --------------------------------------------------
     def zeros(self, batch: int) -> np.ndarray:
@@ -141,11 +182,18 @@ class SeriesRing:
     def scale(self, a, factor: int):
         return a * (int(factor) % self.prime) % self.prime
 
-    def mul(self, a, b):
-        left, right, starts, targets = self._product_table
-        products = a[:, left] * b[:, right] % self.prime
-        out = self.zeros(a.shape[0])
-        out[:, targets] = np.add.reduceat(products, starts, axis=1) % self.prime
+    def mul(self, a, b, degree: int | None = None):
+        """``a * b``; with ``degree``, only its coefficients of degree <= ``degree`` (others 0).
+
+        ``a`` and ``b`` may carry leading axes (``(..., B, M)``, broadcast together).
+        """
+        left, right, starts, targets = (
+            self._product_table if degree is None else self._product_table_to(degree)
+        )
+        products = a[..., left] * b[..., right] % self.prime
+        out = np.zeros((*products.shape[:-1], self.size), dtype=self.dtype)
+        if len(starts):
+            out[..., targets] = np.add.reduceat(products, starts, axis=-1) % self.prime
         return out
 
     def inverse(self, a):
@@ -185,9 +233,16 @@ class SeriesRing:
     def derivative(self, a, j: int):
         r""":math:`\partial a / \partial v_j`; its top-degree coefficients are 0 (not known)."""
         targets, sources, factors = self._derivative_tables[j]
-        out = self.zeros(a.shape[0])
-        out[:, targets] = a[:, sources] * factors % self.prime
+        out = np.zeros(a.shape, dtype=self.dtype)
+        out[..., targets] = a[..., sources] * factors % self.prime
         return out
+
+    def gradient(self, a):
+        r"""Every :math:`\partial a / \partial v_j`, along a new axis before the last two.
+
+        ``a`` of shape ``(..., B, M)`` gives ``(..., n_vars, B, M)``.
+        """
+        return np.stack([self.derivative(a, j) for j in range(self.n_vars)], axis=-3)
 
     def is_constant_in(self, a, variables) -> bool:
         """Whether no monomial involving ``variables`` has a non-zero coefficient."""
