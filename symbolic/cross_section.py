@@ -485,8 +485,8 @@ def _unknowns_map(view, coords, signs, seed) -> tuple | None:
     points.append(tuple(range(1, n + 1)))
     eqs = []
     for b in points:
-        flipped = {c: s * x for c, s, x in zip(coords, signs, b, strict=True)}
-        plain = dict(zip(coords, b, strict=True))
+        flipped = {c: sympy.Integer(s * x) for c, s, x in zip(coords, signs, b, strict=True)}
+        plain = {c: sympy.Integer(x) for c, x in zip(coords, b, strict=True)}
         for h in view.measurements:
             rhs = h.xreplace(plain).xreplace(u0)
             if not rhs.is_finite:

@@ -179,8 +179,11 @@ class Generation:
 
     ``generates`` is the answer for the whole set (the transcendence basis
     ``basis`` and the ``added`` invariants' copies, together ``copies``);
-    ``basis_generates`` the answer for the basis alone (``False`` when
-    ``witnesses`` show what it misses).
+    ``basis_generates`` the answer for the basis alone: ``False`` when
+    ``witnesses`` show what it misses (or the whole set does not generate),
+    the set's answer when the set is the basis, and ``None`` (not decided)
+    when copies beyond the basis were needed with no witness that the basis
+    misses them.
     """
 
     generates: bool | None
@@ -196,8 +199,10 @@ class Generation:
 
     @property
     def basis_generates(self) -> bool | None:
-        if self.witnesses:
-            return False
+        if self.witnesses or self.generates is False:
+            return False  # a witness, or the larger set already misses something
+        if self.generates and set(self.copies) > set(self.basis):
+            return None  # more copies were used and nothing shows the basis needs them
         return self.generates
 
     def to_json(self) -> dict:

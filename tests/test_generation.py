@@ -18,13 +18,13 @@ import sympy
 from test_search import check_exactly_with_fractions, fraction_value
 
 from viewinv.cli import main
-from viewinv.symbolic.cross_section import Relation, check_relations
+from viewinv.symbolic.cross_section import Relation, check_relations, cross_section_generation
 from viewinv.symbolic.expr import parse_expression
-from viewinv.symbolic.generation import copy_expression
+from viewinv.symbolic.generation import copy_expression, generator_symbol
 from viewinv.symbolic.invariants import find_invariants
 from viewinv.symbolic.lower import Copy
 from viewinv.symbolic.membership import express
-from viewinv.symbolic.model import point_symbol
+from viewinv.symbolic.model import build_model, point_symbol
 from viewinv.symbolic.presets import get_preset
 from viewinv.symbolic.scenario import Candidate, load_scenario, measurement_symbol, slot_symbol
 
@@ -112,6 +112,15 @@ def test_zero_invariant_models_generate_trivially(name):
 @pytest.fixture(scope="module")
 def flagship():
     return find_invariants(get_preset(FLAGSHIP), 3)
+
+
+def test_basis_generates_is_not_claimed_for_a_basis_that_needed_more_copies(flagship):
+    # Without its witness, a set larger than the basis says nothing about the basis alone.
+    g = flagship.generation
+    assert set(g.copies) > set(g.basis) and g.witnesses
+    assert dataclasses.replace(g, witnesses=()).basis_generates is None
+    assert dataclasses.replace(g, witnesses=(), copies=g.basis).basis_generates is True
+    assert dataclasses.replace(g, witnesses=(), generates=False).basis_generates is False
 
 
 def test_flagship_basis_does_not_generate_and_the_witness_holds_by_hand(flagship):
@@ -362,3 +371,26 @@ def test_cross_section_check_refuses_relations_of_the_wrong_shape(flagship):
     tautology = Relation(first.coordinate, 1, first.coordinate)
     assert not check_relations(dataclasses.replace(sec, relations=(tautology, *rest)))
     assert not check_relations(dataclasses.replace(sec, relations=tuple(rest)))  # one missing
+
+
+def test_cross_section_accepts_a_measurement_that_is_a_bare_coordinate(tmp_path):
+    # h = x: substituting a point for x gives a number, which must stay a sympy number.
+    path = tmp_path / "bare.toml"
+    path.write_text(
+        'coordinates = ["x", "y"]\npoints = 1\n[[view]]\nunknowns = ["u"]\n'
+        'measurements = ["x", "y*u"]\n[[invariant]]\nname = "sq"\ncatalog = "x**2"\n'
+        'measured = "m1**2"\n'
+    )
+    scenario = load_scenario(path)
+    model = build_model(scenario)
+    by_name = {c.name: c for c in scenario.candidates}
+    section, _, _, reason = cross_section_generation(
+        model,
+        1,
+        1,
+        [Copy("sq", (1,))],
+        lambda k: copy_expression(by_name[k.candidate], k.points, model.coordinates),
+        generator_symbol,
+        scenario.candidates,
+    )
+    assert section is None and "not resolved" in reason
