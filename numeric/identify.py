@@ -70,9 +70,11 @@ The pipeline, for one frame of bearings:
    ``benchmarks/bench_identify.py`` checks from :math:`10^3` to :math:`10^6`
    entries: by chance, the :math:`N_{off}` indexed invariants put
    :math:`\lambda_i = N_{off} \min(1, 2 h_i / P)` entries in observation
-   :math:`i`'s window, and an entry agrees with a position :math:`t` when its
-   single-point position lies within the re-check's gate of :math:`t`,
-   :math:`n_\sigma \sqrt{\sigma_{s}^2 + \sigma_t^2}`.  The expected number
+   :math:`i`'s window, and an entry agrees with a position :math:`t` when,
+   turned about the line into the bearing's half-plane, it is seen from
+   :math:`t` within the re-check's gate of the bearing (its angle to the
+   line, exact: the first-order gate of its single-point position is far
+   too long for a bearing near the line at coarse noise).  The expected number
    :math:`\mu_i` of such lookalikes is measured on the catalog itself (the
    entries of a widened window turned about the line into the bearing's
    half-plane, :data:`BACKGROUND_CANDIDATES`), and
@@ -1401,10 +1403,18 @@ def _lookalikes_near(ell, sig, catalog: Catalog, windows, queried, own, t, t_sig
 
     Entry :math:`j` (line frame :math:`\rho_j, z_j`) turned about the line into
     the half-plane of bearing :math:`i` (angle :math:`\beta_i` to the line,
-    :math:`\pm` the side for unsigned bearings) is seen from
-    :math:`s_{ij} = z_j \mp \rho_j \cot\beta_i` (Eq. 35 with one point), with
-    :math:`\sigma_{s,ij} = \sigma_{eq} \rho_j / \sin^2\beta_i`; it is consistent
-    when :math:`|s_{ij} - t| \le n_\sigma \sqrt{\sigma_{s,ij}^2 + \sigma_t^2}`.
+    :math:`\pi - \beta_i` for an unsigned bearing on the other side) is seen
+    from :math:`t` at the angle :math:`\beta_j(t) = \operatorname{atan2}(\rho_j,
+    z_j - t)` to the line, at distance :math:`D_j`; it is consistent when
+    :math:`|\beta_j(t) - \beta_i| \le n_\sigma \sqrt{\sigma^2 + (\sigma_p / D_j)^2
+    + (\sigma_t \rho_j / D_j^2)^2}`, the re-check's gate (step 5).  This is the
+    single-point position's gate :math:`|s_{ij} - t| \le n_\sigma
+    \sqrt{\sigma_{s,ij}^2 + \sigma_t^2}` (Eq. 35 with one point) without its
+    first-order approximation, which fails when :math:`n_\sigma \sigma` is not
+    small against :math:`\beta_i` (a bearing near the line at coarse noise: the
+    first-order gate then spans a stretch of the line far too long, and counted
+    seven times the lookalikes actually in the gates of the honest frames of
+    ``benchmarks/bench_false_match.py``).
     Counted over a window widened to :math:`w_i` (:data:`BACKGROUND_CANDIDATES`)
     and scaled by :math:`\min(1, h_i / w_i)`; the count is the larger of the
     count in the gate and (count in :data:`BACKGROUND_SMOOTHING` gates + 1) /
@@ -1427,12 +1437,17 @@ def _lookalikes_near(ell, sig, catalog: Catalog, windows, queried, own, t, t_sig
     sin_beta = np.hypot(v[:, 0], v[:, 1])
     rho = catalog.distance_to_line[rows]
     side = 1.0 if catalog.signed else np.where(v[:, 0] * q[:, 0] + v[:, 1] * q[:, 1] < 0, -1.0, 1.0)
+    beta = np.arctan2(sin_beta, side * v[:, 2])  # the bearing's angle to the line, towards the entry
+    ahead = q[:, 2] - t
+    distance = np.maximum(np.hypot(rho, ahead), np.finfo(float).tiny)
     with np.errstate(over="ignore", invalid="ignore"):
-        s = q[:, 2] - side * rho * v[:, 2] / sin_beta
-        distance = np.maximum(rho / sin_beta, np.finfo(float).tiny)
-        s_sigma = np.hypot(sig[obs], catalog.point_sigma[rows] / distance) * rho / sin_beta**2
-        gate = n_sigma * np.hypot(s_sigma, t_sigma)
-        off = np.abs(s - t)
+        spread = np.sqrt(
+            sig[obs] ** 2
+            + (catalog.point_sigma[rows] / distance) ** 2
+            + (t_sigma * rho / distance**2) ** 2
+        )
+        off = np.abs(np.arctan2(rho, ahead) - beta)  # the entry's angle to the line from t
+        gate = n_sigma * spread
         background = rows != own[obs]
         near = background & (off <= gate)
         around = background & (off <= BACKGROUND_SMOOTHING * gate)

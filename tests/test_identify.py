@@ -503,3 +503,72 @@ def test_max_false_match_must_be_a_probability(value):
         ViewinvError, match=r"max_false_match must be a probability in \(0, 1\], got"
     ):
         good(max_false_match=value)
+
+
+def _lookalikes_and_count(rng, n_catalog=5000, n_seen=20, sigma=2e-3):
+    """Step 8's expected lookalikes of one frame, and the catalog points actually in the gates.
+
+    The bearings see random points of a cylinder catalog from a random position; both figures
+    leave each bearing's own point out, as step 8 does for a match.
+    """
+    rho, z = rng.uniform(1.0, 500.0, n_catalog), rng.uniform(-1000.0, 1000.0, n_catalog)
+    phi = rng.uniform(0.0, 2.0 * np.pi, n_catalog)
+    points = np.stack([rho * np.cos(phi), rho * np.sin(phi), z], axis=-1)
+    catalog = prepare_catalog(points, Z_AXIS)
+    t = float(rng.uniform(-1000.0, 1000.0))
+    seen = rng.choice(n_catalog, n_seen, replace=False)
+    ell = points[seen] - Z_AXIS.point_at(t)
+    ell /= np.linalg.norm(ell, axis=1, keepdims=True)
+    sig = np.full(n_seen, sigma)
+    windows = identify_module._windows(ell, sig, catalog, identify_module.GATE_SIGMAS)
+    queried = np.flatnonzero(windows.queried)
+    own = np.full(n_seen, -1, dtype=np.intp)
+    own[queried] = seen[queried]
+    mu = identify_module._lookalikes_near(
+        ell, sig, catalog, windows, queried, own, t, 0.0, identify_module.GATE_SIGMAS
+    )
+    to_points = points - Z_AXIS.point_at(t)
+    to_points /= np.linalg.norm(to_points, axis=1, keepdims=True)
+    angle = np.arccos(np.clip(ell[queried] @ to_points.T, -1.0, 1.0))
+    inside = angle <= identify_module.GATE_SIGMAS * sigma
+    inside[np.arange(queried.size), seen[queried]] = False
+    return float(mu.sum()), int(inside.sum())
+
+
+def test_expected_lookalikes_match_the_catalog_in_the_re_check_gates():
+    """Step 8's lookalike count is that of the catalog points in the re-check's gates.
+
+    At a coarse noise (2e-3 rad) bearings towards far points near the line have gates that the
+    first-order single-point position (Eq. 35) maps to a stretch of the line far too long: counted
+    that way, the expected lookalikes were twice the catalog's here (7 times on the honest frames
+    of benchmarks/bench_false_match.py), which refused honest fixes.  Counted on the entry's angle
+    from the position itself, the two agree.
+    """
+    rng = np.random.default_rng(18)
+    expected = counted = 0.0
+    for _ in range(150):
+        mu, inside = _lookalikes_and_count(rng)
+        expected, counted = expected + mu, counted + inside
+    assert counted > 300  # enough for a 15% test: the Poisson spread is about 5%
+    assert counted / expected == pytest.approx(1.0, rel=0.15)
+
+
+def test_a_point_off_the_gate_of_a_bearing_near_the_line_is_no_lookalike():
+    """A bearing 0.01 rad from the line at 1e-3 rad noise: a point 1.9 gates off in angle lies
+    within the first-order gate of Eq. (35)'s single-point position, but is no lookalike."""
+    beta, sigma = 0.01, 1e-3
+    bearing = np.array([[np.sin(beta), 0.0, np.cos(beta)]])
+    sig = np.array([sigma])
+
+    def lookalikes(z):
+        catalog = prepare_catalog([[100.0, 0.0, z]], Z_AXIS)
+        windows = identify_module._windows(bearing, sig, catalog, 5.0)
+        own = np.full(1, -1, dtype=np.intp)
+        return identify_module._lookalikes_near(
+            bearing, sig, catalog, windows, np.array([0]), own, 0.0, 0.0, 5.0
+        )[0]
+
+    in_gate, off_gate = 100.0 / np.tan(beta), 5100.0  # angles 0.01 and 0.0196 rad from t = 0
+    assert abs(np.arctan2(100.0, off_gate) - beta) > 1.9 * 5.0 * sigma
+    assert abs(off_gate - 100.0 / np.tan(beta)) < 5.0 * sigma * 100.0 / np.sin(beta) ** 2
+    assert lookalikes(in_gate) == pytest.approx(16.0 / 2.0 * lookalikes(off_gate))
