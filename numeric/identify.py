@@ -1437,7 +1437,7 @@ def _lookalikes_near(ell, sig, catalog: Catalog, windows, queried, own, t, t_sig
     sin_beta = np.hypot(v[:, 0], v[:, 1])
     rho = catalog.distance_to_line[rows]
     side = 1.0 if catalog.signed else np.where(v[:, 0] * q[:, 0] + v[:, 1] * q[:, 1] < 0, -1.0, 1.0)
-    beta = np.arctan2(sin_beta, side * v[:, 2])  # the bearing's angle to the line, towards the entry
+    beta = np.arctan2(sin_beta, side * v[:, 2])  # the bearing's angle to the line
     ahead = q[:, 2] - t
     distance = np.maximum(np.hypot(rho, ahead), np.finfo(float).tiny)
     with np.errstate(over="ignore", invalid="ignore"):
