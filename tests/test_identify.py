@@ -572,3 +572,21 @@ def test_a_point_off_the_gate_of_a_bearing_near_the_line_is_no_lookalike():
     assert abs(np.arctan2(100.0, off_gate) - beta) > 1.9 * 5.0 * sigma
     assert abs(off_gate - 100.0 / np.tan(beta)) < 5.0 * sigma * 100.0 / np.sin(beta) ** 2
     assert lookalikes(in_gate) == pytest.approx(16.0 / 2.0 * lookalikes(off_gate))
+
+
+def test_an_honest_frame_with_a_bearing_near_the_line_is_located():
+    """Six true bearings at 8e-4 rad noise in a 3000-point cylinder catalog, four of them 0.035 to
+    0.087 rad from the line: counted to first order, their lookalikes made the false-match
+    probability 0.055 and the fix was refused; counted exactly, it is 3.9e-4 and the fix is
+    claimed, every id right."""
+    rng = np.random.default_rng(180)
+    n = 3000
+    rho, z = rng.uniform(1.0, 500.0, n), rng.uniform(-1000.0, 1000.0, n)
+    phi = rng.uniform(0.0, 2.0 * np.pi, n)
+    points = np.stack([rho * np.cos(phi), rho * np.sin(phi), z], axis=-1)
+    seen = rng.choice(n, 6, replace=False)
+    bearings = perturb_bearings(points[seen], 8e-4, rng)  # the observer at the origin
+    result = identify_and_locate(bearings, points, sigma=8e-4)
+    assert result.located and result.false_match_probability < 1e-3
+    assert result.matches == dict(enumerate(seen.tolist()))
+    assert abs(result.position) < POSITION_SIGMAS * result.sigma
