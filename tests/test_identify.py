@@ -574,7 +574,7 @@ def test_a_point_off_the_gate_of_a_bearing_near_the_line_is_no_lookalike():
     assert lookalikes(in_gate) == pytest.approx(16.0 / 2.0 * lookalikes(off_gate))
 
 
-def test_an_honest_frame_with_a_bearing_near_the_line_is_located():
+def test_an_honest_frame_with_bearings_near_the_line_is_located():
     """Six true bearings at 8e-4 rad noise in a 3000-point cylinder catalog, four of them 0.035 to
     0.087 rad from the line: counted to first order, their lookalikes made the false-match
     probability 0.055 and the fix was refused; counted exactly, it is 3.9e-4 and the fix is
