@@ -80,10 +80,16 @@ def sign_unknowns_map(view, coords, signs, seed) -> tuple | None:
     measurement identically, or None (none does, or the view has more than
     :data:`MAX_SIGN_UNKNOWNS` unknowns).
     """
+    return _sign_unknowns_map(view, tuple(coords), tuple(signs), seed)
+
+
+@functools.lru_cache(maxsize=1024)
+def _sign_unknowns_map(view, coords: tuple, signs: tuple, seed) -> tuple | None:
+    """:func:`sign_unknowns_map`, cached (the sections tried ask for the same sign changes)."""
     us = list(view.unknowns)
     if len(us) > MAX_SIGN_UNKNOWNS:
         return None
-    compiled = _compiled(view, tuple(coords), seed)
+    compiled = _compiled(view, coords, seed)
     if compiled is None:
         return None
     values, args, plain = compiled

@@ -829,19 +829,19 @@ def decide_generation(
             copies,
             rewriting=rewriting,
         )
-    if not square_roots:
-        # The cross-section needs no new proof: only the set's catalog forms and the view.
+
+    def section_or_undecided(why: str) -> Generation:
+        """The cross-section's certificate, else undecided: ``why`` and the section's reason."""
         section = _on_section(model, d, target, copies, invariants, (), seed, done)
         if not isinstance(section, str):
             return section
-        return done(
-            None,
-            "none",
+        return done(None, "none", f"{why}cross-section certificate: {section}", copies, copies)
+
+    if not square_roots:
+        # The cross-section needs no new proof: only the set's catalog forms and the view.
+        return section_or_undecided(
             "no rational coordinates over the set were found; square-root invariants were not "
             "looked for (the model is counted on jets: their proofs are too large); no "
-            f"cross-section certificate: {section}",
-            copies,
-            copies,
         )
     # Not birational: square roots the basis misses, each proven new by its square class.
     basis_index = set(copies)
@@ -893,17 +893,9 @@ def decide_generation(
             if used:
                 added.append(cand)
     if not added:
-        section = _on_section(model, d, target, copies, invariants, (), seed, done)
-        if not isinstance(section, str):
-            return section
-        return done(
-            None,
-            "none",
+        return section_or_undecided(
             "no rational coordinates over the set were found, no square-root invariant "
             f"on up to {MAX_SQUARE_ROOT_POINTS} points that the set misses, and no "
-            f"cross-section certificate: {section}",
-            copies,
-            copies,
         )
     everything = (*invariants, *added)
     exprs = _copies_exprs(all_copies, everything, coords)

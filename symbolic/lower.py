@@ -249,19 +249,12 @@ def _catalog_gradients(catalog, arity: int, coordinates) -> tuple["_Partial", ..
 
 @dataclass(frozen=True)
 class _Partial:
-    """``d(N/D)/dv = (N' D - N D')/D**2`` at integer points mod ``p``, from exact values."""
+    """One partial ``d(N/D)/dv = (N' D - N D')/D**2``: its four polynomials (:func:`_gradient_at`)."""
 
     num: object
     den: object
     dnum: object
     dden: object
-
-    def at(self, values, p: int = PRIME) -> int:
-        args = [flint.fmpq(int(v)) for v in values]
-        n, d, dn, dd = (_mod(f(*args), p) for f in (self.num, self.den, self.dnum, self.dden))
-        if d == 0:
-            raise EvaluationError(f"denominator vanishes mod {p} at the chosen point")
-        return (dn * d - n * dd) * pow(d * d, -1, p) % p
 
 
 def _gradient_at(grads: Sequence[_Partial], values, p: int = PRIME) -> list[int]:
