@@ -330,8 +330,11 @@ def symmetric_sections(exprs, coords, d, target, signs, seed):
     """Sections keeping sign symmetries: the first point fixed to a 0/1 pattern, zeros first after.
 
     ``signs`` are the coordinates' sign changes known to be equivalences;
-    the first point's patterns come in the order of how many of them keep
-    it (a coordinate fixed to 1 cannot change sign), then fewest ones.  Each
+    the first point's patterns (each coordinate 0, 1 or left free, at least
+    one fixed) come in the order of how many of them keep it (a coordinate
+    fixed to 1 cannot change sign), then fewest left free, then fewest
+    ones: for points of the plane under a rotation, ``y_1 = 0`` with ``x_1``
+    free keeps the half turn.  Each
     pattern must keep the set's Jacobian rank (a degenerate first point
     does not); the other points' coordinates are then fixed greedily, to 0
     before 1.  Yields the sections (dicts) one by one.
@@ -340,17 +343,30 @@ def symmetric_sections(exprs, coords, d, target, signs, seed):
     rng = np.random.default_rng((seed + 4) % 2**63)
 
     def kept(pattern):
-        return sum(all(s == 1 or v == 0 for s, v in zip(g, pattern, strict=True)) for g in signs)
+        return sum(
+            all(s == 1 or v in (0, None) for s, v in zip(g, pattern, strict=True)) for g in signs
+        )
+
+    def key(pattern):
+        free = sum(v is None for v in pattern)
+        return (-kept(pattern), free, sum(v or 0 for v in pattern), str(pattern))
 
     patterns = sorted(
-        itertools.product((0, 1), repeat=len(coords)), key=lambda p: (-kept(p), sum(p), p)
+        (
+            p
+            for p in itertools.product((0, 1, None), repeat=len(coords))
+            if any(v is not None for v in p)
+        ),
+        key=key,
     )
     rest = [s for s in symbols if s.name.rpartition("_")[2] != "1"]
     tries = [(s, 0) for s in rest] + [(s, 1) for s in rest]
     for pattern in patterns:
-        start = {point_symbol(c, 0): v for c, v in zip(coords, pattern, strict=True)}
+        start = {
+            point_symbol(c, 0): v for c, v in zip(coords, pattern, strict=True) if v is not None
+        }
         if len(symbols) - len(start) < target:
-            return
+            continue  # the pattern fixes too many coordinates
         columns = [j for j, t in enumerate(symbols) if t not in start]
         if _set_rank(derivs, columns, _values_at(symbols, start, rng)) != target:
             continue

@@ -18,6 +18,7 @@ import dataclasses
 import time
 from dataclasses import dataclass
 
+from .completion import further_invariants
 from .count import JET_METHOD, InvariantCount, count_invariants
 from .generation import Generation, decide_generation
 from .model import build_model, unexpanded_model
@@ -175,6 +176,41 @@ def find_invariants(
             seed=seed,
             square_roots=count.method != JET_METHOD,
         )
+        if generation.generates is None and count.certified and count.method != JET_METHOD:
+            generation = _with_further(
+                model, count, found, generation, max_degree, max_unknowns, seed
+            )
     return FoundInvariants(
         scenario.name, count.points, count, found, time.perf_counter() - start, generation
+    )
+
+
+def _with_further(model, count, found, generation, max_degree, max_unknowns, seed) -> Generation:
+    """Generation decided again with the search's further proven invariants offered.
+
+    Used when the basis alone left it undecided (:mod:`viewinv.symbolic.completion`);
+    the first answer is kept, its reason extended, when they do not decide it either.
+    """
+    further = further_invariants(
+        model, count.search, max_degree=max_degree, max_unknowns=max_unknowns, seed=seed
+    )
+    if not further:
+        return generation
+    again = decide_generation(
+        model,
+        count.points,
+        count.upper_bound,
+        count.certified,
+        (*found, *further),
+        generation.basis,
+        seed=seed,
+    )
+    seconds = generation.seconds + again.seconds
+    if again.generates is not None:
+        return dataclasses.replace(again, seconds=seconds)
+    return dataclasses.replace(
+        generation,
+        reason=f"{generation.reason}; with {len(further)} further proven invariant(s) of the "
+        f"search's ansatz offered, not decided either: {again.reason}",
+        seconds=seconds,
     )

@@ -99,6 +99,7 @@ __all__ = [
     "normalized_candidates",
     "rational_degree",
     "search_invariants",
+    "wedge_proposals",
 ]
 
 #: Default bound on the points one invariant involves: None, every point (up to ``d``).
@@ -572,6 +573,18 @@ def _propose(model, k, degree, max_degree, seed, max_unknowns) -> tuple[list[Can
         _PROPOSALS[key] = _propose_uncached(model, k, degree, max_degree, seed, max_unknowns)
     cands, unknowns, note = _PROPOSALS[key]
     return list(cands), unknowns, note
+
+
+def wedge_proposals(
+    model: OnePointModel, k: int, degree: int, max_degree: int, seed: int, max_unknowns: int
+) -> list[Candidate]:
+    """The wedge ansatz's candidates of ``k`` points (unproven), as the search proposes them.
+
+    The same call as one step of the search (cached), with every candidate
+    kept, not only those that raised the bound: what
+    :mod:`viewinv.symbolic.completion` offers when the basis may not generate.
+    """
+    return _propose(model, k, degree, max_degree, seed, max_unknowns)[0]
 
 
 def _propose_uncached(

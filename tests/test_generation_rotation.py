@@ -1,0 +1,119 @@
+"""Points of the plane under an unknown rotation: the basis does not generate; the determinant is added.
+
+Re-checked by other routes: the witness's two catalogs by hand (squared
+lengths, dot and cross products in exact fractions); the relations at
+rational points of the section; the half turn's map of the unknowns at
+rational points; the added invariant against the rotation written as a
+matrix; and a user's expression rewritten in the set, substituted back.
+"""
+
+import random
+from fractions import Fraction
+
+import pytest
+import sympy
+from test_generation import recheck_equivalences_at_points
+
+from viewinv.symbolic.completion import further_invariants
+from viewinv.symbolic.invariants import find_invariants
+from viewinv.symbolic.membership import express
+from viewinv.symbolic.scenario import load_scenario
+
+ROTATION = "examples/plane-rotation.toml"
+
+
+def dot(a, b):
+    return Fraction(a[0]) * b[0] + Fraction(a[1]) * b[1]
+
+
+def det(a, b):
+    return Fraction(a[0]) * b[1] - Fraction(a[1]) * b[0]
+
+
+@pytest.fixture(scope="module", params=[2, 3])
+def rotation(request):
+    return find_invariants(load_scenario(ROTATION), request.param)
+
+
+def test_lengths_and_dots_do_not_generate_and_the_determinant_is_added(rotation):
+    g = rotation.generation
+    d = rotation.points
+    assert rotation.count.certified and rotation.count.upper_bound == 2 * d - 1
+    assert (g.generates, g.method, g.basis_generates) == (True, "cross-section", False)
+    names = {k.candidate for k in g.basis}
+    added = [c for c in g.added if c.name not in names]
+    assert added and g.witnesses and len(g.copies) > len(g.basis)
+    first = g.witnesses[0]
+    assert first.catalog == "x_1*y_2 - x_2*y_1"
+
+
+def test_the_witness_catalogs_by_hand(rotation):
+    g = rotation.generation
+    d = rotation.points
+    w = g.witnesses[0]
+    a, b = w.catalog_a, w.catalog_b
+    for i in range(d):
+        assert dot(a[i], a[i]) == dot(b[i], b[i])
+        for j in range(i + 1, d):
+            if (i, j) == (0, 1) or any(k.points == (i + 1, j + 1) for k in g.basis):
+                assert dot(a[i], a[j]) == dot(b[i], b[j])
+    assert det(a[0], a[1]) == w.value_a != w.value_b == det(b[0], b[1])
+
+
+def test_the_relations_and_the_half_turn_rechecked(rotation):
+    sec = rotation.generation.section
+    assert sec.degree_bound <= len(sec.equivalences) == 2
+    rng = random.Random(7)
+    fixed = dict(sec.fixed)
+    for _ in range(3):
+        at = {
+            **fixed,
+            **{z: sympy.Rational(rng.randint(-9, 9) or 1, rng.randint(1, 5)) for z in sec.free},
+        }
+        gens = {s: e.xreplace(at) for s, e in sec.generators}
+        for rel in sec.relations:
+            assert rel.value.xreplace(gens).xreplace(at) == at[rel.coordinate] ** rel.power
+    recheck_equivalences_at_points(rotation, rng, trials=3)
+
+
+def test_the_added_determinant_is_kept_by_a_rotation_matrix():
+    c, x1, y1, x2, y2 = sympy.symbols("c x1 y1 x2 y2")
+    rot = sympy.Matrix([[1 - c**2, -2 * c], [2 * c, 1 - c**2]]) / (1 + c**2)
+    p, q = rot * sympy.Matrix([x1, y1]), rot * sympy.Matrix([x2, y2])
+    assert sympy.simplify(p[0] * q[1] - p[1] * q[0] - (x1 * y2 - x2 * y1)) == 0
+    # ... and a reflection, which keeps lengths and dot products, changes its sign.
+    assert (x1 * (-y2) - x2 * (-y1)) == -(x1 * y2 - x2 * y1)
+
+
+def test_further_invariants_are_the_search_candidates_it_did_not_need():
+    found = find_invariants(load_scenario(ROTATION), 2)
+    further = further_invariants(
+        found.count.model, found.count.search, max_degree=None, max_unknowns=4000, seed=0
+    )
+    catalogs = [c.catalog for c in further]
+    assert len(further) == 1 and further[0].name == "I3"
+    assert {str(c) for c in catalogs} == {str(found.generation.added[0].catalog)}
+
+
+def test_a_users_expression_is_rewritten_in_the_generating_set():
+    found = find_invariants(load_scenario(ROTATION), 2)
+    m = express(
+        "(x_1*y_2 - x_2*y_1)**2 + x_1*x_2 + y_1*y_2",
+        found.count.model,
+        2,
+        found.generation,
+        max_degree=4,
+    )
+    assert m.invariant is True and "cross-section" in m.reason
+    # The rewriting by hand: I1 = |p|^2, I2 = p1.p2, I3 = det(p1, p2), at rational catalogs.
+    rng = random.Random(9)
+    for _ in range(3):
+        p = [tuple(Fraction(rng.randint(-9, 9), rng.randint(1, 4)) for _ in range(2)) for _ in "ab"]
+        values = {"I2[1,2]": dot(p[0], p[1]), "I3[1,2]": det(p[0], p[1])}
+        values.update({f"I1[{i + 1}]": dot(p[i], p[i]) for i in range(2)})
+        rewritten = m.rewritten
+        names = sorted(values, key=len, reverse=True)
+        for n, name in enumerate(names):
+            rewritten = rewritten.replace(name, f"v{n}")
+        at = {sympy.Symbol(f"v{n}"): values[name] for n, name in enumerate(names)}
+        assert sympy.sympify(rewritten).xreplace(at) == det(*p) ** 2 + dot(*p)
