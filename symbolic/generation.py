@@ -86,6 +86,10 @@ MAX_SQUARE_ROOT_POINTS = 3
 WITNESS_RANGE = 3
 #: The moved point of a witness pair runs over the integer grid -_GRID.._GRID per coordinate.
 _GRID = 3
+#: The lifts of a root's exponents are all tried up to this many factors.
+_MAX_LIFT_PARTS = 8
+#: At most this many points of that grid are tried per draw (a seeded sample beyond).
+_PAIR_GRID_POINTS = 2401
 #: Every sum of the GF(2) null space's basis is tried when it has at most this many vectors.
 _MAX_KERNEL_SPAN = 10
 
@@ -99,12 +103,13 @@ _PAIR_TRIES = 6
 class Witness:
     """Proof that ``invariant`` on ``points`` is not a rational function of the set before it.
 
-    ``square`` is its square written in the basis' generator symbols
-    (checked by exact substitution); ``square_class`` lists the irreducible
-    factors of ``square`` with an odd exponent that no product of the
-    earlier witnesses' squares removes, so ``square`` is not a square in the
-    field the set generates (Kummer theory: the basis is algebraically
-    independent, so its field is a rational function field).  When found,
+    ``square`` is its ``power``-th power (2, or 3 for a cube root) written
+    in the basis' generator symbols (checked by exact substitution);
+    ``square_class`` lists the irreducible factors of ``square`` whose
+    exponent ``power`` does not divide, that no product of the earlier
+    witnesses' powers removes, so ``square`` is not a ``power``-th power in
+    the field the set generates (Kummer theory: the basis is algebraically
+    independent, so its field is a rational function field; see the module).  When found,
     two integer catalogs ``catalog_a`` and ``catalog_b`` show it: the set
     takes the values ``set_values`` at both, the invariant ``value_a`` and
     ``value_b``.
@@ -121,6 +126,8 @@ class Witness:
     set_values: tuple[Fraction, ...] | None = None
     value_a: Fraction | None = None
     value_b: Fraction | None = None
+    #: The root's exponent: ``square`` is ``J**power`` (2, or 3 for a cube root).
+    power: int = 2
 
     def to_json(self) -> dict:
         pair = self.catalog_a is not None
@@ -129,6 +136,7 @@ class Witness:
             "points": list(self.points),
             "catalog": self.catalog,
             "measured": list(self.measured),
+            "power": self.power,
             "square": str(self.square),
             "square_class": list(self.square_class),
             "catalog_a": [list(p) for p in self.catalog_a] if pair else None,
@@ -498,26 +506,56 @@ def _factors(expr, gens) -> tuple[sympy.Rational, dict]:
 
 
 def _combine(factored, combo) -> tuple[sympy.Rational, dict]:
+    """The product of the factored elements, each to the power of its entry in ``combo``."""
     const = sympy.Integer(1)
     out: dict = {}
     for (c, fs), bit in zip(factored, combo, strict=True):
         if not bit:
             continue
-        const *= c
+        const *= c**bit
         for key, (g, e) in fs.items():
-            out[key] = (g, out.get(key, (g, 0))[1] + e)
+            out[key] = (g, out.get(key, (g, 0))[1] + bit * e)
     return const, out
 
 
-def _square_root(factored, gens) -> sympy.Expr | None:
-    """The square root of a factored product, if it is a perfect square in Q(gens)."""
+def _root_degree(product, power: int) -> int:
+    """The degree of the ``power``-th root of a factored product (numerator or denominator)."""
+    return max(
+        sum(g.total_degree() * e for g, e in product[1].values() if e > 0) // power,
+        sum(-g.total_degree() * e for g, e in product[1].values() if e < 0) // power,
+    )
+
+
+def _lowest_lift(factored, combo, power: int) -> tuple[int, ...]:
+    """``combo`` (exponents mod ``power``) lifted to the product whose root has the lowest degree.
+
+    Each non-zero exponent ``r`` is lifted to ``r`` or ``r - power`` (the roots differ by a
+    product of copies, so the class is the same); all lifts are tried up to
+    :data:`_MAX_LIFT_PARTS` non-zero entries, else the balanced one.
+    """
+    where = [i for i, e in enumerate(combo) if e]
+    if len(where) > _MAX_LIFT_PARTS:
+        return tuple(e - power if 2 * e > power else e for e in combo)
+    best = None
+    for shifts in itertools.product((0, 1), repeat=len(where)):
+        lifted = list(combo)
+        for i, shift in zip(where, shifts, strict=True):
+            lifted[i] -= shift * power
+        key = (_root_degree(_combine(factored, lifted), power), sum(map(abs, lifted)))
+        if best is None or key < best[0]:
+            best = (key, tuple(lifted))
+    return best[1]
+
+
+def _square_root(factored, gens, power: int = 2) -> sympy.Expr | None:
+    """The ``power``-th root of a factored product, if it is a perfect power in Q(gens)."""
     const, fs = factored
-    if const <= 0 or any(e % 2 for _, e in fs.values()):
+    if (power % 2 == 0 and const <= 0) or any(e % power for _, e in fs.values()):
         return None
-    root_c = sympy.sqrt(const)
+    root_c = sympy.sign(const) * sympy.root(abs(const), power)
     if not root_c.is_Rational:
         return None
-    return root_c * sympy.Mul(*(_to_sympy(g, gens) ** (e // 2) for g, e in fs.values() if e))
+    return root_c * sympy.Mul(*(_to_sympy(g, gens) ** (e // power) for g, e in fs.values() if e))
 
 
 def _to_sympy(poly, gens) -> sympy.Expr:
@@ -530,26 +568,39 @@ def _to_sympy(poly, gens) -> sympy.Expr:
     )
 
 
-def _gf2_kernel(rows: list[list[int]]) -> list[list[int]]:
-    """A basis of the left null space over GF(2) of ``rows`` (combinations of rows giving 0)."""
+def _kernel_mod(rows: list[list[int]], e: int = 2) -> list[list[int]]:
+    """A basis of the left null space over GF(e) of ``rows`` (combinations giving 0; e prime)."""
     n = len(rows)
     m = len(rows[0]) if rows else 0
-    aug = [[v % 2 for v in row] + [int(i == j) for j in range(n)] for i, row in enumerate(rows)]
+    aug = [[v % e for v in row] + [int(i == j) for j in range(n)] for i, row in enumerate(rows)]
     r = 0
     for c in range(m):
         piv = next((i for i in range(r, n) if aug[i][c]), None)
         if piv is None:
             continue
         aug[r], aug[piv] = aug[piv], aug[r]
+        inv = pow(aug[r][c], -1, e)
+        aug[r] = [(a * inv) % e for a in aug[r]]
         for i in range(n):
             if i != r and aug[i][c]:
-                aug[i] = [(a + b) % 2 for a, b in zip(aug[i], aug[r], strict=True)]
+                f = aug[i][c]
+                aug[i] = [(a - f * b) % e for a, b in zip(aug[i], aug[r], strict=True)]
         r += 1
     return [row[m:] for row in aug[r:]]
 
 
-def _square_root_candidates(model: OnePointModel, patterns, k: int, prefix: str):
-    """Proven k-point invariants that are square roots of products over the patterns' copies."""
+def _square_root_candidates(
+    model: OnePointModel, patterns, k: int, prefix: str, power: int = 2, transforms=None
+):
+    """Proven k-point invariants that are ``power``-th roots of products over the patterns' copies.
+
+    The products are of ``transforms`` of the copies (for squares ``s``,
+    ``1 + s`` and ``s/(1 + s)``; for cubes the copies themselves), the
+    copies on ordered tuples of the ``k`` slots (an invariant need not be
+    symmetric); the exponents are a null space over GF(``power``) of their
+    irreducible factors' exponents.
+    """
+    transforms = _TRANSFORMS if transforms is None else transforms
     coords = model.coordinates
     views = model.scenario.views
     n_meas = [len(v.measurements) for v in views]
@@ -558,13 +609,17 @@ def _square_root_candidates(model: OnePointModel, patterns, k: int, prefix: str)
     for cand in patterns:
         if cand.arity > k:
             continue
-        for tup in itertools.combinations(range(k), cand.arity):
+        seen = set()
+        for tup in itertools.permutations(range(k), cand.arity):
             cat = cand.catalog.xreplace(_slot_map(tup, coords, 0))
+            if cat in seen:
+                continue  # a symmetric invariant: this order is the same copy
+            seen.add(cat)
             meas = [
                 m.xreplace(_slot_map(tup, coords, n))
                 for m, n in zip(cand.measured, n_meas, strict=True)
             ]
-            for kind, f in enumerate(_TRANSFORMS):
+            for kind, f in enumerate(transforms):
                 elements.append((f(cat), [f(m) for m in meas], (cand.name, tup, kind)))
     factored = [_factors(cat, slots) for cat, _, _ in elements]
     keys = sorted({f for _, fs in factored for f in fs})
@@ -576,15 +631,21 @@ def _square_root_candidates(model: OnePointModel, patterns, k: int, prefix: str)
         ]
         for v, n in enumerate(n_meas)
     ]
-    basis = _gf2_kernel(rows)
+    basis = _kernel_mod(rows, power)
     if len(basis) <= _MAX_KERNEL_SPAN:
         combos = [
-            tuple(sum(col) % 2 for col in zip(*chosen, strict=True))
+            tuple(sum(col) % power for col in zip(*chosen, strict=True))
             for n in range(1, len(basis) + 1)
             for chosen in itertools.combinations(basis, n)
         ]
     else:
         combos = [tuple(v) for v in basis]
+    # Over the copies themselves, each class's representative of lowest degree (every exponent r
+    # or r - power: the roots differ by a product of copies); with the transforms s, 1 + s and
+    # s/(1 + s), the null space's 0/1 vectors as they come (the product of cosines over a triangle
+    # for an unknown attitude, not a lower-degree quotient of it by a cosine squared).
+    if len(transforms) == 1:
+        combos = [_lowest_lift(factored, c, power) for c in combos]
     sigma = {}
     for _, _, (name, tup, _kind) in elements:
         sigma.setdefault((name, tup), sympy.Symbol(f"s{len(sigma)}"))
@@ -592,22 +653,21 @@ def _square_root_candidates(model: OnePointModel, patterns, k: int, prefix: str)
     for combo in combos:
         if not any(combo):
             continue
-        parts = tuple(e[2] for e, bit in zip(elements, combo, strict=True) if bit)
-        # Trivial when the product is already a square in the copies' own field.
-        in_copies = sympy.Mul(*(_TRANSFORMS[kind](sigma[(n, t)]) for n, t, kind in parts))
-        if not _square_class(in_copies, list(sigma.values())):
+        parts = tuple((*e[2], bit) for e, bit in zip(elements, combo, strict=True) if bit)
+        # Trivial when the product is already a power in the copies' own field.
+        in_copies = sympy.Mul(
+            *(transforms[kind](sigma[(n, t)]) ** bit for n, t, kind, bit in parts)
+        )
+        if not _square_class(in_copies, list(sigma.values()), power):
             continue
         product = _combine(factored, combo)
-        if any(e % 2 for _, e in product[1].values()):
+        if any(e % power for _, e in product[1].values()):
             continue
-        degree = max(
-            sum(g.total_degree() * e for g, e in product[1].values() if e > 0) // 2,
-            sum(-g.total_degree() * e for g, e in product[1].values() if e < 0) // 2,
-        )
+        degree = _root_degree(product, power)
         proposals.append((degree, len(parts), combo, parts, product))
     proposals.sort(key=lambda t: t[:2])
     for *_, combo, _parts, product in proposals:
-        cat = _square_root(product, slots)
+        cat = _square_root(product, slots, power)
         if cat is None or not cat.free_symbols:
             continue
         used = {s.name.partition("#")[2] for s in cat.free_symbols}
@@ -616,7 +676,7 @@ def _square_root_candidates(model: OnePointModel, patterns, k: int, prefix: str)
         forms = []
         for v in range(len(views)):
             msyms = [measurement_symbol(j + 1, s) for s in range(k) for j in range(n_meas[v])]
-            form = _square_root(_combine(measured_factored[v], combo), msyms)
+            form = _square_root(_combine(measured_factored[v], combo), msyms, power)
             if form is None:
                 break
             forms.append(form)
@@ -655,36 +715,44 @@ def _evaluate(value, point) -> Fraction | None:
     return Fraction(int(q.p), int(q.q))
 
 
-def _square_class(expr, gens) -> dict:
-    """The square class of a rational function: odd-exponent factors (and constant's primes)."""
+def _square_class(expr, gens, power: int = 2) -> dict:
+    """The class of a rational function modulo ``power``-th powers: exponents mod ``power``.
+
+    Keys are its irreducible factors (and the constant's primes, and -1 for
+    squares) whose exponent ``power`` does not divide; values the exponents
+    modulo ``power``.
+    """
     const, fs = _factors(expr, gens)
-    out = {key: 1 for key, (_, e) in fs.items() if e % 2}
-    if const < 0:
+    out = {key: e % power for key, (_, e) in fs.items() if e % power}
+    if const < 0 and power == 2:
         out["-1"] = 1
-    for prime, e in sympy.factorint(abs(const.p) * abs(const.q)).items():
-        if e % 2:
-            out[str(prime)] = 1
+    primes: dict = {}
+    for part, sign in ((const.p, 1), (const.q, -1)):
+        for prime, e in sympy.factorint(abs(part)).items():
+            primes[prime] = primes.get(prime, 0) + sign * e
+    out.update({str(q): e % power for q, e in primes.items() if e % power})
     return out
 
 
-def _in_span(vectors: list[dict], vector: dict) -> bool:
-    """Whether ``vector`` (a set of keys, over GF(2)) is a sum of some of ``vectors``."""
+def _in_span(vectors: list[dict], vector: dict, power: int = 2) -> bool:
+    """Whether ``vector`` (exponents over GF(power)) is a combination of ``vectors``."""
     keys = sorted({k for v in [*vectors, vector] for k in v})
-    rows = [[int(k in v) for k in keys] for v in vectors]
-    target = [int(k in vector) for k in keys]
-    rank = len(vectors) - len(_gf2_kernel(rows)) if rows else 0
-    with_target = len(vectors) + 1 - len(_gf2_kernel([*rows, target]))
+    rows = [[v.get(k, 0) for k in keys] for v in vectors]
+    target = [vector.get(k, 0) for k in keys]
+    rank = len(vectors) - len(_kernel_mod(rows, power)) if rows else 0
+    with_target = len(vectors) + 1 - len(_kernel_mod([*rows, target], power))
     return with_target == rank
 
 
-def _square_in_set(parts, tup, basis_index, gens_by_copy):
-    """``J^2`` on the copy ``tup`` as a rational function of the basis symbols (None if outside)."""
+def _square_in_set(parts, tup, basis_index, gens_by_copy, transforms=None):
+    """``J^e`` on the copy ``tup`` as a rational function of the basis symbols (None if outside)."""
+    transforms = _TRANSFORMS if transforms is None else transforms
     factors = []
-    for name, sub, kind in parts:
+    for name, sub, kind, exponent in parts:
         copy = Copy(name, tuple(tup[s] + 1 for s in sub))
         if copy not in basis_index:
             return None
-        factors.append(_TRANSFORMS[kind](gens_by_copy[copy]))
+        factors.append(transforms[kind](gens_by_copy[copy]) ** exponent)
     return sympy.Mul(*factors)
 
 
@@ -705,6 +773,9 @@ def _pair(cand, points, copies, everything, coords, d, seed) -> tuple | None:
     exact = [to_flint(e, ctx, gens) for e in [*exprs, new]]
     compiled = [CompiledRational.compile(e, gens) for e in [*exprs, new]]
     grid = list(itertools.product(range(-_GRID, _GRID + 1), repeat=len(coords)))
+    if len(grid) > _PAIR_GRID_POINTS:
+        # Many coordinates per point: a seeded sample of the grid (the pair only illustrates).
+        grid = random.Random(seed).sample(grid, _PAIR_GRID_POINTS)
     for attempt in range(_PAIR_TRIES):
         base = _rational_point(d, len(coords), seed + attempt)
         groups: dict = {}
@@ -731,6 +802,70 @@ def _pair(cand, points, copies, everything, coords, d, seed) -> tuple | None:
                     continue
                 return tuple(map(tuple, pa)), tuple(map(tuple, pb)), values_a, va[-1], vb[-1]
     return None
+
+
+def _add_root_copies(
+    cand,
+    parts,
+    power,
+    transforms,
+    d,
+    basis_index,
+    gens_by_copy,
+    gens,
+    exprs,
+    classes,
+    all_copies,
+    witnesses,
+    earlier,
+    coords,
+    seed,
+) -> bool:
+    """Copies of the root ``cand`` on the ``d`` points whose class is new: witnesses appended.
+
+    A copy is kept when its ``power``-th power, written in the basis
+    symbols, is not in the span (over GF(power)) of the earlier witnesses'
+    classes; its identity ``J**power = R(basis)`` is checked by exact
+    substitution.  Two integer catalogs are looked for only for square roots
+    (the other values of a cube root are not rational in general).  Returns
+    whether any copy was kept (``all_copies``, ``witnesses``, ``classes``
+    extended).
+    """
+    used = False
+    k = cand.arity
+    for tup in itertools.combinations(range(d), k):
+        square = _square_in_set(parts, tup, basis_index, gens_by_copy, transforms)
+        if square is None:
+            continue
+        cls = _square_class(square, gens, power)
+        if not cls or _in_span(classes, cls, power):
+            continue
+        points = tuple(i + 1 for i in tup)
+        value = copy_expression(cand, points, coords)
+        if not _is_zero(square.xreplace(dict(zip(gens, exprs, strict=True))) - value**power):
+            continue  # pragma: no cover - the root is exact by construction
+        pair = None
+        if power == 2:
+            pair = _pair(cand, points, all_copies, [*earlier, cand], coords, d, seed)
+        classes.append(cls)
+        catalog, measured = Candidate(
+            cand.name, k, cand.catalog, cand.measured, points, cand.origin
+        ).text()
+        witnesses.append(
+            Witness(
+                cand.name,
+                points,
+                catalog,
+                tuple(measured),
+                square,
+                tuple(sorted(cls)),
+                *(pair if pair is not None else (None,) * 5),
+                power=power,
+            )
+        )
+        all_copies.append(Copy(cand.name, points))
+        used = True
+    return used
 
 
 # --------------------------------------------------------------------------- the decision
@@ -837,65 +972,56 @@ def decide_generation(
             return section
         return done(None, "none", f"{why}cross-section certificate: {section}", copies, copies)
 
-    if not square_roots:
-        # The cross-section needs no new proof: only the set's catalog forms and the view.
-        return section_or_undecided(
-            "no rational coordinates over the set were found; square-root invariants were not "
-            "looked for (the model is counted on jets: their proofs are too large); no "
-        )
-    # Not birational: square roots the basis misses, each proven new by its square class.
+    # Not birational: roots the basis misses, each proven new by its class modulo powers.
+    # Squares of s, 1 + s and s/(1 + s); cubes of plain products; on a model counted on jets only
+    # plain products (a root of 1 + s composes into proofs too large there).
+    plain = (_TRANSFORMS[0],)
+    passes = ((2, _TRANSFORMS if square_roots else plain), (3, plain))
     basis_index = set(copies)
     gens_by_copy = {k: generator_symbol(k) for k in copies}
     gens = list(gens_by_copy.values())
     added: list[Candidate] = []
     witnesses: list[Witness] = []
     all_copies = list(copies)
-    classes: list[dict] = []
+    classes: dict[int, list[dict]] = {2: [], 3: []}
     names = {c.name for c in invariants}
     numbers = itertools.count(len(invariants) + 1)
-    for k in range(2, min(MAX_SQUARE_ROOT_POINTS, d) + 1):
-        for pattern, parts in _square_root_candidates(model, invariants, k, "J"):
-            name = next(f"I{n}" for n in numbers if f"I{n}" not in names)
-            names.add(name)
-            cand = Candidate(
-                name, k, pattern.catalog, pattern.measured, pattern.labels, "generation"
-            )
-            used = False
-            for tup in itertools.combinations(range(d), k):
-                square = _square_in_set(parts, tup, basis_index, gens_by_copy)
-                if square is None:
-                    continue
-                cls = _square_class(square, gens)
-                if not cls or _in_span(classes, cls):
-                    continue
-                points = tuple(i + 1 for i in tup)
-                value = copy_expression(cand, points, coords)
-                if not _is_zero(square.xreplace(dict(zip(gens, exprs, strict=True))) - value**2):
-                    continue  # pragma: no cover - the square root is exact by construction
-                pair = _pair(cand, points, all_copies, [*invariants, *added, cand], coords, d, seed)
-                classes.append(cls)
-                catalog, measured = Candidate(
-                    name, k, cand.catalog, cand.measured, points, cand.origin
-                ).text()
-                witnesses.append(
-                    Witness(
-                        name,
-                        points,
-                        catalog,
-                        tuple(measured),
-                        square,
-                        tuple(sorted(cls)),
-                        *(pair if pair is not None else (None,) * 5),
-                    )
+    for power, transforms in passes:
+        for k in range(2, min(MAX_SQUARE_ROOT_POINTS, d) + 1):
+            found = _square_root_candidates(model, invariants, k, "J", power, transforms)
+            for pattern, parts in found:
+                name = next(f"I{n}" for n in numbers if f"I{n}" not in names)
+                names.add(name)
+                cand = Candidate(
+                    name, k, pattern.catalog, pattern.measured, pattern.labels, "generation"
                 )
-                all_copies.append(Copy(name, points))
-                used = True
-            if used:
-                added.append(cand)
+                if _add_root_copies(
+                    cand,
+                    parts,
+                    power,
+                    transforms,
+                    d,
+                    basis_index,
+                    gens_by_copy,
+                    gens,
+                    exprs,
+                    classes[power],
+                    all_copies,
+                    witnesses,
+                    [*invariants, *added],
+                    coords,
+                    seed,
+                ):
+                    added.append(cand)
     if not added:
+        why = "no rational coordinates over the set were found, no "
+        if not square_roots:
+            why += "root of a product of copies (square or cube; the model is counted on jets: "
+            why += "roots of 1 + s are not tried, their proofs are too large) "
+        else:
+            why += "square or cube root "
         return section_or_undecided(
-            "no rational coordinates over the set were found, no square-root invariant "
-            f"on up to {MAX_SQUARE_ROOT_POINTS} points that the set misses, and no "
+            f"{why}on up to {MAX_SQUARE_ROOT_POINTS} points that the set misses, and no "
         )
     everything = (*invariants, *added)
     exprs = _copies_exprs(all_copies, everything, coords)
@@ -920,7 +1046,7 @@ def decide_generation(
     return done(
         None,
         "none",
-        "the transcendence basis does not generate (witnesses); the square roots it misses are "
+        "the transcendence basis does not generate (witnesses); the roots it misses are "
         "added, but generation of the larger set is not proven: no rational coordinates over "
         f"it were found, and no cross-section certificate: {section}",
         **common,

@@ -15,7 +15,9 @@ import sympy
 from test_generation import recheck_equivalences_at_points
 
 from viewinv.symbolic.equivalences import sign_equivalences, sign_unknowns_map
+from viewinv.symbolic.generation import copy_expression, generator_symbol
 from viewinv.symbolic.invariants import find_invariants
+from viewinv.symbolic.model import point_symbol
 from viewinv.symbolic.scenario import load_scenario
 
 CRATERS = "examples/crater-pairs.toml"
@@ -91,3 +93,69 @@ def test_sign_search_finds_exactly_the_diagonal_sign_group():
     expected = {(1, s1 * s2, 1, s1, s2) for s1 in (1, -1) for s2 in (1, -1)}
     assert set(sign_equivalences(view, coords, 0)) == expected
     assert sign_unknowns_map(view, coords, (-1, 1, 1, 1, 1), 0) is None
+
+
+@pytest.fixture(scope="module")
+def crater3():
+    return find_invariants(load_scenario(CRATERS), 3)
+
+
+def _image_coordinates(coords_values, h):
+    """A conic's five coordinates seen through ``h``, by the conic law written here by hand."""
+    q = conic(*coords_values)
+    image = h.adjugate().T * q * h.adjugate()
+    scale = -image[2, 2]
+    return (
+        image[0, 0] / scale,
+        2 * image[0, 1] / scale,
+        image[1, 1] / scale,
+        2 * image[0, 2] / scale,
+        2 * image[1, 2] / scale,
+    )
+
+
+def test_three_craters_basis_misses_a_square_root_and_a_cube_root(crater3):
+    """The basis does not generate: two roots it misses, each re-checked by other routes.
+
+    Each added invariant is kept by a homography (the conic law by hand, at rational catalogs);
+    its power is the witness's rational function of the basis (exact evaluation); and that
+    function is not a square (a cube) in the basis' field: some symbol's exponent in its
+    factorization (sympy's) is not divisible by the power, the basis being independent.
+    """
+    g = crater3.generation
+    assert g.basis_generates is False and g.generates is None and "not proven" in g.reason
+    assert sorted(w.power for w in g.witnesses) == [2, 3]
+    coords = crater3.count.model.coordinates
+    by_name = {c.name: c for c in (*crater3.invariants, *g.added)}
+    basis_forms = {
+        generator_symbol(k): copy_expression(by_name[k.candidate], k.points, coords)
+        for k in g.basis
+    }
+    rng = random.Random(17)
+    hs = [sympy.Rational(rng.randint(-5, 5) or 1, rng.randint(1, 3)) for _ in range(8)]
+    h = sympy.Matrix([hs[0:3], hs[3:6], [hs[6], hs[7], 1]])
+    for w in g.witnesses:
+        value = copy_expression(by_name[w.invariant], w.points, coords)
+        num, den = sympy.fraction(sympy.together(w.square))
+        factors = [*sympy.factor_list(num)[1], *sympy.factor_list(den)[1]]
+        assert all(f.is_Symbol for f, _ in factors)  # a monomial in the basis symbols
+        assert any(e % w.power for _, e in factors)
+        for _ in range(2):
+            catalog = [
+                tuple(sympy.Rational(rng.randint(-6, 6), rng.randint(1, 4)) for _ in range(5))
+                for _ in range(3)
+            ]
+            at = {
+                point_symbol(c, i): v
+                for i, p in enumerate(catalog)
+                for c, v in zip(coords, p, strict=True)
+            }
+            seen = {
+                point_symbol(c, i): v
+                for i, p in enumerate(catalog)
+                for c, v in zip(coords, _image_coordinates(p, h), strict=True)
+            }
+            j = value.xreplace(at)
+            assert value.xreplace(seen) == j
+            basis_at = {s: e.xreplace(at) for s, e in basis_forms.items()}
+            assert w.square.xreplace(basis_at) == j**w.power
