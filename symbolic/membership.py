@@ -30,6 +30,14 @@ from dataclasses import dataclass
 import numpy as np
 import sympy
 
+from .catalog_shape import (
+    VANISHING_POINTS,
+    ViewWitness,
+    catalog_form,
+    identity_unknowns,
+    point_derivations,
+    view_witness,
+)
 from .cross_section import rewrite_on_section
 from .expr import parse_expression
 from .generation import Generation, _is_zero
@@ -63,6 +71,36 @@ class Membership:
     point: tuple | None = None
     derivation_value: str = ""
     rewritten: str | None = None
+    view_witness: ViewWitness | None = None
+
+    def witness_text(self) -> str:
+        """The witness of a False answer, in words: where the derivation or the views differ."""
+        w = self.view_witness
+        if w is None:
+            at = ", ".join(f"{k} = {v}" for k, v in self.point)
+            return f"its value at {at} is {self.derivation_value}"
+        return (
+            f"at the catalog {_assignment(w.catalog)}, view {w.view} gives {w.value_identity} "
+            f"(= the expression) with {_assignment(w.identity)} and {w.value_other} with "
+            f"{_assignment(w.other)}"
+        )
+
+    def _witness_json(self) -> dict:
+        w = self.view_witness
+        if w is None:
+            return {
+                "kind": "derivation",
+                "derivation": self.derivation,
+                "point": {k: str(v) for k, v in self.point},
+                "value": self.derivation_value,
+            }
+        return {
+            "kind": "two views",
+            "view": w.view,
+            "catalog": {k: str(v) for k, v in w.catalog},
+            "unknowns": [{k: v for k, v in w.identity}, {k: v for k, v in w.other}],
+            "values": [str(w.value_identity), str(w.value_other)],
+        }
 
     def to_json(self) -> dict:
         return {
@@ -71,13 +109,7 @@ class Membership:
             "invariant": self.invariant,
             "reason": self.reason,
             "measured": list(self.measured),
-            "witness": None
-            if self.invariant is not False
-            else {
-                "derivation": self.derivation,
-                "point": {k: str(v) for k, v in self.point},
-                "value": self.derivation_value,
-            },
+            "witness": None if self.invariant is not False else self._witness_json(),
             "rewritten": self.rewritten,
         }
 
@@ -86,6 +118,36 @@ def parse_catalog(text: str, coordinates, d: int) -> sympy.Expr:
     """``text`` in the coordinates of ``d`` points (``x_1 .. z_d``), by the safe parser."""
     names = {f"{c.name}_{i + 1}": point_symbol(c, i) for i in range(d) for c in coordinates}
     return parse_expression(text, names, "--express")
+
+
+def _assignment(pairs) -> str:
+    return ", ".join(f"{k} = {v}" for k, v in pairs)
+
+
+def _killed_text(model: OnePointModel, d: int, checked: int) -> str:
+    """What was checked of the kernel derivations that all kill the expression."""
+    if model.generators and all(r.complete(model.coordinates, d) for r in model.redundancy):
+        return (
+            f"every kernel derivation kills it (the model's {len(model.generators)} templates, "
+            "which span every view's kernel, exactly), so it is algebraic over the field of "
+            "invariants"
+        )
+    if model.generators:
+        return (
+            f"the model's {len(model.generators)} kernel templates kill it (exactly), but they "
+            f"are not shown to span the kernel at {d} points"
+        )
+    if checked:
+        return (
+            "no kernel templates (the model is counted on jets); the "
+            f"{checked} kernel derivations E_a of the views with as many measurements as "
+            f"coordinates vanish on it at {VANISHING_POINTS} integer points each (evidence, "
+            "not a proof)"
+        )
+    return (
+        "no kernel derivation was checked (the model is counted on jets and no view has as "
+        "many measurements as coordinates)"
+    )
 
 
 def _derivation_witness(f, model, d, seed):
@@ -176,30 +238,67 @@ def express(
             point=point,
             derivation_value=value,
         )
+    at_point, checked = point_derivations(f, model, used, seed=seed)
+    if at_point is not None:
+        return Membership(
+            shown,
+            used,
+            False,
+            f"the kernel derivation {at_point.name} (d/d{at_point.unknown} plus, on every point, "
+            "the catalog motion dp = -J_p^-1 J_c e that keeps every measurement) does not kill "
+            "this expression",
+            derivation=at_point.name,
+            point=tuple((k, str(v)) for k, v in at_point.point),
+            derivation_value=str(at_point.value),
+        )
     to_slot = {
         point_symbol(c, i - 1): slot_symbol(c, s) for s, i in enumerate(used) for c in coords
     }
     catalog = f.xreplace(to_slot)
     k = len(used)
-    forms = []
-    for v in range(len(model.scenario.views)):
+    forms, identities = [], []
+    for v, view in enumerate(model.scenario.views):
+        identity = identity_unknowns(view, coords, seed=seed + v)
+        identities.append(identity)
+        if identity is not None:
+            forms.append(catalog_form(catalog, coords, k, identity[1]))
+            continue
         form = measured_in_view(model, k, v, catalog, max_degree, seed + 7 * v)
         if form is None:
             return Membership(
                 shown,
                 used,
                 None,
-                "every kernel derivation kills it (so it is algebraic over the field of "
-                f"invariants), but no measured form of degree <= {max_degree} was found in view "
-                f"{v + 1} (--max-degree)",
+                f"{_killed_text(model, d, checked)}, but no measured form of degree <= "
+                f"{max_degree} was found in view {v + 1} (--max-degree)",
             )
         forms.append(form)
     cand = Candidate("expression", k, catalog, tuple(forms), used, "express")
-    if not all(p.holds for p in prove_invariance(cand, model)):  # pragma: no cover - ansatz slip
+    proofs = prove_invariance(cand, model)
+    for v, proof in enumerate(proofs):
+        if proof.holds or identities[v] is None:
+            continue
+        found = view_witness(
+            f, forms[v], model.scenario.views[v], v, coords, used, identities[v][0], seed=seed
+        )
+        reason = (
+            f"view {v + 1} measures the catalog itself at {_assignment(identities[v][0])}, so "
+            "its only possible measured form is the expression with each coordinate replaced by "
+            "its measurement; that form does not prove (exact)"
+        )
+        if found is None:  # pragma: no cover - a non-zero residual is non-zero at most points
+            return Membership(shown, used, None, reason + ", and no two views showing it were found")
+        return Membership(shown, used, False, reason, view_witness=found)
+    if not all(p.holds for p in proofs):  # pragma: no cover - ansatz slip
         return Membership(shown, used, None, "the measured form found did not prove exactly")
     measured = tuple(cand.text()[1])
     rewritten = None
     reason = "proven: measured form with the model substituted minus the expression = 0 exactly"
+    if any(i is not None for i in identities):
+        reason += (
+            " (the expression in the measurements, the only possible form in a view that measures "
+            "the catalog itself at some unknowns)"
+        )
     rewriting = None if generation is None else generation.rewriting
     if rewriting is not None:
         g = sympy.factor(sympy.cancel(f.xreplace(dict(rewriting.solved))))

@@ -136,10 +136,7 @@ def express_lines(m) -> list[str]:
             lines.append(f"  in the set  {m.rewritten}")
         return lines
     if m.invariant is False:
-        at = ", ".join(f"{k} = {v}" for k, v in m.point)
-        return [
-            head + f"NOT a view invariant: {m.reason}; its value at {at} is {m.derivation_value}"
-        ]
+        return [head + f"NOT a view invariant: {m.reason}; {m.witness_text()}"]
     return [head + f"not decided: {m.reason}"]
 
 

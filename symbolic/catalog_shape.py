@@ -1,0 +1,304 @@
+r"""Membership on views of the catalog's shape, and kernel derivations at an exact point.
+
+Two exact tools of :func:`viewinv.symbolic.membership.express` that need no
+expanded kernel templates (so they work on a model counted on jets, whose
+one-point kernel is too large to expand symbolically).
+
+**Kernel derivations at a point.**  Let a view measure ``k = n`` functions
+:math:`h(p, u)` of a point's ``n`` coordinates (Eq. 11) and let
+:math:`J_p, J_c` be their Jacobians by the point and by the ``m`` unknowns.
+Where :math:`\det J_p \ne 0` (generically, once it is non-zero at one point),
+for every unknown ``a`` the derivation
+
+.. math:: E_a = \partial/\partial a + \sum_i \delta p_i \cdot \partial/\partial p_i,
+   \qquad \delta p_i = -J_p(p_i, u)^{-1} J_c(p_i, u) \, e_a
+
+(Cramer's rule: rational in ``p, u``) kills every measurement of every point
+identically, :math:`E_a h(p_i, u) = J_p \delta p_i + J_c e_a = 0`; these ``m``
+derivations span the view's whole kernel (the ``d``-point Jacobian has the
+invertible blocks :math:`J_p(p_i)` on the coordinates, so its kernel has
+dimension ``m``), and the catalog part of :math:`E_a` is the infinitesimal
+action of the unknowns.  So :math:`E_a f \ne 0` proves that ``f`` is not a
+function of the view's measurements, hence not an invariant; it is shown by
+the exact rational value of :math:`E_a f` at an explicit integer point
+(:math:`\delta p_i` solved there in exact rationals, and the equation
+:math:`J_p \delta p_i + J_c e_a = 0` re-checked there).
+
+**Views of the catalog's shape.**  When moreover some rational value
+:math:`u_{id}` of the unknowns gives :math:`h(p, u_{id}) = p` identically
+(up to the order of the measurements; checked exactly), a measured form
+``F`` of an invariant ``f`` has :math:`F(h(p, u)) = f(p)` for every ``u``,
+so :math:`F(p) = f(p)` at :math:`u = u_{id}`: the only possible measured form
+is ``f`` with every coordinate replaced by its measurement.  The caller
+proves it (:func:`~viewinv.symbolic.lower.prove_invariance`, exact); when it
+does not prove, ``f`` is not invariant, and :func:`view_witness` shows two
+views of one catalog (:math:`u_{id}` and another rational ``u``) on which
+``F`` differs.  :math:`u_{id}` is searched among small-integer vectors
+(entries 0 and 1, then -1, 0, 1), modulo a prime first and then exactly.
+"""
+
+import itertools
+import random
+from dataclasses import dataclass
+from fractions import Fraction
+
+import flint
+import sympy
+
+from .flintfield import flint_context, to_flint
+from .model import point_symbol
+from .rank import PRIME, CompiledRational, EvaluationError
+from .scenario import measurement_symbol, slot_symbol
+
+__all__ = [
+    "VANISHING_POINTS",
+    "PointDerivation",
+    "ViewWitness",
+    "catalog_form",
+    "identity_unknowns",
+    "point_derivations",
+    "view_witness",
+]
+
+#: At most this many candidate vectors are tried for :math:`u_{id}`.
+_MAX_IDENTITY_TRIES = 6561
+#: Integer points tried (for a derivation's value, a view witness).
+_POINT_TRIES = 8
+#: Points where every derivation of a view is defined and vanishes on ``f`` before giving up.
+VANISHING_POINTS = 3
+
+
+def _fraction(value) -> Fraction:
+    return Fraction(int(value.p), int(value.q))
+
+
+def _evaluate(rational, values) -> Fraction | None:
+    """A flint rational function's exact value at ``values`` (None where its denominator vanishes)."""
+    args = [flint.fmpq(v.numerator, v.denominator) for v in values]
+    den = rational.den(*args)
+    if den == 0:
+        return None
+    return _fraction(rational.num(*args)) / _fraction(den)
+
+
+def _rational_value(expr: sympy.Expr, point: dict) -> Fraction | None:
+    value = expr.xreplace({s: sympy.Rational(v.numerator, v.denominator) for s, v in point.items()})
+    if value.has(sympy.zoo, sympy.nan) or not value.is_Rational:
+        return None
+    return Fraction(int(value.p), int(value.q))
+
+
+def _square(view, coords) -> bool:
+    return len(view.measurements) == len(coords)
+
+
+def _match(values: list[int], coordinate_values: list[int]) -> tuple[int, ...] | None:
+    """The coordinate each measurement equals (a permutation), or None."""
+    order = []
+    for v in values:
+        hits = [c for c, w in enumerate(coordinate_values) if w == v]
+        if len(hits) != 1:
+            return None
+        order.append(hits[0])
+    return tuple(order) if sorted(order) == list(range(len(order))) else None
+
+
+def _candidates(m: int):
+    if 2**m > _MAX_IDENTITY_TRIES:
+        return
+    yield from itertools.product((0, 1), repeat=m)
+    if 3**m <= _MAX_IDENTITY_TRIES:
+        for u in itertools.product((0, 1, -1), repeat=m):
+            if -1 in u:
+                yield u
+
+
+def identity_unknowns(view, coords, *, seed: int = 0, prime: int = PRIME):
+    """A rational value of the unknowns at which the view measures the point itself.
+
+    Returns ``(u_id, order)`` with ``u_id`` a tuple of ``(unknown, Integer)``
+    and ``order[j]`` the coordinate that measurement ``j`` equals there
+    (checked exactly: the measurement with ``u_id`` substituted, minus that
+    coordinate, cancels to 0), or None (not of the catalog's shape, or no
+    small-integer ``u_id``).
+    """
+    if not _square(view, coords):
+        return None
+    gens = (*coords, *view.unknowns)
+    compiled = [CompiledRational.compile(m, gens) for m in view.measurements]
+    rng = random.Random(seed)
+    p = [rng.randrange(1, prime) for _ in coords]
+    found = []
+    for u in _candidates(len(view.unknowns)):
+        try:
+            values = [f.at(p + [x % prime for x in u], prime) for f in compiled]
+        except EvaluationError:
+            continue
+        order = _match(values, p)
+        if order is not None:
+            found.append((order != tuple(range(len(order))), u, order))
+    for _, u, order in sorted(found):  # the measurements in the coordinates' order first
+        sub = {a: sympy.Integer(x) for a, x in zip(view.unknowns, u, strict=True)}
+        if all(
+            sympy.cancel(m.xreplace(sub) - coords[c]) == 0
+            for m, c in zip(view.measurements, order, strict=True)
+        ):
+            return tuple(sub.items()), order
+    return None
+
+
+def catalog_form(catalog: sympy.Expr, coords, arity: int, order) -> sympy.Expr:
+    """``catalog`` (in slot symbols) with every coordinate replaced by the measurement equal to it."""
+    to_measurement = {
+        slot_symbol(coords[c], s): measurement_symbol(j + 1, s)
+        for s in range(arity)
+        for j, c in enumerate(order)
+    }
+    return catalog.xreplace(to_measurement)
+
+
+@dataclass(frozen=True)
+class PointDerivation:
+    """A kernel derivation :math:`E_a` of one view not killing ``f``, at an explicit point.
+
+    ``point`` gives the used points' coordinates and the view's unknowns
+    (integers); ``value`` is :math:`E_a f` there (exact, non-zero).
+    """
+
+    view: int  # 1-based
+    unknown: sympy.Symbol
+    point: tuple[tuple[str, Fraction], ...]
+    value: Fraction
+
+    @property
+    def name(self) -> str:
+        return f"E_{self.unknown} of view {self.view}"
+
+
+def _jacobians(view, coords):
+    gens = (*coords, *view.unknowns)
+    ctx = flint_context(gens)
+    funcs = [to_flint(m, ctx, gens) for m in view.measurements]
+    return [[f.derivative(i) for i in range(len(gens))] for f in funcs]
+
+
+def point_derivations(f, model, used, *, seed: int = 0):
+    """A :class:`PointDerivation` for ``f``, or None; and how many derivations vanished on ``f``.
+
+    Tries every view of the catalog's size (as many measurements as
+    coordinates) and every unknown, at up to :data:`_POINT_TRIES` integer
+    points each, until :data:`VANISHING_POINTS` points where all of a view's
+    derivations are defined and vanish on ``f``.  The count returned with
+    None (the derivations that vanished so, at that many points) says what
+    was checked: evidence, not a proof, that they kill ``f``.
+    """
+    coords = model.coordinates
+    n = len(coords)
+    rng = random.Random(seed)
+    symbols = [point_symbol(c, i - 1) for i in used for c in coords]
+    grad = [sympy.diff(f, s) for s in symbols]
+    checked = 0
+    for v, view in enumerate(model.scenario.views):
+        if not _square(view, coords) or not view.unknowns:
+            continue
+        jac = _jacobians(view, coords)
+        vanished = 0
+        for _ in range(_POINT_TRIES):
+            p = [Fraction(rng.randint(-9, 9)) for _ in symbols]
+            u = [Fraction(rng.randint(-9, 9)) for _ in view.unknowns]
+            point = dict(zip(symbols, p, strict=True))
+            df = [_rational_value(g, point) for g in grad]
+            blocks = [_blocks(jac, p[s * n : (s + 1) * n] + u, n) for s in range(len(used))]
+            if None in df or None in blocks:
+                continue
+            for a, unknown in enumerate(view.unknowns):
+                value = sum(
+                    (
+                        g * dp
+                        for s, (jp, jc) in enumerate(blocks)
+                        for g, dp in zip(df[s * n : (s + 1) * n], _motion(jp, jc, a), strict=True)
+                    ),
+                    Fraction(0),
+                )
+                if value != 0:
+                    shown = tuple((str(s), x) for s, x in point.items())
+                    shown += tuple((str(s), x) for s, x in zip(view.unknowns, u, strict=True))
+                    return PointDerivation(v + 1, unknown, shown, value), checked
+            vanished += 1  # every derivation of this view vanishes at a point where all are defined
+            if vanished == VANISHING_POINTS:
+                break
+        checked += len(view.unknowns) if vanished else 0
+    return None, checked
+
+
+def _blocks(jac, values, n):
+    """``(J_p, J_c)`` at ``values`` as flint matrices, or None (undefined, or J_p singular)."""
+    rows = [[_evaluate(e, values) for e in row] for row in jac]
+    if any(x is None for row in rows for x in row):
+        return None
+    to_q = [[flint.fmpq(x.numerator, x.denominator) for x in row] for row in rows]
+    jp = flint.fmpq_mat([row[:n] for row in to_q])
+    if jp.det() == 0:
+        return None
+    return jp, flint.fmpq_mat([row[n:] for row in to_q])
+
+
+def _motion(jp, jc, a) -> list[Fraction]:
+    r""":math:`\delta p = -J_p^{-1} J_c e_a`, with :math:`J_p \delta p + J_c e_a = 0` re-checked."""
+    n = jp.nrows()
+    rhs = flint.fmpq_mat([[-jc[i, a]] for i in range(n)])
+    dp = jp.solve(rhs)
+    residual = jp * dp - rhs
+    if any(residual[i, 0] != 0 for i in range(n)):  # pragma: no cover - exact solve
+        raise AssertionError("the catalog motion does not keep the measurements")
+    return [_fraction(dp[i, 0]) for i in range(n)]
+
+
+@dataclass(frozen=True)
+class ViewWitness:
+    """Two views of one catalog on which the only possible measured form ``F`` differs.
+
+    ``identity`` is :math:`u_{id}` (there ``F`` is the expression, ``value_identity``),
+    ``other`` another integer value of the unknowns (``value_other``); ``catalog``
+    the points' integer coordinates.
+    """
+
+    view: int  # 1-based
+    catalog: tuple[tuple[str, Fraction], ...]
+    identity: tuple[tuple[str, int], ...]
+    other: tuple[tuple[str, int], ...]
+    value_identity: Fraction
+    value_other: Fraction
+
+
+def view_witness(f, form, view, v, coords, used, identity, *, seed: int = 0):
+    """A :class:`ViewWitness` for the measured form ``form`` of ``f`` (None if none was found)."""
+    gens = (*coords, *view.unknowns)
+    ctx = flint_context(gens)
+    funcs = [to_flint(m, ctx, gens) for m in view.measurements]
+    rng = random.Random(seed)
+    u_id = [Fraction(int(x)) for _, x in identity]
+    for _ in range(_POINT_TRIES):
+        point = {point_symbol(c, i - 1): Fraction(rng.randint(-9, 9)) for i in used for c in coords}
+        u = [Fraction(rng.randint(-9, 9)) for _ in view.unknowns]
+        values = []
+        for unknowns in (u_id, u):
+            measured = {}
+            for s, i in enumerate(used):
+                p = [point[point_symbol(c, i - 1)] for c in coords]
+                for j, g in enumerate(funcs):
+                    measured[measurement_symbol(j + 1, s)] = _evaluate(g, p + unknowns)
+            values.append(None if None in measured.values() else _rational_value(form, measured))
+        a, b = values
+        if a is not None and b is not None and a != b:
+            if a != _rational_value(f, point):  # pragma: no cover - u_id is checked exactly
+                raise AssertionError("the measured form at u_id is not the expression")
+            return ViewWitness(
+                v + 1,
+                tuple((str(s), x) for s, x in point.items()),
+                tuple((str(s), int(x)) for s, x in identity),
+                tuple((str(s), int(x)) for s, x in zip(view.unknowns, u, strict=True)),
+                a,
+                b,
+            )
+    return None
