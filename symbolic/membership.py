@@ -287,7 +287,9 @@ def express(
             "its measurement; that form does not prove (exact)"
         )
         if found is None:  # pragma: no cover - a non-zero residual is non-zero at most points
-            return Membership(shown, used, None, reason + ", and no two views showing it were found")
+            return Membership(
+                shown, used, None, reason + ", and no two views showing it were found"
+            )
         return Membership(shown, used, False, reason, view_witness=found)
     if not all(p.holds for p in proofs):  # pragma: no cover - ansatz slip
         return Membership(shown, used, None, "the measured form found did not prove exactly")

@@ -9,8 +9,9 @@ views of its catalog by hand.
 """
 
 import json
-from fractions import Fraction
 import random
+from fractions import Fraction
+from pathlib import Path
 
 import pytest
 import sympy
@@ -25,7 +26,7 @@ from viewinv.symbolic.membership import express
 from viewinv.symbolic.model import build_model, point_symbol, unexpanded_model
 from viewinv.symbolic.scenario import load_scenario, measurement_symbol
 
-CRATER = "examples/crater-pairs.toml"
+CRATER = Path(__file__).resolve().parents[1] / "examples" / "crater-pairs.toml"
 TRANSLATION = """\
 name = "points of the plane under an unknown translation"
 coordinates = ["x", "y"]
@@ -146,7 +147,7 @@ def test_the_crater_view_measures_the_conic_at_the_identity():
 
 @pytest.mark.parametrize("expanded", [True, False])
 def test_translation_of_the_plane(translation, expanded):
-    path, scenario = translation
+    _, scenario = translation
     model = build_model(scenario) if expanded else unexpanded_model(scenario)
     m = express("x_1 - x_2", model, 2, None, max_degree=4)
     assert m.invariant is True and m.measured == ("m1_1 - m1_2",)
