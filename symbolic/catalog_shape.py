@@ -37,6 +37,7 @@ views of one catalog (:math:`u_{id}` and another rational ``u``) on which
 (entries 0 and 1, then -1, 0, 1), modulo a prime first and then exactly.
 """
 
+import functools
 import itertools
 import random
 from dataclasses import dataclass
@@ -103,16 +104,15 @@ def _match(values: list[int], coordinate_values: list[int]) -> tuple[int, ...] |
     return tuple(order) if sorted(order) == list(range(len(order))) else None
 
 
-def _candidates(m: int):
-    if 2**m > _MAX_IDENTITY_TRIES:
-        return
-    yield from itertools.product((0, 1), repeat=m)
+def _candidate_levels(m: int):
+    """The vectors of 0s and 1s, then those with a -1 (each level only within the limit)."""
+    if 2**m <= _MAX_IDENTITY_TRIES:
+        yield itertools.product((0, 1), repeat=m)
     if 3**m <= _MAX_IDENTITY_TRIES:
-        for u in itertools.product((0, 1, -1), repeat=m):
-            if -1 in u:
-                yield u
+        yield (u for u in itertools.product((0, 1, -1), repeat=m) if -1 in u)
 
 
+@functools.lru_cache(maxsize=32)
 def identity_unknowns(view, coords, *, seed: int = 0, prime: int = PRIME):
     """A rational value of the unknowns at which the view measures the point itself.
 
@@ -128,22 +128,23 @@ def identity_unknowns(view, coords, *, seed: int = 0, prime: int = PRIME):
     compiled = [CompiledRational.compile(m, gens) for m in view.measurements]
     rng = random.Random(seed)
     p = [rng.randrange(1, prime) for _ in coords]
-    found = []
-    for u in _candidates(len(view.unknowns)):
-        try:
-            values = [f.at(p + [x % prime for x in u], prime) for f in compiled]
-        except EvaluationError:
-            continue
-        order = _match(values, p)
-        if order is not None:
-            found.append((order != tuple(range(len(order))), u, order))
-    for _, u, order in sorted(found):  # the measurements in the coordinates' order first
-        sub = {a: sympy.Integer(x) for a, x in zip(view.unknowns, u, strict=True)}
-        if all(
-            sympy.cancel(m.xreplace(sub) - coords[c]) == 0
-            for m, c in zip(view.measurements, order, strict=True)
-        ):
-            return tuple(sub.items()), order
+    for level in _candidate_levels(len(view.unknowns)):
+        found = []
+        for u in level:
+            try:
+                values = [f.at(p + [x % prime for x in u], prime) for f in compiled]
+            except EvaluationError:
+                continue
+            order = _match(values, p)
+            if order is not None:
+                found.append((order != tuple(range(len(order))), u, order))
+        for _, u, order in sorted(found):  # the measurements in the coordinates' order first
+            sub = {a: sympy.Integer(x) for a, x in zip(view.unknowns, u, strict=True)}
+            if all(
+                sympy.cancel(m.xreplace(sub) - coords[c]) == 0
+                for m, c in zip(view.measurements, order, strict=True)
+            ):
+                return tuple(sub.items()), order
     return None
 
 
@@ -196,7 +197,8 @@ def point_derivations(f, model, used, *, seed: int = 0):
     n = len(coords)
     rng = random.Random(seed)
     symbols = [point_symbol(c, i - 1) for i in used for c in coords]
-    grad = [sympy.diff(f, s) for s in symbols]
+    f_flint = to_flint(f, flint_context(symbols), symbols)
+    grad = [f_flint.derivative(j) for j in range(len(symbols))]
     checked = 0
     for v, view in enumerate(model.scenario.views):
         if not _square(view, coords) or not view.unknowns:
@@ -207,7 +209,7 @@ def point_derivations(f, model, used, *, seed: int = 0):
             p = [Fraction(rng.randint(-9, 9)) for _ in symbols]
             u = [Fraction(rng.randint(-9, 9)) for _ in view.unknowns]
             point = dict(zip(symbols, p, strict=True))
-            df = [_rational_value(g, point) for g in grad]
+            df = [_evaluate(g, p) for g in grad]
             blocks = [_blocks(jac, p[s * n : (s + 1) * n] + u, n) for s in range(len(used))]
             if None in df or None in blocks:
                 continue

@@ -5,24 +5,36 @@ scenario's coordinate names with point suffixes (``x_1/y_1``), parsed by the
 safe parser (:func:`~viewinv.symbolic.expr.parse_expression`, never
 evaluated):
 
-* **not invariant**, with a witness: a kernel derivation of some view
-  (:mod:`viewinv.symbolic.model`; it kills every measurement of every point,
-  hence every function of the measurements) that does not kill ``f``: its
-  value on ``f`` is a non-zero rational function (reduced exactly by
-  python-flint), shown non-zero at an explicit integer point;
-* **invariant**, proven: a measured form in each view, found by the linear
-  ansatz of :mod:`viewinv.symbolic.search`, with the measurement model
-  substituted minus ``f`` reducing to exactly zero
-  (:func:`~viewinv.symbolic.lower.prove_invariance`); and, when the set's
-  generation is certified by rational coordinates
-  (:mod:`viewinv.symbolic.generation`), ``f`` rewritten in the set by
-  substituting them, checked by substituting the set's catalog forms back;
-  when it is certified on a cross-section
-  (:mod:`viewinv.symbolic.cross_section`), ``f`` restricted to it and reduced
-  by its relations, checked the same way;
-* **not decided** otherwise (every kernel derivation kills ``f``, so it is
-  algebraic over the invariant field, but no measured form was found within
-  ``--max-degree``), with the reason.
+* **not invariant**, with a witness: a kernel derivation of some view that
+  kills every measurement of every point, hence every function of the
+  measurements, but not ``f``.  Either a template of the model
+  (:mod:`viewinv.symbolic.model`), its value on ``f`` a non-zero rational
+  function (reduced exactly by python-flint) shown non-zero at an explicit
+  integer point; or, for a view with as many measurements as coordinates
+  (always tried after the templates, and the only derivations of a model
+  counted on jets, which has no templates), its derivation
+  :math:`E_a = \partial/\partial a - J_p^{-1} J_c e_a \cdot \partial/\partial p`
+  with its exact rational value on ``f`` at an explicit integer point
+  (:mod:`viewinv.symbolic.catalog_shape`).  Or two views of one catalog on
+  which the only possible measured form differs (below);
+* **invariant**, proven: a measured form in each view, with the measurement
+  model substituted minus ``f`` reducing to exactly zero
+  (:func:`~viewinv.symbolic.lower.prove_invariance`).  In a view that
+  measures the catalog itself at a rational value of its unknowns (the
+  catalog's shape, :func:`~viewinv.symbolic.catalog_shape.identity_unknowns`)
+  the only possible form is ``f`` in the measurements, proposed and proven
+  (or refuted by two views); in any other view it is found by the linear
+  ansatz of :mod:`viewinv.symbolic.search`.  When the set's generation is
+  certified by rational coordinates (:mod:`viewinv.symbolic.generation`),
+  ``f`` is rewritten in the set by substituting them, checked by
+  substituting the set's catalog forms back; when it is certified on a
+  cross-section (:mod:`viewinv.symbolic.cross_section`), ``f`` restricted to
+  it and reduced by its relations, checked the same way;
+* **not decided** otherwise (no measured form was found within
+  ``--max-degree``), with the reason and exactly what was checked of the
+  kernel derivations: "every kernel derivation kills it" (so it is algebraic
+  over the invariant field) only when the model's templates, which span
+  every view's kernel, were each checked exactly.
 """
 
 from dataclasses import dataclass

@@ -117,15 +117,22 @@ def test_crater_non_invariants_are_refuted_by_a_derivation(crater, text):
     recheck_derivation(crater.count.model.scenario, m, text, 2)
 
 
-def test_crater_invariant_in_an_unusual_form_is_proven_and_rewritten(crater):
-    # 1/I1 on the points (1, 2), written out in the catalog: the only possible measured form
-    # (the homography's identity measures the conic itself) proves, and the cross-section
-    # rewrites it.
+@pytest.mark.parametrize(
+    ("copies", "rewritten"),
+    [
+        (lambda c12, c21: 1 / c12, "1/I1[1,2]"),
+        (lambda c12, c21: c12 * c21, "I1[1,2]*I1[2,1]"),  # the two pair invariants' product
+    ],
+)
+def test_crater_invariant_in_an_unusual_form_is_proven_and_rewritten(crater, copies, rewritten):
+    # Written out in the catalog: the only possible measured form (the homography's identity
+    # measures the conic itself) proves, and the cross-section rewrites it.
     (inv,) = crater.invariants
-    text = str(1 / copy_expression(inv, (1, 2), crater.count.model.coordinates))
+    coords = crater.count.model.coordinates
+    text = str(copies(copy_expression(inv, (1, 2), coords), copy_expression(inv, (2, 1), coords)))
     m = express(text, crater.count.model, 2, crater.generation, max_degree=None)
     assert m.invariant is True and "only possible form" in m.reason and "cross-section" in m.reason
-    assert m.rewritten == "1/I1[1,2]"
+    assert m.rewritten == rewritten
     recheck_measured(crater.count.model.scenario, m, text, 2, trials=1)
 
 
