@@ -46,7 +46,7 @@ from fractions import Fraction
 import flint
 import sympy
 
-from .flintfield import flint_context, to_flint
+from .flintfield import FlintRational, flint_context, to_flint
 from .model import point_symbol
 from .rank import PRIME, CompiledRational, EvaluationError
 from .scenario import measurement_symbol, slot_symbol
@@ -148,8 +148,33 @@ def identity_unknowns(view, coords, *, seed: int = 0, prime: int = PRIME):
     return None
 
 
+def _factored(expr: sympy.Expr) -> sympy.Expr:
+    """``expr`` as a product of powers of its irreducible factors (flint; the same function).
+
+    The measurement model is substituted factor by factor when the form is
+    proven, much faster than into an expanded numerator.
+    """
+    gens = sorted(expr.free_symbols, key=str)
+    if not gens:
+        return expr
+    ctx = flint_context(gens)
+    value = to_flint(expr, ctx, gens)
+    one = ctx.constant(1)
+    out = sympy.Integer(1)
+    for poly, sign in ((value.num, 1), (value.den, -1)):
+        content, factors = poly.factor()
+        out *= sympy.Rational(int(content.p), int(content.q)) ** sign
+        for factor, k in factors:
+            out *= FlintRational(factor, one).to_sympy(gens) ** (sign * k)
+    return out
+
+
 def catalog_form(catalog: sympy.Expr, coords, arity: int, order) -> sympy.Expr:
-    """``catalog`` (in slot symbols) with every coordinate replaced by the measurement equal to it."""
+    """``catalog`` (in slot symbols) with every coordinate replaced by the measurement equal to it.
+
+    Factored (:func:`_factored`): the same rational function.
+    """
+    catalog = _factored(catalog)
     to_measurement = {
         slot_symbol(coords[c], s): measurement_symbol(j + 1, s)
         for s in range(arity)

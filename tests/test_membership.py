@@ -50,6 +50,11 @@ def translation(tmp_path_factory):
     return path, load_scenario(path)
 
 
+def _expanded(expr):
+    num, den = sympy.fraction(sympy.together(expr))
+    return sympy.expand(num) / sympy.expand(den)
+
+
 def _q(value) -> sympy.Rational:
     value = Fraction(value)
     return sympy.Rational(value.numerator, value.denominator)
@@ -122,6 +127,7 @@ def test_crater_non_invariants_are_refuted_by_a_derivation(crater, text):
     [
         (lambda c12, c21: 1 / c12, "1/I1[1,2]"),
         (lambda c12, c21: c12 * c21, "I1[1,2]*I1[2,1]"),  # the two pair invariants' product
+        (lambda c12, c21: _expanded(c12 * c21), "I1[1,2]*I1[2,1]"),  # and expanded
     ],
 )
 def test_crater_invariant_in_an_unusual_form_is_proven_and_rewritten(crater, copies, rewritten):
