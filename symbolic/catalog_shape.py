@@ -185,20 +185,43 @@ def catalog_form(catalog: sympy.Expr, coords, arity: int, order) -> sympy.Expr:
 
 @dataclass(frozen=True)
 class PointDerivation:
-    """A kernel derivation :math:`E_a` of one view not killing ``f``, at an explicit point.
+    r"""A kernel derivation of one view not killing ``f``, at an explicit point.
 
-    ``point`` gives the used points' coordinates and the view's unknowns
-    (integers); ``value`` is :math:`E_a f` there (exact, non-zero).
+    ``direction`` is the unknown ``a`` of :math:`E_a` (``on_point`` None) or,
+    for a local derivation (a vector of :math:`\ker J_p` acting on point
+    ``on_point`` alone), the coordinate moved with coefficient 1.  ``free``
+    names the coordinates of each point whose coefficient is 0 (the others
+    are solved); ``point`` gives the used points' coordinates and the view's
+    unknowns (integers); ``value`` is the derivation of ``f`` there (exact,
+    non-zero).
     """
 
     view: int  # 1-based
-    unknown: sympy.Symbol
+    direction: str
+    on_point: int | None
+    free: tuple[tuple[str, ...], ...]
     point: tuple[tuple[str, Fraction], ...]
     value: Fraction
 
     @property
     def name(self) -> str:
-        return f"E_{self.unknown} of view {self.view}"
+        if self.on_point is None:
+            return f"E_{self.direction} of view {self.view}"
+        return f"D_{self.direction} on point {self.on_point} of view {self.view}"
+
+    def description(self) -> str:
+        """What the derivation is, in words (the reason of a False answer)."""
+        zero = sorted({c for free in self.free for c in free})
+        fixed = f", the motion of {', '.join(zero)} 0" if zero else ""
+        if self.on_point is None:
+            return (
+                f"d/d{self.direction} plus, on every point, the catalog motion dp with "
+                f"J_p dp = -J_c e_{self.direction}{fixed}: it keeps every measurement"
+            )
+        return (
+            f"d/d{self.direction} on point {self.on_point} plus the motion of its other "
+            f"coordinates in ker J_p{fixed}: it keeps every measurement"
+        )
 
 
 def _jacobians(view, coords):
@@ -208,15 +231,39 @@ def _jacobians(view, coords):
     return [[f.derivative(i) for i in range(len(gens))] for f in funcs]
 
 
+def _column(matrix, j):
+    """Minus column ``j`` of ``matrix``, as a one-column matrix."""
+    return flint.fmpq_mat([[-matrix[i, j]] for i in range(matrix.nrows())])
+
+
+def _directions(blocks, n_unknowns):
+    """The view's kernel vectors at the point: ``(direction, point slot or None, motions)``.
+
+    ``motions[s]`` is the motion of slot ``s``'s coordinates (or None: 0).
+    First one per unknown (:math:`E_a`), then one per free coordinate of each point.
+    """
+    for a in range(n_unknowns):
+        yield a, None, [_motion(jp, _column(jc, a), pivots) for jp, jc, pivots in blocks]
+    for s, (jp, _, pivots) in enumerate(blocks):
+        for c in range(jp.ncols()):
+            if c not in pivots:
+                motion = _motion(jp, _column(jp, c), pivots)
+                motion[c] = Fraction(1)
+                yield c, s, [motion if t == s else None for t in range(len(blocks))]
+
+
 def point_derivations(f, model, used, *, seed: int = 0):
     """A :class:`PointDerivation` for ``f``, or None; and how many derivations vanished on ``f``.
 
-    Tries every view of the catalog's size (as many measurements as
-    coordinates) and every unknown, at up to :data:`_POINT_TRIES` integer
-    points each, until :data:`VANISHING_POINTS` points where all of a view's
-    derivations are defined and vanish on ``f``.  The count returned with
-    None (the derivations that vanished so, at that many points) says what
-    was checked: evidence, not a proof, that they kill ``f``.
+    Tries every view with at most as many measurements as coordinates whose
+    :math:`J_p` has full row rank at the drawn point (then the derivations
+    below are values of kernel derivations, rational by Cramer's rule on the
+    pivot minor), every unknown and every free coordinate, at up to
+    :data:`_POINT_TRIES` integer points, until :data:`VANISHING_POINTS`
+    points where all of a view's derivations are defined and vanish on ``f``.
+    The count returned with None (the derivations that vanished so, at that
+    many points) says what was checked: evidence, not a proof, that they
+    kill ``f``.
     """
     coords = model.coordinates
     n = len(coords)
@@ -226,59 +273,98 @@ def point_derivations(f, model, used, *, seed: int = 0):
     grad = [f_flint.derivative(j) for j in range(len(symbols))]
     checked = 0
     for v, view in enumerate(model.scenario.views):
-        if not _square(view, coords) or not view.unknowns:
+        if len(view.measurements) > n:
             continue
         jac = _jacobians(view, coords)
-        vanished = 0
+        vanished, count = 0, 0
         for _ in range(_POINT_TRIES):
             p = [Fraction(rng.randint(-9, 9)) for _ in symbols]
             u = [Fraction(rng.randint(-9, 9)) for _ in view.unknowns]
-            point = dict(zip(symbols, p, strict=True))
             df = [_evaluate(g, p) for g in grad]
             blocks = [_blocks(jac, p[s * n : (s + 1) * n] + u, n) for s in range(len(used))]
             if None in df or None in blocks:
                 continue
-            for a, unknown in enumerate(view.unknowns):
+            count = 0
+            for direction, slot, motions in _directions(blocks, len(view.unknowns)):
+                count += 1
                 value = sum(
                     (
                         g * dp
-                        for s, (jp, jc) in enumerate(blocks)
-                        for g, dp in zip(df[s * n : (s + 1) * n], _motion(jp, jc, a), strict=True)
+                        for s, motion in enumerate(motions)
+                        if motion is not None
+                        for g, dp in zip(df[s * n : (s + 1) * n], motion, strict=True)
                     ),
                     Fraction(0),
                 )
                 if value != 0:
-                    shown = tuple((str(s), x) for s, x in point.items())
+                    shown = tuple((str(s), x) for s, x in zip(symbols, p, strict=True))
                     shown += tuple((str(s), x) for s, x in zip(view.unknowns, u, strict=True))
-                    return PointDerivation(v + 1, unknown, shown, value), checked
+                    free = tuple(
+                        tuple(
+                            str(coords[c])
+                            for c in range(n)
+                            if c not in pivots and (slot is None or c != direction)
+                        )
+                        if slot in (None, t)
+                        else ()
+                        for t, (_, _, pivots) in enumerate(blocks)
+                    )
+                    return PointDerivation(
+                        v + 1,
+                        str(view.unknowns[direction] if slot is None else coords[direction]),
+                        None if slot is None else used[slot],
+                        free,
+                        shown,
+                        value,
+                    ), checked
             vanished += 1  # every derivation of this view vanishes at a point where all are defined
             if vanished == VANISHING_POINTS:
                 break
-        checked += len(view.unknowns) if vanished else 0
+        checked += count if vanished else 0
     return None, checked
 
 
+def _pivots(jp) -> tuple[int, ...] | None:
+    """Columns of ``jp`` on which it has full row rank (greedy, leftmost), or None."""
+    pivots: list[int] = []
+    for c in range(jp.ncols()):
+        trial = [*pivots, c]
+        sub = flint.fmpq_mat([[jp[i, j] for j in trial] for i in range(jp.nrows())])
+        if sub.rank() == len(trial):
+            pivots = trial
+    return tuple(pivots) if len(pivots) == jp.nrows() else None
+
+
 def _blocks(jac, values, n):
-    """``(J_p, J_c)`` at ``values`` as flint matrices, or None (undefined, or J_p singular)."""
+    """``(J_p, J_c, pivots)`` at ``values`` (flint matrices), or None (undefined, or low rank)."""
     rows = [[_evaluate(e, values) for e in row] for row in jac]
     if any(x is None for row in rows for x in row):
         return None
     to_q = [[flint.fmpq(x.numerator, x.denominator) for x in row] for row in rows]
-    jp = flint.fmpq_mat([row[:n] for row in to_q])
-    if jp.det() == 0:
+    k = len(to_q)
+    jp = flint.fmpq_mat(k, n, [x for row in to_q for x in row[:n]])
+    pivots = _pivots(jp)
+    if pivots is None:
         return None
-    return jp, flint.fmpq_mat([row[n:] for row in to_q])
+    m = len(to_q[0]) - n
+    return jp, flint.fmpq_mat(k, m, [x for row in to_q for x in row[n:]]), pivots
 
 
-def _motion(jp, jc, a) -> list[Fraction]:
-    r""":math:`\delta p = -J_p^{-1} J_c e_a`, with :math:`J_p \delta p + J_c e_a = 0` re-checked."""
-    n = jp.nrows()
-    rhs = flint.fmpq_mat([[-jc[i, a]] for i in range(n)])
-    dp = jp.solve(rhs)
-    residual = jp * dp - rhs
-    if any(residual[i, 0] != 0 for i in range(n)):  # pragma: no cover - exact solve
+def _motion(jp, rhs, pivots) -> list[Fraction]:
+    r"""The motion :math:`\delta p` with :math:`J_p \delta p` = ``rhs``, 0 off the pivots (re-checked)."""
+    k, n = jp.nrows(), jp.ncols()
+    block = flint.fmpq_mat([[jp[i, j] for j in pivots] for i in range(k)])
+    solved = block.solve(rhs)
+    motion = [Fraction(0)] * n
+    for t, c in enumerate(pivots):
+        motion[c] = _fraction(solved[t, 0])
+    residual = [
+        sum((_fraction(jp[i, j]) * motion[j] for j in range(n)), Fraction(0)) - _fraction(rhs[i, 0])
+        for i in range(k)
+    ]
+    if any(r != 0 for r in residual):  # pragma: no cover - exact solve
         raise AssertionError("the catalog motion does not keep the measurements")
-    return [_fraction(dp[i, 0]) for i in range(n)]
+    return motion
 
 
 @dataclass(frozen=True)

@@ -10,7 +10,7 @@ evaluated):
   measurements, but not ``f``.  Either a template of the model
   (:mod:`viewinv.symbolic.model`), its value on ``f`` a non-zero rational
   function (reduced exactly by python-flint) shown non-zero at an explicit
-  integer point; or, for a view with as many measurements as coordinates
+  integer point; or, for a view with at most as many measurements as coordinates
   (always tried after the templates, and the only derivations of a model
   counted on jets, which has no templates), its derivation
   :math:`E_a = \partial/\partial a - J_p^{-1} J_c e_a \cdot \partial/\partial p`
@@ -151,14 +151,14 @@ def _killed_text(model: OnePointModel, d: int, checked: int) -> str:
         )
     if checked:
         return (
-            "no kernel templates (the model is counted on jets); the "
-            f"{checked} kernel derivations E_a of the views with as many measurements as "
+            f"no kernel templates (the model is counted on jets); the {checked} kernel "
+            "derivations, at a point, of the views with at most as many measurements as "
             f"coordinates vanish on it at {VANISHING_POINTS} integer points each (evidence, "
             "not a proof)"
         )
     return (
-        "no kernel derivation was checked (the model is counted on jets and no view has as "
-        "many measurements as coordinates)"
+        "no kernel derivation was checked (the model is counted on jets and no view has at most "
+        "as many measurements as coordinates, with J_p of full rank at a drawn point)"
     )
 
 
@@ -256,8 +256,7 @@ def express(
             shown,
             used,
             False,
-            f"the kernel derivation {at_point.name} (d/d{at_point.unknown} plus, on every point, "
-            "the catalog motion dp = -J_p^-1 J_c e that keeps every measurement) does not kill "
+            f"the kernel derivation {at_point.name} ({at_point.description()}) does not kill "
             "this expression",
             derivation=at_point.name,
             point=tuple((k, str(v)) for k, v in at_point.point),

@@ -18,7 +18,7 @@ import sympy
 
 from viewinv.cli import main
 from viewinv.symbolic import membership
-from viewinv.symbolic.catalog_shape import identity_unknowns, view_witness
+from viewinv.symbolic.catalog_shape import identity_unknowns, point_derivations, view_witness
 from viewinv.symbolic.expr import parse_expression
 from viewinv.symbolic.generation import copy_expression
 from viewinv.symbolic.invariants import find_invariants
@@ -61,28 +61,52 @@ def _q(value) -> sympy.Rational:
 
 
 def recheck_derivation(scenario, m, text, d):
-    """``E_a f`` at the witness point, by sympy: dp = -J_p^-1 J_c e_a on every used point."""
+    """The derivation of ``m``'s witness, applied to the expression by sympy at its point.
+
+    On every point it acts on, the catalog motion is solved from the measurements' Jacobians
+    there (over the coordinates not named free; the moved coordinate, for a local one, 1),
+    checked to keep every measurement, and paired with the expression's gradient.
+    """
     assert m.invariant is False and m.view_witness is None
-    name, _, view_text = m.derivation.partition(" of view ")
-    view = scenario.views[int(view_text) - 1]
-    a = sympy.Symbol(name.removeprefix("E_"))
     coords = scenario.coordinates
     names = {f"{c.name}_{i + 1}": point_symbol(c, i) for i in range(d) for c in coords}
     f = parse_expression(text, names, "test")
-    point = {sympy.Symbol(k): _q(v) for k, v in m.point}
+    (found, _) = point_derivations(f, unexpanded_model(scenario), m.points)
+    assert (found.name, str(found.value)) == (m.derivation, m.derivation_value)
+    view = scenario.views[found.view - 1]
+    point = {sympy.Symbol(k): _q(v) for k, v in found.point}
     unknowns = {u: point[u] for u in view.unknowns}
     total = sympy.Integer(0)
-    for i in m.points:
+    for s, i in enumerate(m.points):
+        if found.on_point not in (None, i):
+            continue
         at = {c: point[point_symbol(c, i - 1)] for c in coords} | unknowns
         jp = sympy.Matrix(
             [[sympy.diff(h, c).xreplace(at) for c in coords] for h in view.measurements]
         )
-        jc = sympy.Matrix([sympy.diff(h, a).xreplace(at) for h in view.measurements])
-        dp = -jp.LUsolve(jc)
-        assert jp * dp + jc == sympy.zeros(len(coords), 1)  # it keeps every measurement there
+        if found.on_point is None:
+            moved, shift = (
+                {},
+                sympy.Matrix(
+                    [
+                        sympy.diff(h, sympy.Symbol(found.direction)).xreplace(at)
+                        for h in view.measurements
+                    ]
+                ),
+            )
+        else:
+            moved = {sympy.Symbol(found.direction): sympy.Integer(1)}
+            shift = jp[:, coords.index(sympy.Symbol(found.direction))]
+        solved = [c for c in coords if c.name not in found.free[s] and c not in moved]
+        sol = -jp[:, [coords.index(c) for c in solved]].LUsolve(shift)
+        motion = {c: sympy.Integer(0) for c in coords} | moved | dict(zip(solved, sol, strict=True))
+        vector = sympy.Matrix([motion[c] for c in coords])
+        # the motion keeps every measurement there
+        assert jp * vector + (shift if found.on_point is None else 0 * shift) == sympy.zeros(
+            len(view.measurements), 1
+        )
         total += sum(
-            dp[j] * sympy.diff(f, point_symbol(c, i - 1)).xreplace(point)
-            for j, c in enumerate(coords)
+            motion[c] * sympy.diff(f, point_symbol(c, i - 1)).xreplace(point) for c in coords
         )
     assert total != 0 and total == _q(m.derivation_value)
 
@@ -216,3 +240,43 @@ def test_translation_cli_json(translation, capsys):
     assert main(["invariants", str(path), "-d", "2", "--json", "--express", "y_1 - y_2"]) == 0
     data = json.loads(capsys.readouterr().out)["express"]
     assert data["invariant"] is True and data["measured"] == ["m2_1 - m2_2"]
+
+
+UNCALIBRATED = CRATER.parent / "uncalibrated-camera.toml"
+SCALED_RATIO = """\
+name = "one measurement x/y + a of a point of the plane"
+coordinates = ["x", "y"]
+points = 1
+
+[[view]]
+unknowns = ["a"]
+measurements = ["x/y + a"]
+"""
+
+
+@pytest.mark.parametrize(
+    "text",
+    [
+        "x_1/z_1",
+        # the squared sine of the angle between two lines of sight: a calibration changes it
+        "((x_1*y_2 - x_2*y_1)**2 + (y_1*z_2 - y_2*z_1)**2 + (z_1*x_2 - z_2*x_1)**2)"
+        "/((x_1**2 + y_1**2 + z_1**2)*(x_2**2 + y_2**2 + z_2**2))",
+    ],
+)
+def test_uncalibrated_camera_fewer_measurements_than_coordinates(text):
+    # Counted on jets, 2 measurements of 3 coordinates: E_a solves the motion of x, y (z free).
+    scenario = load_scenario(UNCALIBRATED)
+    m = express(text, unexpanded_model(scenario), 2, None, max_degree=2)
+    assert m.invariant is False and m.derivation.startswith("E_")
+    recheck_derivation(scenario, m, text, 2)
+
+
+def test_a_local_derivation_refutes_what_every_unknown_keeps(tmp_path):
+    # y_1: E_a moves x only (x/y + a kept: dx = -y); D_y = d/dy + (x/y) d/dx keeps x/y and
+    # sends y_1 to 1.
+    path = tmp_path / "ratio.toml"
+    path.write_text(SCALED_RATIO)
+    scenario = load_scenario(path)
+    m = express("y_1", unexpanded_model(scenario), 1, None, max_degree=2)
+    assert m.derivation == "D_y on point 1 of view 1" and m.derivation_value == "1"
+    recheck_derivation(scenario, m, "y_1", 1)
