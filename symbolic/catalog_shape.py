@@ -4,24 +4,28 @@ Two exact tools of :func:`viewinv.symbolic.membership.express` that need no
 expanded kernel templates (so they work on a model counted on jets, whose
 one-point kernel is too large to expand symbolically).
 
-**Kernel derivations at a point.**  Let a view measure ``k = n`` functions
+**Kernel derivations at a point.**  Let a view measure ``k <= n`` functions
 :math:`h(p, u)` of a point's ``n`` coordinates (Eq. 11) and let
 :math:`J_p, J_c` be their Jacobians by the point and by the ``m`` unknowns.
-Where :math:`\det J_p \ne 0` (generically, once it is non-zero at one point),
-for every unknown ``a`` the derivation
+Where :math:`J_p` has full row rank ``k`` (generically, once it has at one
+point) on some ``k`` pivot columns, for every unknown ``a`` the derivation
 
 .. math:: E_a = \partial/\partial a + \sum_i \delta p_i \cdot \partial/\partial p_i,
-   \qquad \delta p_i = -J_p(p_i, u)^{-1} J_c(p_i, u) \, e_a
+   \qquad J_p(p_i, u) \, \delta p_i = -J_c(p_i, u) \, e_a
 
-(Cramer's rule: rational in ``p, u``) kills every measurement of every point
-identically, :math:`E_a h(p_i, u) = J_p \delta p_i + J_c e_a = 0`; these ``m``
-derivations span the view's whole kernel (the ``d``-point Jacobian has the
-invertible blocks :math:`J_p(p_i)` on the coordinates, so its kernel has
-dimension ``m``), and the catalog part of :math:`E_a` is the infinitesimal
-action of the unknowns.  So :math:`E_a f \ne 0` proves that ``f`` is not a
-function of the view's measurements, hence not an invariant; it is shown by
-the exact rational value of :math:`E_a f` at an explicit integer point
-(:math:`\delta p_i` solved there in exact rationals, and the equation
+with :math:`\delta p_i` solved on the pivot columns and 0 on the others
+(Cramer's rule on the pivot minor: rational in ``p, u``), and for every
+free coordinate ``c`` of every point the local :math:`D_c` (1 on ``c``, the
+pivot coordinates solved from :math:`J_p \delta p = 0`, no part on the
+unknowns), kill every measurement of every point identically.  They span
+the view's whole kernel (the ``d``-point Jacobian has full row rank ``dk``,
+so its kernel has dimension ``dn + m - dk``, and they are that many,
+independent), and the catalog part of :math:`E_a` is the infinitesimal
+action of the unknowns.  So a non-zero value on ``f`` proves that ``f`` is
+not a function of the view's measurements, hence not an invariant; it is
+shown by the exact rational value at an explicit integer point (the
+motions solved there in exact rationals, on the same pivots, which are the
+values of the rational ones since the pivot minor is non-zero there, and
 :math:`J_p \delta p_i + J_c e_a = 0` re-checked there).
 
 **Views of the catalog's shape.**  When moreover some rational value

@@ -10,11 +10,12 @@ evaluated):
   measurements, but not ``f``.  Either a template of the model
   (:mod:`viewinv.symbolic.model`), its value on ``f`` a non-zero rational
   function (reduced exactly by python-flint) shown non-zero at an explicit
-  integer point; or, for a view with at most as many measurements as coordinates
-  (always tried after the templates, and the only derivations of a model
-  counted on jets, which has no templates), its derivation
-  :math:`E_a = \partial/\partial a - J_p^{-1} J_c e_a \cdot \partial/\partial p`
-  with its exact rational value on ``f`` at an explicit integer point
+  integer point; or, for a view with at most as many measurements as
+  coordinates (always tried after the templates, and the only derivations
+  of a model counted on jets, which has no templates), its derivations
+  :math:`E_a` (:math:`\partial/\partial a` plus the catalog motion
+  :math:`J_p \delta p = -J_c e_a`) and the local :math:`D_c`, with the
+  exact rational value on ``f`` at an explicit integer point
   (:mod:`viewinv.symbolic.catalog_shape`).  Or two views of one catalog on
   which the only possible measured form differs (below);
 * **invariant**, proven: a measured form in each view, with the measurement
