@@ -33,17 +33,28 @@ discriminant over :math:`c` would be a square in :math:`F(y)`, which the odd
 factor (free of :math:`c`'s variables) forbids.
 
 ``False``, by a *witness* (:class:`Witness`): a proven invariant :math:`J`
-whose square is a rational function :math:`R` of the basis (checked by exact
-substitution) that is not a square in the basis' field, nor one times a
-product of the earlier witnesses' squares: some irreducible factor has an odd
-exponent (GF(2) linear algebra over the factors).  The basis is algebraically
-independent, so its field is a rational function field and, by Kummer theory,
-:math:`J` is not in the field of the basis and the invariants added before it.
-The missing invariants are looked for as square roots of products of
-:math:`s`, :math:`1 + s` and :math:`s/(1 + s)` over the copies on up to three
-points (a null space over GF(2) of their factors' exponents), proven invariant
-like any other, and shown by two integer catalogs (a small search) on which the
-set agrees and :math:`J` does not.
+whose square (or cube) is a rational function :math:`R` of the basis (checked
+by exact substitution) that is not a square (a cube) in the basis' field, nor
+one times a product of the earlier witnesses' powers of the same exponent:
+some irreducible factor has an exponent the power does not divide (linear
+algebra over GF(2), GF(3) on the factors' exponents).  The basis is
+algebraically independent, so its field :math:`F` is a rational function
+field.  For squares, Kummer theory: :math:`J` is not in the field of the basis
+and the square roots added before it.  For cubes the same holds over
+:math:`F(\omega)` (:math:`\omega` a primitive cube root of unity), and the
+classes stay independent there (a relation :math:`R^a = c^3` with
+:math:`c \in F(\omega)` gives by the norm :math:`R^{2a} \in F^{*3}`, so
+:math:`R^a \in F^{*3}`), so the :math:`n` cube roots have degree :math:`3^n`
+over :math:`F`; the square roots' degree is a power of 2, prime to it, so no
+witness lies in the field of the basis and of the others.  The missing
+invariants are looked for as square roots of products of :math:`s`,
+:math:`1 + s` and :math:`s/(1 + s)` over the copies on up to three points, and
+as cube roots of products of the copies (a null space over GF(2), GF(3) of
+their factors' exponents; on a model counted on jets only plain products of
+copies, whose roots prove quickly), proven invariant like any other; a square
+root is also shown by two integer catalogs (a small search) on which the set
+agrees and :math:`J` does not (the other values of a cube root are not
+rational in general, so none are sought).
 
 ``None`` otherwise, with the reason: neither certificate was reached.  For
 ``fixed-camera-unknown-attitude`` (d >= 3) no rational coordinates can exist:

@@ -77,11 +77,15 @@ def generation_lines(g) -> list[str]:
                 f"the set equal, {w.invariant} = {w.value_a} and {w.value_b}"
             )
             continue
-        power, what = (w.power, "square") if w.power == 2 else (w.power, "cube")
+        what, factors = (
+            ("square", "odd factors")
+            if w.power == 2
+            else ("cube", "factors of exponent prime to 3")
+        )
         lines.append(
             f"not generated {w.invariant} on ({where}) is a proven invariant outside the field of "
-            f"the set before it: its {what} {w.square} is not a {what} there (factors of "
-            f"exponent not divisible by {power}: {_short(list(w.square_class))})"
+            f"the set before it: its {what} {w.square} is not a {what} there ({factors}: "
+            f"{_short(list(w.square_class))})"
         )
         if w.catalog_a is not None:
             lines.append(
