@@ -815,22 +815,18 @@ def _pair(cand, points, copies, everything, coords, d, seed) -> tuple | None:
     return None
 
 
+@dataclass(frozen=True)
+class _BasisContext:
+    """The basis as the root witnesses use it: its copies, their symbols and catalog forms."""
+
+    index: frozenset
+    symbols: dict
+    gens: tuple
+    exprs: tuple
+
+
 def _add_root_copies(
-    cand,
-    parts,
-    power,
-    transforms,
-    d,
-    basis_index,
-    gens_by_copy,
-    gens,
-    exprs,
-    classes,
-    all_copies,
-    witnesses,
-    earlier,
-    coords,
-    seed,
+    cand, parts, power, transforms, d, basis: _BasisContext, classes, found, earlier, coords, seed
 ) -> bool:
     """Copies of the root ``cand`` on the ``d`` points whose class is new: witnesses appended.
 
@@ -839,13 +835,15 @@ def _add_root_copies(
     classes; its identity ``J**power = R(basis)`` is checked by exact
     substitution.  Two integer catalogs are looked for only for square roots
     (the other values of a cube root are not rational in general).  Returns
-    whether any copy was kept (``all_copies``, ``witnesses``, ``classes``
-    extended).
+    whether any copy was kept (``found``, the lists of all copies and of
+    witnesses, and ``classes`` extended).
     """
+    all_copies, witnesses = found
+    gens, exprs = basis.gens, basis.exprs
     used = False
     k = cand.arity
     for tup in itertools.combinations(range(d), k):
-        square = _square_in_set(parts, tup, basis_index, gens_by_copy, transforms)
+        square = _square_in_set(parts, tup, basis.index, basis.symbols, transforms)
         if square is None:
             continue
         cls = _square_class(square, gens, power)
@@ -988,9 +986,10 @@ def decide_generation(
     # plain products (a root of 1 + s composes into proofs too large there).
     plain = (_TRANSFORMS[0],)
     passes = ((2, _TRANSFORMS if square_roots else plain), (3, plain))
-    basis_index = set(copies)
     gens_by_copy = {k: generator_symbol(k) for k in copies}
-    gens = list(gens_by_copy.values())
+    context = _BasisContext(
+        frozenset(copies), gens_by_copy, tuple(gens_by_copy.values()), tuple(exprs)
+    )
     added: list[Candidate] = []
     witnesses: list[Witness] = []
     all_copies = list(copies)
@@ -1012,13 +1011,9 @@ def decide_generation(
                     power,
                     transforms,
                     d,
-                    basis_index,
-                    gens_by_copy,
-                    gens,
-                    exprs,
+                    context,
                     classes[power],
-                    all_copies,
-                    witnesses,
+                    (all_copies, witnesses),
                     [*invariants, *added],
                     coords,
                     seed,

@@ -335,16 +335,21 @@ def test_flagship_cross_section_certificate_rechecked_with_fractions(flagship):
     }
     assert len(actions) == len(sec.equivalences)
     rng = random.Random(11)
+    recheck_relations_at_points(sec, rng, trials=3)
+    recheck_equivalences_at_points(flagship, rng, trials=3)
+
+
+def recheck_relations_at_points(sec, rng, trials):
+    """Each relation ``w**e = value`` at rational points of the section (exact substitution)."""
     fixed = dict(sec.fixed)
-    for _ in range(3):
+    for _ in range(trials):
         at = {
             **fixed,
             **{z: sympy.Rational(rng.randint(-9, 9) or 1, rng.randint(1, 5)) for z in sec.free},
         }
-        gens = {g: e.xreplace(at) for g, e in sec.generators}
+        gens = {g: sympy.sympify(e).xreplace(at) for g, e in sec.generators}
         for rel in sec.relations:
             assert rel.value.xreplace(gens).xreplace(at) == at[rel.coordinate] ** rel.power
-    recheck_equivalences_at_points(flagship, rng, trials=3)
 
 
 def recheck_equivalences_at_points(found, rng, trials):

@@ -12,7 +12,7 @@ import random
 
 import pytest
 import sympy
-from test_generation import recheck_equivalences_at_points
+from test_generation import recheck_equivalences_at_points, recheck_relations_at_points
 
 from viewinv.symbolic.equivalences import sign_equivalences, sign_unknowns_map
 from viewinv.symbolic.generation import copy_expression, generator_symbol
@@ -45,17 +45,7 @@ def test_two_craters_generate_on_a_cross_section(crater2):
 
 
 def test_crater_relations_rechecked_at_rational_points(crater2):
-    sec = crater2.generation.section
-    fixed = dict(sec.fixed)
-    rng = random.Random(5)
-    for _ in range(4):
-        at = {
-            **fixed,
-            **{z: sympy.Rational(rng.randint(-9, 9) or 1, rng.randint(1, 5)) for z in sec.free},
-        }
-        gens = {g: sympy.sympify(e).xreplace(at) for g, e in sec.generators}
-        for rel in sec.relations:
-            assert rel.value.xreplace(gens).xreplace(at) == at[rel.coordinate] ** rel.power
+    recheck_relations_at_points(crater2.generation.section, random.Random(5), trials=4)
 
 
 def test_crater_equivalences_are_the_conic_law_by_hand(crater2):

@@ -12,7 +12,7 @@ from fractions import Fraction
 
 import pytest
 import sympy
-from test_generation import recheck_equivalences_at_points
+from test_generation import recheck_equivalences_at_points, recheck_relations_at_points
 
 from viewinv.symbolic.completion import further_invariants
 from viewinv.symbolic.invariants import find_invariants
@@ -64,15 +64,7 @@ def test_the_relations_and_the_half_turn_rechecked(rotation):
     sec = rotation.generation.section
     assert sec.degree_bound <= len(sec.equivalences) == 2
     rng = random.Random(7)
-    fixed = dict(sec.fixed)
-    for _ in range(3):
-        at = {
-            **fixed,
-            **{z: sympy.Rational(rng.randint(-9, 9) or 1, rng.randint(1, 5)) for z in sec.free},
-        }
-        gens = {s: e.xreplace(at) for s, e in sec.generators}
-        for rel in sec.relations:
-            assert rel.value.xreplace(gens).xreplace(at) == at[rel.coordinate] ** rel.power
+    recheck_relations_at_points(sec, rng, trials=3)
     recheck_equivalences_at_points(rotation, rng, trials=3)
 
 
