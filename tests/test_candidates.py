@@ -26,6 +26,7 @@ EXAMPLE_COUNTS = {
     "ground-beacons.toml": lambda d: 2 * d - 1,
     "fixed-camera-unknown-attitude.toml": lambda d: max(2 * d - 3, 0),
     "line-two-frames-shared-focal.toml": lambda d: 3 * d - 1,
+    "plane-rotation.toml": lambda d: 2 * d - 1,
     # No candidates in these files: the search finds the invariants (issue 16).
     "colinear-affine.toml": lambda d: max(d - 2, 0),
     "colinear-projective.toml": lambda d: max(d - 3, 0),
