@@ -62,7 +62,7 @@ Hence :math:`[\psi K : \psi F] = 1`, and :math:`K = F`.
 How each part is found (nothing below is part of the proof, which is the
 three checks).  The section: greedily (:func:`choose_section`); when that
 one gives no certificate, up to :data:`MAX_SECTIONS` sections whose first
-point is a 0/1 pattern keeping the most sign equivalences
+point is a 0/1 pattern (coordinates may be left free) keeping the most sign equivalences
 (:func:`symmetric_sections`; for conics the unit circle
 :math:`x^2 + y^2 = 1`, whose stabilizer contains :math:`\mathrm{diag}(\pm 1,
 \pm 1, 1)`).  The relations: by linear algebra on the monomials of each
@@ -978,7 +978,7 @@ def cross_section_generation(
     return (
         *found[:3],
         f"{found[3]}; and {tried} further section(s), the first point fixed to a 0/1 pattern "
-        "that keeps sign changes, gave no certificate either",
+        "(some coordinates may be free) that keeps sign changes, gave no certificate either",
     )
 
 

@@ -101,7 +101,11 @@ _GRID = 3
 _MAX_LIFT_PARTS = 8
 #: At most this many points of that grid are tried per draw (a seeded sample beyond).
 _PAIR_GRID_POINTS = 2401
-#: Every sum of the GF(2) null space's basis is tried when it has at most this many vectors.
+#: Proven roots of one exponent and number of points that add no class before the next are skipped.
+_MAX_ROOT_TRIES = 3
+#: Every combination of a null space's basis is tried when there are at most this many.
+_MAX_SPAN = 1024
+#: Else every sum of the null space's basis vectors is tried when it has at most this many.
 _MAX_KERNEL_SPAN = 10
 
 #: Rational catalogs tried for a non-zero determinant before the rational coordinates are given up.
@@ -117,10 +121,11 @@ class Witness:
     ``square`` is its ``power``-th power (2, or 3 for a cube root) written
     in the basis' generator symbols (checked by exact substitution);
     ``square_class`` lists the irreducible factors of ``square`` whose
-    exponent ``power`` does not divide, that no product of the earlier
-    witnesses' powers removes, so ``square`` is not a ``power``-th power in
-    the field the set generates (Kummer theory: the basis is algebraically
-    independent, so its field is a rational function field; see the module).  When found,
+    exponent ``power`` does not divide; its class (the exponents modulo
+    ``power``) is not in the span of the earlier witnesses' classes, so
+    ``square`` is not a ``power``-th power in the field the set generates
+    (Kummer theory: the basis is algebraically independent, so its field is
+    a rational function field; see the module).  When found,
     two integer catalogs ``catalog_a`` and ``catalog_b`` show it: the set
     takes the values ``set_values`` at both, the invariant ``value_a`` and
     ``value_b``.
@@ -529,6 +534,37 @@ def _combine(factored, combo) -> tuple[sympy.Rational, dict]:
     return const, out
 
 
+def _span(basis: list[list[int]], power: int) -> list[tuple[int, ...]]:
+    """Non-zero combinations of the null space's ``basis`` over GF(``power``), fewest vectors first.
+
+    All of them (the first non-zero coefficient 1: a root and its powers prime to ``power`` have
+    the same class) while there are at most :data:`_MAX_SPAN` of them, else the sums of at most
+    all subsets of up to :data:`_MAX_KERNEL_SPAN` vectors, else the basis itself.
+    """
+    n = len(basis)
+    if power**n <= _MAX_SPAN:
+        out = []
+        for size in range(1, n + 1):
+            for chosen in itertools.combinations(range(n), size):
+                for rest in itertools.product(range(1, power), repeat=size - 1):
+                    coefficients = (1, *rest)
+                    out.append(
+                        tuple(
+                            sum(c * basis[i][j] for c, i in zip(coefficients, chosen, strict=True))
+                            % power
+                            for j in range(len(basis[0]))
+                        )
+                    )
+        return out
+    if n <= _MAX_KERNEL_SPAN:
+        return [
+            tuple(sum(col) % power for col in zip(*chosen, strict=True))
+            for size in range(1, n + 1)
+            for chosen in itertools.combinations(basis, size)
+        ]
+    return [tuple(v) for v in basis]
+
+
 def _root_degree(product, power: int) -> int:
     """The degree of the ``power``-th root of a factored product (numerator or denominator)."""
     return max(
@@ -605,6 +641,8 @@ def _square_root_candidates(
 ):
     """Proven k-point invariants that are ``power``-th roots of products over the patterns' copies.
 
+    Yields them one by one, lowest degree first (each proven before it is yielded).
+
     The products are of ``transforms`` of the copies (for squares ``s``,
     ``1 + s`` and ``s/(1 + s)``; for cubes the copies themselves), the
     copies on ordered tuples of the ``k`` slots (an invariant need not be
@@ -623,8 +661,8 @@ def _square_root_candidates(
         seen = set()
         for tup in itertools.permutations(range(k), cand.arity):
             cat = cand.catalog.xreplace(_slot_map(tup, coords, 0))
-            if cat in seen:
-                continue  # a symmetric invariant: this order is the same copy
+            if cat in seen or -cat in seen:
+                continue  # a (skew-)symmetric invariant: this order is the same copy, up to sign
             seen.add(cat)
             meas = [
                 m.xreplace(_slot_map(tup, coords, n))
@@ -643,14 +681,7 @@ def _square_root_candidates(
         for v, n in enumerate(n_meas)
     ]
     basis = _kernel_mod(rows, power)
-    if len(basis) <= _MAX_KERNEL_SPAN:
-        combos = [
-            tuple(sum(col) % power for col in zip(*chosen, strict=True))
-            for n in range(1, len(basis) + 1)
-            for chosen in itertools.combinations(basis, n)
-        ]
-    else:
-        combos = [tuple(v) for v in basis]
+    combos = _span(basis, power)
     # Over the copies themselves, each class's representative of lowest degree (every exponent r
     # or r - power: the roots differ by a product of copies); with the transforms s, 1 + s and
     # s/(1 + s), the null space's 0/1 vectors as they come (the product of cosines over a triangle
@@ -704,8 +735,8 @@ def _square_root_candidates(
                 if refuted_at_a_point(cand, model):
                     continue
                 if all(p.holds for p in prove_invariance(cand, model)):
-                    return [(cand, _parts)]
-    return []
+                    yield cand, _parts
+                    break
 
 
 def _rational_point(d, n_coords, seed) -> list[list[int]]:
@@ -890,6 +921,7 @@ def decide_generation(
     *,
     seed: int = 0,
     square_roots: bool = True,
+    further: tuple[Candidate, ...] = (),
 ) -> Generation:
     """Whether the copies of ``invariants`` generate the field of view invariants of ``d`` points.
 
@@ -908,8 +940,13 @@ def decide_generation(
     seed : int
         Seed of the witness catalogs.
     square_roots : bool
-        Whether to look for square-root invariants the set misses (their exact proofs
-        compose the measured forms with the model, too large for a model counted on jets).
+        Whether square roots of ``1 + s`` and ``s/(1 + s)`` are tried too (their exact proofs
+        compose the measured forms with the model, too large for a model counted on jets);
+        square and cube roots of products of the copies themselves are always tried.
+    further : tuple of Candidate
+        Further proven invariants (:mod:`viewinv.symbolic.completion`), offered to the
+        cross-section only: a copy of one is added there with a sign witness of its need;
+        they are not used to choose the basis or the roots.
 
     Examples
     --------
@@ -976,7 +1013,7 @@ def decide_generation(
 
     def section_or_undecided(why: str) -> Generation:
         """The cross-section's certificate, else undecided: ``why`` and the section's reason."""
-        section = _on_section(model, d, target, copies, invariants, (), seed, done)
+        section = _on_section(model, d, target, copies, (*invariants, *further), (), seed, done)
         if not isinstance(section, str):
             return section
         return done(None, "none", f"{why}cross-section certificate: {section}", copies, copies)
@@ -995,13 +1032,15 @@ def decide_generation(
     all_copies = list(copies)
     classes: dict[int, list[dict]] = {2: [], 3: []}
     names = {c.name for c in invariants}
-    numbers = itertools.count(len(invariants) + 1)
     for power, transforms in passes:
         for k in range(2, min(MAX_SQUARE_ROOT_POINTS, d) + 1):
             found = _square_root_candidates(model, invariants, k, "J", power, transforms)
-            for pattern, parts in found:
-                name = next(f"I{n}" for n in numbers if f"I{n}" not in names)
-                names.add(name)
+            for tried, (pattern, parts) in enumerate(found):
+                if tried == _MAX_ROOT_TRIES:
+                    break  # proven roots that add no class: the next ones are not proven
+                name = next(
+                    f"I{n}" for n in itertools.count(len(invariants) + 1) if f"I{n}" not in names
+                )
                 cand = Candidate(
                     name, k, pattern.catalog, pattern.measured, pattern.labels, "generation"
                 )
@@ -1018,7 +1057,9 @@ def decide_generation(
                     coords,
                     seed,
                 ):
+                    names.add(name)
                     added.append(cand)
+                    break
     if not added:
         why = "no rational coordinates over the set were found, no "
         if not square_roots:
@@ -1045,7 +1086,15 @@ def decide_generation(
             **common,
         )
     section = _on_section(
-        model, d, target, tuple(all_copies), everything, tuple(witnesses), seed, done, copies
+        model,
+        d,
+        target,
+        tuple(all_copies),
+        (*everything, *further),
+        tuple(witnesses),
+        seed,
+        done,
+        copies,
     )
     if not isinstance(section, str):
         return section

@@ -176,7 +176,12 @@ def find_invariants(
             seed=seed,
             square_roots=count.method != JET_METHOD,
         )
-        if generation.generates is None and count.certified and count.method != JET_METHOD:
+        if (
+            generation.generates is None
+            and count.certified
+            and count.method != JET_METHOD
+            and count.search is not None
+        ):
             generation = _with_further(
                 model, count, found, generation, max_degree, max_unknowns, seed
             )
@@ -201,9 +206,10 @@ def _with_further(model, count, found, generation, max_degree, max_unknowns, see
         count.points,
         count.upper_bound,
         count.certified,
-        (*found, *further),
+        found,
         generation.basis,
         seed=seed,
+        further=further,
     )
     seconds = generation.seconds + again.seconds
     if again.generates is not None:

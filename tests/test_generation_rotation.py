@@ -15,8 +15,10 @@ import sympy
 from test_generation import recheck_equivalences_at_points, recheck_relations_at_points
 
 from viewinv.symbolic.completion import further_invariants
+from viewinv.symbolic.generation import copy_expression
 from viewinv.symbolic.invariants import find_invariants
 from viewinv.symbolic.membership import express
+from viewinv.symbolic.model import point_symbol
 from viewinv.symbolic.scenario import load_scenario
 
 ROTATION = "examples/plane-rotation.toml"
@@ -68,13 +70,38 @@ def test_the_relations_and_the_half_turn_rechecked(rotation):
     recheck_equivalences_at_points(rotation, rng, trials=3)
 
 
-def test_the_added_determinant_is_kept_by_a_rotation_matrix():
-    c, x1, y1, x2, y2 = sympy.symbols("c x1 y1 x2 y2")
+def test_the_added_invariant_is_kept_by_a_rotation_and_changed_by_a_reflection(rotation):
+    """The added invariant's catalog form, under a rotation matrix (by hand) and a reflection."""
+    g = rotation.generation
+    (w, *_) = g.witnesses
+    coords = rotation.count.model.coordinates
+    by_name = {c.name: c for c in (*rotation.invariants, *g.added)}
+    added = copy_expression(by_name[w.invariant], w.points, coords)
+    c = sympy.Rational(2, 7)
     rot = sympy.Matrix([[1 - c**2, -2 * c], [2 * c, 1 - c**2]]) / (1 + c**2)
-    p, q = rot * sympy.Matrix([x1, y1]), rot * sympy.Matrix([x2, y2])
-    assert sympy.simplify(p[0] * q[1] - p[1] * q[0] - (x1 * y2 - x2 * y1)) == 0
-    # ... and a reflection, which keeps lengths and dot products, changes its sign.
-    assert (x1 * (-y2) - x2 * (-y1)) == -(x1 * y2 - x2 * y1)
+    rng = random.Random(3)
+    for _ in range(3):
+        pts = [
+            sympy.Matrix([rng.randint(-9, 9), rng.randint(-9, 9)]) for _ in range(rotation.points)
+        ]
+        at = {point_symbol(s, i): p[j] for i, p in enumerate(pts) for j, s in enumerate(coords)}
+        turned = {
+            point_symbol(s, i): (rot * p)[j]
+            for i, p in enumerate(pts)
+            for j, s in enumerate(coords)
+        }
+        mirrored = {
+            point_symbol(s, i): p[j] * (1 if j == 0 else -1)
+            for i, p in enumerate(pts)
+            for j, s in enumerate(coords)
+        }
+        value = added.xreplace(at)
+        assert added.xreplace(turned) == value
+        # The reflection keeps every copy of the basis and changes the added one.
+        for k in g.basis:
+            form = copy_expression(by_name[k.candidate], k.points, coords)
+            assert form.xreplace(mirrored) == form.xreplace(at)
+        assert added.xreplace(mirrored) == -value
 
 
 def test_further_invariants_are_the_search_candidates_it_did_not_need():
