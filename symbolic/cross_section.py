@@ -326,15 +326,15 @@ def choose_section(exprs, coords, d, target, seed) -> dict | None:
     return _greedy(symbols, derivs, {}, tries, target, rng)
 
 
-def symmetric_sections(exprs, coords, d, target, signs, seed):
+def symmetric_sections(exprs, coords, d, target, signs, seed, *, partial=True):
     """Sections keeping sign symmetries: the first point fixed to a 0/1 pattern, zeros first after.
 
     ``signs`` are the coordinates' sign changes known to be equivalences;
     the first point's patterns (each coordinate 0, 1 or left free, at least
-    one fixed) come in the order of how many of them keep it (a coordinate
-    fixed to 1 cannot change sign), then fewest left free, then fewest
-    ones: for points of the plane under a rotation, ``y_1 = 0`` with ``x_1``
-    free keeps the half turn.  Each
+    one fixed; with ``partial`` False, none free) come in the order of how
+    many of them keep it (a coordinate fixed to 1 cannot change sign), then
+    fewest left free, then fewest ones: for points of the plane under a
+    rotation, ``y_1 = 0`` with ``x_1`` free keeps the half turn.  Each
     pattern must keep the set's Jacobian rank (a degenerate first point
     does not); the other points' coordinates are then fixed greedily, to 0
     before 1.  Yields the sections (dicts) one by one.
@@ -354,7 +354,7 @@ def symmetric_sections(exprs, coords, d, target, signs, seed):
     patterns = sorted(
         (
             p
-            for p in itertools.product((0, 1, None), repeat=len(coords))
+            for p in itertools.product((0, 1, None) if partial else (0, 1), repeat=len(coords))
             if any(v is not None for v in p)
         ),
         key=key,
@@ -893,7 +893,7 @@ def _compose(value, sub):
 
 
 def _exact(value, point) -> Fraction | None:
-    args = [flint.fmpq(v) for v in point]
+    args = [flint.fmpq(Fraction(v).numerator, Fraction(v).denominator) for v in point]
     den = value.den(*args)
     if den == 0:
         return None
@@ -966,7 +966,10 @@ def cross_section_generation(
     if found[0] is not None:
         return found
     signs = {g for view in model.scenario.views for g in sign_equivalences(view, coords, seed)}
-    others = symmetric_sections(exprs, coords, d, target, sorted(signs), seed)
+    # A first-point coordinate left free is resolved by copies ending at point 1 only: with no
+    # one-point invariant among the patterns, only full first-point patterns can give a certificate.
+    partial = any(c.arity == 1 for c in patterns)
+    others = symmetric_sections(exprs, coords, d, target, sorted(signs), seed, partial=partial)
     tried = 0
     for other in itertools.islice((f for f in others if f != fixed), MAX_SECTIONS):
         tried += 1
@@ -1006,6 +1009,7 @@ def _certify_on(fixed, model, d, copies, expression, symbol, patterns, seed):
         for tup in itertools.combinations(range(1, d + 1), cand.arity):
             every.setdefault(Copy(cand.name, tup), symbol(Copy(cand.name, tup)))
     field = _Field([*free, *every.values()])
+    probe = _Probe(free, fixed, expression, {s: k for k, s in every.items()}, seed)
     index = {z: j for j, z in enumerate(free)}
     nf: dict = {}
     relations: list[Relation] = []
@@ -1021,9 +1025,11 @@ def _certify_on(fixed, model, d, copies, expression, symbol, patterns, seed):
             if max(k.points) == i
         ]
         solved = _resolve(eqs, own, nf, field, budget)
+        if solved is not None and not probe.holds(solved[0], solved[2]):
+            solved = None  # false relations (a dependent copy): try one more copy instead
         if solved is None:
             extra = _extra_copy(
-                i, copies, patterns, expression, symbol, fixed, eqs, own, nf, field, budget
+                i, copies, patterns, expression, symbol, fixed, eqs, own, nf, field, budget, probe
             )
             if extra is None:
                 return (
@@ -1087,8 +1093,12 @@ def _certify_on(fixed, model, d, copies, expression, symbol, patterns, seed):
     return section, tuple(copies), tuple(witnesses), ""
 
 
-def _extra_copy(i, copies, patterns, expression, symbol, fixed, eqs, own, nf, field, budget):
-    """The first further copy (fewest points, pattern order) ending at point ``i`` that resolves it."""
+def _extra_copy(i, copies, patterns, expression, symbol, fixed, eqs, own, nf, field, budget, probe):
+    """The first further copy (fewest points, pattern order) ending at point ``i`` that resolves it.
+
+    Relations that fail at the probe's point are not a resolution (the set's symbols are treated
+    as independent while solving, so a copy dependent on the others can give false ones).
+    """
     have = set(copies)
     for cand in sorted(patterns, key=lambda c: c.arity):
         for rest in itertools.combinations(range(1, i), cand.arity - 1):
@@ -1097,9 +1107,49 @@ def _extra_copy(i, copies, patterns, expression, symbol, fixed, eqs, own, nf, fi
                 continue
             eq = _equation(expression(copy), symbol(copy), fixed, field)
             solved = _resolve([*eqs, eq], own, nf, field, budget)
-            if solved is not None:
+            if solved is not None and probe.holds(solved[0], solved[2]):
                 return copy, solved
     return None
+
+
+class _Probe:
+    """One rational point of the section and the set's values there: a quick filter of relations.
+
+    Nothing rests on it: the relations kept are checked exactly at the end
+    (:func:`check_relations`); it only drops false ones early, so that
+    another copy can be tried.  An evaluation that hits a pole says nothing
+    (the relations pass).
+    """
+
+    def __init__(self, free, fixed, expression, copy_of, seed):
+        rng = np.random.default_rng((seed + 5) % 2**63)
+        self.point = [Fraction(int(rng.integers(-_RANGE, _RANGE + 1)) or 1) for _ in free]
+        self.free, self.fixed, self.expression, self.copy_of = free, fixed, expression, copy_of
+        self.values: dict = {}
+
+    def _value(self, symbol) -> Fraction | None:
+        if symbol not in self.values:
+            restricted = _section_value(
+                self.expression(self.copy_of[symbol]), self.fixed, self.free
+            )
+            self.values[symbol] = _exact(restricted, self.point)
+        return self.values[symbol]
+
+    def holds(self, relations, field) -> bool:
+        """Whether each ``(index, power, value)`` holds at the point (True when undecidable)."""
+        n = len(self.free)
+        for j, power, value in relations:
+            args = list(self.point)
+            for t in range(n, len(field.gens)):
+                used = int(value.num.degrees()[t]) > 0 or int(value.den.degrees()[t]) > 0
+                v = self._value(field.gens[t]) if used else Fraction(0)
+                if v is None:
+                    return True
+                args.append(v)
+            got = _exact(value, args)
+            if got is not None and got != self.point[j] ** power:
+                return False
+        return True
 
 
 def _at_set(poly, field, n_free, values):
@@ -1112,7 +1162,8 @@ def _at_set(poly, field, n_free, values):
     """
     names = [*map(str, field.gens[:n_free])]
     syms = field.gens[n_free:]
-    tops = [int(e) for e in poly.degrees()[n_free:]]
+    # The zero polynomial has degree -1 in every generator: it needs no clearing.
+    tops = [max(int(e), 0) for e in poly.degrees()[n_free:]]
     hom_names = (*names, *(str(s) for s in syms), *(f"_d{t}" for t in range(len(syms))))
     hom_ctx = flint.fmpq_mpoly_ctx.get(hom_names, "lex")
     terms = {}

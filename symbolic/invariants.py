@@ -197,7 +197,12 @@ def _with_further(model, count, found, generation, max_degree, max_unknowns, see
     the first answer is kept, its reason extended, when they do not decide it either.
     """
     further = further_invariants(
-        model, count.search, max_degree=max_degree, max_unknowns=max_unknowns, seed=seed
+        model,
+        count.search,
+        points=count.points,
+        max_degree=max_degree,
+        max_unknowns=max_unknowns,
+        seed=seed,
     )
     if not further:
         return generation

@@ -107,7 +107,7 @@ def test_the_added_invariant_is_kept_by_a_rotation_and_changed_by_a_reflection(r
 def test_further_invariants_are_the_search_candidates_it_did_not_need():
     found = find_invariants(load_scenario(ROTATION), 2)
     further = further_invariants(
-        found.count.model, found.count.search, max_degree=None, max_unknowns=4000, seed=0
+        found.count.model, found.count.search, points=2, max_degree=None, max_unknowns=4000, seed=0
     )
     catalogs = [c.catalog for c in further]
     assert len(further) == 1 and further[0].name == "I3"
@@ -136,3 +136,66 @@ def test_a_users_expression_is_rewritten_in_the_generating_set():
             rewritten = rewritten.replace(name, f"v{n}")
         at = {sympy.Symbol(f"v{n}"): values[name] for n, name in enumerate(names)}
         assert sympy.sympify(rewritten).xreplace(at) == det(*p) ** 2 + dot(*p)
+
+
+SIMILARITY = """name = "plane similarity"
+coordinates = ["x", "y"]
+points = 2
+[[view]]
+unknowns = ["a", "b"]
+measurements = ["a*x - b*y", "b*x + a*y"]
+"""
+
+RIGID = """name = "plane rigid motion"
+coordinates = ["x", "y"]
+points = 3
+[[view]]
+unknowns = ["c", "t", "s"]
+measurements = ["((1 - c**2)*x - 2*c*y)/(1 + c**2) + t", "(2*c*x + (1 - c**2)*y)/(1 + c**2) + s"]
+"""
+
+
+@pytest.mark.parametrize(("text", "d"), [(SIMILARITY, 2), (SIMILARITY, 3), (RIGID, 3), (RIGID, 4)])
+def test_other_plane_groups_complete_their_basis_with_sign_witnesses(tmp_path, text, d):
+    """A similarity (the imaginary part of z1/z2 added) and a rigid motion (the signed area added).
+
+    Each sign witness re-checked at its two catalogs by exact evaluation: every copy of the basis
+    equal, the witnessed invariant different; for the rigid motion, by hand, the squared
+    distances equal and the signed area of (1,2,3) of opposite signs.
+    """
+    path = tmp_path / "group.toml"
+    path.write_text(text)
+    found = find_invariants(load_scenario(path), d)
+    g = found.generation
+    assert (g.generates, g.method, g.basis_generates) == (True, "cross-section", False)
+    coords = found.count.model.coordinates
+    by_name = {c.name: c for c in (*found.invariants, *g.added)}
+    for w in g.witnesses:
+        form = copy_expression(by_name[w.invariant], w.points, coords)
+
+        def at(catalog):
+            return {
+                point_symbol(c, i): v
+                for i, p in enumerate(catalog)
+                for c, v in zip(coords, p, strict=True)
+            }
+
+        a, b = at(w.catalog_a), at(w.catalog_b)
+        assert form.xreplace(a) == w.value_a != w.value_b == form.xreplace(b)
+        for k in g.basis:
+            basis_form = copy_expression(by_name[k.candidate], k.points, coords)
+            assert basis_form.xreplace(a) == basis_form.xreplace(b)
+    if text is RIGID:
+        w = next(w for w in g.witnesses if w.points == (1, 2, 3))
+
+        def area(p):
+            return (p[1][0] - p[0][0]) * (p[2][1] - p[0][1]) - (p[2][0] - p[0][0]) * (
+                p[1][1] - p[0][1]
+            )
+
+        def dist2(p, i, j):
+            return (p[i][0] - p[j][0]) ** 2 + (p[i][1] - p[j][1]) ** 2
+
+        for i, j in [(0, 1), (0, 2), (1, 2)]:
+            assert dist2(w.catalog_a, i, j) == dist2(w.catalog_b, i, j)
+        assert area(w.catalog_a) == -area(w.catalog_b) != 0
