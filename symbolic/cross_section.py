@@ -47,7 +47,9 @@ checked exactly:
    over :math:`\psi F` by the :math:`2^k` square-free monomials in the
    :math:`a_j`: :math:`[E : \psi F] \le 2^k`.
 3. *Equivalences* (:class:`Equivalence`): :math:`2^k` distinct sign changes
-   :math:`\sigma` of the coordinates preserving :math:`P`, each with a
+   :math:`\sigma` of the coordinates preserving :math:`P` (the same on every
+   point, composed with local ones of single points that keep that point's
+   measurements with the unknowns unchanged), each with a
    rational map :math:`\tau` of the view's unknowns (invertible: Jacobian
    non-zero at a point) such that :math:`h_v(\sigma p, \tau(u)) = h_v(p, u)`
    identically (checked by exact substitution; for views measured together,
@@ -103,7 +105,7 @@ import flint
 import numpy as np
 import sympy
 
-from .equivalences import sign_equivalences, sign_unknowns_map
+from .equivalences import local_sign_changes, sign_equivalences, sign_unknowns_map
 from .flintfield import FlintRational, cleared_substitution, composed, flint_context, to_flint
 from .kernel import one_point_kernel
 from .lower import Copy
@@ -128,6 +130,8 @@ MAX_SECTION_POINTS = 6
 #: The ansatz solve for an equivalence's map of the unknowns (when no sign change of them does)
 #: is run only in views with at most this many unknowns (a small solve).
 MAX_SECTION_UNKNOWNS = 3
+#: At most this many equivalences are kept on a section (the local sign changes multiply them).
+MAX_EQUIVALENCES = 256
 #: When the greedy section gives no certificate, at most this many symmetric sections are tried.
 MAX_SECTIONS = 2
 #: Random integer coordinates of the points used for ranks and witnesses: -_RANGE.._RANGE.
@@ -138,14 +142,27 @@ _POINT_TRIES = 20
 
 @dataclass(frozen=True)
 class Equivalence:
-    """A sign change of the coordinates and the unknowns' map that keeps every measurement."""
+    """A sign change of the coordinates and the unknowns' map that keeps every measurement.
+
+    ``signs`` apply to every point; ``local`` names point coordinates (``x_2``) negated on top of
+    them: a view whose measurements of one point do not change when that point's coordinates
+    change sign (a line of sight is a direction up to sign) has such an equivalence on each point
+    alone, with the unknowns unchanged.
+    """
 
     signs: tuple[tuple[str, int], ...]
     unknowns: tuple[tuple[sympy.Symbol, sympy.Expr], ...]
+    local: tuple[str, ...] = ()
+
+    def sign_of(self, symbol: sympy.Symbol) -> int:
+        """The sign this equivalence gives the point coordinate ``symbol`` (``x_2``)."""
+        flip = -1 if symbol.name in self.local else 1
+        return dict(self.signs)[symbol.name.rpartition("_")[0]] * flip
 
     def to_json(self) -> dict:
         return {
             "signs": dict(self.signs),
+            "local": list(self.local),
             "unknowns": {str(u): str(e) for u, e in self.unknowns},
         }
 
@@ -555,6 +572,41 @@ def _equivalences(model, fixed, free, view, seed) -> list[Equivalence]:
                 continue
         seen.add(action)
         out.append(Equivalence(tuple(by_name.items()), tau))
+    return _with_local_flips(out, seen, model, fixed, free, view)
+
+
+def _with_local_flips(out, seen, model, fixed, free, view) -> list[Equivalence]:
+    """``out`` closed under the view's local sign changes on single points (within the section).
+
+    A local change of point ``i`` negates some of its coordinates and keeps every measurement with
+    the same unknowns, so composed with an equivalence it is one (the unknowns' map unchanged).
+    A coordinate fixed to a non-zero value cannot change sign.  The closure is capped at
+    :data:`MAX_EQUIVALENCES` distinct actions on the free coordinates.
+    """
+    coords = model.coordinates
+    flips = local_sign_changes(model.scenario.views[view], tuple(coords), 0)
+    if not flips:
+        return out
+    d = max(int(z.name.rpartition("_")[2]) for z in [*free, *fixed])
+    generators = []
+    for i in range(1, d + 1):
+        for signs in flips:
+            names = [f"{c.name}_{i}" for c, s in zip(coords, signs, strict=True) if s == -1]
+            if any(fixed.get(sympy.Symbol(n), 0) != 0 for n in names):
+                continue
+            generators.append(frozenset(names))
+    out = list(out)
+    for names in generators:
+        for e in list(out):
+            if len(out) >= MAX_EQUIVALENCES:
+                return out
+            local = tuple(sorted(set(e.local) ^ names))
+            moved = Equivalence(e.signs, e.unknowns, local)
+            action = tuple(moved.sign_of(z) for z in free)
+            if action in seen:
+                continue
+            seen.add(action)
+            out.append(moved)
     return out
 
 

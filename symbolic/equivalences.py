@@ -26,7 +26,7 @@ import numpy as np
 
 from .flintfield import flint_context, to_flint
 
-__all__ = ["MAX_SIGN_UNKNOWNS", "sign_equivalences", "sign_unknowns_map"]
+__all__ = ["MAX_SIGN_UNKNOWNS", "local_sign_changes", "sign_equivalences", "sign_unknowns_map"]
 
 #: Sign changes of the unknowns are tried in views of at most this many unknowns (2**n of them).
 MAX_SIGN_UNKNOWNS = 8
@@ -115,3 +115,30 @@ def sign_equivalences(view, coords, seed) -> tuple[tuple[int, ...], ...]:
         for signs in itertools.product((1, -1), repeat=len(coords))
         if sign_unknowns_map(view, coords, signs, seed) is not None
     )
+
+
+@functools.lru_cache(maxsize=16)
+def local_sign_changes(view, coords, seed) -> tuple[tuple[int, ...], ...]:
+    """Sign changes of one point's coordinates that keep every measurement, the unknowns unchanged.
+
+    Filtered at a rational point, then proven: each measurement with those
+    coordinates negated equals itself (numerator and denominator, exactly).
+    """
+    compiled = _compiled(view, tuple(coords), seed)
+    if compiled is None:
+        return ()
+    values, args, plain = compiled
+    out = []
+    for signs in itertools.product((1, -1), repeat=len(coords)):
+        if all(s == 1 for s in signs):
+            continue
+        flipped = frozenset(j for j, s in enumerate(signs) if s == -1)
+        at = [-a if j in flipped else a for j, a in enumerate(args)]
+        if not all(_value(v, at) == p for v, p in zip(values, plain, strict=True)):
+            continue
+        if all(
+            (_flip(v.num, flipped) * v.den - v.num * _flip(v.den, flipped)).is_zero()
+            for v in values
+        ):
+            out.append(signs)
+    return tuple(out)

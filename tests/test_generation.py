@@ -357,15 +357,18 @@ def recheck_equivalences_at_points(found, rng, trials):
     sec = found.generation.section
     view = found.count.model.scenario.views[sec.view]
     coords = found.count.model.coordinates
+    d = found.points
     for e in sec.equivalences:
-        signs = dict(e.signs)
-        for _ in range(trials):
-            b = {c: sympy.Rational(rng.randint(-9, 9), rng.randint(1, 5)) for c in coords}
-            u = {s: sympy.Rational(rng.randint(1, 9), rng.randint(1, 5)) for s in view.unknowns}
-            flipped = {c: signs[c.name] * b[c] for c in coords}
-            tau = {s: v.xreplace(u) for s, v in e.unknowns}
-            for h in view.measurements:
-                assert h.xreplace(flipped).xreplace(tau) == h.xreplace(b).xreplace(u)
+        for i in range(1, d + 1):
+            # The signs on point i: the equivalence's own, with its local changes of that point.
+            signs = {c: e.sign_of(sympy.Symbol(f"{c.name}_{i}")) for c in coords}
+            for _ in range(trials):
+                b = {c: sympy.Rational(rng.randint(-9, 9), rng.randint(1, 5)) for c in coords}
+                u = {s: sympy.Rational(rng.randint(1, 9), rng.randint(1, 5)) for s in view.unknowns}
+                flipped = {c: signs[c] * b[c] for c in coords}
+                tau = {s: v.xreplace(u) for s, v in e.unknowns}
+                for h in view.measurements:
+                    assert h.xreplace(flipped).xreplace(tau) == h.xreplace(b).xreplace(u)
 
 
 def test_cross_section_check_refuses_relations_of_the_wrong_shape(flagship):

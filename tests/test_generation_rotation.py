@@ -199,3 +199,30 @@ def test_other_plane_groups_complete_their_basis_with_sign_witnesses(tmp_path, t
         for i, j in [(0, 1), (0, 2), (1, 2)]:
             assert dist2(w.catalog_a, i, j) == dist2(w.catalog_b, i, j)
         assert area(w.catalog_a) == -area(w.catalog_b) != 0
+
+
+SQUARES = """name = "squares measured up to a scale"
+coordinates = ["x"]
+points = 2
+[[view]]
+unknowns = ["a"]
+measurements = ["a*x**2"]
+"""
+
+
+@pytest.mark.parametrize("d", [2, 3])
+def test_local_sign_changes_are_equivalences(tmp_path, d):
+    """Each point's sign alone keeps ``a x**2``: d - 1 local changes (x_1 = 1 is fixed), 2**(d-1)
+    equivalences against the degree 2**(d-1) of x_k**2 = 1/I1[1,k]: the ratios of squares
+    generate. Re-checked: each equivalence keeps the measurements at rational points, point by
+    point, with the signs it gives that point."""
+    path = tmp_path / "squares.toml"
+    path.write_text(SQUARES)
+    found = find_invariants(load_scenario(path), d)
+    g = found.generation
+    assert (g.generates, g.method, g.basis_generates) == (True, "cross-section", True)
+    sec = g.section
+    assert len(sec.equivalences) == sec.degree_bound == 2 ** (d - 1)
+    assert {len(e.local) for e in sec.equivalences} == set(range(d))
+    recheck_equivalences_at_points(found, random.Random(2), trials=2)
+    recheck_relations_at_points(sec, random.Random(3), trials=2)

@@ -56,7 +56,10 @@ def _short(items: list[str], shown: int = 3) -> str:
 
 
 def _signs(equivalence) -> str:
-    return "(" + ", ".join(("-" if s < 0 else "") + c for c, s in equivalence.signs) + ")"
+    text = "(" + ", ".join(("-" if s < 0 else "") + c for c, s in equivalence.signs) + ")"
+    if equivalence.local:
+        text += " and -" + ", -".join(equivalence.local)
+    return text
 
 
 def generation_lines(g) -> list[str]:
