@@ -47,6 +47,17 @@ def _value(value, point) -> flint.fmpq | None:
     return None if den == 0 else value.num(*point) / den
 
 
+def _kept(compiled, flipped: frozenset[int]) -> bool:
+    """Whether negating the generators ``flipped`` keeps every measurement: filtered, then exact."""
+    values, args, plain = compiled
+    at = [-a if j in flipped else a for j, a in enumerate(args)]
+    if not all(_value(v, at) == p for v, p in zip(values, plain, strict=True)):
+        return False
+    return all(
+        (_flip(v.num, flipped) * v.den - v.num * _flip(v.den, flipped)).is_zero() for v in values
+    )
+
+
 @functools.lru_cache(maxsize=16)
 def _compiled(view, coords, seed) -> tuple | None:
     """The view's measurements in flint, the filter's point and their values there."""
@@ -92,18 +103,11 @@ def _sign_unknowns_map(view, coords: tuple, signs: tuple, seed) -> tuple | None:
     compiled = _compiled(view, coords, seed)
     if compiled is None:
         return None
-    values, args, plain = compiled
     moved = frozenset(j for j, s in enumerate(signs) if s == -1)
     n = len(coords)
     for t in itertools.product((1, -1), repeat=len(us)):
         flipped = moved | {n + j for j, s in enumerate(t) if s == -1}
-        at = [-a if j in flipped else a for j, a in enumerate(args)]
-        if not all(_value(v, at) == p for v, p in zip(values, plain, strict=True)):
-            continue
-        if all(
-            (_flip(v.num, flipped) * v.den - v.num * _flip(v.den, flipped)).is_zero()
-            for v in values
-        ):
+        if _kept(compiled, flipped):
             return tuple((u, s * u) for u, s in zip(us, t, strict=True))
     return None
 
@@ -127,18 +131,10 @@ def local_sign_changes(view, coords, seed) -> tuple[tuple[int, ...], ...]:
     compiled = _compiled(view, tuple(coords), seed)
     if compiled is None:
         return ()
-    values, args, plain = compiled
     out = []
     for signs in itertools.product((1, -1), repeat=len(coords)):
         if all(s == 1 for s in signs):
             continue
-        flipped = frozenset(j for j, s in enumerate(signs) if s == -1)
-        at = [-a if j in flipped else a for j, a in enumerate(args)]
-        if not all(_value(v, at) == p for v, p in zip(values, plain, strict=True)):
-            continue
-        if all(
-            (_flip(v.num, flipped) * v.den - v.num * _flip(v.den, flipped)).is_zero()
-            for v in values
-        ):
+        if _kept(compiled, frozenset(j for j, s in enumerate(signs) if s == -1)):
             out.append(signs)
     return tuple(out)
