@@ -130,6 +130,42 @@ assert ga.generates is True and sec.degree_bound == len(sec.equivalences) == 4
 assert m23.rewritten is not None
 
 # %% [markdown]
+# ## Your own set-up: the search's basis can miss an invariant
+#
+# Points of a plane seen under an unknown rotation (the Cayley parameter $c$
+# makes the measurements rational; the same file is
+# `examples/plane-rotation.toml`). The search reaches the count $2d - 1$ with
+# the squared lengths and the dot products. They do not generate: a reflection
+# keeps them and changes the sign of the determinant $x_1 y_2 - x_2 y_1$, which
+# the search's own ansatz had proposed and not needed. viewinv proves it,
+# shows the sign change on a cross-section that keeps the set and changes the
+# determinant, adds it, and certifies the larger set.
+
+# %%
+import tomllib
+
+from viewinv.symbolic.scenario import scenario_from_dict
+
+ROTATION = """
+name = "points of a plane under an unknown rotation"
+coordinates = ["x", "y"]
+points = 2
+
+[[view]]
+unknowns = ["c"]
+measurements = ["((1 - c**2)*x - 2*c*y)/(1 + c**2)", "(2*c*x + (1 - c**2)*y)/(1 + c**2)"]
+"""
+plane = scenario_from_dict(tomllib.loads(ROTATION), "the notebook's set-up")
+rot = find_invariants(plane, 2)
+gr = rot.generation
+print("basis:", [c.catalog for c in rot.invariants])
+print("basis generates:", gr.basis_generates, "  whole set:", gr.generates, f"({gr.method})")
+for wr in gr.witnesses:
+    print("added:", wr.invariant, "on", wr.points, ":", wr.catalog, "; sign change of", wr.signs)
+    print("   catalogs", wr.catalog_a, "and", wr.catalog_b, ":", wr.value_a, "vs", wr.value_b)
+assert gr.generates is True and gr.basis_generates is False
+
+# %% [markdown]
 # ## A user's expression: invariant? measured how? written how?
 #
 # `viewinv invariants line --express EXPR` does this from the command line.
