@@ -43,12 +43,11 @@ Units: radians and the catalog's length unit in; the statistics are
 dimensionless.
 """
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
 
-from .verdict import SignificanceTest
+from .verdict import SignificanceTest, chi_square_survival
 
 __all__ = ["OutlierTest", "deleted_residuals", "outlier_test", "studentized_outlier_p_value"]
 
@@ -143,7 +142,7 @@ def outlier_test(z, significance: float) -> OutlierTest:
     finite = np.where(np.isfinite(z), z, -1.0)
     worst = int(np.argmax(finite))
     statistic = float(max(0.0, finite[worst]))
-    p_value = min(1.0, z.size * math.exp(-0.5 * statistic**2))
+    p_value = min(1.0, z.size * chi_square_survival(statistic**2, 2))
     return OutlierTest(worst, statistic, int(z.size), p_value, float(significance))
 
 
