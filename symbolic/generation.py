@@ -537,32 +537,30 @@ def _combine(factored, combo) -> tuple[sympy.Rational, dict]:
 def _span(basis: list[list[int]], power: int) -> list[tuple[int, ...]]:
     """Non-zero combinations of the null space's ``basis`` over GF(``power``), fewest vectors first.
 
-    All of them (the first non-zero coefficient 1: a root and its powers prime to ``power`` have
-    the same class) while there are at most :data:`_MAX_SPAN` of them, else the sums of at most
-    all subsets of up to :data:`_MAX_KERNEL_SPAN` vectors, else the basis itself.
+    Every coefficient (the first non-zero one 1: a root and its powers prime to ``power`` have
+    the same class) while there are at most :data:`_MAX_SPAN` combinations, else coefficients 1
+    only (the sums of subsets) up to :data:`_MAX_KERNEL_SPAN` vectors, else the basis itself.
     """
     n = len(basis)
     if power**n <= _MAX_SPAN:
-        out = []
-        for size in range(1, n + 1):
-            for chosen in itertools.combinations(range(n), size):
-                for rest in itertools.product(range(1, power), repeat=size - 1):
-                    coefficients = (1, *rest)
-                    out.append(
-                        tuple(
-                            sum(c * basis[i][j] for c, i in zip(coefficients, chosen, strict=True))
-                            % power
-                            for j in range(len(basis[0]))
-                        )
+        others = range(1, power)
+    elif n <= _MAX_KERNEL_SPAN:
+        others = (1,)
+    else:
+        return [tuple(v) for v in basis]
+    out = []
+    for size in range(1, n + 1):
+        for chosen in itertools.combinations(range(n), size):
+            for rest in itertools.product(others, repeat=size - 1):
+                coefficients = (1, *rest)
+                out.append(
+                    tuple(
+                        sum(c * basis[i][j] for c, i in zip(coefficients, chosen, strict=True))
+                        % power
+                        for j in range(len(basis[0]))
                     )
-        return out
-    if n <= _MAX_KERNEL_SPAN:
-        return [
-            tuple(sum(col) % power for col in zip(*chosen, strict=True))
-            for size in range(1, n + 1)
-            for chosen in itertools.combinations(basis, size)
-        ]
-    return [tuple(v) for v in basis]
+                )
+    return out
 
 
 def _root_degree(product, power: int) -> int:
