@@ -549,7 +549,7 @@ def _unknowns_map(view, coords, signs, seed) -> tuple | None:
     return None
 
 
-def _equivalences(model, fixed, free, view, seed) -> list[Equivalence]:
+def _equivalences(model, fixed, free, view, d, seed) -> list[Equivalence]:
     """Sign changes of the coordinate names that keep the section, distinct on it, proven."""
     coords = model.coordinates
     nonzero = {s.name.rpartition("_")[0] for s, v in fixed.items() if v != 0}
@@ -572,10 +572,10 @@ def _equivalences(model, fixed, free, view, seed) -> list[Equivalence]:
                 continue
         seen.add(action)
         out.append(Equivalence(tuple(by_name.items()), tau))
-    return _with_local_flips(out, seen, model, fixed, free, view)
+    return _with_local_flips(out, seen, model, fixed, free, view, d)
 
 
-def _with_local_flips(out, seen, model, fixed, free, view) -> list[Equivalence]:
+def _with_local_flips(out, seen, model, fixed, free, view, d) -> list[Equivalence]:
     """``out`` closed under the view's local sign changes on single points (within the section).
 
     A local change of point ``i`` negates some of its coordinates and keeps every measurement with
@@ -587,14 +587,13 @@ def _with_local_flips(out, seen, model, fixed, free, view) -> list[Equivalence]:
     flips = local_sign_changes(model.scenario.views[view], tuple(coords), 0)
     if not flips:
         return out
-    d = max(int(z.name.rpartition("_")[2]) for z in [*free, *fixed])
     generators = []
-    for i in range(1, d + 1):
+    for i in range(d):
         for signs in flips:
-            names = [f"{c.name}_{i}" for c, s in zip(coords, signs, strict=True) if s == -1]
-            if any(fixed.get(sympy.Symbol(n), 0) != 0 for n in names):
+            moved = [point_symbol(c, i) for c, s in zip(coords, signs, strict=True) if s == -1]
+            if any(fixed.get(z, 0) != 0 for z in moved):
                 continue
-            generators.append(frozenset(names))
+            generators.append(frozenset(z.name for z in moved))
     out = list(out)
     for names in generators:
         for e in list(out):
@@ -1053,15 +1052,15 @@ def _certify_on(fixed, model, d, copies, expression, symbol, patterns, seed):
             "the closure of their image, by the rank its proven kernel leaves)",
         )
     view, image_rank, n_measurements = dominant
-    equivalences = _equivalences(model, fixed, free, view, seed)
+    equivalences = _equivalences(model, fixed, free, view, d, seed)
     budget = len(equivalences).bit_length() - 1
-    restricted = [_section_value(e, fixed, free) for e in exprs]
     every = {k: symbol(k) for k in copies}
     for cand in patterns:
         for tup in itertools.combinations(range(1, d + 1), cand.arity):
             every.setdefault(Copy(cand.name, tup), symbol(Copy(cand.name, tup)))
     field = _Field([*free, *every.values()])
     probe = _Probe(free, fixed, expression, {s: k for k, s in every.items()}, seed)
+    restricted = [probe.restricted(symbol(k)) for k in copies]
     index = {z: j for j, z in enumerate(free)}
     nf: dict = {}
     relations: list[Relation] = []
@@ -1093,7 +1092,7 @@ def _certify_on(fixed, model, d, copies, expression, symbol, patterns, seed):
                     "with one more copy of a proven invariant",
                 )
             copy, solved = extra
-            value = _section_value(expression(copy), fixed, free)
+            value = probe.restricted(symbol(copy))
             found = _sign_witness(restricted, value, free, i, fixed, coords, d, seed)
             if found is not None:
                 signs, a, b, set_values, ja, jb = found
@@ -1167,7 +1166,8 @@ def _extra_copy(i, copies, patterns, expression, symbol, fixed, eqs, own, nf, fi
 class _Probe:
     """One rational point of the section and the set's values there: a quick filter of relations.
 
-    Nothing rests on it: the relations kept are checked exactly at the end
+    It also keeps each copy's form restricted to the section (:meth:`restricted`), which the
+    certificate uses as well.  Nothing rests on the filter: the relations kept are checked exactly at the end
     (:func:`check_relations`); it only drops false ones early, so that
     another copy can be tried.  An evaluation that hits a pole says nothing
     (the relations pass).
@@ -1177,14 +1177,19 @@ class _Probe:
         rng = np.random.default_rng((seed + 5) % 2**63)
         self.point = [Fraction(int(rng.integers(-_RANGE, _RANGE + 1)) or 1) for _ in free]
         self.free, self.fixed, self.expression, self.copy_of = free, fixed, expression, copy_of
+        self.forms: dict = {}
         self.values: dict = {}
+
+    def restricted(self, symbol) -> FlintRational:
+        """The catalog form of the copy named ``symbol``, restricted to the section (cached)."""
+        if symbol not in self.forms:
+            form = self.expression(self.copy_of[symbol])
+            self.forms[symbol] = _section_value(form, self.fixed, self.free)
+        return self.forms[symbol]
 
     def _value(self, symbol) -> Fraction | None:
         if symbol not in self.values:
-            restricted = _section_value(
-                self.expression(self.copy_of[symbol]), self.fixed, self.free
-            )
-            self.values[symbol] = _exact(restricted, self.point)
+            self.values[symbol] = _exact(self.restricted(symbol), self.point)
         return self.values[symbol]
 
     def holds(self, relations, field) -> bool:
