@@ -18,13 +18,25 @@ the generation step's.
 """
 
 import dataclasses
+import multiprocessing
+import time
+from dataclasses import dataclass
 
 from .lower import prove_invariance
 from .model import OnePointModel
+from .normalize import tuple_bound
+from .rank import EvaluationError
+from .relative import further_relative_proposals
 from .scenario import Candidate
-from .search import WEDGE_DEGREE, SearchResult, wedge_proposals
+from .search import WEDGE_DEGREE, SearchResult, relative_candidates, wedge_proposals
 
-__all__ = ["MAX_FURTHER", "MAX_FURTHER_POINTS", "further_invariants"]
+__all__ = [
+    "MAX_FURTHER",
+    "MAX_FURTHER_POINTS",
+    "FurtherRelative",
+    "further_invariants",
+    "further_relative_invariants",
+]
 
 #: At most this many further invariants are proven and offered.
 MAX_FURTHER = 8
@@ -88,3 +100,107 @@ def further_invariants(
             if len(out) == MAX_FURTHER:
                 return tuple(out)
     return tuple(out)
+
+
+@dataclass(frozen=True)
+class FurtherRelative:
+    """What :func:`further_relative_invariants` found: proven invariants, and what it could not.
+
+    ``proven`` are named after the basis (origin ``"generation"``); ``unproven`` the
+    proposals whose exact proof did not finish within the time given (their catalog forms,
+    as text); ``note`` says why nothing was proposed, when nothing was; ``seconds`` the time
+    spent (search and proofs).
+    """
+
+    proven: tuple[Candidate, ...]
+    unproven: tuple[str, ...]
+    note: str
+    seconds: float
+
+
+def _prove_within(candidate: Candidate, model: OnePointModel, seconds: float) -> bool | None:
+    """``prove_invariance`` in a forked child: True or False, None when it ran out of time.
+
+    The child runs the same exact proof; only its answer crosses the pipe.  Where forking is
+    not available the proof runs here, without a limit.
+    """
+    try:
+        ctx = multiprocessing.get_context("fork")
+    except ValueError:  # pragma: no cover - no fork on this platform
+        return all(p.holds for p in prove_invariance(candidate, model))
+    recv, send = ctx.Pipe(duplex=False)
+
+    def child():  # pragma: no cover - runs in the forked process
+        send.send(all(p.holds for p in prove_invariance(candidate, model)))
+        send.close()
+
+    proc = ctx.Process(target=child, daemon=True)
+    proc.start()
+    send.close()
+    ready = recv.poll(max(seconds, 0.0))
+    answer = recv.recv() if ready else None
+    proc.kill()
+    proc.join()
+    return answer
+
+
+def further_relative_invariants(
+    model: OnePointModel,
+    search: SearchResult,
+    *,
+    points: int,
+    max_unknowns: int,
+    seed: int,
+    seconds: float,
+) -> FurtherRelative:
+    """Invariants built on relative invariants the search did not need, proven within ``seconds``.
+
+    For models counted on jets the search's invariants are monomials in relative invariants
+    (:mod:`viewinv.symbolic.relative`); their field can be smaller than the field of
+    invariants although it has its transcendence degree (three conics: every invariant the
+    search finds is a function of the coefficients of :math:`\det(s Q_1 + t Q_2 + u Q_3)`,
+    and ``tr(adj(Q_3) Q_2 adj(Q_1) Q_2)`` is not).  The weights are tried again on the
+    largest tuple the relative step ran on
+    (:func:`~viewinv.symbolic.relative.further_relative_proposals`), and each proposal is
+    proven exactly (:func:`~viewinv.symbolic.lower.prove_invariance`) in a child process
+    given what is left of ``seconds``: a proof that does not finish in time is reported,
+    not used.
+    """
+    start = time.perf_counter()
+    ran = [s.points for s in search.steps if s.method == "relative"]
+    if not ran:
+        return FurtherRelative((), (), "the search ran no relative-invariant step", 0.0)
+    k = min(max(ran), points)
+    try:
+        bound = tuple_bound(model, k, seed)
+        found = further_relative_proposals(
+            model,
+            k,
+            bound,
+            max_unknowns=max_unknowns,
+            deadline=time.process_time() + seconds,
+            seed=seed,
+        )
+        cands = relative_candidates(model, k, found.forms)
+    except EvaluationError as exc:
+        return FurtherRelative((), (), str(exc), time.perf_counter() - start)
+    if not cands:
+        note = found.note or f"the further relative invariants of {k} points gave no new form"
+        return FurtherRelative((), (), note, time.perf_counter() - start)
+    names = {c.name for c in search.invariants}
+    number = len(search.invariants)
+    proven, unproven = [], []
+    for cand in cands[:MAX_FURTHER]:
+        left = seconds - (time.perf_counter() - start)
+        holds = _prove_within(cand, model, left) if left > 0 else None
+        if holds is None:
+            unproven.append(str(cand.catalog))
+            continue
+        if not holds:
+            continue  # pragma: no cover - the proposals are relative invariants (sampled)
+        number += 1
+        while f"I{number}" in names:
+            number += 1
+        names.add(f"I{number}")
+        proven.append(dataclasses.replace(cand, name=f"I{number}", origin="generation"))
+    return FurtherRelative(tuple(proven), tuple(unproven), "", time.perf_counter() - start)

@@ -18,7 +18,7 @@ import dataclasses
 import time
 from dataclasses import dataclass
 
-from .completion import further_invariants
+from .completion import further_invariants, further_relative_invariants
 from .count import JET_METHOD, InvariantCount, count_invariants
 from .generation import Generation, decide_generation
 from .model import build_model, unexpanded_model
@@ -134,6 +134,7 @@ def find_invariants(
     seed: int = 0,
     progress=None,
     generate: bool = True,
+    further_seconds: float = 0.0,
 ) -> FoundInvariants:
     """Certified count and proven invariants of ``scenario`` for ``points`` points.
 
@@ -185,8 +186,74 @@ def find_invariants(
             generation = _with_further(
                 model, count, found, generation, max_degree, max_unknowns, seed
             )
+        elif (
+            generation.generates is None
+            and count.certified
+            and count.method == JET_METHOD
+            and count.search is not None
+        ):
+            if progress is not None and further_seconds > 0:
+                progress("further relative invariants (--further-seconds)")
+            generation = _with_further_relative(
+                model, count, found, generation, max_unknowns, seed, further_seconds
+            )
     return FoundInvariants(
         scenario.name, count.points, count, found, time.perf_counter() - start, generation
+    )
+
+
+def _with_further_relative(
+    model, count, found, generation, max_unknowns, seed, seconds
+) -> Generation:
+    """Generation decided again with further relative invariants (models counted on jets).
+
+    Only with ``seconds > 0`` (``--further-seconds``): their exact proofs compose a large
+    measured form with the model (three conics: about 5 minutes on the benchmark machine).
+    The first answer is kept, its reason extended, when they do not decide it.
+    """
+    if seconds <= 0:
+        return dataclasses.replace(
+            generation,
+            reason=f"{generation.reason}; further invariants on relative invariants the search "
+            "did not need were not looked for (--further-seconds 0)",
+        )
+    more = further_relative_invariants(
+        model,
+        count.search,
+        points=count.points,
+        max_unknowns=max_unknowns,
+        seed=seed,
+        seconds=seconds,
+    )
+    said = []
+    if more.unproven:
+        said.append(
+            f"{len(more.unproven)} further invariant(s) proposed but not proven within "
+            f"--further-seconds {seconds:g}"
+        )
+    if not more.proven:
+        said.append(more.note or "no further invariant proven")
+        return dataclasses.replace(
+            generation,
+            reason=f"{generation.reason}; further relative invariants: {'; '.join(said)}",
+            seconds=generation.seconds + more.seconds,
+        )
+    again = decide_generation(
+        model,
+        count.points,
+        count.upper_bound,
+        count.certified,
+        found,
+        generation.basis,
+        seed=seed,
+        square_roots=False,
+        further=more.proven,
+    )
+    extra = f" ({'; '.join(said)})" if said else ""
+    return dataclasses.replace(
+        again,
+        reason=f"{again.reason}{extra}",
+        seconds=generation.seconds + more.seconds + again.seconds,
     )
 
 

@@ -48,6 +48,7 @@ find nothing.  Everything here only *proposes*: the caller proves each
 invariant exactly in the view and keeps it by the exact Jacobian rank.
 """
 
+import functools
 import itertools
 import math
 import time
@@ -78,6 +79,7 @@ from .scenario import measurement_symbol
 __all__ = [
     "RelativeInvariant",
     "RelativeProposal",
+    "further_relative_proposals",
     "relative_proposals",
 ]
 
@@ -272,6 +274,53 @@ def _orbit_rank(orbits: _Orbits, k: int, p: int, rng) -> int:
     """The generic dimension of the orbits of ``k``-point tuples (rank at random tuples)."""
     _, jac = orbits.samples(k, 3, p, rng)
     return max(_rank(j, p) for j in jac)
+
+
+def _euler_weights(orbits: _Orbits, k: int, seed: int) -> np.ndarray:
+    """Integer weights ``w`` of the measurements whose Euler field lies along the orbits.
+
+    The rows span the integer vectors ``w`` (one weight per measurement, the same in every
+    slot) such that :math:`\sum_{s, j} w_j m_{j,s} \partial/\partial m_{j,s}` is in the span
+    of the orbit directions at sampled ``k``-point tuples (the conics' diagonal scalings
+    ``diag(t_1, t_2, 1)``: ``A`` of weight ``(-2, 0)``, ``D`` of ``(-1, 0)``, ...).  Such a
+    field multiplies a relative invariant by its cofactor there, so a relative invariant of
+    cofactor :math:`\sum_b w_b \mu_b` over weighted-homogeneous seeds is weighted-homogeneous
+    of weight :math:`\sum_b w_b\,\mathrm{wt}(P_b)`: only its monomials of that weight are
+    set up (a proposal filter; the caller proves what it proposes).  ``(0, M)`` when the
+    samples admit none, or the two primes disagree.
+    """
+    M = orbits.M
+    images = []
+    for p in RELATIVE_PRIMES[:2]:
+        rng = np.random.default_rng((seed + 5003 * k + p) % 2**63)
+        m, jac = orbits.samples(k, max(4, M), p, rng)
+        rows = []
+        for sample in range(m.shape[0]):
+            left = nullspace_mod(jac[sample].T.copy(), p)  # n with n @ jac = 0
+            for n in left:
+                # sum_j w_j sum_s n[s, j] m[s, j] = 0
+                rows.append((n.reshape(k, M) * m[sample].reshape(k, M) % p).sum(axis=0) % p)
+        null = nullspace_mod(np.array(rows, dtype=np.int64).reshape(-1, M), p)
+        images.append(null)
+    if images[0].shape != images[1].shape or images[0].shape[0] in (0, M):
+        return np.zeros((0, M), dtype=np.int64)
+    lifted = lift_rationals(images, RELATIVE_PRIMES[:2])
+    if lifted is None:
+        return np.zeros((0, M), dtype=np.int64)
+    out = [[int(c * math.lcm(*(x.denominator for x in row))) for c in row] for row in lifted]
+    return np.array(out, dtype=np.int64)
+
+
+def _seed_weights(seeds, omega: np.ndarray, k: int) -> list[tuple[int, ...]] | None:
+    """Each seed's weight under ``omega`` (None when some seed is not weighted-homogeneous)."""
+    full = np.tile(omega, (1, k))  # r x kM
+    out = []
+    for s in seeds:
+        w = {tuple(int(x) for x in full @ np.array(e, dtype=np.int64)) for e in s.exponents}
+        if len(w) != 1:
+            return None
+        out.append(w.pop())
+    return out
 
 
 # --------------------------------------------------------------------------- polynomials mod p
@@ -571,12 +620,41 @@ def _size_within(M: int, degrees: tuple[int, ...]) -> int:
     return math.prod(math.comb(d + M, M) for d in degrees)
 
 
-def _weights(seeds, basis: list[int], k: int, M: int, max_unknowns: int):
+@functools.lru_cache(maxsize=64)
+def _ansatz(k: int, M: int, degrees: tuple[int, ...], omega: tuple) -> tuple:
+    """The exponents within ``degrees`` and, per row of ``omega``, their weights.
+
+    Returns ``(exps, weights, counts)``: an array of exponents, their weights (one column per
+    Euler weight) and how many exponents have each weight vector.
+    """
+    exps = np.array(_exponents_within(k, M, degrees), dtype=np.int64)
+    if not omega:
+        return exps, np.zeros((exps.shape[0], 0), dtype=np.int64), {(): exps.shape[0]}
+    full = np.tile(np.array(omega, dtype=np.int64), (1, k))
+    weights = exps @ full.T
+    keys, counts = np.unique(weights, axis=0, return_counts=True)
+    return exps, weights, {tuple(int(x) for x in key): int(c) for key, c in zip(keys, counts)}
+
+
+def _target(w, basis, seed_wts) -> tuple[int, ...] | None:
+    """The Euler weight of a relative invariant of weight ``w`` over the ``basis`` seeds."""
+    total = [
+        sum((wb * seed_wts[b][i] for wb, b in zip(w, basis, strict=True)), Fraction(0))
+        for i in range(len(seed_wts[0]))
+    ]
+    if any(x.denominator != 1 for x in total):
+        return None
+    return tuple(int(x) for x in total)
+
+
+def _weights(seeds, basis: list[int], k: int, M: int, max_unknowns: int, euler=None):
     """Weight vectors over the ``basis`` seeds and their degrees, smallest ansatz first.
 
     The degree of a relative invariant of weight ``w`` is taken as
     ``sum_b w_b deg(P_b)`` per slot; it must be a positive integer in every
-    slot (an invariant of all ``k`` points).
+    slot (an invariant of all ``k`` points).  With ``euler`` (the Euler
+    weights and the seeds' weights, :func:`_euler_weights`) the size counts
+    only the monomials of the weight the invariant must have.
     """
     steps = sorted(
         {
@@ -587,6 +665,7 @@ def _weights(seeds, basis: list[int], k: int, M: int, max_unknowns: int):
     )
     if len(steps) ** len(basis) > 200000:
         return []
+    omega, seed_wts = euler if euler is not None else ((), None)
     degs = [seeds[b].degrees() for b in basis]
     out = []
     for w in itertools.product(steps, repeat=len(basis)):
@@ -596,7 +675,17 @@ def _weights(seeds, basis: list[int], k: int, M: int, max_unknowns: int):
         if any(x.denominator != 1 or x < 1 for x in deg):
             continue
         degrees = tuple(int(x) for x in deg)
-        size = _size_within(M, degrees)
+        target = _target(w, basis, seed_wts) if omega else ()
+        if target is None:
+            continue
+        if omega:
+            if math.prod(math.comb(d + M, M) for d in degrees) > 40 * max_unknowns:
+                continue  # not enumerated: far beyond what any weight class could bring down
+            size = _ansatz(k, M, degrees, omega)[2].get(target, 0)
+            if size == 0:
+                continue
+        else:
+            size = _size_within(M, degrees)
         if size <= max_unknowns:
             out.append((size, degrees, w))
     return sorted(out, key=lambda t: (t[0], t[1], t[2]))
@@ -664,12 +753,22 @@ def _to_mpoly(poly: RelativeInvariant, ctx):
     )
 
 
-def _weight_seeds(orbits, k, seeds, w, basis, degrees, seed) -> list[RelativeInvariant]:
-    """New relative invariants of cofactor ``sum_b w_b mu_b`` within ``degrees`` (not products)."""
+def _weight_seeds(
+    orbits, k, seeds, w, basis, degrees, seed, euler=None
+) -> list[RelativeInvariant]:
+    """New relative invariants of cofactor ``sum_b w_b mu_b`` within ``degrees`` (not products).
+
+    With ``euler`` only the monomials of the invariant's Euler weight are set up.
+    """
     M, a = orbits.M, orbits.meas.a
-    exps = np.array(_exponents_within(k, M, degrees), dtype=np.int64)
+    omega, seed_wts = euler if euler is not None else ((), None)
+    exps, weights, _ = _ansatz(k, M, degrees, omega)
+    if omega:
+        exps = exps[(weights == np.array(_target(w, basis, seed_wts))).all(axis=1)]
     size = exps.shape[0]
-    count = -(-(size + _EXTRA) // a)
+    # The ansatz is already homogeneous for the Euler weights: along their fields every monomial
+    # satisfies the condition, so each sample gives a - len(omega) independent rows at most.
+    count = -(-(size + _EXTRA) // max(1, a - len(omega)))
 
     def solve(p):
         rng = np.random.default_rng((seed + 131 * size + p) % 2**63)
@@ -934,6 +1033,94 @@ def relative_proposals(
         den = sympy.Mul(*(s.to_sympy() ** -e for s, e in zip(seeds, vector, strict=True) if e < 0))
         forms.append(num / den)
     return RelativeProposal(k, tuple(forms), tuple(seeds), biggest, note)
+
+
+def further_relative_proposals(
+    model: OnePointModel,
+    k: int,
+    bound: int,
+    *,
+    max_unknowns: int,
+    deadline: float,
+    seed: int = 0,
+) -> RelativeProposal:
+    """Invariants of ``k``-point tuples built on relative invariants beyond the search's seeds.
+
+    The search (:func:`relative_proposals`) stops adding seeds once their
+    relations reach ``bound``; a transcendence basis of monomials in them may
+    miss invariants (three conics: ``tr(adj(Q_3) Q_2 adj(Q_1) Q_2)`` has the
+    weight of the squared mixed coefficient of :math:`\det(s Q_1 + t Q_2 +
+    u Q_3)` but is not a polynomial in the seeds).  Here the weights are tried
+    again, each ansatz restricted to the Euler weight the invariant must have
+    (:func:`_euler_weights`: 21**3 monomials become a few hundred for three
+    conics), until one gives seeds that are not products of known ones; the
+    relations involving them and every slot, beyond the lattice of the known
+    seeds, lowest degree first, are the ``forms``.  Nothing is proven here.
+    The seeds found are not added to the search's cache (a later search is
+    not changed by this call).
+    """
+    base = relative_proposals(
+        model, k, bound, max_unknowns=max_unknowns, deadline=deadline, seed=seed
+    )
+    seeds = list(base.seeds)
+    if not seeds:
+        return RelativeProposal(k, (), (), base.unknowns, base.note or "no seeds")
+    orbits = _Orbits(model)
+    M = orbits.M
+    omega = _euler_weights(orbits, k, seed)
+    seed_wts = _seed_weights(seeds, omega, k) if omega.shape[0] else None
+    euler = (tuple(map(tuple, omega.tolist())), seed_wts) if seed_wts is not None else None
+    memo: dict = {}
+    p0 = RELATIVE_PRIMES[0]
+    old = _lattice(orbits, k, seeds, seed, memo)
+    if old is None:
+        return RelativeProposal(k, (), tuple(seeds), base.unknowns, "the primes disagree")
+    cof = _lattice_cofactors(orbits, k, seeds, seed, p0, memo)
+    basis = pivot_columns_mod(cof, p0)
+    biggest, new = base.unknowns, []
+    for size, degrees, w in _weights(seeds, basis, k, M, max_unknowns, euler):
+        if time.process_time() > deadline:
+            break
+        biggest = max(biggest, size)
+        new = _weight_seeds(orbits, k, seeds, w, basis, degrees, seed, euler)
+        if new:
+            break
+    if not new:
+        return RelativeProposal(
+            k, (), tuple(seeds), biggest, f"no further relative invariant within {max_unknowns} "
+            "unknowns per system"
+        )
+    everything = seeds + new
+    lattice = _lattice(orbits, k, everything, seed, memo)
+    if lattice is None:
+        return RelativeProposal(k, (), tuple(everything), biggest, "the primes disagree")
+    cof = _lattice_cofactors(orbits, k, everything, seed, p0, memo)
+    n_old = len(seeds)
+    span = np.array([[*v, *([0] * len(new))] for v in old], dtype=np.int64).reshape(
+        -1, len(everything)
+    )
+    rank = _rank(span, p0) if span.shape[0] else 0
+    chosen = []
+    for v in sorted(lattice, key=lambda v: _degree_of(v, everything)):
+        if not any(v[n_old:]):
+            continue
+        grown = np.vstack([span, np.array(v, dtype=np.int64)[None, :] % p0])
+        if _rank(grown, p0) > rank:
+            span, rank = grown, rank + 1
+            chosen.append(v)
+    chosen = _improve(chosen, lattice, everything)
+    forms = []
+    for vector in chosen:
+        if not any(vector[n_old:]):
+            continue
+        num = sympy.Mul(
+            *(s.to_sympy() ** e for s, e in zip(everything, vector, strict=True) if e > 0)
+        )
+        den = sympy.Mul(
+            *(s.to_sympy() ** -e for s, e in zip(everything, vector, strict=True) if e < 0)
+        )
+        forms.append(num / den)
+    return RelativeProposal(k, tuple(forms), tuple(everything), biggest, "")
 
 
 def _lattice_cofactors(orbits, k, seeds, seed, p, memo=None):

@@ -135,6 +135,19 @@ def positive_float(text: str) -> float:
     return _typed(text, float, "a number", lambda v: real_problem(v, positive=True))
 
 
+def non_negative_float(text: str) -> float:
+    """A finite number >= 0.
+
+    Examples
+    --------
+    >>> non_negative_float("-1")
+    Traceback (most recent call last):
+    ...
+    argparse.ArgumentTypeError: must be finite and non-negative, got '-1'
+    """
+    return _typed(text, float, "a number", lambda v: real_problem(v, non_negative=True))
+
+
 def probability(text: str) -> float:
     """A probability in (0, 1].
 
