@@ -1,0 +1,165 @@
+"""Fibre witnesses (symbolic/fibre.py), each re-checked by an independent route.
+
+The crater rims at d = 3: the set the search proves (nine copies) does not
+give ``J / T123**2``, with ``J = tr(adj(Q3) Q2 adj(Q1) Q2)`` and ``T123`` the
+mixed coefficient of ``det(s Q1 + t Q2 + u Q3)``, written here from the
+conic matrices.  A witness is re-checked with plain sympy: the catalog forms
+by Rational substitution, the candidate through the 3x3 matrices at the two
+catalogs (``Matrix.adjugate``, ``trace``, ``det``).  Candidates in the field,
+and sets without the factor structure, give None.
+"""
+
+import pytest
+import sympy
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from viewinv.symbolic.fibre import FibreWitness, fibre_search, fibre_witness
+from viewinv.symbolic.generation import copy_expression
+from viewinv.symbolic.invariants import find_invariants
+from viewinv.symbolic.model import point_symbol
+from viewinv.symbolic.scenario import load_scenario
+
+CRATERS = "examples/crater-pairs.toml"
+HALF = sympy.Rational(1, 2)
+
+
+def conic(a, b, c, d, e):
+    return sympy.Matrix(
+        [[a, HALF * b, HALF * d], [HALF * b, c, HALF * e], [HALF * d, HALF * e, -1]]
+    )
+
+
+def j_over_t_squared(q1, q2, q3):
+    """``tr(adj(Q3) Q2 adj(Q1) Q2) / T123**2``, from three conic matrices."""
+    s, t, u = sympy.symbols("s t u")
+    t123 = sympy.Poly((s * q1 + t * q2 + u * q3).det(), s, t, u).coeff_monomial(s * t * u)
+    return (q3.adjugate() * q2 * q1.adjugate() * q2).trace() / t123**2
+
+
+@pytest.fixture(scope="module")
+def crater3():
+    found = find_invariants(load_scenario(CRATERS), 3)
+    coords = found.count.model.coordinates
+    by_name = {c.name: c for c in found.all_invariants}
+    exprs = [copy_expression(by_name[k.candidate], k.points, coords) for k in found.copies]
+    points = tuple(tuple(point_symbol(c, i) for c in coords) for i in range(3))
+    return exprs, points
+
+
+def _rational(v):
+    return sympy.Rational(v.numerator, v.denominator)
+
+
+def recheck(witness: FibreWitness, exprs, points, candidate_at) -> None:
+    """The witness by plain sympy: each copy's value at both catalogs, the candidate's two."""
+    assert witness.catalog_a != witness.catalog_b
+    moved = witness.moved_point - 1
+    for i, (pa, pb) in enumerate(zip(witness.catalog_a, witness.catalog_b, strict=True)):
+        assert (pa == pb) == (i != moved)
+    at = [
+        {
+            s: _rational(v)
+            for p, vals in zip(points, cat, strict=True)
+            for s, v in zip(p, vals, strict=True)
+        }
+        for cat in (witness.catalog_a, witness.catalog_b)
+    ]
+    for expr, value in zip(exprs, witness.set_values, strict=True):
+        num, den = sympy.fraction(sympy.together(expr))
+        for sub in at:
+            assert den.xreplace(sub) != 0
+            assert num.xreplace(sub) / den.xreplace(sub) == _rational(value)
+    values = [
+        candidate_at([[_rational(v) for v in p] for p in cat])
+        for cat in (witness.catalog_a, witness.catalog_b)
+    ]
+    assert values == [_rational(witness.value_a), _rational(witness.value_b)]
+    assert values[0] != values[1]
+
+
+def crater_candidate_at(catalog):
+    return j_over_t_squared(*(conic(*p) for p in catalog[:3]))
+
+
+def test_three_craters_set_does_not_give_j(crater3):
+    exprs, points = crater3
+    assert len(exprs) == 9
+    candidate = j_over_t_squared(*(conic(*p) for p in points))
+    witness = fibre_witness(exprs, candidate, points)
+    assert witness is not None and witness.moved_point == 3
+    recheck(witness, exprs, points, crater_candidate_at)
+    data = witness.to_json()
+    assert data["value_a"] != data["value_b"] and len(data["catalog_a"]) == 3
+
+
+def test_the_hand_witness_is_of_the_kind_searched(crater3):
+    """The coordinator's pair (point 3 from (p, q, r) = (1, 1, 6) and (2, 3, 5)) passes the same check."""
+    exprs, points = crater3
+
+    def point3(p, q, r):
+        return (sympy.Rational(-27, 11), 2 * p, 3, 2 * q, 2 * r)
+
+    fixed = ((-1, 0, -1, 0, 0), (sympy.Rational(13, 11), 0, 2, 0, 0))
+    a, b = (*fixed, point3(1, 1, 6)), (*fixed, point3(2, 3, 5))
+    subs = [
+        {
+            s: sympy.Rational(v)
+            for p, vals in zip(points, cat, strict=True)
+            for s, v in zip(p, vals, strict=True)
+        }
+        for cat in (a, b)
+    ]
+    for expr in exprs:
+        assert expr.xreplace(subs[0]) == expr.xreplace(subs[1])
+    assert crater_candidate_at(a) != crater_candidate_at(b)
+
+
+def test_candidates_in_the_field_give_none(crater3):
+    exprs, points = crater3
+    for candidate in (exprs[0], exprs[0] * exprs[6] / exprs[7], exprs[8] ** 2 + exprs[1]):
+        search = fibre_search(exprs, candidate, points, max_tries=20)
+        assert search.witness is None
+        assert len(search.reasons) == 3
+
+
+x1, y1, x2, y2 = sympy.symbols("x_1 y_1 x_2 y_2")
+PLANE = ((x1, y1), (x2, y2))
+
+
+def test_no_factor_structure_gives_none_with_reasons():
+    """A factor of degree 4 in every point: each point is given up, and says why."""
+    search = fibre_search([x1**4 + y1 + x2**4 * y2 + 1], x1, PLANE)
+    assert search.witness is None
+    assert search.reasons == (
+        "point 2: the candidate does not involve it",
+        "point 1: a factor of the set has degree 4 > 3 in it",
+    )
+
+
+def test_a_factor_equal_only_by_accident_is_not_a_witness():
+    """``x_1`` is ``(x_1 y_1) / y_1``: the factors ``x_1`` and ``y_1`` pin the move to 0."""
+    search = fibre_search([x1 * y1, y1], x1, PLANE)
+    assert search.witness is None
+    assert "only w = 0" in search.reasons[-1]
+
+
+def test_a_linear_set_misses_a_second_coordinate():
+    """The set ``{x_1 + y_1}`` does not give ``x_1``: a move along ``(1, -1)``."""
+    witness = fibre_witness([x1 + y1], x1, PLANE)
+    assert witness is not None
+
+    def at(cat):
+        return cat[0][0]
+
+    recheck(witness, [x1 + y1], PLANE, at)
+
+
+@settings(max_examples=4, deadline=None)
+@given(seed=st.integers(0, 10**6))
+def test_any_witness_passes_the_independent_check(crater3, seed):
+    exprs, points = crater3
+    candidate = j_over_t_squared(*(conic(*p) for p in points))
+    witness = fibre_witness(exprs, candidate, points, seed=seed, max_tries=20)
+    if witness is not None:
+        recheck(witness, exprs, points, crater_candidate_at)
