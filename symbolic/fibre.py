@@ -26,10 +26,15 @@ condition ``f(z + w) = f(z)``:
 Everything is exact (python-flint's ``fmpq_mpoly`` and ``fmpq``); the two
 catalogs are accepted only after every expression of the set has been
 evaluated at both (denominators non-zero, values equal) and the candidate's
-two values found different.  The sufficient condition may find nothing (a set
-that is not a product of relative invariants, a moved point with more than
-one quadratic condition or a factor of degree above 3 in it, an unlucky random
-search): the answer is then ``None``, never an unchecked pair.
+two values found different.  Such a pair excludes every rational function of
+the set defined at its common value; it excludes every one (``complete``) when
+moreover the set's differential, on the tangent space of the variety of pairs
+whose factors agree, has rank the transcendence degree (a bound is given, the
+certified count; :func:`fibre_witness` says why), exact ranks at the pair.
+The sufficient condition may find nothing (a set that is not a product of
+relative invariants, a moved point with more than one quadratic condition or a
+factor of degree above 3 in it, an unlucky random search): the answer is then
+``None``, never an unchecked pair, and ``None`` proves nothing.
 """
 
 import collections
@@ -53,7 +58,7 @@ __all__ = ["DEFAULT_MAX_TRIES", "FibreSearch", "FibreWitness", "fibre_search", "
 DEFAULT_MAX_TRIES = 60
 #: Random choices of the free parameters for the one quadratic condition, per attempt.
 QUADRATIC_TRIES = 30
-#: Checked witnesses gathered per moved point; the one of least height is returned.
+#: Checked witnesses gathered per moved point; a complete one of least height is returned.
 SAMPLES = 16
 #: The reference values (the conditions' general shape) are drawn from ``[-REFERENCE_HEIGHT, REFERENCE_HEIGHT]``.
 REFERENCE_HEIGHT = 10**6
@@ -69,6 +74,13 @@ class FibreWitness:
     only at ``moved_point`` (1-based); the set takes ``set_values`` (one per
     expression, in the order given) at both, the candidate ``value_a`` and
     ``value_b``, all checked by exact evaluation.
+
+    ``tangent_rank`` is the rank, at the pair, of the set's differential on
+    the tangent space of the pairs whose factors all agree (None when that
+    variety is not smooth there, or a factor vanishes at ``catalog_a``);
+    ``complete`` when it reaches ``transcendence_bound``: the witness then
+    excludes every rational function of the set, not only those defined at
+    the common value (see :func:`fibre_witness`).
     """
 
     moved_point: int
@@ -77,6 +89,12 @@ class FibreWitness:
     set_values: tuple[Fraction, ...]
     value_a: Fraction
     value_b: Fraction
+    tangent_rank: int | None
+    transcendence_bound: int
+
+    @property
+    def complete(self) -> bool:
+        return self.tangent_rank is not None and self.tangent_rank >= self.transcendence_bound
 
     def to_json(self) -> dict:
         return {
@@ -86,6 +104,9 @@ class FibreWitness:
             "set_values": [str(v) for v in self.set_values],
             "value_a": str(self.value_a),
             "value_b": str(self.value_b),
+            "tangent_rank": self.tangent_rank,
+            "transcendence_bound": self.transcendence_bound,
+            "complete": self.complete,
         }
 
 
@@ -104,8 +125,11 @@ class _Prepared:
     set_exprs: tuple[sympy.Expr, ...]
     candidate: sympy.Expr
     factors: tuple  # monic irreducible fmpq_mpoly, distinct
+    exponents: tuple  # per expression: ((factor index, signed exponent), ...)
+    gradients: tuple  # per factor: its derivative by each generator
     blocks: tuple[range, ...]  # generator indices of each point
     symbols: tuple[sympy.Symbol, ...]
+    bound: int  # an upper bound for the transcendence degree of the set's field
 
 
 def fibre_witness(
@@ -115,20 +139,33 @@ def fibre_witness(
     *,
     seed: int = 0,
     max_tries: int = DEFAULT_MAX_TRIES,
+    transcendence_bound: int | None = None,
 ) -> FibreWitness | None:
     r"""Two rational catalogs on which the set agrees and ``candidate`` differs, or None.
 
-    What it proves: if the candidate were a rational function :math:`R` of
-    the set, the identity :math:`c = R(s_1, \dots, s_m)` cleared of
-    denominators holds at every catalog, so :math:`c(a) = R(s(a)) =
-    R(s(b)) = c(b)` wherever :math:`R` is defined at the common value
-    :math:`s(a) = s(b)`; the witness's two catalogs have the same set values
-    and different candidate values, so no :math:`R` defined there exists
-    (Sec. II.A: the candidate is not in the field the set generates, up to
-    an :math:`R` whose denominator vanishes at :math:`s(a)`).  Catalogs on a
-    special locus are avoided: the conditions at the values drawn must have
-    the shape they have at random values of large height.  Every value is
-    checked by exact evaluation (python-flint rationals) before returning.
+    What it proves: if the candidate :math:`c` were a rational function
+    :math:`R = N / D` of the set :math:`s = (s_1, \dots, s_m)`, the identity
+    :math:`c \, D(s) = N(s)` would hold at every catalog where both sides are
+    defined, so :math:`c(a) = R(s(a)) = R(s(b)) = c(b)` wherever :math:`D`
+    does not vanish at the common value :math:`s(a) = s(b)`.  The witness's
+    catalogs have equal set values and different candidate values, so no
+    :math:`R` defined at :math:`s(a)` exists (Sec. II.A).
+
+    When the witness is ``complete`` the proof holds for every :math:`R`:
+    the pairs whose factors agree form a variety :math:`X`, smooth at the
+    witness (its equations' Jacobian has full row rank there), and the set's
+    differential on its tangent space has rank ``transcendence_bound``.
+    Then :math:`s` maps the component of :math:`X` through the witness onto
+    a dense subset of the set's image (of dimension at most the bound), so
+    :math:`D(s(a)) \ne 0` on a dense open part of that component, where
+    :math:`c(a) = c(b)` would follow; :math:`c(a) - c(b)` is regular at the
+    witness, so it would vanish there too, and it does not.
+
+    Catalogs on a special locus are avoided: the conditions at the values
+    drawn must have the shape they have at random values of large height.
+    Every value is checked by exact evaluation (python-flint rationals) before
+    returning; among the witnesses found, a complete one of least height is
+    returned.
 
     Parameters
     ----------
@@ -144,6 +181,10 @@ def fibre_witness(
         Seed of the random small integers (the search is deterministic).
     max_tries : int
         Random attempts per moved point.
+    transcendence_bound : int, optional
+        An upper bound for the transcendence degree of the field the set
+        generates (the certified count of invariants is one); by default the
+        number of expressions.  Only the ``complete`` flag depends on it.
 
     Returns
     -------
@@ -160,10 +201,17 @@ def fibre_witness(
     >>> w.set_values[0] == (w.catalog_a[0][0] * w.catalog_a[1][1]
     ...                     - w.catalog_a[1][0] * w.catalog_a[0][1])
     True
-    >>> w.value_a != w.value_b
-    True
+    >>> w.value_a != w.value_b, w.moved_point, w.complete
+    (True, 2, True)
     """
-    return fibre_search(set_exprs, candidate, point_symbols, seed=seed, max_tries=max_tries).witness
+    return fibre_search(
+        set_exprs,
+        candidate,
+        point_symbols,
+        seed=seed,
+        max_tries=max_tries,
+        transcendence_bound=transcendence_bound,
+    ).witness
 
 
 def fibre_search(
@@ -173,10 +221,13 @@ def fibre_search(
     *,
     seed: int = 0,
     max_tries: int = DEFAULT_MAX_TRIES,
+    transcendence_bound: int | None = None,
 ) -> FibreSearch:
     """:func:`fibre_witness`, with the reason each moved point was given up."""
     points = tuple(tuple(p) for p in point_symbols)
-    prep = _prepare(tuple(sympy.sympify(e) for e in set_exprs), sympy.sympify(candidate), points)
+    exprs = tuple(sympy.sympify(e) for e in set_exprs)
+    bound = len(exprs) if transcendence_bound is None else transcendence_bound
+    prep = _prepare(exprs, sympy.sympify(candidate), points, bound)
     rng = random.Random(seed)
     reasons: list[str] = []
     for k in reversed(range(len(points))):
@@ -197,29 +248,38 @@ def _reduced(expr: sympy.Expr, symbols: tuple) -> FlintRational:
 
 @functools.lru_cache(maxsize=512)
 def _irreducible(expr: sympy.Expr, symbols: tuple) -> tuple:
-    """The monic irreducible factors of the reduced numerator and denominator of ``expr``."""
+    """``((f, e), ...)``: the monic irreducible factors of ``expr``, exponents negative below."""
     value = _reduced(expr, symbols)
     out = []
-    for poly in (value.num, value.den):
-        for f, _ in poly.factor()[1]:
-            out.append(f / f.leading_coefficient())
+    for poly, sign in ((value.num, 1), (value.den, -1)):
+        for f, e in poly.factor()[1]:
+            out.append((f / f.leading_coefficient(), sign * int(e)))
     return tuple(out)
 
 
-def _prepare(set_exprs: tuple, candidate: sympy.Expr, points: tuple) -> _Prepared:
+def _prepare(set_exprs: tuple, candidate: sympy.Expr, points: tuple, bound: int) -> _Prepared:
     symbols = tuple(s for p in points for s in p)
     for e in (*set_exprs, candidate):
         _check_rational(e, frozenset(symbols))
     factors: list = []
+    exponents = []
     for e in set_exprs:
-        for f in _irreducible(e, symbols):
-            if not any(f == g for g in factors):
+        row = []
+        for f, power in _irreducible(e, symbols):
+            index = next((i for i, g in enumerate(factors) if f == g), None)
+            if index is None:
+                index = len(factors)
                 factors.append(f)
+            row.append((index, power))
+        exponents.append(tuple(row))
+    gradients = tuple(tuple(f.derivative(i) for i in range(len(symbols))) for f in factors)
     starts = [0]
     for p in points:
         starts.append(starts[-1] + len(p))
     blocks = tuple(range(starts[i], starts[i + 1]) for i in range(len(points)))
-    return _Prepared(set_exprs, candidate, tuple(factors), blocks, symbols)
+    return _Prepared(
+        set_exprs, candidate, tuple(factors), tuple(exponents), gradients, blocks, symbols, bound
+    )
 
 
 def _check_rational(expr: sympy.Expr, symbols: frozenset) -> None:
@@ -286,7 +346,7 @@ def _move_point(prep: _Prepared, k: int, rng: random.Random, max_tries: int):
         if len(found) == SAMPLES:
             break
     if found:
-        return min(found, key=_height), None
+        return min(found, key=lambda w: (not w.complete, _height(w))), None
     tally = "; ".join(f"{n} {what}" for what, n in failed.most_common())
     return None, f"no witness in {max_tries} random attempts: {tally}"
 
@@ -577,4 +637,57 @@ def _checked(prep: _Prepared, k: int, a: list, b: list) -> FibreWitness | None:
     def points(at):
         return tuple(tuple(_fraction(at[i]) for i in block) for block in prep.blocks)
 
-    return FibreWitness(k + 1, points(a), points(b), tuple(values), _fraction(ca), _fraction(cb))
+    return FibreWitness(
+        k + 1,
+        points(a),
+        points(b),
+        tuple(values),
+        _fraction(ca),
+        _fraction(cb),
+        _tangent_rank(prep, k, a, b),
+        prep.bound,
+    )
+
+
+def _tangent_rank(prep: _Prepared, k: int, a: list, b: list) -> int | None:
+    r"""The rank of :math:`d(s \circ \mathrm{pr}_a)` on the tangent space at ``(a, b)`` of the pairs.
+
+    The pairs are :math:`X = \{(a, b_k) : f(a) = f(a|_{k \leftarrow b_k})\}`
+    for the factors :math:`f` moving with point ``k``.  When the equations'
+    Jacobian has full row rank at the pair, :math:`X` is smooth there and its
+    tangent space is that Jacobian's kernel; the set's differential at ``a``
+    (from the factors' logarithmic derivatives, every factor non-zero at
+    ``a``) restricted to it has the returned rank.  None otherwise.
+    """
+    block = prep.blocks[k]
+    total = len(a)
+    at_a = [[d(*a) for d in grads] for grads in prep.gradients]
+    values = [f(*a) for f in prep.factors]
+    if any(v == 0 for v in values):
+        return None
+    rows = []
+    for i, f in enumerate(prep.factors):
+        if _block_degree(f, block) == 0:
+            continue
+        if f(*b) != values[i]:
+            return None  # not a point of X (the construction makes it one; checked, not assumed)
+        at_b = [d(*b) for d in prep.gradients[i]]
+        row = [at_a[i][j] if j in block else at_a[i][j] - at_b[j] for j in range(total)]
+        rows.append(row + [-at_b[j] for j in block])
+    if rows and _rank(rows, total + len(block)) < len(rows):
+        return None
+    tangent = _kernel(rows, total + len(block))
+    log_rows = [
+        [sum((e * at_a[i][j] / values[i] for i, e in exps), flint.fmpq(0)) for j in range(total)]
+        for exps in prep.exponents
+    ]
+    image = [
+        [sum((r[j] * v[j] for j in range(total)), flint.fmpq(0)) for v in tangent] for r in log_rows
+    ]
+    if not image or not tangent:
+        return 0
+    return _rank(image, len(tangent))
+
+
+def _rank(rows: list, ncols: int) -> int:
+    return int(flint.fmpq_mat(len(rows), ncols, [v for r in rows for v in r]).rank())

@@ -5,8 +5,10 @@ give ``J / T123**2``, with ``J = tr(adj(Q3) Q2 adj(Q1) Q2)`` and ``T123`` the
 mixed coefficient of ``det(s Q1 + t Q2 + u Q3)``, written here from the
 conic matrices.  A witness is re-checked with plain sympy: the catalog forms
 by Rational substitution, the candidate through the 3x3 matrices at the two
-catalogs (``Matrix.adjugate``, ``trace``, ``det``).  Candidates in the field,
-and sets without the factor structure, give None.
+catalogs (``Matrix.adjugate``, ``trace``, ``det``); its completeness (the
+set's differential on the tangent space of the pairs reaches the count) by
+sympy's factors, derivatives and exact rational ranks.  Candidates in the
+field, and sets without the factor structure, give None.
 """
 
 import pytest
@@ -14,6 +16,7 @@ import sympy
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from viewinv.errors import ViewinvError
 from viewinv.symbolic.fibre import FibreWitness, fibre_search, fibre_witness
 from viewinv.symbolic.generation import copy_expression
 from viewinv.symbolic.invariants import find_invariants
@@ -44,7 +47,8 @@ def crater3():
     by_name = {c.name: c for c in found.all_invariants}
     exprs = [copy_expression(by_name[k.candidate], k.points, coords) for k in found.copies]
     points = tuple(tuple(point_symbol(c, i) for c in coords) for i in range(3))
-    return exprs, points
+    assert found.count.certified
+    return exprs, points, found.count.upper_bound
 
 
 def _rational(v):
@@ -82,20 +86,66 @@ def crater_candidate_at(catalog):
     return j_over_t_squared(*(conic(*p) for p in catalog[:3]))
 
 
+def recheck_tangent_rank(witness: FibreWitness, exprs, points) -> int:
+    """The rank of the set's differential on the tangent space of the pairs, by plain sympy.
+
+    The factors by sympy's ``factor_list``; the pairs' equations
+    ``f(a) - f(a with point k from b_k)`` for those moving with point ``k``,
+    their Jacobian (of full row rank: the variety is smooth there) and its
+    null space; the set's Jacobian at ``a`` by ``diff``; exact rational
+    matrices throughout.
+    """
+    factors: list = []
+    for expr in exprs:
+        for part in sympy.fraction(sympy.together(expr)):
+            for f, _ in sympy.factor_list(part)[1]:
+                if not any(sympy.expand(f - g) == 0 or sympy.expand(f + g) == 0 for g in factors):
+                    factors.append(f)
+    k = witness.moved_point - 1
+    b_k = sympy.symbols(f"b0:{len(points[k])}")
+    symbols = [s for p in points for s in p]
+    at_a = {
+        s: _rational(v)
+        for p, vals in zip(points, witness.catalog_a, strict=True)
+        for s, v in zip(p, vals, strict=True)
+    }
+    at_pair = {**at_a, **{b: _rational(v) for b, v in zip(b_k, witness.catalog_b[k], strict=True)}}
+    moved = [f for f in factors if f.free_symbols & set(points[k])]
+    equations = [f - f.xreplace(dict(zip(points[k], b_k, strict=True))) for f in moved]
+    jacobian = sympy.Matrix(
+        [[sympy.diff(e, v).xreplace(at_pair) for v in (*symbols, *b_k)] for e in equations]
+    )
+    assert jacobian.rank() == len(equations)
+    tangent = sympy.Matrix.hstack(*jacobian.nullspace())[: len(symbols), :]
+    differential = sympy.Matrix([[sympy.diff(e, v).xreplace(at_a) for v in symbols] for e in exprs])
+    return (differential * tangent).rank()
+
+
 def test_three_craters_set_does_not_give_j(crater3):
-    exprs, points = crater3
-    assert len(exprs) == 9
+    exprs, points, count = crater3
+    assert (len(exprs), count) == (9, 7)
     candidate = j_over_t_squared(*(conic(*p) for p in points))
-    witness = fibre_witness(exprs, candidate, points)
+    witness = fibre_witness(exprs, candidate, points, transcendence_bound=count)
     assert witness is not None and witness.moved_point == 3
     recheck(witness, exprs, points, crater_candidate_at)
+    assert witness.complete and witness.tangent_rank == count
+    assert recheck_tangent_rank(witness, exprs, points) == count
     data = witness.to_json()
     assert data["value_a"] != data["value_b"] and len(data["catalog_a"]) == 3
+    assert (data["complete"], data["transcendence_bound"]) == (True, 7)
+
+
+def test_without_the_count_the_witness_is_not_complete(crater3):
+    """Nine expressions of transcendence degree 7: the default bound (9) is not reached."""
+    exprs, points, _ = crater3
+    candidate = j_over_t_squared(*(conic(*p) for p in points))
+    witness = fibre_witness(exprs, candidate, points)
+    assert witness is not None and witness.tangent_rank == 7 and not witness.complete
 
 
 def test_the_hand_witness_is_of_the_kind_searched(crater3):
     """The coordinator's pair (point 3 from (p, q, r) = (1, 1, 6) and (2, 3, 5)) passes the same check."""
-    exprs, points = crater3
+    exprs, points, _ = crater3
 
     def point3(p, q, r):
         return (sympy.Rational(-27, 11), 2 * p, 3, 2 * q, 2 * r)
@@ -116,7 +166,7 @@ def test_the_hand_witness_is_of_the_kind_searched(crater3):
 
 
 def test_candidates_in_the_field_give_none(crater3):
-    exprs, points = crater3
+    exprs, points, _ = crater3
     for candidate in (exprs[0], exprs[0] * exprs[6] / exprs[7], exprs[8] ** 2 + exprs[1]):
         search = fibre_search(exprs, candidate, points, max_tries=20)
         assert search.witness is None
@@ -147,7 +197,7 @@ def test_a_factor_equal_only_by_accident_is_not_a_witness():
 def test_a_linear_set_misses_a_second_coordinate():
     """The set ``{x_1 + y_1}`` does not give ``x_1``: a move along ``(1, -1)``."""
     witness = fibre_witness([x1 + y1], x1, PLANE)
-    assert witness is not None
+    assert witness is not None and witness.complete  # one expression, rank 1
 
     def at(cat):
         return cat[0][0]
@@ -158,8 +208,18 @@ def test_a_linear_set_misses_a_second_coordinate():
 @settings(max_examples=4, deadline=None)
 @given(seed=st.integers(0, 10**6))
 def test_any_witness_passes_the_independent_check(crater3, seed):
-    exprs, points = crater3
+    exprs, points, count = crater3
     candidate = j_over_t_squared(*(conic(*p) for p in points))
-    witness = fibre_witness(exprs, candidate, points, seed=seed, max_tries=20)
+    witness = fibre_witness(
+        exprs, candidate, points, seed=seed, max_tries=20, transcendence_bound=count
+    )
     if witness is not None:
         recheck(witness, exprs, points, crater_candidate_at)
+        assert witness.tangent_rank is None or witness.tangent_rank <= count
+
+
+def test_an_expression_that_is_not_rational_is_refused():
+    with pytest.raises(ViewinvError, match=r"not a rational function: sqrt\(x_1\)"):
+        fibre_search([x1 + y1], sympy.sqrt(x1), PLANE)
+    with pytest.raises(ViewinvError, match="symbol z is not among the points' coordinates"):
+        fibre_search([x1 + sympy.Symbol("z")], x1, PLANE)
