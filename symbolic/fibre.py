@@ -496,7 +496,7 @@ def _solve_quadratics(quadratics: list, z0: list, directions: list, rng: random.
         if not any(_proportional(q, r) for r in remaining):
             remaining.append(q)
     if len(remaining) > 1:
-        return f"give up: {len(remaining)} independent quadratic conditions (one is solved)"
+        return f"give up: {len(remaining)} quadratic conditions remain, not multiples of one another (one is solved)"
     if not remaining:
         t = [flint.fmpq(rng.randint(-h, h)) for _ in range(m)]
         return _point(z0, directions, t)

@@ -187,6 +187,16 @@ def test_no_factor_structure_gives_none_with_reasons():
     )
 
 
+def test_two_quadratic_conditions_are_beyond_the_search():
+    """Two cubic factors in the one point: two quadratic conditions, the limit says so."""
+    x, y, z = sympy.symbols("x_1 y_1 z_1")
+    search = fibre_search([x**3 + y * z + 1, y**3 + x * z + 2], x, ((x, y, z),))
+    assert search.witness is None
+    assert search.reasons == (
+        "point 1: 2 quadratic conditions remain, not multiples of one another (one is solved)",
+    )
+
+
 def test_a_factor_equal_only_by_accident_is_not_a_witness():
     """``x_1`` is ``(x_1 y_1) / y_1``: the factors ``x_1`` and ``y_1`` pin the move to 0."""
     search = fibre_search([x1 * y1, y1], x1, PLANE)
