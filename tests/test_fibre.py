@@ -143,7 +143,7 @@ def test_without_the_count_the_witness_is_not_complete(crater3):
     assert witness is not None and witness.tangent_rank == 7 and not witness.complete
 
 
-def test_the_hand_witness_is_of_the_kind_searched(crater3):
+def test_the_hand_witness_passes_the_same_check(crater3):
     """The coordinator's pair (point 3 from (p, q, r) = (1, 1, 6) and (2, 3, 5)) passes the same check."""
     exprs, points, _ = crater3
 
