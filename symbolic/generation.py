@@ -75,6 +75,7 @@ import numpy as np
 import sympy
 
 from .cross_section import CrossSection, cross_section_generation
+from .fibre import FibreWitness, fibre_witness
 from .flintfield import FlintRational, cleared_substitution, composed, flint_context, to_flint
 from .lower import Copy, copies_largest_point_last, prove_invariance, refuted_at_a_point
 from .model import OnePointModel, point_symbol
@@ -164,6 +165,32 @@ class Witness:
 
 
 @dataclass(frozen=True)
+class FibreNeed:
+    """Proof that ``invariant`` on ``points`` is not a rational function of the set before it.
+
+    ``fibre`` (:mod:`viewinv.symbolic.fibre`) holds two rational catalogs on
+    which every copy of the set takes the same values and the invariant two
+    different ones, checked exactly, and ``complete``: no rational function
+    of the set, whatever its denominator, takes the invariant's values.
+    """
+
+    invariant: str
+    points: tuple[int, ...]
+    catalog: str
+    measured: tuple[str, ...]
+    fibre: FibreWitness
+
+    def to_json(self) -> dict:
+        return {
+            "invariant": self.invariant,
+            "points": list(self.points),
+            "catalog": self.catalog,
+            "measured": list(self.measured),
+            "fibre": self.fibre.to_json(),
+        }
+
+
+@dataclass(frozen=True)
 class Rewriting:
     """Rational coordinates: every catalog coordinate from the set and the ``kept`` ones.
 
@@ -216,7 +243,7 @@ class Generation:
     basis: tuple[Copy, ...]
     copies: tuple[Copy, ...]
     added: tuple[Candidate, ...] = ()
-    witnesses: tuple[Witness, ...] = ()
+    witnesses: tuple["Witness | FibreNeed", ...] = ()
     rewriting: Rewriting | None = None
     seconds: float = 0.0
     section: "CrossSection | None" = None
@@ -1071,6 +1098,20 @@ def decide_generation(
     everything = (*invariants, *added)
     exprs = _copies_exprs(all_copies, everything, coords)
     rewriting = rational_coordinates(tuple(all_copies), exprs, coords, d)
+    shown = ""
+    if rewriting is None and further:
+        # Further invariants (completion), each added when two catalogs show that it is new.
+        needs = _fibre_needs(further, all_copies, everything, coords, d, target, seed)
+        if needs:
+            named = {n.invariant for n in needs}
+            added += [c for c in further if c.name in named]
+            witnesses += needs
+            everything = (*invariants, *added)
+            further = tuple(c for c in further if c.name not in named)
+            shown = (
+                f", and {len(needs)} further invariant(s) outside their field too (two rational "
+                "catalogs each)"
+            )
     common = dict(
         basis=copies, copies=tuple(all_copies), added=tuple(added), witnesses=tuple(witnesses)
     )
@@ -1100,10 +1141,42 @@ def decide_generation(
         None,
         "none",
         "the transcendence basis does not generate (witnesses); the roots it misses are "
-        "added, but generation of the larger set is not proven: no rational coordinates over "
-        f"it were found, and no cross-section certificate: {section}",
+        f"added{shown}, but generation of the larger set is not proven: no rational coordinates "
+        f"over it were found, and no cross-section certificate: {section}",
         **common,
     )
+
+
+def _fibre_needs(further, all_copies, invariants, coords, d, target, seed) -> list[FibreNeed]:
+    """Further invariants outside the set's field, each shown by a complete fibre witness.
+
+    Each ``further`` candidate (on points ``1 .. k``) is tried against the set grown by
+    the ones already shown; ``all_copies`` is extended in place.
+    """
+    symbols = tuple(tuple(point_symbol(c, i) for c in coords) for i in range(d))
+    by_name = {c.name: c for c in invariants}
+    needs = []
+    for cand in further:
+        if cand.arity > d:
+            continue
+        points = tuple(range(1, cand.arity + 1))
+        by_name[cand.name] = cand
+        exprs = [copy_expression(by_name[k.candidate], k.points, coords) for k in all_copies]
+        witness = fibre_witness(
+            exprs,
+            copy_expression(cand, points, coords),
+            symbols,
+            seed=seed,
+            transcendence_bound=target,
+        )
+        if witness is None or not witness.complete:
+            continue
+        catalog, measured = Candidate(
+            cand.name, cand.arity, cand.catalog, cand.measured, points, cand.origin
+        ).text()
+        needs.append(FibreNeed(cand.name, points, catalog, tuple(measured), witness))
+        all_copies.append(Copy(cand.name, points))
+    return needs
 
 
 def _on_section(model, d, target, copies, invariants, witnesses, seed, done, basis=None):

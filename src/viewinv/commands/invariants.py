@@ -7,6 +7,7 @@ from viewinv.symbolic.invariants import find_invariants
 from viewinv.symbolic.membership import express, parse_catalog
 from viewinv.symbolic.primes import prime_text
 
+from ._args import non_negative_float
 from ._terminal import DelayedProgress
 from .count import (
     add_points_argument,
@@ -26,6 +27,15 @@ def add_arguments(parser) -> None:
     parser.add_argument("--json", action="store_true", help="print one JSON object")
     add_seed_argument(parser, "seed of the samples and evaluation points (default 0)")
     add_search_arguments(parser)
+    parser.add_argument(
+        "--further-seconds",
+        metavar="S",
+        type=non_negative_float,
+        default=0.0,
+        help="generation, on models counted on jets: time (wall seconds) for further invariants "
+        "on relative invariants the search did not need, their search and exact proofs (default "
+        "0: not looked for; three conics need about 330)",
+    )
     parser.add_argument(
         "--express",
         metavar="EXPR",
@@ -69,6 +79,20 @@ def generation_lines(g) -> list[str]:
     lines = []
     for w in g.witnesses:
         where = ",".join(map(str, w.points))
+        if hasattr(w, "fibre"):
+            f = w.fibre
+            lines.append(
+                f"not generated {w.invariant} on ({where}) is a proven invariant outside the field "
+                f"of the set before it: two rational catalogs, differing at point {f.moved_point}, "
+                "on which every copy of the set agrees and it does not (the set's differential "
+                f"on the pairs has rank {f.tangent_rank}, the count: no denominator is left out)"
+            )
+            lines.append(
+                f"  catalogs    {[[str(v) for v in p] for p in f.catalog_a]} and "
+                f"{[[str(v) for v in p] for p in f.catalog_b]}: the set equal, {w.invariant} = "
+                f"{f.value_a} and {f.value_b}"
+            )
+            continue
         if not hasattr(w, "square"):
             lines.append(
                 f"not generated {w.invariant} on ({where}) is a proven invariant outside the field "
@@ -155,7 +179,12 @@ def run(args) -> int:
         if args.express is not None:  # refuse a bad expression before any work
             parse_catalog(args.express, scenario.coordinates, args.points or scenario.points)
         found = find_invariants(
-            scenario, args.points, seed=args.seed, progress=progress, **search_options(args)
+            scenario,
+            args.points,
+            seed=args.seed,
+            progress=progress,
+            further_seconds=args.further_seconds,
+            **search_options(args),
         )
         membership = None
         if args.express is not None:
