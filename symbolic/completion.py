@@ -152,6 +152,7 @@ def further_relative_invariants(
     max_unknowns: int,
     seed: int,
     seconds: float,
+    reserved: frozenset[str] = frozenset(),
 ) -> FurtherRelative:
     """Invariants built on relative invariants the search did not need, proven within ``seconds``.
 
@@ -164,7 +165,8 @@ def further_relative_invariants(
     (:func:`~viewinv.symbolic.relative.further_relative_proposals`), and each proposal is
     proven exactly (:func:`~viewinv.symbolic.lower.prove_invariance`) in a child process
     given what is left of ``seconds``: a proof that does not finish in time is reported,
-    not used.
+    not used.  Names are the next free ``I<n>`` after the search's, avoiding ``reserved``
+    (the generation step's roots).
     """
     start = time.perf_counter()
     ran = [s.points for s in search.steps if s.method == "relative"]
@@ -187,7 +189,7 @@ def further_relative_invariants(
     if not cands:
         note = found.note or f"the further relative invariants of {k} points gave no new form"
         return FurtherRelative((), (), note, time.perf_counter() - start)
-    names = {c.name for c in search.invariants}
+    names = {c.name for c in search.invariants} | set(reserved)
     number = len(search.invariants)
     proven, unproven = [], []
     for cand in cands[:MAX_FURTHER]:

@@ -224,6 +224,7 @@ def _with_further_relative(
         max_unknowns=max_unknowns,
         seed=seed,
         seconds=seconds,
+        reserved=frozenset(c.name for c in generation.added),
     )
     said = []
     if more.unproven:
@@ -249,6 +250,13 @@ def _with_further_relative(
         square_roots=False,
         further=more.proven,
     )
+    kept = {c.name for c in again.added}
+    left = [c.name for c in more.proven if c.name not in kept]
+    if left:
+        said.append(
+            f"further proven invariant(s) {', '.join(left)} not added: no complete fibre witness "
+            "shows them outside the set's field (they may lie in it)"
+        )
     extra = f" ({'; '.join(said)})" if said else ""
     return dataclasses.replace(
         again,

@@ -25,6 +25,11 @@ def _run(capsys, argv):
         (["--bogus", "count", "line"], "viewinv: error: unrecognized arguments: --bogus"),
         (["count", "line", "--points", "x"], "viewinv count: error: argument --points/-d: "),
         (["nosuch"], "viewinv: error: argument COMMAND: invalid choice: 'nosuch'"),
+        (
+            ["invariants", "line", "--further-seconds", "-1"],
+            "viewinv invariants: error: argument --further-seconds: must be finite and "
+            "non-negative, got '-1'",
+        ),
     ],
 )
 def test_argument_errors_are_one_line_naming_the_command(capsys, argv, message):

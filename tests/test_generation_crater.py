@@ -8,6 +8,7 @@ model's measurements; the equivalences' actions distinct on the free
 coordinates; and the sign maps' search against the hand-derived group.
 """
 
+import dataclasses
 import random
 
 import pytest
@@ -149,3 +150,68 @@ def test_three_craters_basis_misses_a_square_root_and_a_cube_root(crater3):
             assert value.xreplace(seen) == j
             basis_at = {s: e.xreplace(at) for s, e in basis_forms.items()}
             assert w.square.xreplace(basis_at) == j**w.power
+
+
+def test_three_craters_set_with_roots_misses_a_trace_invariant_shown_by_two_catalogs(crater3):
+    """The further relative invariant of three conics, added with a complete fibre witness.
+
+    The candidate comes from the further relative search (its exact proof takes minutes: here
+    its invariance is re-checked by the conic law by hand at rational catalogs and a rational
+    homography; the seed it is built on is the trace of adjugates, test_relative.py); the
+    witness's two catalogs are re-evaluated with plain sympy: every copy of the set before it
+    equal, the candidate different.
+    """
+    from viewinv.symbolic.generation import FibreNeed, decide_generation
+    from viewinv.symbolic.model import unexpanded_model
+    from viewinv.symbolic.relative import further_relative_proposals, relative_proposals
+    from viewinv.symbolic.search import relative_candidates
+
+    model = unexpanded_model(load_scenario(CRATERS))
+    relative_proposals(model, 2, 2, max_unknowns=4000, deadline=1e9)
+    found = further_relative_proposals(model, 3, 7, max_unknowns=4000, deadline=1e9)
+    (cand,) = relative_candidates(model, 3, found.forms)[:1]
+    g0 = crater3.generation
+    cand = dataclasses.replace(cand, name="I5", origin="generation")
+    g = decide_generation(
+        model,
+        3,
+        crater3.count.upper_bound,
+        True,
+        crater3.invariants,
+        g0.basis,
+        square_roots=False,
+        further=(cand,),
+    )
+    assert g.generates is None and g.basis_generates is False
+    (need,) = [w for w in g.witnesses if isinstance(w, FibreNeed)]
+    assert need.invariant == "I5" and need.fibre.complete and "I5" in {c.name for c in g.added}
+    coords = model.coordinates
+    value = copy_expression(cand, (1, 2, 3), coords)
+    rng = random.Random(3)
+    hs = [sympy.Rational(rng.randint(-5, 5) or 1, rng.randint(1, 3)) for _ in range(8)]
+    h = sympy.Matrix([hs[0:3], hs[3:6], [hs[6], hs[7], 1]])
+    for _ in range(2):
+        catalog = [
+            tuple(sympy.Rational(rng.randint(-6, 6), rng.randint(1, 4)) for _ in range(5))
+            for _ in range(3)
+        ]
+        at = {point_symbol(c, i): v for i, p in enumerate(catalog) for c, v in zip(coords, p)}
+        image = [_image_coordinates(p, h) for p in catalog]
+        seen = {point_symbol(c, i): v for i, p in enumerate(image) for c, v in zip(coords, p)}
+        assert value.xreplace(seen) == value.xreplace(at)
+    by_name = {c.name: c for c in (*crater3.invariants, *g.added)}
+    f = need.fibre
+    sides = []
+    for catalog in (f.catalog_a, f.catalog_b):
+        pts = [tuple(sympy.Rational(v.numerator, v.denominator) for v in p) for p in catalog]
+        at = {point_symbol(c, i): v for i, p in enumerate(pts) for c, v in zip(coords, p)}
+        before = [k for k in g.copies if k.candidate != "I5"]
+        sides.append(
+            (
+                [copy_expression(by_name[k.candidate], k.points, coords).xreplace(at) for k in before],
+                value.xreplace(at),
+            )
+        )
+    assert sides[0][0] == sides[1][0]
+    assert sides[0][1] != sides[1][1]
+    assert (sides[0][1], sides[1][1]) == (f.value_a, f.value_b)

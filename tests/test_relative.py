@@ -86,3 +86,52 @@ def test_a_model_without_degeneracy_locus_proposes_nothing_and_says_so():
         build_model(get_preset("line")), 2, 2, max_unknowns=4000, deadline=1e9
     )
     assert found.forms == () and found.note == "no relative invariants (no degeneracy locus)"
+
+
+def test_the_euler_weights_of_conics_are_the_diagonal_scalings(crater):
+    """``diag(t1, t2, 1)`` scales A, B, C, D, E by t1^-2, (t1 t2)^-1, t2^-2, t1^-1, t2^-1."""
+    from viewinv.symbolic.relative import _euler_weights, _Orbits
+
+    omega = sympy.Matrix(_euler_weights(_Orbits(crater), 3, 0).tolist())
+    by_hand = sympy.Matrix([[-2, -1, 0, -1, 0], [0, -1, -2, 0, -1]])
+    assert omega.rank() == 2 == sympy.Matrix.vstack(omega, by_hand).rank()
+
+
+def test_three_conics_further_seed_is_a_trace_of_adjugates_not_in_the_pencils(crater):
+    """The further seed of three conics: tr(adj(Q_k) Q_j adj(Q_i) Q_j), new over the seeds.
+
+    Exact linear algebra on the coefficients (sympy): the seed lies in the span of the three
+    traces (j the middle conic) and the products of known seeds of its weight, and not in the
+    span of the products alone.
+    """
+    from viewinv.symbolic.relative import further_relative_proposals
+
+    relative_proposals(crater, 2, 2, max_unknowns=4000, deadline=1e9)  # as the search runs
+    base = relative_proposals(crater, 3, 7, max_unknowns=4000, deadline=1e9)
+    found = further_relative_proposals(crater, 3, 7, max_unknowns=4000, deadline=1e9)
+    assert found.note == "" and found.forms
+    (new,) = found.seeds[len(base.seeds) :]
+    assert new.degrees() == (2, 2, 2) and new.origin == "weight 2/3, 2/3, 2/3"
+    q = [conic(i) for i in range(3)]
+    s, t, u = sympy.symbols("s t u")
+    net = sympy.Poly((s * q[0] + t * q[1] + u * q[2]).det(), s, t, u)
+    products = [
+        net.coeff_monomial(s * t * u) ** 2,
+        net.coeff_monomial(s**2 * t) * net.coeff_monomial(u**2 * t),
+        net.coeff_monomial(s**2 * u) * net.coeff_monomial(t**2 * u),
+        net.coeff_monomial(t**2 * s) * net.coeff_monomial(u**2 * s),
+    ]
+    traces = [
+        (q[k].adjugate() * q[j] * q[i].adjugate() * q[j]).trace()
+        for i, j, k in ((0, 1, 2), (1, 2, 0), (2, 0, 1))
+    ]
+    symbols = sorted(set().union(*(e.free_symbols for e in traces)), key=str)
+
+    def rank(polys):
+        rows = [sympy.Poly(sympy.expand(p), *symbols).as_dict() for p in polys]
+        monos = sorted({m for r in rows for m in r})
+        return sympy.Matrix([[r.get(m, 0) for m in monos] for r in rows]).rank()
+
+    seed = new.to_sympy()
+    assert rank(products + [seed]) == rank(products) + 1
+    assert rank(products + traces + [seed]) == rank(products + traces)
