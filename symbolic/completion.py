@@ -154,15 +154,16 @@ def further_relative_invariants(
     seconds: float,
     reserved: frozenset[str] = frozenset(),
 ) -> FurtherRelative:
-    """Invariants built on relative invariants the search did not need, proven within ``seconds``.
+    r"""Invariants built on relative invariants the search did not need, proven within ``seconds``.
 
     For models counted on jets the search's invariants are monomials in relative invariants
     (:mod:`viewinv.symbolic.relative`); their field can be smaller than the field of
     invariants although it has its transcendence degree (three conics: every invariant the
     search finds is a function of the coefficients of :math:`\det(s Q_1 + t Q_2 + u Q_3)`,
     and ``tr(adj(Q_3) Q_2 adj(Q_1) Q_2)`` is not).  The weights are tried again on the
-    largest tuple the relative step ran on
-    (:func:`~viewinv.symbolic.relative.further_relative_proposals`), and each proposal is
+    largest tuple the relative step ran on and on one point more (up to
+    :data:`MAX_FURTHER_POINTS`; :func:`~viewinv.symbolic.relative.further_relative_proposals`),
+    and each proposal is
     proven exactly (:func:`~viewinv.symbolic.lower.prove_invariance`) in a child process
     given what is left of ``seconds``: a proof that does not finish in time is reported,
     not used.  Names are the next free ``I<n>`` after the search's, avoiding ``reserved``
@@ -172,23 +173,31 @@ def further_relative_invariants(
     ran = [s.points for s in search.steps if s.method == "relative"]
     if not ran:
         return FurtherRelative((), (), "the search ran no relative-invariant step", 0.0)
-    k = min(max(ran), points)
-    try:
-        bound = tuple_bound(model, k, seed)
-        found = further_relative_proposals(
-            model,
-            k,
-            bound,
-            max_unknowns=max_unknowns,
-            deadline=time.process_time() + seconds,
-            seed=seed,
-        )
-        cands = relative_candidates(model, k, found.forms)
-    except EvaluationError as exc:
-        return FurtherRelative((), (), str(exc), time.perf_counter() - start)
+    top = max(ran)
+    # The largest tuple the relative step ran on, and one point more (as the wedge's further
+    # candidates): four conics need only pairs for the count, the further seed has three.
+    sizes = [k for k in (top, top + 1) if k <= points and (k == top or k <= MAX_FURTHER_POINTS)]
+    cands, notes = [], []
+    deadline = time.process_time() + seconds
+    for k in sizes:
+        try:
+            found = further_relative_proposals(
+                model,
+                k,
+                tuple_bound(model, k, seed),
+                max_unknowns=max_unknowns,
+                deadline=deadline,
+                seed=seed,
+            )
+            more = relative_candidates(model, k, found.forms)
+        except EvaluationError as exc:
+            notes.append(f"{k} points: {exc}")
+            continue
+        if not more:
+            notes.append(f"{k} points: {found.note or 'no new form'}")
+        cands += more
     if not cands:
-        note = found.note or f"the further relative invariants of {k} points gave no new form"
-        return FurtherRelative((), (), note, time.perf_counter() - start)
+        return FurtherRelative((), (), "; ".join(notes), time.perf_counter() - start)
     names = {c.name for c in search.invariants} | set(reserved)
     number = len(search.invariants)
     proven, unproven = [], []

@@ -277,7 +277,7 @@ def _orbit_rank(orbits: _Orbits, k: int, p: int, rng) -> int:
 
 
 def _euler_weights(orbits: _Orbits, k: int, seed: int) -> np.ndarray:
-    """Integer weights ``w`` of the measurements whose Euler field lies along the orbits.
+    r"""Integer weights ``w`` of the measurements whose Euler field lies along the orbits.
 
     The rows span the integer vectors ``w`` (one weight per measurement, the same in every
     slot) such that :math:`\sum_{s, j} w_j m_{j,s} \partial/\partial m_{j,s}` is in the span
@@ -633,7 +633,11 @@ def _ansatz(k: int, M: int, degrees: tuple[int, ...], omega: tuple) -> tuple:
     full = np.tile(np.array(omega, dtype=np.int64), (1, k))
     weights = exps @ full.T
     keys, counts = np.unique(weights, axis=0, return_counts=True)
-    return exps, weights, {tuple(int(x) for x in key): int(c) for key, c in zip(keys, counts)}
+    return (
+        exps,
+        weights,
+        {tuple(int(x) for x in key): int(c) for key, c in zip(keys, counts, strict=True)},
+    )
 
 
 def _target(w, basis, seed_wts) -> tuple[int, ...] | None:
@@ -753,9 +757,7 @@ def _to_mpoly(poly: RelativeInvariant, ctx):
     )
 
 
-def _weight_seeds(
-    orbits, k, seeds, w, basis, degrees, seed, euler=None
-) -> list[RelativeInvariant]:
+def _weight_seeds(orbits, k, seeds, w, basis, degrees, seed, euler=None) -> list[RelativeInvariant]:
     """New relative invariants of cofactor ``sum_b w_b mu_b`` within ``degrees`` (not products).
 
     With ``euler`` only the monomials of the invariant's Euler weight are set up.
@@ -1044,7 +1046,7 @@ def further_relative_proposals(
     deadline: float,
     seed: int = 0,
 ) -> RelativeProposal:
-    """Invariants of ``k``-point tuples built on relative invariants beyond the search's seeds.
+    r"""Invariants of ``k``-point tuples built on relative invariants beyond the search's seeds.
 
     The search (:func:`relative_proposals`) stops adding seeds once their
     relations reach ``bound``; a transcendence basis of monomials in them may
@@ -1087,8 +1089,11 @@ def further_relative_proposals(
             break
     if not new:
         return RelativeProposal(
-            k, (), tuple(seeds), biggest, f"no further relative invariant within {max_unknowns} "
-            "unknowns per system"
+            k,
+            (),
+            tuple(seeds),
+            biggest,
+            f"no further relative invariant within {max_unknowns} unknowns per system",
         )
     everything = seeds + new
     lattice = _lattice(orbits, k, everything, seed, memo)

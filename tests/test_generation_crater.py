@@ -195,23 +195,75 @@ def test_three_craters_set_with_roots_misses_a_trace_invariant_shown_by_two_cata
             tuple(sympy.Rational(rng.randint(-6, 6), rng.randint(1, 4)) for _ in range(5))
             for _ in range(3)
         ]
-        at = {point_symbol(c, i): v for i, p in enumerate(catalog) for c, v in zip(coords, p)}
+        at = {
+            point_symbol(c, i): v
+            for i, p in enumerate(catalog)
+            for c, v in zip(coords, p, strict=True)
+        }
         image = [_image_coordinates(p, h) for p in catalog]
-        seen = {point_symbol(c, i): v for i, p in enumerate(image) for c, v in zip(coords, p)}
+        seen = {
+            point_symbol(c, i): v
+            for i, p in enumerate(image)
+            for c, v in zip(coords, p, strict=True)
+        }
         assert value.xreplace(seen) == value.xreplace(at)
     by_name = {c.name: c for c in (*crater3.invariants, *g.added)}
     f = need.fibre
     sides = []
     for catalog in (f.catalog_a, f.catalog_b):
         pts = [tuple(sympy.Rational(v.numerator, v.denominator) for v in p) for p in catalog]
-        at = {point_symbol(c, i): v for i, p in enumerate(pts) for c, v in zip(coords, p)}
+        at = {
+            point_symbol(c, i): v for i, p in enumerate(pts) for c, v in zip(coords, p, strict=True)
+        }
         before = [k for k in g.copies if k.candidate != "I5"]
         sides.append(
             (
-                [copy_expression(by_name[k.candidate], k.points, coords).xreplace(at) for k in before],
+                [
+                    copy_expression(by_name[k.candidate], k.points, coords).xreplace(at)
+                    for k in before
+                ],
                 value.xreplace(at),
             )
         )
     assert sides[0][0] == sides[1][0]
     assert sides[0][1] != sides[1][1]
     assert (sides[0][1], sides[1][1]) == (f.value_a, f.value_b)
+
+
+def test_three_craters_set_with_roots_spans_the_pencil_monomials(crater3):
+    """The computable part of the argument on docs/invariants.md (three conics).
+
+    Every copy of the basis and of the roots is a monomial in the ten coefficients of
+    det(s Q1 + t Q2 + u Q3) (sympy's factorization matched to them by hand, up to constants), and
+    the nine exponent vectors span a saturated lattice of rank 7 (Smith form all ones): the set
+    generates exactly the field of the monomials invariant under the scalings of s, t, u.
+    """
+    from sympy.matrices.normalforms import smith_normal_form
+
+    g = crater3.generation
+    coords = crater3.count.model.coordinates
+    q = [conic(*(point_symbol(c, i) for c in coords)) for i in range(3)]
+    s, t, u = sympy.symbols("s t u")
+    net = sympy.Poly((s * q[0] + t * q[1] + u * q[2]).det(), s, t, u)
+    coefficients = [sympy.expand(c) for c in net.coeffs()]
+    assert len(coefficients) == 10
+    by_name = {c.name: c for c in (*crater3.invariants, *g.added)}
+    rows = []
+    for k in g.copies:
+        expr = copy_expression(by_name[k.candidate], k.points, coords)
+        num, den = sympy.fraction(sympy.together(expr))
+        row = [0] * 10
+        for part, sign in ((num, 1), (den, -1)):
+            for factor, e in sympy.factor_list(part)[1]:
+                (hit,) = [i for i, c in enumerate(coefficients) if proportional(factor, c)]
+                row[hit] += sign * e
+        rows.append(row)
+    lattice = sympy.Matrix(rows)
+    assert len(rows) == 9 and lattice.rank() == 7
+    snf = smith_normal_form(lattice, domain=sympy.ZZ)
+    assert [snf[i, i] for i in range(7)] == [1] * 7
+
+
+def proportional(f, g) -> bool:
+    ratio = sympy.cancel(sympy.expand(f) / sympy.expand(g))
+    return ratio.is_number and ratio != 0

@@ -133,5 +133,5 @@ def test_three_conics_further_seed_is_a_trace_of_adjugates_not_in_the_pencils(cr
         return sympy.Matrix([[r.get(m, 0) for m in monos] for r in rows]).rank()
 
     seed = new.to_sympy()
-    assert rank(products + [seed]) == rank(products) + 1
-    assert rank(products + traces + [seed]) == rank(products + traces)
+    assert rank([*products, seed]) == rank(products) + 1
+    assert rank([*products, *traces, seed]) == rank([*products, *traces])
