@@ -44,7 +44,9 @@ def row(d: int, seconds: float) -> str:
     tail = "added with a complete fibre witness" if fibres else ""
     for marker in ("further proven invariant(s)", "further relative invariants: "):
         if marker in reason:
-            tail = reason[reason.rfind(marker) :].rstrip(")")
+            tail = reason[reason.rfind(marker) :]
+            # The further step's notes close the reason's last parenthesis.
+            tail = tail[:-1] if tail.count(")") > tail.count("(") else tail
             break
     return (
         f"| {d} | {wall:.1f} | {cpu:.1f} | {gen['answer']} | {gen['basis_generates']} | "

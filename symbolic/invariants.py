@@ -202,6 +202,21 @@ def find_invariants(
     )
 
 
+def _decided_again(model, count, found, generation, seed, further) -> Generation:
+    """Generation decided again on the first answer's basis, ``further`` invariants offered."""
+    return decide_generation(
+        model,
+        count.points,
+        count.upper_bound,
+        count.certified,
+        found,
+        generation.basis,
+        seed=seed,
+        square_roots=count.method != JET_METHOD,
+        further=further,
+    )
+
+
 def _with_further_relative(
     model, count, found, generation, max_unknowns, seed, seconds
 ) -> Generation:
@@ -239,17 +254,7 @@ def _with_further_relative(
             reason=f"{generation.reason}; further relative invariants: {'; '.join(said)}",
             seconds=generation.seconds + more.seconds,
         )
-    again = decide_generation(
-        model,
-        count.points,
-        count.upper_bound,
-        count.certified,
-        found,
-        generation.basis,
-        seed=seed,
-        square_roots=False,
-        further=more.proven,
-    )
+    again = _decided_again(model, count, found, generation, seed, more.proven)
     kept = {c.name for c in again.added}
     left = [c.name for c in more.proven if c.name not in kept]
     if left:
@@ -281,16 +286,7 @@ def _with_further(model, count, found, generation, max_degree, max_unknowns, see
     )
     if not further:
         return generation
-    again = decide_generation(
-        model,
-        count.points,
-        count.upper_bound,
-        count.certified,
-        found,
-        generation.basis,
-        seed=seed,
-        further=further,
-    )
+    again = _decided_again(model, count, found, generation, seed, further)
     seconds = generation.seconds + again.seconds
     if again.generates is not None:
         return dataclasses.replace(again, seconds=seconds)

@@ -1029,12 +1029,17 @@ def relative_proposals(
     p0 = RELATIVE_PRIMES[0]
     cof = _lattice_cofactors(orbits, k, seeds, seed, p0, memo)
     chosen = _improve(_new_relations(lattice, seeds, k, cof, p0), lattice, seeds)
+    return RelativeProposal(k, _monomials(seeds, chosen), tuple(seeds), biggest, note)
+
+
+def _monomials(seeds, vectors) -> tuple[sympy.Expr, ...]:
+    """The measured forms ``prod_b P_b**e_b`` of the exponent ``vectors`` over ``seeds``."""
     forms = []
-    for vector in chosen:
+    for vector in vectors:
         num = sympy.Mul(*(s.to_sympy() ** e for s, e in zip(seeds, vector, strict=True) if e > 0))
         den = sympy.Mul(*(s.to_sympy() ** -e for s, e in zip(seeds, vector, strict=True) if e < 0))
         forms.append(num / den)
-    return RelativeProposal(k, tuple(forms), tuple(seeds), biggest, note)
+    return tuple(forms)
 
 
 def further_relative_proposals(
@@ -1113,19 +1118,8 @@ def further_relative_proposals(
         if _rank(grown, p0) > rank:
             span, rank = grown, rank + 1
             chosen.append(v)
-    chosen = _improve(chosen, lattice, everything)
-    forms = []
-    for vector in chosen:
-        if not any(vector[n_old:]):
-            continue
-        num = sympy.Mul(
-            *(s.to_sympy() ** e for s, e in zip(everything, vector, strict=True) if e > 0)
-        )
-        den = sympy.Mul(
-            *(s.to_sympy() ** -e for s, e in zip(everything, vector, strict=True) if e < 0)
-        )
-        forms.append(num / den)
-    return RelativeProposal(k, tuple(forms), tuple(everything), biggest, "")
+    chosen = [v for v in _improve(chosen, lattice, everything) if any(v[n_old:])]
+    return RelativeProposal(k, _monomials(everything, chosen), tuple(everything), biggest, "")
 
 
 def _lattice_cofactors(orbits, k, seeds, seed, p, memo=None):

@@ -105,6 +105,13 @@ def _image_coordinates(coords_values, h):
     )
 
 
+def _at(catalog, coords):
+    """The substitution of a catalog (one tuple of coordinates per point) for its symbols."""
+    return {
+        point_symbol(c, i): v for i, p in enumerate(catalog) for c, v in zip(coords, p, strict=True)
+    }
+
+
 def test_three_craters_basis_misses_a_square_root_and_a_cube_root(crater3):
     """The basis does not generate: two roots it misses, each re-checked by other routes.
 
@@ -136,16 +143,8 @@ def test_three_craters_basis_misses_a_square_root_and_a_cube_root(crater3):
                 tuple(sympy.Rational(rng.randint(-6, 6), rng.randint(1, 4)) for _ in range(5))
                 for _ in range(3)
             ]
-            at = {
-                point_symbol(c, i): v
-                for i, p in enumerate(catalog)
-                for c, v in zip(coords, p, strict=True)
-            }
-            seen = {
-                point_symbol(c, i): v
-                for i, p in enumerate(catalog)
-                for c, v in zip(coords, _image_coordinates(p, h), strict=True)
-            }
+            at = _at(catalog, coords)
+            seen = _at([_image_coordinates(p, h) for p in catalog], coords)
             j = value.xreplace(at)
             assert value.xreplace(seen) == j
             basis_at = {s: e.xreplace(at) for s, e in basis_forms.items()}
@@ -195,26 +194,15 @@ def test_three_craters_set_with_roots_misses_a_trace_invariant_shown_by_two_cata
             tuple(sympy.Rational(rng.randint(-6, 6), rng.randint(1, 4)) for _ in range(5))
             for _ in range(3)
         ]
-        at = {
-            point_symbol(c, i): v
-            for i, p in enumerate(catalog)
-            for c, v in zip(coords, p, strict=True)
-        }
-        image = [_image_coordinates(p, h) for p in catalog]
-        seen = {
-            point_symbol(c, i): v
-            for i, p in enumerate(image)
-            for c, v in zip(coords, p, strict=True)
-        }
+        at = _at(catalog, coords)
+        seen = _at([_image_coordinates(p, h) for p in catalog], coords)
         assert value.xreplace(seen) == value.xreplace(at)
     by_name = {c.name: c for c in (*crater3.invariants, *g.added)}
     f = need.fibre
     sides = []
     for catalog in (f.catalog_a, f.catalog_b):
         pts = [tuple(sympy.Rational(v.numerator, v.denominator) for v in p) for p in catalog]
-        at = {
-            point_symbol(c, i): v for i, p in enumerate(pts) for c, v in zip(coords, p, strict=True)
-        }
+        at = _at(pts, coords)
         before = [k for k in g.copies if k.candidate != "I5"]
         sides.append(
             (
