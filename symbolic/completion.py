@@ -15,6 +15,13 @@ need shown by a witness, and certify the larger set.  Nothing here is part of
 a certificate: every invariant returned is proven like the search's own
 (:func:`~viewinv.symbolic.lower.prove_invariance`), and the certificate is
 the generation step's.
+
+On models counted on jets the search's invariants are monomials in relative
+invariants and there are no wedge candidates: :func:`further_relative_invariants`
+looks for relative invariants beyond the search's (only when given time:
+``--further-seconds``), proves the invariants built on them in a child process
+with a wall-time limit, and returns them for the generation step to add when a
+fibre witness (:mod:`viewinv.symbolic.fibre`) shows one outside the set's field.
 """
 
 import dataclasses
@@ -107,9 +114,9 @@ class FurtherRelative:
     """What :func:`further_relative_invariants` found: proven invariants, and what it could not.
 
     ``proven`` are named after the basis (origin ``"generation"``); ``unproven`` the
-    proposals whose exact proof did not finish within the time given (their catalog forms,
-    as text); ``note`` says why nothing was proposed, when nothing was; ``seconds`` the time
-    spent (search and proofs).
+    proposals whose exact proof did not finish within the time given, or failed (their
+    catalog forms and which, as text); ``note`` says why nothing was proposed, when nothing
+    was; ``seconds`` the wall time spent (search and proofs).
     """
 
     proven: tuple[Candidate, ...]
@@ -118,30 +125,48 @@ class FurtherRelative:
     seconds: float
 
 
-def _prove_within(candidate: Candidate, model: OnePointModel, seconds: float) -> bool | None:
-    """``prove_invariance`` in a forked child: True or False, None when it ran out of time.
+#: What :func:`_prove_within` can answer.
+PROVEN, REFUTED, OUT_OF_TIME, FAILED = "proven", "refuted", "out of time", "failed"
 
-    The child runs the same exact proof; only its answer crosses the pipe.  Where forking is
-    not available the proof runs here, without a limit.
+
+def _prove_within(candidate: Candidate, model: OnePointModel, seconds: float) -> str:
+    """``prove_invariance`` in a forked child, given ``seconds`` of wall time.
+
+    Returns :data:`PROVEN` or :data:`REFUTED` (the child's exact answer, the only thing that
+    crosses the pipe), :data:`OUT_OF_TIME`, or :data:`FAILED` when the child raised or died
+    (no answer is trusted then).  The child is killed and reaped in every case.  Where forking
+    is not available (not on Linux) the proof runs here, without a limit.
     """
     try:
         ctx = multiprocessing.get_context("fork")
     except ValueError:  # pragma: no cover - no fork on this platform
-        return all(p.holds for p in prove_invariance(candidate, model))
+        return PROVEN if all(p.holds for p in prove_invariance(candidate, model)) else REFUTED
     recv, send = ctx.Pipe(duplex=False)
 
     def child():  # pragma: no cover - runs in the forked process
-        send.send(all(p.holds for p in prove_invariance(candidate, model)))
+        try:
+            holds = all(p.holds for p in prove_invariance(candidate, model))
+        except BaseException:  # any failure means no answer
+            send.send(FAILED)
+        else:
+            send.send(PROVEN if holds else REFUTED)
         send.close()
 
     proc = ctx.Process(target=child, daemon=True)
-    proc.start()
-    send.close()
-    ready = recv.poll(max(seconds, 0.0))
-    answer = recv.recv() if ready else None
-    proc.kill()
-    proc.join()
-    return answer
+    try:
+        proc.start()
+        send.close()
+        if not recv.poll(max(seconds, 0.0)):
+            return OUT_OF_TIME
+        try:
+            answer = recv.recv()
+        except EOFError:
+            return FAILED
+        return answer if answer in (PROVEN, REFUTED, FAILED) else FAILED
+    finally:
+        proc.kill()
+        proc.join()
+        recv.close()
 
 
 def further_relative_invariants(
@@ -168,6 +193,27 @@ def further_relative_invariants(
     given what is left of ``seconds``: a proof that does not finish in time is reported,
     not used.  Names are the next free ``I<n>`` after the search's, avoiding ``reserved``
     (the generation step's roots).
+
+    Parameters
+    ----------
+    model : OnePointModel
+        The model the search ran on (unexpanded for a model counted on jets).
+    search : SearchResult
+        The search that found the basis (its relative steps say which tuples were tried).
+    points : int
+        The number of points ``d``.
+    max_unknowns, seed
+        As given to the search.
+    seconds : float
+        CPU seconds for the further search, then wall seconds for the proofs (what is left).
+    reserved : frozenset of str
+        Names not to use.
+
+    Returns
+    -------
+    FurtherRelative
+        The proven invariants, the proposals not proven in time (or whose proof failed), and
+        why nothing was proposed when nothing was.
     """
     start = time.perf_counter()
     ran = [s.points for s in search.steps if s.method == "relative"]
@@ -203,11 +249,11 @@ def further_relative_invariants(
     proven, unproven = [], []
     for cand in cands[:MAX_FURTHER]:
         left = seconds - (time.perf_counter() - start)
-        holds = _prove_within(cand, model, left) if left > 0 else None
-        if holds is None:
-            unproven.append(str(cand.catalog))
+        answer = _prove_within(cand, model, left) if left > 0 else OUT_OF_TIME
+        if answer in (OUT_OF_TIME, FAILED):
+            unproven.append(f"{cand.catalog} ({answer})")
             continue
-        if not holds:
+        if answer == REFUTED:
             continue  # pragma: no cover - the proposals are relative invariants (sampled)
         number += 1
         while f"I{number}" in names:

@@ -190,8 +190,9 @@ def fibre_witness(
     -------
     FibreWitness or None
         None when the search finds nothing within its limits: the set's
-        factors of degree at most 3 in the moved point, at most one of degree
-        3 (one quadratic condition), ``max_tries`` attempts per moved point.
+        factors of degree at most 3 in the moved point, at most one independent
+        quadratic condition left by those of degree 3, ``max_tries`` attempts
+        per moved point.
         None proves nothing.
 
     Examples

@@ -969,9 +969,10 @@ def decide_generation(
         compose the measured forms with the model, too large for a model counted on jets);
         square and cube roots of products of the copies themselves are always tried.
     further : tuple of Candidate
-        Further proven invariants (:mod:`viewinv.symbolic.completion`), offered to the
-        cross-section only: a copy of one is added there with a sign witness of its need;
-        they are not used to choose the basis or the roots.
+        Further proven invariants (:mod:`viewinv.symbolic.completion`), not used to choose the
+        basis or the roots: after the roots, each is added when a complete fibre witness
+        (:mod:`viewinv.symbolic.fibre`) shows it outside the set's field; the others are
+        offered to the cross-section, which adds a copy of one with a sign witness of its need.
 
     Examples
     --------
@@ -1108,6 +1109,8 @@ def decide_generation(
             witnesses += needs
             everything = (*invariants, *added)
             further = tuple(c for c in further if c.name not in named)
+            exprs = _copies_exprs(all_copies, everything, coords)
+            rewriting = rational_coordinates(tuple(all_copies), exprs, coords, d)
             shown = (
                 f", and {len(needs)} further invariant(s) outside their field too (two rational "
                 "catalogs each)"
@@ -1157,8 +1160,8 @@ def _fibre_needs(further, all_copies, invariants, coords, d, target, seed) -> li
     by_name = {c.name: c for c in invariants}
     needs = []
     for cand in further:
-        if cand.arity > d:
-            continue
+        if cand.arity > d or cand.name in by_name:
+            continue  # a name of the set would make the set contain the candidate
         points = tuple(range(1, cand.arity + 1))
         by_name[cand.name] = cand
         exprs = [copy_expression(by_name[k.candidate], k.points, coords) for k in all_copies]

@@ -223,7 +223,7 @@ def _with_further_relative(
     """Generation decided again with further relative invariants (models counted on jets).
 
     Only with ``seconds > 0`` (``--further-seconds``): their exact proofs compose a large
-    measured form with the model (three conics: about 5 minutes on the benchmark machine).
+    measured form with the model (three conics: about 400 s on the benchmark machine).
     The first answer is kept, its reason extended, when they do not decide it.
     """
     if seconds <= 0:
@@ -245,7 +245,7 @@ def _with_further_relative(
     if more.unproven:
         said.append(
             f"{len(more.unproven)} further invariant(s) proposed but not proven within "
-            f"--further-seconds {seconds:g}"
+            f"--further-seconds {seconds:g} (out of time, or the proof failed)"
         )
     if not more.proven:
         said.append(more.note or "no further invariant proven")

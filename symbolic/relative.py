@@ -97,6 +97,9 @@ _WEIGHT_DENOMINATOR = 3
 _WEIGHT_TOP = 2
 #: Largest degree of a degeneracy locus' equation in all.
 _LOCUS_DEGREE = 12
+#: A weight's whole ansatz is enumerated (to count its Euler class) up to this many times
+#: ``max_unknowns`` monomials.
+_ENUMERATED = 40
 
 
 @dataclass(frozen=True)
@@ -620,24 +623,20 @@ def _size_within(M: int, degrees: tuple[int, ...]) -> int:
     return math.prod(math.comb(d + M, M) for d in degrees)
 
 
-@functools.lru_cache(maxsize=64)
 def _ansatz(k: int, M: int, degrees: tuple[int, ...], omega: tuple) -> tuple:
-    """The exponents within ``degrees`` and, per row of ``omega``, their weights.
-
-    Returns ``(exps, weights, counts)``: an array of exponents, their weights (one column per
-    Euler weight) and how many exponents have each weight vector.
-    """
+    """The exponents within ``degrees`` and, per row of ``omega``, their weights (arrays)."""
     exps = np.array(_exponents_within(k, M, degrees), dtype=np.int64)
     if not omega:
-        return exps, np.zeros((exps.shape[0], 0), dtype=np.int64), {(): exps.shape[0]}
-    full = np.tile(np.array(omega, dtype=np.int64), (1, k))
-    weights = exps @ full.T
+        return exps, np.zeros((exps.shape[0], 0), dtype=np.int64)
+    return exps, exps @ np.tile(np.array(omega, dtype=np.int64), (1, k)).T
+
+
+@functools.lru_cache(maxsize=256)
+def _class_sizes(k: int, M: int, degrees: tuple[int, ...], omega: tuple) -> dict:
+    """How many exponents within ``degrees`` have each Euler weight vector (kept: small)."""
+    _, weights = _ansatz(k, M, degrees, omega)
     keys, counts = np.unique(weights, axis=0, return_counts=True)
-    return (
-        exps,
-        weights,
-        {tuple(int(x) for x in key): int(c) for key, c in zip(keys, counts, strict=True)},
-    )
+    return {tuple(int(x) for x in key): int(c) for key, c in zip(keys, counts, strict=True)}
 
 
 def _target(w, basis, seed_wts) -> tuple[int, ...] | None:
@@ -651,14 +650,16 @@ def _target(w, basis, seed_wts) -> tuple[int, ...] | None:
     return tuple(int(x) for x in total)
 
 
-def _weights(seeds, basis: list[int], k: int, M: int, max_unknowns: int, euler=None):
+def _weights(seeds, basis: list[int], k: int, M: int, max_unknowns: int, euler=None, skipped=None):
     """Weight vectors over the ``basis`` seeds and their degrees, smallest ansatz first.
 
     The degree of a relative invariant of weight ``w`` is taken as
     ``sum_b w_b deg(P_b)`` per slot; it must be a positive integer in every
     slot (an invariant of all ``k`` points).  With ``euler`` (the Euler
     weights and the seeds' weights, :func:`_euler_weights`) the size counts
-    only the monomials of the weight the invariant must have.
+    only the monomials of the weight the invariant must have; the weights whose whole
+    ansatz has more than :data:`_ENUMERATED` times ``max_unknowns`` monomials are not
+    enumerated, and appended to ``skipped``.
     """
     steps = sorted(
         {
@@ -670,6 +671,7 @@ def _weights(seeds, basis: list[int], k: int, M: int, max_unknowns: int, euler=N
     if len(steps) ** len(basis) > 200000:
         return []
     omega, seed_wts = euler if euler is not None else ((), None)
+    skipped = [] if skipped is None else skipped
     degs = [seeds[b].degrees() for b in basis]
     out = []
     for w in itertools.product(steps, repeat=len(basis)):
@@ -683,9 +685,10 @@ def _weights(seeds, basis: list[int], k: int, M: int, max_unknowns: int, euler=N
         if target is None:
             continue
         if omega:
-            if math.prod(math.comb(d + M, M) for d in degrees) > 40 * max_unknowns:
-                continue  # not enumerated: far beyond what any weight class could bring down
-            size = _ansatz(k, M, degrees, omega)[2].get(target, 0)
+            if math.prod(math.comb(d + M, M) for d in degrees) > _ENUMERATED * max_unknowns:
+                skipped.append(w)  # not enumerated: beyond what a weight class brings down
+                continue
+            size = _class_sizes(k, M, degrees, omega).get(target, 0)
             if size == 0:
                 continue
         else:
@@ -764,7 +767,7 @@ def _weight_seeds(orbits, k, seeds, w, basis, degrees, seed, euler=None) -> list
     """
     M, a = orbits.M, orbits.meas.a
     omega, seed_wts = euler if euler is not None else ((), None)
-    exps, weights, _ = _ansatz(k, M, degrees, omega)
+    exps, weights = _ansatz(k, M, degrees, omega)
     if omega:
         exps = exps[(weights == np.array(_target(w, basis, seed_wts))).all(axis=1)]
     size = exps.shape[0]
@@ -1065,6 +1068,18 @@ def further_relative_proposals(
     seeds, lowest degree first, are the ``forms``.  Nothing is proven here.
     The seeds found are not added to the search's cache (a later search is
     not changed by this call).
+
+    Parameters
+    ----------
+    model, k, bound, max_unknowns, deadline, seed
+        As for :func:`relative_proposals` (``bound`` the certified bound for ``k`` points:
+        the search's seeds are those it reached the bound with).
+
+    Returns
+    -------
+    RelativeProposal
+        ``forms`` the proposals built on the new seeds, ``seeds`` the known ones then the
+        new ones, ``note`` why nothing was found (the limit that stopped it).
     """
     base = relative_proposals(
         model, k, bound, max_unknowns=max_unknowns, deadline=deadline, seed=seed
@@ -1084,8 +1099,8 @@ def further_relative_proposals(
         return RelativeProposal(k, (), tuple(seeds), base.unknowns, "the primes disagree")
     cof = _lattice_cofactors(orbits, k, seeds, seed, p0, memo)
     basis = pivot_columns_mod(cof, p0)
-    biggest, new = base.unknowns, []
-    for size, degrees, w in _weights(seeds, basis, k, M, max_unknowns, euler):
+    biggest, new, skipped = base.unknowns, [], []
+    for size, degrees, w in _weights(seeds, basis, k, M, max_unknowns, euler, skipped):
         if time.process_time() > deadline:
             break
         biggest = max(biggest, size)
@@ -1093,13 +1108,10 @@ def further_relative_proposals(
         if new:
             break
     if not new:
-        return RelativeProposal(
-            k,
-            (),
-            tuple(seeds),
-            biggest,
-            f"no further relative invariant within {max_unknowns} unknowns per system",
-        )
+        note = f"no further relative invariant within {max_unknowns} unknowns per system"
+        if skipped:
+            note += f" ({len(skipped)} weight(s) of larger ansatz not tried)"
+        return RelativeProposal(k, (), tuple(seeds), biggest, note)
     everything = seeds + new
     lattice = _lattice(orbits, k, everything, seed, memo)
     if lattice is None:

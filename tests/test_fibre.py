@@ -13,8 +13,6 @@ field, and sets without the factor structure, give None.
 
 import pytest
 import sympy
-from hypothesis import given, settings
-from hypothesis import strategies as st
 
 from viewinv.errors import ViewinvError
 from viewinv.symbolic.fibre import FibreWitness, fibre_search, fibre_witness
@@ -143,7 +141,7 @@ def test_without_the_count_the_witness_is_not_complete(crater3):
     assert witness is not None and witness.tangent_rank == 7 and not witness.complete
 
 
-def test_the_hand_witness_passes_the_same_check(crater3):
+def test_the_hand_witness_passes_the_independent_check(crater3):
     """The coordinator's pair (point 3 from (p, q, r) = (1, 1, 6) and (2, 3, 5)) passes the same check."""
     exprs, points, _ = crater3
 
@@ -215,15 +213,16 @@ def test_a_linear_set_misses_a_second_coordinate():
     recheck(witness, [x1 + y1], PLANE, at)
 
 
-@settings(max_examples=4, deadline=None)
-@given(seed=st.integers(0, 10**6))
-def test_any_witness_passes_the_independent_check(crater3, seed):
+def test_every_witness_of_several_seeds_passes_the_independent_check(crater3):
     exprs, points, count = crater3
     candidate = j_over_t_squared(*(conic(*p) for p in points))
-    witness = fibre_witness(
-        exprs, candidate, points, seed=seed, max_tries=20, transcendence_bound=count
-    )
-    if witness is not None:
+    found = [
+        fibre_witness(exprs, candidate, points, seed=seed, max_tries=20, transcendence_bound=count)
+        for seed in range(1, 6)
+    ]
+    witnesses = [w for w in found if w is not None]
+    assert len(witnesses) >= 3  # the search is random; most seeds find one
+    for witness in witnesses:
         recheck(witness, exprs, points, crater_candidate_at)
         assert witness.tangent_rank is None or witness.tangent_rank <= count
 

@@ -255,3 +255,38 @@ def test_three_craters_set_with_roots_spans_the_pencil_monomials(crater3):
 def proportional(f, g) -> bool:
     ratio = sympy.cancel(sympy.expand(f) / sympy.expand(g))
     return ratio.is_number and ratio != 0
+
+
+def test_a_further_proof_out_of_time_or_failing_is_not_trusted(monkeypatch):
+    """The child's answer is the only thing used: a slow proof is out of time, a crash failed."""
+    import time
+
+    from viewinv.symbolic import completion
+    from viewinv.symbolic.lower import InvarianceProof
+
+    found = find_invariants(load_scenario(CRATERS), 2, generate=False)
+    model, cand = found.count.model, found.invariants[0]
+
+    def slow(candidate, model):
+        time.sleep(30)
+        return ()
+
+    def crash(candidate, model):
+        raise MemoryError("no room")
+
+    def holds(candidate, model):
+        return (InvarianceProof(candidate.name, 1, sympy.Integer(0), sympy.Integer(0)),)
+
+    def fails(candidate, model):
+        return (InvarianceProof(candidate.name, 1, sympy.Integer(0), sympy.Integer(1)),)
+
+    for proof, answer in (
+        (slow, completion.OUT_OF_TIME),
+        (crash, completion.FAILED),
+        (holds, completion.PROVEN),
+        (fails, completion.REFUTED),
+    ):
+        monkeypatch.setattr(completion, "prove_invariance", proof)
+        start = time.perf_counter()
+        assert completion._prove_within(cand, model, 1.0) == answer
+        assert time.perf_counter() - start < 10

@@ -3,6 +3,7 @@
 import json
 import sys
 
+from viewinv.symbolic.generation import FibreNeed
 from viewinv.symbolic.invariants import find_invariants
 from viewinv.symbolic.membership import express, parse_catalog
 from viewinv.symbolic.primes import prime_text
@@ -32,9 +33,10 @@ def add_arguments(parser) -> None:
         metavar="S",
         type=non_negative_float,
         default=0.0,
-        help="generation, on models counted on jets: time (wall seconds) for further invariants "
-        "on relative invariants the search did not need, their search and exact proofs (default "
-        "0: not looked for; three conics need about 330)",
+        help="generation, on models counted on jets (elsewhere not used): time for further "
+        "invariants on relative invariants the search did not need (CPU seconds for their "
+        "search, wall seconds for their exact proofs; default 0: not looked for; three conics "
+        "need about 400)",
     )
     parser.add_argument(
         "--express",
@@ -65,6 +67,11 @@ def _short(items: list[str], shown: int = 3) -> str:
     return ", ".join(items[:shown]) + (f", ... ({len(items)} in all)" if len(items) > shown else "")
 
 
+def _points(catalog) -> str:
+    """A catalog of exact coordinates as ``(x, y, ...), ...`` (fractions as ``p/q``)."""
+    return ", ".join("(" + ", ".join(str(v) for v in p) + ")" for p in catalog)
+
+
 def _signs(equivalence) -> str:
     text = "(" + ", ".join(("-" if s < 0 else "") + c for c, s in equivalence.signs) + ")"
     if equivalence.local:
@@ -79,7 +86,7 @@ def generation_lines(g) -> list[str]:
     lines = []
     for w in g.witnesses:
         where = ",".join(map(str, w.points))
-        if hasattr(w, "fibre"):
+        if isinstance(w, FibreNeed):
             f = w.fibre
             lines.append(
                 f"not generated {w.invariant} on ({where}) is a proven invariant outside the field "
@@ -88,9 +95,8 @@ def generation_lines(g) -> list[str]:
                 f"on the pairs has rank {f.tangent_rank}, the count: no denominator is left out)"
             )
             lines.append(
-                f"  catalogs    {[[str(v) for v in p] for p in f.catalog_a]} and "
-                f"{[[str(v) for v in p] for p in f.catalog_b]}: the set equal, {w.invariant} = "
-                f"{f.value_a} and {f.value_b}"
+                f"  catalogs    {_points(f.catalog_a)} and {_points(f.catalog_b)}: the set "
+                f"equal, {w.invariant} = {f.value_a} and {f.value_b}"
             )
             continue
         if not hasattr(w, "square"):
