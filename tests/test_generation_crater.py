@@ -184,6 +184,11 @@ def test_three_craters_set_with_roots_misses_a_trace_invariant_shown_by_two_cata
     assert g.generates is None and g.basis_generates is False
     (need,) = [w for w in g.witnesses if isinstance(w, FibreNeed)]
     assert need.invariant == "I5" and need.fibre.complete and "I5" in {c.name for c in g.added}
+    from viewinv.commands.invariants import generation_lines
+
+    lines = generation_lines(g)
+    (said,) = [i for i, line in enumerate(lines) if line.startswith("not generated I5 on (1,2,3)")]
+    assert "two rational catalogs" in lines[said] and lines[said + 1].startswith("  catalogs    (")
     coords = model.coordinates
     value = copy_expression(cand, (1, 2, 3), coords)
     rng = random.Random(3)
