@@ -100,13 +100,19 @@ def further_invariants(
             have.add(cand.catalog)
             if not all(p.holds for p in prove_invariance(cand, model)):
                 continue  # pragma: no cover - the ansatz's candidates hold (sampled at two primes)
-            number += 1
-            while f"I{number}" in names:
-                number += 1  # pragma: no cover - the basis is named I1 .. In
+            number = _next_number(names, number)
             out.append(dataclasses.replace(cand, name=f"I{number}", origin="generation"))
             if len(out) == MAX_FURTHER:
                 return tuple(out)
     return tuple(out)
+
+
+def _next_number(names: set[str], number: int) -> int:
+    """The first ``n > number`` whose name ``I<n>`` is not in ``names``."""
+    number += 1
+    while f"I{number}" in names:
+        number += 1
+    return number
 
 
 @dataclass(frozen=True)
@@ -255,9 +261,7 @@ def further_relative_invariants(
             continue
         if answer == REFUTED:
             continue  # pragma: no cover - the proposals are relative invariants (sampled)
-        number += 1
-        while f"I{number}" in names:
-            number += 1
+        number = _next_number(names, number)
         names.add(f"I{number}")
         proven.append(dataclasses.replace(cand, name=f"I{number}", origin="generation"))
     return FurtherRelative(tuple(proven), tuple(unproven), "", time.perf_counter() - start)

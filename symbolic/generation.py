@@ -1157,23 +1157,19 @@ def _fibre_needs(further, all_copies, invariants, coords, d, target, seed) -> li
     the ones already shown; ``all_copies`` is extended in place.
     """
     symbols = tuple(tuple(point_symbol(c, i) for c in coords) for i in range(d))
-    by_name = {c.name: c for c in invariants}
+    names = {c.name for c in invariants}
+    exprs = _copies_exprs(all_copies, invariants, coords)
     needs = []
     for cand in further:
-        if cand.arity > d or cand.name in by_name:
+        if cand.arity > d or cand.name in names:
             continue  # a name of the set would make the set contain the candidate
         points = tuple(range(1, cand.arity + 1))
-        by_name[cand.name] = cand
-        exprs = [copy_expression(by_name[k.candidate], k.points, coords) for k in all_copies]
-        witness = fibre_witness(
-            exprs,
-            copy_expression(cand, points, coords),
-            symbols,
-            seed=seed,
-            transcendence_bound=target,
-        )
+        value = copy_expression(cand, points, coords)
+        witness = fibre_witness(exprs, value, symbols, seed=seed, transcendence_bound=target)
         if witness is None or not witness.complete:
             continue
+        names.add(cand.name)
+        exprs.append(value)
         catalog, measured = Candidate(
             cand.name, cand.arity, cand.catalog, cand.measured, points, cand.origin
         ).text()

@@ -177,21 +177,12 @@ def find_invariants(
             seed=seed,
             square_roots=count.method != JET_METHOD,
         )
-        if (
-            generation.generates is None
-            and count.certified
-            and count.method != JET_METHOD
-            and count.search is not None
-        ):
+        undecided = generation.generates is None and count.certified and count.search is not None
+        if undecided and count.method != JET_METHOD:
             generation = _with_further(
                 model, count, found, generation, max_degree, max_unknowns, seed
             )
-        elif (
-            generation.generates is None
-            and count.certified
-            and count.method == JET_METHOD
-            and count.search is not None
-        ):
+        elif undecided:
             if progress is not None and further_seconds > 0:
                 progress("further relative invariants (--further-seconds)")
             generation = _with_further_relative(

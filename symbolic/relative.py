@@ -685,7 +685,7 @@ def _weights(seeds, basis: list[int], k: int, M: int, max_unknowns: int, euler=N
         if target is None:
             continue
         if omega:
-            if math.prod(math.comb(d + M, M) for d in degrees) > _ENUMERATED * max_unknowns:
+            if _size_within(M, degrees) > _ENUMERATED * max_unknowns:
                 skipped.append(w)  # not enumerated: beyond what a weight class brings down
                 continue
             size = _class_sizes(k, M, degrees, omega).get(target, 0)
@@ -893,10 +893,14 @@ def _new_relations(lattice, seeds, k, cof, p) -> list[tuple[int, ...]]:
         embedded = np.zeros((null.shape[0], n), dtype=np.int64)
         embedded[:, cols] = null
         sub.append(embedded)
-    span = np.concatenate(sub)
+    return _beyond(np.concatenate(sub), lattice, seeds, p)
+
+
+def _beyond(span: np.ndarray, vectors, seeds, p) -> list[tuple[int, ...]]:
+    """The ``vectors`` (lowest degree first) each raising the rank of ``span`` mod ``p``."""
     rank = _rank(span, p) if span.shape[0] else 0
     chosen = []
-    for v in sorted(lattice, key=lambda v: _degree_of(v, seeds)):
+    for v in sorted(vectors, key=lambda v: _degree_of(v, seeds)):
         grown = np.vstack([span, np.array(v, dtype=np.int64)[None, :] % p])
         if _rank(grown, p) > rank:
             span, rank = grown, rank + 1
@@ -1116,20 +1120,11 @@ def further_relative_proposals(
     lattice = _lattice(orbits, k, everything, seed, memo)
     if lattice is None:
         return RelativeProposal(k, (), tuple(everything), biggest, "the primes disagree")
-    cof = _lattice_cofactors(orbits, k, everything, seed, p0, memo)
     n_old = len(seeds)
     span = np.array([[*v, *([0] * len(new))] for v in old], dtype=np.int64).reshape(
         -1, len(everything)
     )
-    rank = _rank(span, p0) if span.shape[0] else 0
-    chosen = []
-    for v in sorted(lattice, key=lambda v: _degree_of(v, everything)):
-        if not any(v[n_old:]):
-            continue
-        grown = np.vstack([span, np.array(v, dtype=np.int64)[None, :] % p0])
-        if _rank(grown, p0) > rank:
-            span, rank = grown, rank + 1
-            chosen.append(v)
+    chosen = _beyond(span, [v for v in lattice if any(v[n_old:])], everything, p0)
     chosen = [v for v in _improve(chosen, lattice, everything) if any(v[n_old:])]
     return RelativeProposal(k, _monomials(everything, chosen), tuple(everything), biggest, "")
 
