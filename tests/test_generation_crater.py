@@ -105,6 +105,20 @@ def _image_coordinates(coords_values, h):
     )
 
 
+def _random_homography(rng):
+    """A homography with small rational entries (h33 = 1)."""
+    hs = [sympy.Rational(rng.randint(-5, 5) or 1, rng.randint(1, 3)) for _ in range(8)]
+    return sympy.Matrix([hs[0:3], hs[3:6], [hs[6], hs[7], 1]])
+
+
+def _random_catalog(rng, d=3):
+    """``d`` conics with small rational coordinates."""
+    return [
+        tuple(sympy.Rational(rng.randint(-6, 6), rng.randint(1, 4)) for _ in range(5))
+        for _ in range(d)
+    ]
+
+
 def _at(catalog, coords):
     """The substitution of a catalog (one tuple of coordinates per point) for its symbols."""
     return {
@@ -130,8 +144,7 @@ def test_three_craters_basis_misses_a_square_root_and_a_cube_root(crater3):
         for k in g.basis
     }
     rng = random.Random(17)
-    hs = [sympy.Rational(rng.randint(-5, 5) or 1, rng.randint(1, 3)) for _ in range(8)]
-    h = sympy.Matrix([hs[0:3], hs[3:6], [hs[6], hs[7], 1]])
+    h = _random_homography(rng)
     for w in g.witnesses:
         value = copy_expression(by_name[w.invariant], w.points, coords)
         num, den = sympy.fraction(sympy.together(w.square))
@@ -139,10 +152,7 @@ def test_three_craters_basis_misses_a_square_root_and_a_cube_root(crater3):
         assert all(f.is_Symbol for f, _ in factors)  # a monomial in the basis symbols
         assert any(e % w.power for _, e in factors)
         for _ in range(2):
-            catalog = [
-                tuple(sympy.Rational(rng.randint(-6, 6), rng.randint(1, 4)) for _ in range(5))
-                for _ in range(3)
-            ]
+            catalog = _random_catalog(rng)
             at = _at(catalog, coords)
             seen = _at([_image_coordinates(p, h) for p in catalog], coords)
             j = value.xreplace(at)
@@ -192,13 +202,9 @@ def test_three_craters_set_with_roots_misses_a_trace_invariant_shown_by_two_cata
     coords = model.coordinates
     value = copy_expression(cand, (1, 2, 3), coords)
     rng = random.Random(3)
-    hs = [sympy.Rational(rng.randint(-5, 5) or 1, rng.randint(1, 3)) for _ in range(8)]
-    h = sympy.Matrix([hs[0:3], hs[3:6], [hs[6], hs[7], 1]])
+    h = _random_homography(rng)
     for _ in range(2):
-        catalog = [
-            tuple(sympy.Rational(rng.randint(-6, 6), rng.randint(1, 4)) for _ in range(5))
-            for _ in range(3)
-        ]
+        catalog = _random_catalog(rng)
         at = _at(catalog, coords)
         seen = _at([_image_coordinates(p, h) for p in catalog], coords)
         assert value.xreplace(seen) == value.xreplace(at)
@@ -264,6 +270,7 @@ def proportional(f, g) -> bool:
 
 def test_a_further_proof_out_of_time_or_failing_is_not_trusted(monkeypatch):
     """The child's answer is the only thing used: a slow proof is out of time, a crash failed."""
+    import multiprocessing
     import time
 
     from viewinv.symbolic import completion
@@ -292,6 +299,5 @@ def test_a_further_proof_out_of_time_or_failing_is_not_trusted(monkeypatch):
         (fails, completion.REFUTED),
     ):
         monkeypatch.setattr(completion, "prove_invariance", proof)
-        start = time.perf_counter()
         assert completion._prove_within(cand, model, 1.0) == answer
-        assert time.perf_counter() - start < 10
+        assert not multiprocessing.active_children()  # the child is killed and reaped
