@@ -21,6 +21,7 @@ from dataclasses import dataclass
 from .completion import further_invariants, further_relative_invariants
 from .count import JET_METHOD, InvariantCount, count_invariants
 from .generation import Generation, decide_generation
+from .lower import proof_methods
 from .model import build_model, unexpanded_model
 from .scenario import Candidate, Scenario
 from .search import (
@@ -49,6 +50,8 @@ class FoundInvariants:
     invariants: tuple[Candidate, ...]
     seconds: float
     generation: Generation | None = None
+    #: ``(name, per view "substitution" or "infinitesimal")``: how each invariant was proven.
+    proof_methods: tuple[tuple[str, tuple[str, ...]], ...] = ()
 
     @property
     def certified(self) -> bool:
@@ -88,6 +91,7 @@ class FoundInvariants:
                     "catalog": catalog,
                     "measured": measured,
                     "degree": rational_degree(cand.catalog),
+                    "proof": list(dict(self.proof_methods).get(cand.name, ())),
                 }
             )
         return out
@@ -188,8 +192,17 @@ def find_invariants(
             generation = _with_further_relative(
                 model, count, found, generation, max_unknowns, seed, further_seconds
             )
+    added = () if generation is None else generation.added
+    views = unexpanded_model(bare)  # the proofs' views and coordinates
+    methods = tuple((c.name, proof_methods(c, views)) for c in (*found, *added))
     return FoundInvariants(
-        scenario.name, count.points, count, found, time.perf_counter() - start, generation
+        scenario.name,
+        count.points,
+        count,
+        found,
+        time.perf_counter() - start,
+        generation,
+        methods,
     )
 
 
@@ -213,8 +226,9 @@ def _with_further_relative(
 ) -> Generation:
     """Generation decided again with further relative invariants (models counted on jets).
 
-    Only with ``seconds > 0`` (``--further-seconds``): their exact proofs compose a large
-    measured form with the model (three conics: about 400 s on the benchmark machine).
+    Only with ``seconds > 0`` (``--further-seconds``): the step costs more than the rest of the
+    command (three conics: about 7 s more, the proof infinitesimal, on the benchmark machine;
+    where the proof must substitute, it composes a large measured form with the model).
     The first answer is kept, its reason extended, when they do not decide it.
     """
     if seconds <= 0:

@@ -29,6 +29,7 @@ from viewinv.errors import ScenarioError
 
 from .closure import EvaluationPoint
 from .flintfield import flint_context, to_flint
+from .infinitesimal import infinitesimal_proof
 from .model import OnePointModel
 from .rank import PRIME, CompiledRational, EvaluationError
 from .scenario import Candidate, measurement_symbol, slot_symbol
@@ -40,6 +41,7 @@ __all__ = [
     "LowerBound",
     "copies_rank",
     "lower_bound",
+    "proof_methods",
     "prove_invariance",
     "refuted_at_a_point",
 ]
@@ -52,7 +54,8 @@ class InvarianceProof:
     """The outcome of checking one candidate in one view.
 
     ``residual`` is ``cancel(f_v(model) - g)``; the candidate is invariant in
-    the view exactly when it is ``0``.  ``substituted`` is ``f_v(model)``:
+    the view exactly when it is ``0``.  A proof by ``method`` ``"infinitesimal"``
+    shows that identity without computing the composition (its residual is ``0``).  ``substituted`` is ``f_v(model)``:
     when the proof holds it *is* the catalog form ``g`` (the residual is the
     zero rational function), and ``g`` is stored rather than the reduced
     composition converted back to sympy (which cost as much as the proof).
@@ -62,6 +65,10 @@ class InvarianceProof:
     view: int
     substituted: sympy.Expr
     residual: sympy.Expr
+    #: ``"substitution"`` (the residual computed), or ``"infinitesimal"``: the same
+    #: identity proven from the invariant's derivatives
+    #: (:mod:`viewinv.symbolic.infinitesimal`).
+    method: str = "substitution"
 
     @property
     def holds(self) -> bool:
@@ -139,12 +146,30 @@ def prove_invariance(candidate: Candidate, model: OnePointModel) -> tuple[Invari
     The measurement model is substituted into the measured side and the
     catalog side subtracted, in reduced rational-function arithmetic
     (:mod:`viewinv.symbolic.flintfield`); the residual is exactly zero or
-    it is not.  The proof depends only on the candidate's forms and the
+    it is not.  On a view of the catalog's shape with a Maurer-Cartan identity (as a group
+    action has) the same identity is proven from the candidate's derivatives instead
+    (:mod:`viewinv.symbolic.infinitesimal`; a substitution only when that fails).  The proof
+    depends only on the candidate's forms and the
     scenario's views, so it is cached on them (the name is not part of it).
     """
     key = replace(candidate, name="", origin="")
     proofs = _proofs(key, model.scenario.views, model.coordinates)
     return tuple(replace(p, candidate=candidate.name) for p in proofs)
+
+
+def proof_methods(candidate: Candidate, model: OnePointModel) -> tuple[str, ...]:
+    """How a *proven* candidate was proven in each view: infinitesimally or by substitution.
+
+    ``"infinitesimal"`` or ``"substitution"`` per view.
+
+    The infinitesimal check is repeated (cheap, cached); a proven candidate it does not prove
+    was proven by substitution.
+    """
+    key = replace(candidate, name="", origin="")
+    return tuple(
+        "infinitesimal" if infinitesimal_proof(key, view, v, model.coordinates) else "substitution"
+        for v, view in enumerate(model.scenario.views)
+    )
 
 
 def refuted_at_a_point(candidate: Candidate, model: OnePointModel, seed: int = 0) -> bool:
@@ -183,6 +208,13 @@ def refuted_at_a_point(candidate: Candidate, model: OnePointModel, seed: int = 0
 def _proofs(candidate: Candidate, views, coordinates) -> tuple[InvarianceProof, ...]:
     proofs = []
     for v, (view, f) in enumerate(zip(views, candidate.measured, strict=True)):
+        if infinitesimal_proof(candidate, view, v, coordinates):
+            proofs.append(
+                InvarianceProof(
+                    candidate.name, v + 1, candidate.catalog, sympy.Integer(0), "infinitesimal"
+                )
+            )
+            continue
         slots = [slot_symbol(c, s) for s in range(candidate.arity) for c in coordinates]
         gens = (*slots, *view.unknowns)
         ctx = flint_context(gens)

@@ -18,6 +18,7 @@ from test_generation import recheck_equivalences_at_points, recheck_relations_at
 from viewinv.symbolic.equivalences import sign_equivalences, sign_unknowns_map
 from viewinv.symbolic.generation import copy_expression, generator_symbol
 from viewinv.symbolic.invariants import find_invariants
+from viewinv.symbolic.lower import proof_methods, prove_invariance
 from viewinv.symbolic.model import point_symbol
 from viewinv.symbolic.scenario import load_scenario
 
@@ -164,9 +165,10 @@ def test_three_craters_basis_misses_a_square_root_and_a_cube_root(crater3):
 def test_three_craters_set_with_roots_misses_a_trace_invariant_shown_by_two_catalogs(crater3):
     """The further relative invariant of three conics, added with a complete fibre witness.
 
-    The candidate comes from the further relative search (its exact proof takes minutes: here
-    its invariance is re-checked by the conic law by hand at rational catalogs and a rational
-    homography; the seed it is built on is the trace of adjugates, test_relative.py); the
+    The candidate comes from the further relative search (the seed it is built on is the
+    trace of adjugates, test_relative.py), proven infinitesimally (the homography's
+    Maurer-Cartan identity, symbolic/infinitesimal.py); its invariance is re-checked by the
+    conic law by hand at rational catalogs and a rational homography, and the
     witness's two catalogs are re-evaluated with plain sympy: every copy of the set before it
     equal, the candidate different.
     """
@@ -199,6 +201,8 @@ def test_three_craters_set_with_roots_misses_a_trace_invariant_shown_by_two_cata
     lines = generation_lines(g)
     (said,) = [i for i, line in enumerate(lines) if line.startswith("not generated I5 on (1,2,3)")]
     assert "two rational catalogs" in lines[said] and lines[said + 1].startswith("  catalogs    (")
+    assert all(p.holds for p in prove_invariance(cand, model))
+    assert proof_methods(cand, model) == ("infinitesimal",)
     coords = model.coordinates
     value = copy_expression(cand, (1, 2, 3), coords)
     rng = random.Random(3)

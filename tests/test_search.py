@@ -171,7 +171,14 @@ def test_invariants_json_has_the_documented_keys(capsys):
     }
     assert data["generates"] is True and data["certified"] is True and data["count"] == 3
     assert data["invariants"] == [
-        {"name": "I1", "points": [1], "catalog": "x_1/y_1", "measured": ["m1_1/m2_1"], "degree": 1}
+        {
+            "name": "I1",
+            "points": [1],
+            "catalog": "x_1/y_1",
+            "measured": ["m1_1/m2_1"],
+            "degree": 1,
+            "proof": ["substitution"],
+        }
     ]
 
 

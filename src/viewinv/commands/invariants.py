@@ -36,7 +36,7 @@ def add_arguments(parser) -> None:
         help="generation, on models counted on jets (elsewhere not used): time for further "
         "invariants on relative invariants the search did not need (CPU seconds for their "
         "search, wall seconds for their exact proofs; default 0: not looked for; three conics "
-        "need about 400)",
+        "need about 20)",
     )
     parser.add_argument(
         "--express",
@@ -178,6 +178,32 @@ def express_lines(m) -> list[str]:
     return [head + f"not decided: {m.reason}"]
 
 
+def proof_text(methods) -> str:
+    """How the invariants were proven, in one phrase (by substitution, or infinitesimally).
+
+    ``methods`` pairs each name with its per-view methods; with several views the views
+    proven infinitesimally are named.
+    """
+    substitution = (
+        "measured form with the model substituted minus catalog form = 0 exactly, in every view"
+    )
+    by = []
+    for name, per_view in methods:
+        views = [v + 1 for v, m in enumerate(per_view) if m == "infinitesimal"]
+        if views:
+            where = "" if len(per_view) == 1 else f" (view {', '.join(map(str, views))})"
+            by.append(name + where)
+    if not by:
+        return substitution
+    shown = ", ".join(by) if len(by) <= 6 else ", ".join(by[:6]) + f", ... ({len(by)} in all)"
+    return (
+        f"{substitution}; {shown} infinitesimally instead (the view measures the catalog itself "
+        "at some unknowns and d h/du = X(h) A(u), as for a group action, checked exactly; the "
+        "measured form is the catalog form in the measurements and every field X kills it, "
+        "exactly: symbolic/infinitesimal.py)"
+    )
+
+
 def run(args) -> int:
     progress = DelayedProgress("invariants", enabled=False if args.json else None)
     try:
@@ -249,9 +275,9 @@ def run(args) -> int:
     elif c.search is not None and c.search.steps:
         lines.append(f"search        {c.search.reach_text()}")
     lines += [
-        "proof         each invariant: measured form with the model substituted minus catalog form "
-        "= 0 exactly, in every view; the set: Jacobian rank over the catalog coordinates at an "
-        f"explicit point mod {prime_text(c.closure.point.prime)} = its number of copies",
+        f"proof         each invariant: {proof_text(found.proof_methods)}; the set: Jacobian rank "
+        "over the catalog coordinates at an explicit point mod "
+        f"{prime_text(c.closure.point.prime)} = its number of copies",
         *generation_lines(found.generation),
         *([] if membership is None else express_lines(membership)),
         f"seconds       {found.seconds:.3f}",
