@@ -611,12 +611,29 @@ def _irreducible(poly: RelativeInvariant) -> list[RelativeInvariant]:
 
 
 def _exponents_within(k: int, M: int, degrees: tuple[int, ...]) -> list[tuple[int, ...]]:
-    """Exponents over ``k * M`` measurements of degree <= ``degrees[s]`` in slot ``s``."""
-    per_slot = [
-        [e for e in itertools.product(range(d + 1), repeat=M) if sum(e) <= d] for d in degrees
-    ]
-    out = [sum(combo, ()) for combo in itertools.product(*per_slot)]
-    return sorted(out, key=lambda e: (sum(e), tuple(-x for x in e)))
+    """Exponents over ``k * M`` measurements of degree <= ``degrees[s]`` in slot ``s``.
+
+    Ordered by total degree, then lexicographically with the larger exponents first.
+    """
+    return [tuple(int(x) for x in row) for row in _exponent_array(M, degrees)]
+
+
+def _slot_exponents(M: int, d: int) -> np.ndarray:
+    rows = [e for e in itertools.product(range(d + 1), repeat=M) if sum(e) <= d]
+    return np.array(rows, dtype=np.int64).reshape(len(rows), M)
+
+
+def _exponent_array(M: int, degrees: tuple[int, ...]) -> np.ndarray:
+    """:func:`_exponents_within` as an array (the product of the slots', sorted by numpy)."""
+    out = np.zeros((1, 0), dtype=np.int64)
+    for d in degrees:
+        slot = _slot_exponents(M, d)
+        out = np.hstack([np.repeat(out, slot.shape[0], axis=0), np.tile(slot, (out.shape[0], 1))])
+    if out.shape[1] == 0:
+        return out
+    # Sort keys, last one primary: the total degree, then each exponent descending in order.
+    keys = [-out[:, j] for j in range(out.shape[1] - 1, -1, -1)] + [out.sum(axis=1)]
+    return out[np.lexsort(keys)]
 
 
 def _size_within(M: int, degrees: tuple[int, ...]) -> int:
@@ -625,7 +642,7 @@ def _size_within(M: int, degrees: tuple[int, ...]) -> int:
 
 def _ansatz(k: int, M: int, degrees: tuple[int, ...], omega: tuple) -> tuple:
     """The exponents within ``degrees`` and, per row of ``omega``, their weights (arrays)."""
-    exps = np.array(_exponents_within(k, M, degrees), dtype=np.int64)
+    exps = _exponent_array(M, degrees)
     if not omega:
         return exps, np.zeros((exps.shape[0], 0), dtype=np.int64)
     return exps, exps @ np.tile(np.array(omega, dtype=np.int64), (1, k)).T
@@ -633,10 +650,24 @@ def _ansatz(k: int, M: int, degrees: tuple[int, ...], omega: tuple) -> tuple:
 
 @functools.lru_cache(maxsize=256)
 def _class_sizes(k: int, M: int, degrees: tuple[int, ...], omega: tuple) -> dict:
-    """How many exponents within ``degrees`` have each Euler weight vector (kept: small)."""
-    _, weights = _ansatz(k, M, degrees, omega)
-    keys, counts = np.unique(weights, axis=0, return_counts=True)
-    return {tuple(int(x) for x in key): int(c) for key, c in zip(keys, counts, strict=True)}
+    """How many exponents within ``degrees`` have each Euler weight vector (kept: small).
+
+    The weight of a product is the sum of the slots' weights, so the counts are the slots'
+    weight histograms convolved (not the product enumerated).
+    """
+    counts: dict[tuple[int, ...], int] = {(0,) * len(omega): 1}
+    w = np.array(omega, dtype=np.int64).reshape(len(omega), M)
+    for d in degrees:
+        slot = _slot_exponents(M, d) @ w.T
+        keys, sizes = np.unique(slot, axis=0, return_counts=True)
+        here = {tuple(int(x) for x in key): int(c) for key, c in zip(keys, sizes, strict=True)}
+        grown: dict[tuple[int, ...], int] = {}
+        for a, ca in counts.items():
+            for b, cb in here.items():
+                key = tuple(x + y for x, y in zip(a, b, strict=True))
+                grown[key] = grown.get(key, 0) + ca * cb
+        counts = grown
+    return counts
 
 
 def _target(w, basis, seed_wts) -> tuple[int, ...] | None:
