@@ -1,14 +1,14 @@
 """The further relative invariants of ``viewinv invariants --further-seconds``: crater pairs.
 
-Run:  python benchmarks/bench_further.py [--points 3 4] [--seconds 900]
+Run:  python benchmarks/bench_further.py [--points 3 4] [--seconds 60]
 
 Each row is a fresh process (``viewinv invariants examples/crater-pairs.toml --points D
 --further-seconds S --json``): its wall and CPU seconds, the generation answer for the set and
 for the basis, the invariants added to the basis, and for each fibre witness its moved point,
 the rank of the set's differential on the pairs against the certified count, and whether it is
-complete; the reason's tail says what the further step did when it added nothing.  The exact
-proof of the further invariant dominates the time (a 180-term polynomial of degree 6 composed
-with the homography).
+complete; the reason's tail says what the further step did when it added nothing.  The further
+invariant's proof is infinitesimal (symbolic/infinitesimal.py); composing its 180-term
+polynomial of degree 6 with the homography, as a substitution proof does, took about 400 s.
 """
 
 import argparse
@@ -57,7 +57,7 @@ def row(d: int, seconds: float) -> str:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--points", type=int, nargs="+", default=[3, 4])
-    parser.add_argument("--seconds", type=float, default=900.0)
+    parser.add_argument("--seconds", type=float, default=60.0)
     args = parser.parse_args()
     print(machine())
     print(f"command: viewinv invariants {TARGET} --points D --further-seconds {args.seconds:g}")
