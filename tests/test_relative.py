@@ -135,3 +135,27 @@ def test_three_conics_further_seed_is_a_trace_of_adjugates_not_in_the_pencils(cr
     seed = new.to_sympy()
     assert rank([*products, seed]) == rank(products) + 1
     assert rank([*products, *traces, seed]) == rank([*products, *traces])
+
+
+def test_ansatz_exponents_and_class_sizes_match_the_plain_enumeration():
+    """The numpy-sorted exponents and the convolved class sizes against the product enumerated."""
+    import itertools
+
+    import numpy as np
+
+    from viewinv.symbolic import relative
+
+    for k, m, degrees in [(2, 5, (2, 2)), (3, 5, (2, 1, 2)), (1, 3, (3,)), (2, 2, (0, 3))]:
+        per_slot = [
+            [e for e in itertools.product(range(d + 1), repeat=m) if sum(e) <= d] for d in degrees
+        ]
+        plain = sorted(
+            (sum(combo, ()) for combo in itertools.product(*per_slot)),
+            key=lambda e: (sum(e), tuple(-x for x in e)),
+        )
+        assert relative._exponents_within(k, m, degrees) == plain
+        omega = ((1,) + (0,) * (m - 1), (0, 1) + (0,) * (m - 2))
+        weights = np.array(plain) @ np.tile(np.array(omega), (1, k)).T
+        keys, counts = np.unique(weights, axis=0, return_counts=True)
+        expected = {tuple(int(x) for x in key): int(c) for key, c in zip(keys, counts, strict=True)}
+        assert relative._class_sizes(k, m, degrees, omega) == expected
