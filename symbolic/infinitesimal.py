@@ -147,10 +147,13 @@ def group_structure(view, coords, *, seed: int = 0) -> GroupStructure | None:
         return None
     ident, order = identity
     coords, unknowns = tuple(coords), tuple(view.unknowns)
-    h = _in_coordinate_order(view, order)
-    jac = [[sympy.diff(e, u) for u in unknowns] for e in h]
-    at_identity = dict(ident)
-    fields = [[sympy.cancel(e.xreplace(at_identity)) for e in row] for row in jac]
+    gens = (*coords, *unknowns)
+    ctx = flint_context(gens)
+    h = [to_flint(e, ctx, gens) for e in _in_coordinate_order(view, order)]
+    jac = [[e.derivative(len(coords) + k) for k in range(len(unknowns))] for e in h]
+    names = ctx.names()
+    at_identity = {names[len(coords) + k]: int(v) for k, (_, v) in enumerate(ident)}
+    fields = [[_at(e, at_identity).to_sympy(gens) for e in row] for row in jac]
     coefficients = _coefficients(h, jac, fields, coords, unknowns, seed)
     if coefficients is None:
         return None
@@ -165,6 +168,11 @@ def group_structure(view, coords, *, seed: int = 0) -> GroupStructure | None:
     return structure if check_structure(structure, view) else None
 
 
+def _at(value: FlintRational, values: dict) -> FlintRational:
+    """``value`` with some generators (by name) replaced by integers."""
+    return FlintRational.make(value.num.subs(values), value.den.subs(values))
+
+
 def _sampled(h, jac, fields, coords, unknowns, seed, p, n_samples):
     """``A(u)`` modulo ``p`` at ``n_samples`` random ``u``: (unknowns' values, entries), or None."""
     n, m = len(coords), len(unknowns)
@@ -173,12 +181,9 @@ def _sampled(h, jac, fields, coords, unknowns, seed, p, n_samples):
     n_points = -(-m // n) + 1
     points = [[rng.randrange(1, p) for _ in coords] for _ in range(n_points)]
     us = np.array([[rng.randrange(1, p) for _ in unknowns] for _ in range(n_samples)], np.int64)
-    try:
-        ch = [CompiledRational.compile(e, gens) for e in h]
-        cj = [[CompiledRational.compile(e, gens) for e in row] for row in jac]
-        cx = [[CompiledRational.compile(e, coords) for e in row] for row in fields]
-    except (ValueError, ZeroDivisionError):  # pragma: no cover - the view's own rational functions
-        return None
+    ch = [CompiledRational(gens, e) for e in h]
+    cj = [[CompiledRational(gens, e) for e in row] for row in jac]
+    cx = [[CompiledRational.compile(e, coords) for e in row] for row in fields]
     # Rows per sample: for each point and coordinate, the fields at h(p, u) and the derivatives.
     lhs = np.zeros((n_samples, n_points * n, m), np.int64)
     rhs = np.zeros((n_samples, n_points * n, m), np.int64)
@@ -375,9 +380,9 @@ def check_structure(structure: GroupStructure, view) -> bool:
         return False  # not the identity at u_id
     fields = [[to_flint(e, ctx, gens, values=moved) for e in row] for row in structure.fields]
     coefs = [[to_flint(e, ctx, gens) for e in row] for row in structure.coefficients]
-    for c, e in enumerate(h):
-        for k, u in enumerate(unknowns):
-            total = to_flint(sympy.diff(e, u), ctx, gens)
+    for c in range(len(coords)):
+        for k in range(len(unknowns)):
+            total = moved[coords[c]].derivative(len(coords) + k)
             for g in range(len(unknowns)):
                 if not fields[c][g].is_zero() and not coefs[g][k].is_zero():
                     total = total - fields[c][g] * coefs[g][k]
