@@ -308,6 +308,13 @@ def express(
     measured = tuple(cand.text()[1])
     rewritten = None
     reason = "proven: measured form with the model substituted minus the expression = 0 exactly"
+    infinitesimal = [p.view for p in proofs if p.method == "infinitesimal"]
+    if infinitesimal:
+        views = ", ".join(map(str, infinitesimal))
+        reason += (
+            f" (in view(s) {views} infinitesimally: the view's Maurer-Cartan identity checked and "
+            "every field at the identity killing the expression, symbolic/infinitesimal.py)"
+        )
     if any(i is not None for i in identities):
         reason += (
             " (the expression in the measurements, the only possible form in a view that measures "

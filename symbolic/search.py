@@ -27,7 +27,9 @@ candidates: coefficients are lifted from two primes by the Chinese remainder
 theorem and rational reconstruction.  A candidate is output only after it is
 *proven*: the measured form with the model substituted minus the catalog form
 reduces to zero as a rational function in every view
-(:func:`~viewinv.symbolic.lower.prove_invariance`), and its copies are kept
+(:func:`~viewinv.symbolic.lower.prove_invariance`; on a view of the catalog's
+shape the same identity is proven infinitesimally where it can be,
+:mod:`viewinv.symbolic.infinitesimal`), and its copies are kept
 only when they raise the Jacobian rank at an explicit point
 (:func:`~viewinv.symbolic.lower.lower_bound`).  A wrong proposal costs time,
 never a wrong answer.

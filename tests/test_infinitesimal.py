@@ -12,6 +12,7 @@ import random
 import pytest
 import sympy
 
+from viewinv.symbolic.flintfield import flint_context, to_flint
 from viewinv.symbolic.infinitesimal import (
     check_structure,
     group_structure,
@@ -212,3 +213,28 @@ def test_a_measured_form_with_other_symbols_is_left_to_the_substitution():
     odd = Candidate("T", 2, catalog, (measurement_symbol(1, 0) - slot_symbol(x, 1),))
     assert infinitesimal_proof(odd, view, 0, model.coordinates) is None
     assert not _proofs.__wrapped__(odd, (view,), model.coordinates)[0].holds
+
+
+def test_a_users_crater_invariant_is_proven_infinitesimally_and_rewritten(crater):
+    """``--express`` on two conics: an unusual form of the pair invariant, proven by the
+    infinitesimal route (said in the reason), rewritten in the set, the rewriting re-checked."""
+    from viewinv.symbolic.generation import copy_expression, generator_symbol
+    from viewinv.symbolic.membership import express
+
+    model, _, _ = crater
+    found = find_invariants(load_scenario(CRATERS), 2)
+    cand = found.invariants[0]
+    pair = copy_expression(cand, (1, 2), model.coordinates)
+    m = express(f"1/({pair}) + 2", model, 2, found.generation, max_degree=None)
+    assert m.invariant is True and "infinitesimally" in m.reason
+    text, forms = m.rewritten, {}
+    for n, k in enumerate(c for c in found.generation.copies if c.candidate == cand.name):
+        text = text.replace(str(generator_symbol(k)), f"g{n}")
+        forms[sympy.Symbol(f"g{n}")] = copy_expression(cand, k.points, model.coordinates)
+    rewritten = sympy.sympify(text, locals={str(s): s for s in forms})
+    symbols = sorted((1 / pair).free_symbols, key=str)
+    ctx = flint_context(symbols)
+    back = to_flint(
+        rewritten, ctx, symbols, values={g: to_flint(e, ctx, symbols) for g, e in forms.items()}
+    )
+    assert (back - to_flint(1 / pair + 2, ctx, symbols)).is_zero()
