@@ -305,3 +305,22 @@ def test_a_further_proof_out_of_time_or_failing_is_not_trusted(monkeypatch):
         monkeypatch.setattr(completion, "prove_invariance", proof)
         assert completion._prove_within(cand, model, 1.0) == answer
         assert not multiprocessing.active_children()  # the child is killed and reaped
+
+
+def test_the_swap_of_axes_1_and_3_is_two_constant_homographies_in_the_chart():
+    """docs/invariants.md: an equivalence outside the chart h33 = 1 as h(h(z, g1), g2)."""
+    view = load_scenario(CRATERS).views[0]
+    a, b, c, d, e = sympy.symbols("A B C D E")
+    hs = sympy.symbols("h1:9")
+
+    def seen(q, g):
+        sub = {**dict(zip((a, b, c, d, e), q, strict=True)), **dict(zip(hs, g, strict=True))}
+        return [sympy.cancel(m.xreplace(sub)) for m in view.measurements]
+
+    g1 = (1, 0, -1, 0, 1, 0, 0, 0)  # [[1, 0, -1], [0, 1, 0], [0, 0, 1]]
+    g2 = (0, 0, 1, 0, 1, 0, 1, 0)  # [[0, 0, 1], [0, 1, 0], [1, 0, 1]]
+    swapped = seen(seen((a, b, c, d, e), g1), g2)
+    assert [
+        sympy.cancel(x - y)
+        for x, y in zip(swapped, (1 / a, -e / a, -c / a, -d / a, -b / a), strict=True)
+    ] == [0] * 5
