@@ -71,6 +71,7 @@ from .modular import (
     evaluate_rational,
     lift_rationals,
     matmul_mod,
+    monomial_exponents,
     monomial_values,
     nullspace_mod,
 )
@@ -216,15 +217,7 @@ def _sampled(h, jac, fields, coords, unknowns, seed, p, n_samples):
 @functools.lru_cache(maxsize=16)
 def _exponents(m: int, degree: int) -> np.ndarray:
     """Exponent rows of the monomials of total degree <= ``degree``, by degree (a prefix each)."""
-    rows: list[tuple[int, ...]] = []
-    for total in range(degree + 1):
-        same = []
-        for chosen in itertools.combinations_with_replacement(range(m), total):
-            e = [0] * m
-            for i in chosen:
-                e[i] += 1
-            same.append(tuple(e))
-        rows += sorted(same, key=lambda e: tuple(-x for x in e))
+    rows = monomial_exponents(1, m, degree, degree)
     return np.array(rows, np.int64).reshape(len(rows), m)
 
 

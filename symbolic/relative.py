@@ -619,7 +619,7 @@ def _exponents_within(k: int, M: int, degrees: tuple[int, ...]) -> list[tuple[in
 
 
 def _slot_exponents(M: int, d: int) -> np.ndarray:
-    rows = [e for e in itertools.product(range(d + 1), repeat=M) if sum(e) <= d]
+    rows = monomial_exponents(1, M, d, d)
     return np.array(rows, dtype=np.int64).reshape(len(rows), M)
 
 
