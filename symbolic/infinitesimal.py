@@ -240,12 +240,11 @@ class _Samples:
 
     def __init__(self, sampled, primes, m: int, top: int):
         self.primes = primes
-        self.values = [v for v, _ in sampled]
         self.entries = [e for _, e in sampled]
-        self.tables = [monomial_values(v, _exponents(m, top), p) for v, p in self.values_primes()]
-
-    def values_primes(self):
-        return zip(self.values, self.primes, strict=True)
+        self.tables = [
+            monomial_values(v, _exponents(m, top), p)
+            for (v, _), p in zip(sampled, primes, strict=True)
+        ]
 
     def fit(self, g: int, k: int, a: int, b: int, m: int, den=None) -> list | None:
         """Coefficients of entry ``(g, k)`` modulo each prime, or None.
@@ -308,13 +307,17 @@ def _entries(samples: _Samples, pairs, m: int, unknowns) -> list | None:
     Maurer-Cartan form share one), which needs the numerator's coefficients only.
     """
     out = [[sympy.Integer(0)] * m for _ in range(m)]
-    known: list[tuple[int, list]] = []
+    known: list[tuple[int, list, list]] = []  # degree, coefficients mod each prime, lifted
     for g, k in itertools.product(range(m), range(m)):
         if not any(entries[:, g, k].any() for entries in samples.entries):
             continue
-        tries = [(a, b, den) for b, den in known for a in sorted({a for a, bb in pairs if bb == b})]
-        tries += [(a, b, None) for a, b in pairs]
-        for a, b, den in tries:
+        tries = [
+            (a, b, den, lifted_den)
+            for b, den, lifted_den in known
+            for a in sorted({a for a, bb in pairs if bb == b})
+        ]
+        tries += [(a, b, None, None) for a, b in pairs]
+        for a, b, den, den_coefs in tries:
             vectors = samples.fit(g, k, a, b, m, den)
             if vectors is None:
                 continue
@@ -324,11 +327,8 @@ def _entries(samples: _Samples, pairs, m: int, unknowns) -> list | None:
             coefs = [row[0] for row in lifted]
             n_num = math.comb(m + a, a)
             if den is None:
-                known.append((b, [v[n_num:] for v in vectors]))
                 den_coefs = coefs[n_num:]
-            else:
-                den_coefs = lift_rationals([v.reshape(-1, 1) for v in den], samples.primes)
-                den_coefs = [row[0] for row in den_coefs]
+                known.append((b, [v[n_num:] for v in vectors], den_coefs))
             num = _polynomial(coefs[:n_num], _exponents(m, a), unknowns)
             out[g][k] = sympy.cancel(num / _polynomial(den_coefs, _exponents(m, b), unknowns))
             break
