@@ -447,7 +447,7 @@ def _image_rank_bound(view, coords, d, gens, ctx, derivs, seed) -> int | None:
     return len(gens) - len(vectors)
 
 
-def _dominant_view(model: OnePointModel, d, fixed, seed) -> tuple[int, int, int] | None:
+def dominant_view(model: OnePointModel, d, fixed, seed) -> tuple[int, int, int] | None:
     """A view whose measurements of the ``d`` points are dominant from (section, unknowns).
 
     Dominant onto the closure of the view's image: the map's Jacobian rank at
@@ -1042,7 +1042,7 @@ def _certify_on(fixed, model, d, copies, expression, symbol, patterns, seed):
     copies = list(copies)
     exprs = [expression(k) for k in copies]
     free = [s for s in _all_symbols(coords, d) if s not in fixed]
-    dominant = _dominant_view(model, d, fixed, seed)
+    dominant = dominant_view(model, d, fixed, seed)
     if dominant is None:
         return (
             None,

@@ -81,6 +81,7 @@ from .lower import Copy, copies_largest_point_last, prove_invariance, refuted_at
 from .model import OnePointModel, point_symbol
 from .rank import PRIME, CompiledRational, EvaluationError
 from .scenario import Candidate, measurement_symbol, slot_symbol
+from .tower import Tower, find_tower
 
 __all__ = [
     "MAX_SQUARE_ROOT_POINTS",
@@ -247,6 +248,7 @@ class Generation:
     rewriting: Rewriting | None = None
     seconds: float = 0.0
     section: "CrossSection | None" = None
+    tower: "Tower | None" = None
 
     @property
     def basis_generates(self) -> bool | None:
@@ -265,6 +267,7 @@ class Generation:
             "witnesses": [w.to_json() for w in self.witnesses],
             "rewriting": None if self.rewriting is None else self.rewriting.to_json(),
             "cross_section": None if self.section is None else self.section.to_json(),
+            "tower": None if self.tower is None else self.tower.to_json(),
             "seconds": round(self.seconds, 4),
         }
 
@@ -1192,7 +1195,39 @@ def _on_section(model, d, target, copies, invariants, witnesses, seed, done, bas
         seed=seed,
     )
     if section is None:
-        return reason
+        tower, why = find_tower(
+            model,
+            d,
+            target,
+            copies,
+            lambda k: copy_expression(by_name[k.candidate], k.points, model.coordinates),
+            generator_symbol,
+            seed=seed,
+        )
+        if tower is None:
+            return f"{reason}; tower certificate: {why}"
+        basis = copies if basis is None else basis
+        added = tuple(
+            c
+            for c in invariants
+            if any(k.candidate == c.name for k in copies)
+            and not any(k.candidate == c.name for k in basis)
+        )
+        return done(
+            True,
+            "tower",
+            f"on a cross-section ({len(tower.free)} free coordinates) the coordinates satisfy a "
+            f"tower of relations over the set's field of degrees "
+            f"{', '.join(str(r.degree) for r in tower.relations)} (product "
+            f"{tower.degree_bound}), and {len(tower.equivalences)} distinct chains of the view "
+            "with constant unknowns map the section onto itself and fix every invariant: the "
+            "degree over the invariants is at least as large, so the set generates",
+            basis,
+            tuple(copies),
+            added=added,
+            witnesses=witnesses,
+            tower=tower,
+        )
     basis = copies if basis is None else basis
     used = {k.candidate for k in all_copies}
     added = tuple(

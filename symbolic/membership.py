@@ -340,6 +340,11 @@ def express(
             )
         else:
             reason += "; not rewritten: the cross-section's relations left an algebraic coordinate"
+    elif generation is not None and generation.tower is not None:
+        reason += (
+            "; not rewritten: the set's generation is certified by a tower of algebraic "
+            "relations, and rewriting on a tower is not implemented"
+        )
     elif generation is not None:
         reason += "; not rewritten: the set's generation is not certified by rational coordinates"
     return Membership(shown, used, True, reason, measured, rewritten=rewritten)

@@ -193,7 +193,8 @@ def test_three_craters_set_with_roots_misses_a_trace_invariant_shown_by_two_cata
         square_roots=False,
         further=(cand,),
     )
-    assert g.generates is None and g.basis_generates is False
+    # With I5 the set generates: the tower on the diagonal section (tests/test_tower.py).
+    assert g.generates is True and g.method == "tower" and g.basis_generates is False
     (need,) = [w for w in g.witnesses if isinstance(w, FibreNeed)]
     assert need.invariant == "I5" and need.fibre.complete and "I5" in {c.name for c in g.added}
     from viewinv.commands.invariants import generation_lines

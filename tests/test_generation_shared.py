@@ -18,7 +18,7 @@ import sympy
 from test_generation import recheck_rewriting
 from test_search import check_exactly_with_fractions
 
-from viewinv.symbolic.cross_section import _dominant_view, check_relations, cross_section_generation
+from viewinv.symbolic.cross_section import check_relations, cross_section_generation, dominant_view
 from viewinv.symbolic.generation import (
     _solve_in_blocks,
     _solve_point,
@@ -113,9 +113,9 @@ def test_a_section_that_loses_the_image_rank_is_refused():
     """Fixing z_1 as well leaves 5 variables for an image of dimension 6: not dominant."""
     found = find_invariants(load_scenario(SHARED), 2, generate=False)
     model = found.count.model
-    assert _dominant_view(model, 2, {sympy.Symbol("x_1"): 1}, 0) == (0, 6, 8)
+    assert dominant_view(model, 2, {sympy.Symbol("x_1"): 1}, 0) == (0, 6, 8)
     fixed = {sympy.Symbol("x_1"): 1, sympy.Symbol("z_1"): Fraction(2)}
-    assert _dominant_view(model, 2, fixed, 0) is None
+    assert dominant_view(model, 2, fixed, 0) is None
 
 
 def test_block_solve_needs_a_triangular_system():

@@ -145,6 +145,19 @@ def generation_lines(g) -> list[str]:
             "each with a map of the unknowns keeping every measurement (exact), fix every "
             "invariant there, so the set generates"
         )
+    elif g.generates is True and g.method == "tower":
+        tw = g.tower
+        fixed = ", ".join(f"{c} = {v}" for c, v in tw.fixed)
+        lines.append(
+            f"generates     yes, on the cross-section {fixed}: a tower of relations over the "
+            "set's field, "
+            + _short([f"{r.coordinate} of degree {r.degree}" for r in tw.relations], 8)
+            + f", with {len(tw.auxiliaries)} Laurent monomials of the set as coefficients "
+            f"(checked by exact substitution), so Q(z) has degree <= {tw.degree_bound} over the "
+            f"set's field; {len(tw.equivalences)} distinct chains of the view with constant "
+            "unknowns map the section onto itself (exact) and fix every invariant there, so the "
+            "set generates"
+        )
     elif g.generates is True and g.method == "quadratic coordinate":
         lines.append(f"generates     yes: {g.reason}")
     elif g.generates is True:

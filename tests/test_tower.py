@@ -1,0 +1,146 @@
+"""The tower certificate (symbolic/tower.py), re-checked by other routes.
+
+The crater pairs at d = 3 with the further invariant I5: the tower's relations
+at rational points of the section in plain sympy (the set's catalog forms
+substituted, the auxiliaries as their Laurent monomials), every chain
+equivalence keeping every member of the set at rational points, tampered
+certificates refused, and the set without I5 refused with its reason.
+"""
+
+import dataclasses
+import random
+
+import pytest
+import sympy
+
+from viewinv.symbolic.generation import copy_expression, decide_generation, generator_symbol
+from viewinv.symbolic.invariants import find_invariants
+from viewinv.symbolic.model import unexpanded_model
+from viewinv.symbolic.scenario import load_scenario
+from viewinv.symbolic.tower import TowerRelation, check_tower, diagonal_sections, find_tower
+
+CRATERS = "examples/crater-pairs.toml"
+
+
+@pytest.fixture(scope="module")
+def crater3_with_i5():
+    from viewinv.symbolic.relative import further_relative_proposals, relative_proposals
+    from viewinv.symbolic.search import relative_candidates
+
+    found3 = find_invariants(load_scenario(CRATERS), 3)
+    model = unexpanded_model(load_scenario(CRATERS))
+    relative_proposals(model, 2, 2, max_unknowns=4000, deadline=1e9)
+    found = further_relative_proposals(model, 3, 7, max_unknowns=4000, deadline=1e9)
+    (cand,) = relative_candidates(model, 3, found.forms)[:1]
+    cand = dataclasses.replace(cand, name="I5", origin="generation")
+    g = decide_generation(
+        model,
+        3,
+        found3.count.upper_bound,
+        True,
+        found3.invariants,
+        found3.generation.basis,
+        square_roots=False,
+        further=(cand,),
+    )
+    return model, g, (*found3.invariants, *g.added)
+
+
+def _section_point(tower, rng):
+    z = {s: sympy.Rational(rng.randint(2, 10**4), rng.randint(1, 97)) for s in tower.free}
+    return {**{s: sympy.Integer(v) for s, v in tower.fixed}, **z}
+
+
+def test_three_craters_generate_by_a_tower_of_degree_24(crater3_with_i5):
+    model, g, _ = crater3_with_i5
+    tower = g.tower
+    assert g.generates is True and g.method == "tower"
+    assert [r.degree for r in tower.relations] == [6, 1, 1, 1, 2, 2, 1]
+    assert tower.degree_bound == 24 == len(tower.equivalences)
+    assert check_tower(tower, model, 3)
+    assert "I5" in {k.candidate for k in g.copies}
+    json = g.to_json()["tower"]
+    assert json["degree_bound"] == 24 and len(json["equivalences"]) == 24
+
+
+def test_tower_relations_hold_at_rational_points_in_sympy(crater3_with_i5):
+    _, g, _ = crater3_with_i5
+    tower = g.tower
+    rng = random.Random(5)
+    leading = set()
+    for _ in range(3):
+        at = _section_point(tower, rng)
+        values = {s: e.xreplace(at) for s, e in tower.generators}
+        values.update({a.symbol: a.value.xreplace(values) for a in tower.auxiliaries})
+        values.update(at)
+        for rel in tower.relations:
+            assert rel.polynomial.xreplace(values) == 0
+            if rel.coefficients[-1].xreplace(values) != 0:
+                leading.add(rel.coordinate)
+    # a leading coefficient may vanish at a special point (A_2 = C_2), not at all three
+    assert leading == set(tower.free)
+
+
+def test_tower_equivalences_keep_every_member_at_rational_points(crater3_with_i5):
+    _, g, _ = crater3_with_i5
+    tower = g.tower
+    rng = random.Random(7)
+    at = _section_point(tower, rng)
+    images = set()
+    for eq in tower.equivalences:
+        moved = {**at, **{z: e.xreplace(at) for z, e in eq.image}}
+        images.add(tuple(moved[z] for z in tower.free))
+        for _, e in tower.generators:
+            assert e.xreplace(moved) == e.xreplace(at)
+    assert len(images) == 24
+
+
+def test_tampered_towers_are_refused(crater3_with_i5):
+    model, g, _ = crater3_with_i5
+    tower = g.tower
+    rel = tower.relations[2]
+    wrong = TowerRelation(rel.coordinate, (rel.coefficients[0] + 1, *rel.coefficients[1:]))
+    relations = (*tower.relations[:2], wrong, *tower.relations[3:])
+    assert not check_tower(dataclasses.replace(tower, relations=relations), model, 3)
+    assert not check_tower(
+        dataclasses.replace(tower, equivalences=tower.equivalences[:-1]), model, 3
+    )
+    a = tower.auxiliaries[0]
+    bumped = dataclasses.replace(a, constant=a.constant * 2)
+    auxiliaries = (bumped, *tower.auxiliaries[1:])
+    assert not check_tower(dataclasses.replace(tower, auxiliaries=auxiliaries), model, 3)
+    lower = TowerRelation(rel.coordinate, rel.coefficients[:-1])
+    relations = (*tower.relations[:2], lower, *tower.relations[3:])
+    assert not check_tower(dataclasses.replace(tower, relations=relations), model, 3)
+
+
+def test_the_set_without_i5_has_no_tower(crater3_with_i5):
+    model, g, invariants = crater3_with_i5
+    by_name = {c.name: c for c in invariants}
+    copies = [k for k in g.copies if k.candidate != "I5"]
+    tower, why = find_tower(
+        model,
+        3,
+        7,
+        copies,
+        lambda k: copy_expression(by_name[k.candidate], k.points, model.coordinates),
+        generator_symbol,
+    )
+    assert tower is None and "point 3" in why and "24" in why
+
+
+def test_diagonal_sections_of_the_crater_pairs():
+    model = unexpanded_model(load_scenario(CRATERS))
+    sections = list(diagonal_sections(model, 3, 7))
+    assert len(sections) == 4
+    for _, fixed, free in sections:
+        assert {str(s) for s in free} == {"A_2", "C_2", "A_3", "B_3", "C_3", "D_3", "E_3"}
+        assert {str(s): v for s, v in fixed.items() if str(s)[0] in "BDE"} == {
+            "B_1": 0,
+            "D_1": 0,
+            "E_1": 0,
+            "B_2": 0,
+            "D_2": 0,
+            "E_2": 0,
+        }
+    assert list(diagonal_sections(model, 3, 8)) == []
