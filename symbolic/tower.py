@@ -73,6 +73,7 @@ from .model import OnePointModel, point_symbol
 
 __all__ = [
     "MAX_MULTIPLIER_DEGREE",
+    "MAX_TERMS",
     "MAX_TOWER_POINTS",
     "Auxiliary",
     "Tower",
@@ -92,6 +93,9 @@ MAX_TOWER_POINTS = 3
 _MAX_COLUMNS = 400
 #: Elimination steps per point before giving up.
 _MAX_STEPS = 60
+#: A point is given up when one of its equations grows beyond this many terms (the
+#: certificates found have at most a few dozen; a growing elimination is not converging).
+MAX_TERMS = 2000
 
 
 @dataclass(frozen=True)
@@ -475,7 +479,7 @@ def _solve_point(eqs, own, ctx, probe, bound=None):
         if not open_:
             break
         eqs = [e for e in eqs if any(int(e.degrees()[j]) for j in open_)]
-        if not eqs:
+        if not eqs or max(len(e.to_dict()) for e in eqs) > MAX_TERMS:
             return None
         row = _univariate_row(eqs, open_, ctx, 0)
         if row is not None:
