@@ -61,6 +61,7 @@ __all__ = [
     "ViewWitness",
     "catalog_form",
     "identity_unknowns",
+    "in_coordinate_order",
     "point_derivations",
     "view_witness",
 ]
@@ -114,6 +115,14 @@ def _candidate_levels(m: int):
         yield itertools.product((0, 1), repeat=m)
     if 3**m <= _MAX_IDENTITY_TRIES:
         yield (u for u in itertools.product((0, 1, -1), repeat=m) if -1 in u)
+
+
+def in_coordinate_order(view, order) -> list[sympy.Expr]:
+    """A view's measurements reordered by ``order`` (of :func:`identity_unknowns`): the one equal to coordinate ``c`` at the identity in place ``c``."""
+    out = [None] * len(order)
+    for j, c in enumerate(order):
+        out[c] = view.measurements[j]
+    return out
 
 
 @functools.lru_cache(maxsize=32)

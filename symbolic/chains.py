@@ -67,7 +67,7 @@ import sympy
 
 from viewinv.errors import ViewinvError
 
-from .catalog_shape import identity_unknowns
+from .catalog_shape import identity_unknowns, in_coordinate_order
 from .flintfield import FlintRational, flint_context, to_flint
 from .model import point_symbol
 
@@ -136,14 +136,6 @@ def _section(model, d: int, fixed: dict, free) -> tuple[sympy.Symbol, ...]:
     return symbols
 
 
-def _in_coordinate_order(view, order) -> list[sympy.Expr]:
-    """The measurements, the one equal to coordinate ``c`` at the identity in place ``c``."""
-    out = [None] * len(order)
-    for j, c in enumerate(order):
-        out[c] = view.measurements[j]
-    return out
-
-
 @functools.lru_cache(maxsize=512)
 def _stage_map(view, coords: tuple, order: tuple, stage: tuple):
     """The point map ``q -> h(q, g)`` of one stage: (flint in ``coords``, sympy), or None.
@@ -155,7 +147,7 @@ def _stage_map(view, coords: tuple, order: tuple, stage: tuple):
     ctx = flint_context(coords)
     try:
         values = tuple(
-            to_flint(e.xreplace(sub), ctx, coords) for e in _in_coordinate_order(view, order)
+            to_flint(e.xreplace(sub), ctx, coords) for e in in_coordinate_order(view, order)
         )
     except (ViewinvError, ZeroDivisionError, TypeError):
         return None
@@ -330,7 +322,7 @@ def check_chain(
 @functools.lru_cache(maxsize=16)
 def _lambdified(view, coords: tuple, order: tuple):
     """The measurements in the coordinates' order as one numpy function of (coordinates, unknowns)."""
-    return sympy.lambdify((*coords, *view.unknowns), _in_coordinate_order(view, order), "numpy")
+    return sympy.lambdify((*coords, *view.unknowns), in_coordinate_order(view, order), "numpy")
 
 
 @functools.lru_cache(maxsize=16)

@@ -106,7 +106,14 @@ import numpy as np
 import sympy
 
 from .equivalences import local_sign_changes, sign_equivalences, sign_unknowns_map
-from .flintfield import FlintRational, cleared_substitution, composed, flint_context, to_flint
+from .flintfield import (
+    FlintRational,
+    cleared_substitution,
+    composed,
+    flint_context,
+    rational_rref,
+    to_flint,
+)
 from .kernel import one_point_kernel
 from .lower import Copy
 from .model import OnePointModel, point_symbol
@@ -709,22 +716,7 @@ def _rref(rows, one):
     constant is a relation among the set (true on the set, not in free
     symbols) and is dropped rather than used to eliminate.
     """
-    rows = [[FlintRational(x, one) for x in r] for r in rows]
-    n_cols = len(rows[0]) if rows else 0
-    r = 0
-    for c in range(n_cols - 1):
-        piv = next((i for i in range(r, len(rows)) if not rows[i][c].is_zero()), None)
-        if piv is None:
-            continue
-        rows[r], rows[piv] = rows[piv], rows[r]
-        inv = rows[r][c].inverse()
-        rows[r] = [x * inv for x in rows[r]]
-        for i in range(len(rows)):
-            if i != r and not rows[i][c].is_zero():
-                f = rows[i][c]
-                rows[i] = [x - f * y for x, y in zip(rows[i], rows[r], strict=True)]
-        r += 1
-    return rows[:r]
+    return rational_rref([[FlintRational(x, one) for x in r] for r in rows])
 
 
 def _resolve_point(eqs, own, nf, field, budget) -> tuple | None:

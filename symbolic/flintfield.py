@@ -29,6 +29,7 @@ __all__ = [
     "flint_context",
     "ordered_generators",
     "primitive_scale",
+    "rational_rref",
     "to_flint",
 ]
 
@@ -155,6 +156,30 @@ class FlintRational:
         """``((exponents, numerator, denominator), ...)`` of the numerator or denominator."""
         p = self.num if which == "num" else self.den
         return tuple((tuple(int(e) for e in m), int(c.p), int(c.q)) for m, c in p.to_dict().items())
+
+
+def rational_rref(rows: list[list["FlintRational"]]) -> list[list["FlintRational"]]:
+    """Reduced row echelon form over rational functions, no pivot in the last column.
+
+    The non-zero rows only; a row left with only its last entry is dropped (the caller's
+    equations treat some generators as independent: such a row is a relation among them).
+    """
+    rows = [list(r) for r in rows]
+    n_cols = len(rows[0]) if rows else 0
+    r = 0
+    for c in range(n_cols - 1):
+        piv = next((i for i in range(r, len(rows)) if not rows[i][c].is_zero()), None)
+        if piv is None:
+            continue
+        rows[r], rows[piv] = rows[piv], rows[r]
+        inv = rows[r][c].inverse()
+        rows[r] = [x * inv for x in rows[r]]
+        for i in range(len(rows)):
+            if i != r and not rows[i][c].is_zero():
+                f = rows[i][c]
+                rows[i] = [x - f * y for x, y in zip(rows[i], rows[r], strict=True)]
+        r += 1
+    return rows[:r]
 
 
 def cleared_substitution(poly, j: int, value: FlintRational):

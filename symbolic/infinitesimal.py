@@ -65,7 +65,7 @@ import flint
 import numpy as np
 import sympy
 
-from .catalog_shape import identity_unknowns
+from .catalog_shape import identity_unknowns, in_coordinate_order
 from .flintfield import FlintRational, flint_context, to_flint
 from .modular import (
     evaluate_rational,
@@ -126,14 +126,6 @@ class GroupStructure:
         }
 
 
-def _in_coordinate_order(view, order) -> list[sympy.Expr]:
-    """The measurements, the one equal to coordinate ``c`` at the identity in place ``c``."""
-    out = [None] * len(order)
-    for j, c in enumerate(order):
-        out[c] = view.measurements[j]
-    return out
-
-
 @functools.lru_cache(maxsize=32)
 def group_structure(view, coords, *, seed: int = 0) -> GroupStructure | None:
     """The view's :class:`GroupStructure`, checked exactly, or None (none found).
@@ -150,7 +142,7 @@ def group_structure(view, coords, *, seed: int = 0) -> GroupStructure | None:
     coords, unknowns = tuple(coords), tuple(view.unknowns)
     gens = (*coords, *unknowns)
     ctx = flint_context(gens)
-    h = [to_flint(e, ctx, gens) for e in _in_coordinate_order(view, order)]
+    h = [to_flint(e, ctx, gens) for e in in_coordinate_order(view, order)]
     jac = [[e.derivative(len(coords) + k) for k in range(len(unknowns))] for e in h]
     names = ctx.names()
     at_identity = {names[len(coords) + k]: int(v) for k, (_, v) in enumerate(ident)}
@@ -363,7 +355,7 @@ def check_structure(structure: GroupStructure, view) -> bool:
         return False  # the fields must be of the point alone, A of the unknowns alone
     gens = (*coords, *unknowns)
     ctx = flint_context(gens)
-    h = _in_coordinate_order(view, structure.order)
+    h = in_coordinate_order(view, structure.order)
     moved = {c: to_flint(e, ctx, gens) for c, e in zip(coords, h, strict=True)}
     at_identity = dict(structure.identity)
     if any(

@@ -68,7 +68,7 @@ from .catalog_shape import identity_unknowns
 from .chains import ChainEquivalence, chain_equivalences, check_chain
 from .cross_section import dominant_view
 from .equivalences import sign_equivalences
-from .flintfield import FlintRational, composed, flint_context, to_flint
+from .flintfield import FlintRational, composed, flint_context, rational_rref, to_flint
 from .model import OnePointModel, point_symbol
 
 __all__ = [
@@ -260,26 +260,6 @@ def _point_monomials(rows, levels, i: int):
 # --------------------------------------------------------------------------- the solver
 
 
-def _rref(rows):
-    """Reduced row echelon form over rational functions; no pivot in the last column."""
-    rows = [list(r) for r in rows]
-    n_cols = len(rows[0]) if rows else 0
-    r = 0
-    for c in range(n_cols - 1):
-        piv = next((i for i in range(r, len(rows)) if not rows[i][c].is_zero()), None)
-        if piv is None:
-            continue
-        rows[r], rows[piv] = rows[piv], rows[r]
-        inv = rows[r][c].inverse()
-        rows[r] = [x * inv for x in rows[r]]
-        for i in range(len(rows)):
-            if i != r and not rows[i][c].is_zero():
-                f = rows[i][c]
-                rows[i] = [x - f * y for x, y in zip(rows[i], rows[r], strict=True)]
-        r += 1
-    return rows[:r]
-
-
 def _split(poly, open_, ctx) -> dict:
     """``{exponents in open_: coefficient polynomial}`` of ``poly``."""
     out: dict = {}
@@ -323,7 +303,7 @@ def _univariate_row(eqs, open_, ctx, degree):
         others = [k for k in monos if k not in pure]
         cols = others + sorted(pure, key=lambda k: -k[t])
         matrix = [[FlintRational(p[k], one) if k in p else zero for k in cols] for p in parts]
-        for row in _rref(matrix):
+        for row in rational_rref(matrix):
             used = [k for k, v in zip(cols, row, strict=True) if not v.is_zero()]
             if not used or any(k in others for k in used):
                 continue

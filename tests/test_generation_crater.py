@@ -162,6 +162,19 @@ def test_three_craters_basis_misses_a_square_root_and_a_cube_root(crater3):
             assert w.square.xreplace(basis_at) == j**w.power
 
 
+def trace_candidate():
+    """The crater model (on jets) and the further relative invariant of three conics, as I5."""
+    from viewinv.symbolic.model import unexpanded_model
+    from viewinv.symbolic.relative import further_relative_proposals, relative_proposals
+    from viewinv.symbolic.search import relative_candidates
+
+    model = unexpanded_model(load_scenario(CRATERS))
+    relative_proposals(model, 2, 2, max_unknowns=4000, deadline=1e9)
+    found = further_relative_proposals(model, 3, 7, max_unknowns=4000, deadline=1e9)
+    (cand,) = relative_candidates(model, 3, found.forms)[:1]
+    return model, dataclasses.replace(cand, name="I5", origin="generation")
+
+
 def test_three_craters_set_with_roots_misses_a_trace_invariant_shown_by_two_catalogs(crater3):
     """The further relative invariant of three conics, added with a complete fibre witness.
 
@@ -173,16 +186,9 @@ def test_three_craters_set_with_roots_misses_a_trace_invariant_shown_by_two_cata
     equal, the candidate different.
     """
     from viewinv.symbolic.generation import FibreNeed, decide_generation
-    from viewinv.symbolic.model import unexpanded_model
-    from viewinv.symbolic.relative import further_relative_proposals, relative_proposals
-    from viewinv.symbolic.search import relative_candidates
 
-    model = unexpanded_model(load_scenario(CRATERS))
-    relative_proposals(model, 2, 2, max_unknowns=4000, deadline=1e9)
-    found = further_relative_proposals(model, 3, 7, max_unknowns=4000, deadline=1e9)
-    (cand,) = relative_candidates(model, 3, found.forms)[:1]
+    model, cand = trace_candidate()
     g0 = crater3.generation
-    cand = dataclasses.replace(cand, name="I5", origin="generation")
     g = decide_generation(
         model,
         3,

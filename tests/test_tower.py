@@ -12,6 +12,7 @@ import random
 
 import pytest
 import sympy
+from test_generation_crater import trace_candidate
 
 from viewinv.symbolic.generation import copy_expression, decide_generation, generator_symbol
 from viewinv.symbolic.invariants import find_invariants
@@ -24,15 +25,8 @@ CRATERS = "examples/crater-pairs.toml"
 
 @pytest.fixture(scope="module")
 def crater3_with_i5():
-    from viewinv.symbolic.relative import further_relative_proposals, relative_proposals
-    from viewinv.symbolic.search import relative_candidates
-
     found3 = find_invariants(load_scenario(CRATERS), 3)
-    model = unexpanded_model(load_scenario(CRATERS))
-    relative_proposals(model, 2, 2, max_unknowns=4000, deadline=1e9)
-    found = further_relative_proposals(model, 3, 7, max_unknowns=4000, deadline=1e9)
-    (cand,) = relative_candidates(model, 3, found.forms)[:1]
-    cand = dataclasses.replace(cand, name="I5", origin="generation")
+    model, cand = trace_candidate()
     g = decide_generation(
         model,
         3,
