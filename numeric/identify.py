@@ -139,7 +139,7 @@ from .exclusion import (
 from .index import TWO_PI, BruteForceIndex, CircularIndex, KVectorIndex
 from .invariant import ON_LINE_SIN, angle_difference, bearing2invariant, catalog2invariant
 from .line import Z_AXIS, Line
-from .position import _dlt, _line_frame, _refine, dlt_position
+from .position import dlt_position, line_frame, line_frame_dlt, line_frame_refine
 from .verdict import (
     DEFAULT_FIT_SIGNIFICANCE,
     DEFAULT_MIN_LIKELIHOOD_RATIO,
@@ -1278,13 +1278,13 @@ def _fit(ell, sig, catalog: Catalog, rows):
     """Step 4: Eq. (35) then the ML refinement, from matched pairs; None if degenerate."""
     points = catalog.points[rows]
     try:
-        local, local_points = _line_frame(ell, points, catalog.line)  # once for both
-        s0 = _dlt(local, local_points)
+        local, local_points = line_frame(ell, points, catalog.line)  # once for both
+        s0 = line_frame_dlt(local, local_points)
         if not catalog.signed:  # unsigned lines of sight: point each bearing at its point
             towards = np.einsum("ij,ij->i", ell, points - catalog.line.point_at(s0))
             local = np.where(towards[:, np.newaxis] < 0, -local, local)
         sig_eq = np.hypot(sig, catalog.point_sigma[rows] / _distances(catalog, rows, s0))
-        estimate = _refine(local, local_points, catalog.line, sig_eq, s0)
+        estimate = line_frame_refine(local, local_points, catalog.line, sig_eq, s0)
     except DegenerateGeometryError:
         return None
     if not np.isfinite(estimate.position) or not np.isfinite(estimate.sigma):

@@ -22,6 +22,9 @@ from the observer towards the points (as
 :func:`~viewinv.numeric.camera.pixel2bearing` returns them).
 
 Units: metres for positions, radians for noise and residuals.
+
+:func:`line_frame`, :func:`line_frame_dlt` and :func:`line_frame_refine` work on checked
+line-frame arrays; :mod:`viewinv.numeric.identify` shares them (they are not in ``__all__``).
 """
 
 from dataclasses import dataclass
@@ -163,11 +166,11 @@ def dlt_position(bearings, points, line: Line = Z_AXIS, weights=None) -> float |
     >>> round(dlt_position(p - [0.0, 0.0, 2.5], p), 12)
     2.5
     """
-    return _dlt(*_line_frame(bearings, points, line), weights)
+    return line_frame_dlt(*line_frame(bearings, points, line), weights)
 
 
-def _dlt(ell: np.ndarray, p: np.ndarray, weights=None) -> float | np.ndarray:
-    """:func:`dlt_position` of unit line-frame bearings and line-frame points (:func:`_line_frame`)."""
+def line_frame_dlt(ell: np.ndarray, p: np.ndarray, weights=None) -> float | np.ndarray:
+    """:func:`dlt_position` of unit line-frame bearings and line-frame points (:func:`line_frame`)."""
     lead = ell.shape[:-2]
     bx, by, bz = ell[..., 0], ell[..., 1], ell[..., 2]
     den = bx * bx + by * by  # l^T B l
@@ -249,11 +252,11 @@ def refine_position(bearings, points, line: Line, sigma, s0=None) -> PositionEst
     >>> round(est.position, 12), bool(est.converged)
     (2.5, True)
     """
-    ell, p = _line_frame(bearings, points, line)
+    ell, p = line_frame(bearings, points, line)
     lead = ell.shape[:-2]
     sig = as_positive(sigma, "sigma", ell.shape[:-1])
     if s0 is None:
-        s = np.asarray(_dlt(ell, p), dtype=np.float64)
+        s = np.asarray(line_frame_dlt(ell, p), dtype=np.float64)
     else:
         s = as_finite(s0, "s0")
         if broadcast_shape(s0=s.shape, bearings=lead) != lead:
@@ -261,11 +264,13 @@ def refine_position(bearings, points, line: Line, sigma, s0=None) -> PositionEst
                 f"s0 must be a scalar or broadcastable to the frames' shape {lead}, "
                 f"got shape {s.shape}"
             )
-    return _refine(ell, p, line, sig, s)
+    return line_frame_refine(ell, p, line, sig, s)
 
 
-def _refine(ell: np.ndarray, p: np.ndarray, line: Line, sig: np.ndarray, s) -> PositionEstimate:
-    """:func:`refine_position` of checked line-frame arrays (:func:`_line_frame`) from ``s``."""
+def line_frame_refine(
+    ell: np.ndarray, p: np.ndarray, line: Line, sig: np.ndarray, s
+) -> PositionEstimate:
+    """:func:`refine_position` of checked line-frame arrays (:func:`line_frame`) from ``s``."""
     lead = ell.shape[:-2]
     s = np.array(np.broadcast_to(s, lead), dtype=np.float64)
     inv_var = 1.0 / (sig * sig)
@@ -400,7 +405,7 @@ def position_crb(points, position, sigma, line: Line = Z_AXIS) -> float | np.nda
     return float(crb) if crb.ndim == 0 else crb
 
 
-def _line_frame(bearings, points, line: Line) -> tuple[np.ndarray, np.ndarray]:
+def line_frame(bearings, points, line: Line) -> tuple[np.ndarray, np.ndarray]:
     """Unit line-frame bearings and line-frame points, broadcast to one shape ``F + (N, 3)``."""
     ell = as_vector_table(bearings, "bearings", stacked=True)
     p = as_vector_table(points, "points", allow_zero=True, stacked=True)
