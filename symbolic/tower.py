@@ -13,7 +13,8 @@ chains of the view with constant unknowns
 invariants, :math:`F = \mathbb{Q}(S)` the set's field, :math:`P` the section
 (some coordinates fixed to integers, the others :math:`z` free) and
 :math:`E = \mathbb{Q}(z)`.  The certificate has four parts, each checked
-exactly (:func:`check_tower`):
+exactly (:func:`check_tower`; the set's members are copies of proven invariants, which the
+caller passes):
 
 1. *A view measuring the catalog itself* at some unknowns :math:`u_{id}`,
    whose map of the section and its unknowns has full rank onto the
@@ -24,8 +25,8 @@ exactly (:func:`check_tower`):
    since :math:`F_v \circ h` is defined on the section with generic unknowns),
    and restriction is a field embedding of :math:`K` into :math:`E`.
 2. *Auxiliary invariants* :math:`G_k = c_k \prod_j s_j^{e_{kj}}`, Laurent
-   monomials of the set's members :math:`s_j`: elements of :math:`F` by
-   construction.
+   monomials of the set's members :math:`s_j`, with a non-zero rational
+   :math:`c_k` and integer exponents (checked): elements of :math:`F`.
 3. *A tower* (:class:`TowerRelation`): the free coordinates in an order
    :math:`w_1, .., w_n`, each with a polynomial :math:`\sum_k c_k w_j^k` of
    degree :math:`e_j` whose coefficients are polynomials in the set, the
@@ -33,7 +34,7 @@ exactly (:func:`check_tower`):
    leading coefficient does not (both by exact substitution of the set's
    catalog forms restricted to :math:`P`).  So :math:`[E : F|_P] \le \prod_j
    e_j`.
-4. *Equivalences*: at least :math:`\prod_j e_j` distinct chains
+4. *Equivalences*: at least :math:`\prod_j e_j` chains with distinct images (canonical forms)
    :math:`\sigma` (:class:`~viewinv.symbolic.chains.ChainEquivalence`), each
    a dominant rational self-map of :math:`P` with :math:`f \circ \sigma = f`
    for every :math:`f \in K`; they are distinct field embeddings of :math:`E`
@@ -63,6 +64,8 @@ from dataclasses import dataclass
 import flint
 import numpy as np
 import sympy
+
+from viewinv.errors import ViewinvError
 
 from .catalog_shape import identity_unknowns
 from .chains import ChainEquivalence, chain_equivalences, check_chain
@@ -547,7 +550,9 @@ def _relations_on(restricted, gen_symbols, free, seed=0, bound=None):
             equations[i], own, ctx, probe, None if bound is None else bound // degree
         )
         if solved is None:
-            return f"point {i}'s coordinates are not resolved within a degree of {bound}"
+            return f"point {i}'s coordinates are not resolved" + (
+                "" if bound is None else f" within a degree of {bound}"
+            )
         for j, polys in solved:
             relations.append(
                 TowerRelation(
@@ -662,29 +667,57 @@ def find_tower(model: OnePointModel, d: int, target: int, copies, expression, sy
 
 
 def check_tower(tower: Tower, model: OnePointModel, d: int, *, seed: int = 0) -> bool:
-    """Every part of the certificate, exactly (see the module's argument)."""
+    """Every part of the certificate, exactly (see the module's argument); False when one fails.
+
+    The set's members (``generators``) are taken as given: the caller passes copies of proven
+    invariants.  A malformed certificate (a non-rational term, a non-integer exponent or fixed
+    value, a pole) is refused, not raised.
+    """
+    try:
+        return _check_tower(tower, model, d, seed)
+    except (ViewinvError, ZeroDivisionError):
+        return False
+
+
+def _canonical_image(eq: ChainEquivalence, ctx, free) -> tuple | None:
+    """The equivalence's image of every free coordinate in canonical form, in ``free``'s order."""
+    image = dict(eq.image)
+    if set(image) != set(free):
+        return None
+    out = []
+    for z in free:
+        value = to_flint(sympy.sympify(image[z]), ctx, free)
+        out.append((str(value.num), str(value.den)))
+    return tuple(out)
+
+
+def _check_tower(tower: Tower, model: OnePointModel, d: int, seed: int) -> bool:
     fixed = dict(tower.fixed)
     free = list(tower.free)
+    if not all(sympy.sympify(v).is_Integer for v in fixed.values()):
+        return False
     view = model.scenario.views[tower.view]
     if identity_unknowns(view, model.coordinates) is None:
         return False
     dominant = dominant_view(model, d, fixed, seed)
-    if dominant is None or dominant[1] != dominant[2]:
+    if dominant is None or dominant[0] != tower.view or dominant[1] != dominant[2]:
         return False
     order = [r.coordinate for r in tower.relations]
     if sorted(map(str, order)) != sorted(map(str, free)) or len(set(order)) != len(order):
         return False
     gens = {g for g, _ in tower.generators}
     aux = {a.symbol for a in tower.auxiliaries}
-    if aux & gens or aux & set(free):
+    if aux & gens or aux & set(free) or gens & set(free) or len(aux) != len(tower.auxiliaries):
         return False
     for a in tower.auxiliaries:
-        if not {s for s, _ in a.exponents} <= gens:
+        if not sympy.sympify(a.constant).is_Rational or a.constant == 0:
+            return False
+        if not all(s in gens and isinstance(e, int) for s, e in a.exponents):
             return False
     ctx = flint_context(free)
     values = {g: to_flint(e.xreplace(fixed), ctx, free) for g, e in tower.generators}
     for a in tower.auxiliaries:
-        value = to_flint(a.constant, ctx, free)
+        value = to_flint(sympy.Rational(a.constant), ctx, free)
         for s, e in a.exponents:
             value = value * values[s] ** e
         values[a.symbol] = value
@@ -703,6 +736,7 @@ def check_tower(tower: Tower, model: OnePointModel, d: int, *, seed: int = 0) ->
             return False
     if len(tower.equivalences) < tower.degree_bound:
         return False
-    if len({e.image for e in tower.equivalences}) != len(tower.equivalences):
-        return False
+    images = {_canonical_image(e, ctx, free) for e in tower.equivalences}
+    if None in images or len(images) != len(tower.equivalences):
+        return False  # the same map twice (distinct maps: distinct canonical images)
     return all(check_chain(e, model, d, fixed, free, seed=seed) for e in tower.equivalences)

@@ -138,3 +138,53 @@ def test_diagonal_sections_of_the_crater_pairs():
             "E_2": 0,
         }
     assert list(diagonal_sections(model, 3, 8)) == []
+
+
+def test_forged_towers_are_refused(crater3_with_i5):
+    """Forgeries a second reader built: each accepted before the checks named here existed."""
+    from viewinv.symbolic.tower import Auxiliary
+
+    model, g, _ = crater3_with_i5
+    tower = g.tower
+    free = list(tower.free)
+    # auxiliaries that are the coordinates themselves (a constant that is not a rational number)
+    forged_aux = tuple(Auxiliary(sympy.Symbol(f"H{k}"), z, ()) for k, z in enumerate(free))
+    forged_rel = tuple(
+        TowerRelation(z, (-a.symbol, sympy.Integer(1)))
+        for z, a in zip(free, forged_aux, strict=True)
+    )
+    forged = dataclasses.replace(
+        tower, auxiliaries=forged_aux, relations=forged_rel, equivalences=tower.equivalences[:1]
+    )
+    assert not check_tower(forged, model, 3)
+    assert not check_tower(dataclasses.replace(forged, generators=()), model, 3)
+    # the identity 24 times: its pairs reordered, or its images written in other forms
+    identity = tower.equivalences[0]
+    reordered = [
+        dataclasses.replace(identity, image=tuple(identity.image[k:] + identity.image[:k]))
+        for k in range(7)
+    ]
+    padded = dataclasses.replace(tower, equivalences=tuple(reordered * 4)[:24])
+    assert not check_tower(padded, model, 3)
+    rewritten = [
+        dataclasses.replace(
+            identity, image=tuple((z, (z**2 + k * z) / (z + k)) for z, _ in identity.image)
+        )
+        for k in range(1, 25)
+    ]
+    assert not check_tower(dataclasses.replace(tower, equivalences=tuple(rewritten)), model, 3)
+    # generators that are the free coordinates themselves
+    trivial = dataclasses.replace(
+        tower,
+        generators=tuple((z, z) for z in free),
+        auxiliaries=(),
+        relations=tuple(TowerRelation(z, (-z, sympy.Integer(1))) for z in free),
+    )
+    assert not check_tower(trivial, model, 3)
+    # a fixed value that is not an integer, and an exponent that is not one
+    half = tuple((s, sympy.Rational(-1, 2) if str(s) == "A_1" else v) for s, v in tower.fixed)
+    assert not check_tower(dataclasses.replace(tower, fixed=half), model, 3)
+    a = tower.auxiliaries[0]
+    halved = dataclasses.replace(a, exponents=((a.exponents[0][0], sympy.Rational(1, 2)),))
+    bad = dataclasses.replace(tower, auxiliaries=(halved, *tower.auxiliaries[1:]))
+    assert not check_tower(bad, model, 3)
