@@ -109,6 +109,7 @@ from .equivalences import local_sign_changes, sign_equivalences, sign_unknowns_m
 from .flintfield import (
     FlintRational,
     cleared_substitution,
+    coefficients_in,
     composed,
     flint_context,
     rational_rref,
@@ -694,14 +695,7 @@ class _Field:
 
     def coefficients(self, poly, open_) -> dict:
         """``{exponents in open_: coefficient polynomial}`` of ``poly``."""
-        out: dict = {}
-        for m, c in poly.to_dict().items():
-            key = tuple(int(m[j]) for j in open_)
-            mono = list(m)
-            for j in open_:
-                mono[j] = 0
-            out.setdefault(key, {})[tuple(mono)] = c
-        return {k: self.ctx.from_dict(v) for k, v in out.items()}
+        return coefficients_in(poly, open_)
 
 
 def _negate(poly, j, ctx):

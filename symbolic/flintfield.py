@@ -25,6 +25,7 @@ __all__ = [
     "FlintRational",
     "canonical",
     "cleared_substitution",
+    "coefficients_in",
     "composed",
     "flint_context",
     "ordered_generators",
@@ -156,6 +157,19 @@ class FlintRational:
         """``((exponents, numerator, denominator), ...)`` of the numerator or denominator."""
         p = self.num if which == "num" else self.den
         return tuple((tuple(int(e) for e in m), int(c.p), int(c.q)) for m, c in p.to_dict().items())
+
+
+def coefficients_in(poly, indices) -> dict:
+    """``{exponents of the generators indices: coefficient polynomial}`` of ``poly``."""
+    ctx = poly.context()
+    out: dict = {}
+    for m, c in poly.to_dict().items():
+        key = tuple(int(m[j]) for j in indices)
+        mono = [int(e) for e in m]
+        for j in indices:
+            mono[j] = 0
+        out.setdefault(key, {})[tuple(mono)] = c
+    return {k: ctx.from_dict(v) for k, v in out.items()}
 
 
 def rational_rref(rows: list[list["FlintRational"]]) -> list[list["FlintRational"]]:

@@ -1181,6 +1181,14 @@ def _fibre_needs(further, all_copies, invariants, coords, d, target, seed) -> li
     return needs
 
 
+def _added(invariants, copies, basis) -> tuple[Candidate, ...]:
+    """The invariants with a copy in ``copies`` and none in the ``basis``."""
+    used = {k.candidate for k in copies}
+    return tuple(
+        c for c in invariants if c.name in used and not any(k.candidate == c.name for k in basis)
+    )
+
+
 def _on_section(model, d, target, copies, invariants, witnesses, seed, done, basis=None):
     """The cross-section certificate (:mod:`viewinv.symbolic.cross_section`), or why not (str)."""
     by_name = {c.name: c for c in invariants}
@@ -1207,12 +1215,6 @@ def _on_section(model, d, target, copies, invariants, witnesses, seed, done, bas
         if tower is None:
             return f"{reason}; tower certificate: {why}"
         basis = copies if basis is None else basis
-        added = tuple(
-            c
-            for c in invariants
-            if any(k.candidate == c.name for k in copies)
-            and not any(k.candidate == c.name for k in basis)
-        )
         return done(
             True,
             "tower",
@@ -1224,15 +1226,11 @@ def _on_section(model, d, target, copies, invariants, witnesses, seed, done, bas
             "degree over the invariants is at least as large, so the set generates",
             basis,
             tuple(copies),
-            added=added,
+            added=_added(invariants, copies, basis),
             witnesses=witnesses,
             tower=tower,
         )
     basis = copies if basis is None else basis
-    used = {k.candidate for k in all_copies}
-    added = tuple(
-        c for c in invariants if c.name in used and not any(k.candidate == c.name for k in basis)
-    )
     return done(
         True,
         "cross-section",
@@ -1243,7 +1241,7 @@ def _on_section(model, d, target, copies, invariants, witnesses, seed, done, bas
         "over the invariants is at least as large, so the set generates",
         basis,
         all_copies,
-        added=added,
+        added=_added(invariants, all_copies, basis),
         witnesses=(*witnesses, *more),
         section=section,
     )

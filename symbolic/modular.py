@@ -11,7 +11,6 @@ invariant found this way is proven exactly afterwards.
 """
 
 import functools
-import itertools
 import math
 from collections.abc import Sequence
 from fractions import Fraction
@@ -22,6 +21,7 @@ import numpy as np
 from viewinv.errors import TooLargeError
 
 from .rank import CompiledRational, EvaluationError
+from .series import exponents_to_degree
 
 __all__ = [
     "evaluate_rational",
@@ -220,24 +220,11 @@ def monomial_exponents(k: int, n_meas: int, degree: int, total: int) -> list[tup
     return list(_monomial_exponents(k, n_meas, degree, total))
 
 
-def _degree_at_most(n: int, degree: int) -> list[tuple[int, ...]]:
-    """The exponent vectors of ``n`` variables of total degree <= ``degree`` (multisets, not the
-    ``(degree + 1)**n`` box filtered)."""
-    out = []
-    for total in range(degree + 1):
-        for chosen in itertools.combinations_with_replacement(range(n), total):
-            e = [0] * n
-            for i in chosen:
-                e[i] += 1
-            out.append(tuple(e))
-    return out
-
-
 @functools.lru_cache(maxsize=64)
 def _monomial_exponents(
     k: int, n_meas: int, degree: int, total: int
 ) -> tuple[tuple[int, ...], ...]:
-    per_point = _degree_at_most(n_meas, degree)
+    per_point = exponents_to_degree(n_meas, degree)
     # Point by point, pruned by the total degree left (the full product is far larger).
     partial: list[tuple[tuple[int, ...], int]] = [((), 0)]
     for _ in range(k):

@@ -39,8 +39,12 @@ __all__ = ["INT64_PRIME_LIMIT", "SeriesRing"]
 INT64_PRIME_LIMIT = math.isqrt(2**63 - 1)
 
 
-def _monomials(n_vars: int, order: int) -> list[tuple[int, ...]]:
-    """Exponent vectors of total degree <= order, by degree then lexicographically (descending)."""
+def exponents_to_degree(n_vars: int, order: int) -> list[tuple[int, ...]]:
+    """Exponent vectors of total degree <= order, by degree then lexicographically (descending).
+
+    The multisets of each degree, not the ``(order + 1)**n_vars`` box filtered; shared with
+    :mod:`viewinv.symbolic.modular`.
+    """
     out = []
     for deg in range(order + 1):
         for combo in itertools.combinations_with_replacement(range(n_vars), deg):
@@ -60,7 +64,7 @@ class _Tables:
 
     def __init__(self, n_vars: int, order: int):
         self.n_vars, self.order = n_vars, order
-        self.monomials = tuple(_monomials(n_vars, order))
+        self.monomials = tuple(exponents_to_degree(n_vars, order))
         self.index = {m: k for k, m in enumerate(self.monomials)}
         degree = [sum(m) for m in self.monomials]
         # Graded order: the monomials of degree <= t are a prefix of the list.

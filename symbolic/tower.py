@@ -71,8 +71,16 @@ from .catalog_shape import identity_unknowns
 from .chains import ChainEquivalence, chain_equivalences, check_chain
 from .cross_section import dominant_view
 from .equivalences import sign_equivalences
-from .flintfield import FlintRational, composed, flint_context, rational_rref, to_flint
+from .flintfield import (
+    FlintRational,
+    coefficients_in,
+    composed,
+    flint_context,
+    rational_rref,
+    to_flint,
+)
 from .model import OnePointModel, point_symbol
+from .series import exponents_to_degree
 
 __all__ = [
     "MAX_MULTIPLIER_DEGREE",
@@ -263,27 +271,15 @@ def _point_monomials(rows, levels, i: int):
 # --------------------------------------------------------------------------- the solver
 
 
-def _split(poly, open_, ctx) -> dict:
-    """``{exponents in open_: coefficient polynomial}`` of ``poly``."""
-    out: dict = {}
-    for m, c in poly.to_dict().items():
-        key = tuple(int(m[j]) for j in open_)
-        mono = [int(e) for e in m]
-        for j in open_:
-            mono[j] = 0
-        out.setdefault(key, {})[tuple(mono)] = c
-    return {k: ctx.from_dict(v) for k, v in out.items()}
-
-
 def _multipliers(open_, degree, ctx):
+    """The monomials of the open coordinates of total degree <= ``degree``."""
     gens = ctx.gens()
     out = []
-    for total in range(degree + 1):
-        for combo in itertools.combinations_with_replacement(open_, total):
-            m = ctx.constant(1)
-            for j in combo:
-                m *= gens[j]
-            out.append(m)
+    for exps in exponents_to_degree(len(open_), degree):
+        m = ctx.constant(1)
+        for j, e in zip(open_, exps, strict=True):
+            m *= gens[j] ** e
+        out.append(m)
     return out
 
 
@@ -294,7 +290,7 @@ def _univariate_row(eqs, open_, ctx, degree):
     the lowest degree found.
     """
     rows = [e * m for e in eqs for m in _multipliers(open_, degree, ctx)]
-    parts = [_split(r, open_, ctx) for r in rows]
+    parts = [coefficients_in(r, open_) for r in rows]
     monos = sorted({k for p in parts for k in p}, key=lambda k: (-sum(k), tuple(-x for x in k)))
     if len(monos) > _MAX_COLUMNS:
         return None
@@ -333,7 +329,7 @@ class _Probe:
 
 def _x_parts(poly, x, ctx) -> dict:
     """``{k: coefficient of x**k}`` of ``poly``."""
-    return {k[0]: v for k, v in _split(poly, [x], ctx).items()}
+    return {k[0]: v for k, v in coefficients_in(poly, [x]).items()}
 
 
 def _prem(f, g, x, ctx):
