@@ -92,6 +92,8 @@ _KEY_DIGITS = 8
 _EXACT_TRIES = 4
 #: Rational points of the section tried for the Jacobians of :func:`check_chain`.
 _POINT_TRIES = 8
+#: Draws of start points for an elementary change of the unknowns that sends one to a pole.
+_REDRAWS = 4
 #: Random integer coordinates: 1.._RANGE with a random sign.
 _RANGE = 9
 
@@ -398,10 +400,18 @@ def _candidates(model, view_index, d, fixed, free, rng):
     for k, step in itertools.product(range(m), (1, -1)):
         g1 = u_id.copy()
         g1[k] += step
-        first = [_moved(function, p, g1.reshape(1, m))[0] for p in starts]
-        if not all(np.all(np.isfinite(p)) for p in first):
-            continue
-        add((_stage(unknowns, g1),), first, vectors)
+        # A start point at a pole of this change: other start points (five conics, seed 0, lost
+        # 8 of the 24 chains with the first ones).
+        these = starts
+        for _ in range(_REDRAWS):
+            first = [_moved(function, p, g1.reshape(1, m))[0] for p in these]
+            if all(np.all(np.isfinite(p)) for p in first):
+                add((_stage(unknowns, g1),), first, vectors)
+                break
+            these = [
+                np.array(_random_values(symbols, fixed, rng), np.float64).reshape(d, n)
+                for _ in range(2)
+            ]
     return groups
 
 

@@ -240,6 +240,7 @@ def further_relative_invariants(
                 max_unknowns=max_unknowns,
                 deadline=deadline,
                 seed=seed,
+                with_base=k > top,
             )
             more = relative_candidates(model, k, found.forms)
         except EvaluationError as exc:

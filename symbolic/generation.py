@@ -81,7 +81,7 @@ from .lower import Copy, copies_largest_point_last, prove_invariance, refuted_at
 from .model import OnePointModel, point_symbol
 from .rank import PRIME, CompiledRational, EvaluationError
 from .scenario import Candidate, measurement_symbol, slot_symbol
-from .tower import Tower, find_tower
+from .tower import MAX_TOWER_POINTS, Tower, find_tower
 
 __all__ = [
     "MAX_SQUARE_ROOT_POINTS",
@@ -1060,35 +1060,10 @@ def decide_generation(
     witnesses: list[Witness] = []
     all_copies = list(copies)
     classes: dict[int, list[dict]] = {2: [], 3: []}
-    names = {c.name for c in invariants}
-    for power, transforms in passes:
-        for k in range(2, min(MAX_SQUARE_ROOT_POINTS, d) + 1):
-            found = _square_root_candidates(model, invariants, k, "J", power, transforms)
-            for tried, (pattern, parts) in enumerate(found):
-                if tried == _MAX_ROOT_TRIES:
-                    break  # proven roots that add no class: the next ones are not proven
-                name = next(
-                    f"I{n}" for n in itertools.count(len(invariants) + 1) if f"I{n}" not in names
-                )
-                cand = Candidate(
-                    name, k, pattern.catalog, pattern.measured, pattern.labels, "generation"
-                )
-                if _add_root_copies(
-                    cand,
-                    parts,
-                    power,
-                    transforms,
-                    d,
-                    context,
-                    classes[power],
-                    (all_copies, witnesses),
-                    [*invariants, *added],
-                    coords,
-                    seed,
-                ):
-                    names.add(name)
-                    added.append(cand)
-                    break
+    names = {c.name for c in (*invariants, *further)}
+    _root_passes(
+        model, invariants, passes, d, context, classes, (all_copies, witnesses), added, names, seed
+    )
     if not added:
         why = "no rational coordinates over the set were found, no "
         if not square_roots:
@@ -1117,6 +1092,47 @@ def decide_generation(
             shown = (
                 f", and {len(needs)} further invariant(s) outside their field too (two rational "
                 "catalogs each)"
+            )
+    if rewriting is None and further:
+        # The further invariants no witness showed needed, with the roots of products with them
+        # that the set misses (four conics: the basis has pairs only, and the square root that
+        # the triple invariant gives at d = 3 is reached only through the further one).
+        left = tuple(c for c in further if c.arity <= d)
+        extended = [*all_copies, *(Copy(c.name, tuple(range(1, c.arity + 1))) for c in left)]
+        patterns = (*everything, *left)
+        symbols = {k: generator_symbol(k) for k in extended}
+        wider = _BasisContext(
+            frozenset(extended),
+            symbols,
+            tuple(symbols.values()),
+            tuple(_copies_exprs(extended, patterns, coords)),
+        )
+        roots: list[Candidate] = []
+        more: list[Witness] = []
+        _root_passes(
+            model,
+            patterns,
+            passes,
+            d,
+            wider,
+            {2: [], 3: []},
+            (extended, more),
+            roots,
+            names | {c.name for c in left},
+            seed,
+        )
+        if roots:
+            added += [*left, *roots]
+            witnesses += more
+            all_copies = extended
+            further = ()
+            everything = (*invariants, *added)
+            exprs = _copies_exprs(all_copies, everything, coords)
+            rewriting = rational_coordinates(tuple(all_copies), exprs, coords, d)
+            shown += (
+                f", and {', '.join(c.name for c in left)} (proven, no witness of need) with the "
+                f"root(s) {', '.join(c.name for c in roots)} of products with them that the set "
+                "misses"
             )
     common = dict(
         basis=copies, copies=tuple(all_copies), added=tuple(added), witnesses=tuple(witnesses)
@@ -1151,6 +1167,44 @@ def decide_generation(
         f"over it were found, and no cross-section certificate: {section}",
         **common,
     )
+
+
+def _root_passes(model, patterns, passes, d, context, classes, found, added, names, seed) -> None:
+    """Roots of products of the patterns' copies that the set misses, added in place.
+
+    For each power and number of points, the first proven root whose copies add a class
+    (:func:`_add_root_copies`) is appended to ``added`` (named after ``names``, which it
+    joins); ``found`` (all copies, witnesses) and ``classes`` are extended.
+    """
+    coords = model.coordinates
+    for power, transforms in passes:
+        for k in range(2, min(MAX_SQUARE_ROOT_POINTS, d) + 1):
+            proposals = _square_root_candidates(model, patterns, k, "J", power, transforms)
+            for tried, (pattern, parts) in enumerate(proposals):
+                if tried == _MAX_ROOT_TRIES:
+                    break  # proven roots that add no class: the next ones are not proven
+                name = next(
+                    f"I{n}" for n in itertools.count(len(patterns) + 1) if f"I{n}" not in names
+                )
+                cand = Candidate(
+                    name, k, pattern.catalog, pattern.measured, pattern.labels, "generation"
+                )
+                if _add_root_copies(
+                    cand,
+                    parts,
+                    power,
+                    transforms,
+                    d,
+                    context,
+                    classes[power],
+                    found,
+                    [*patterns, *added],
+                    coords,
+                    seed,
+                ):
+                    names.add(name)
+                    added.append(cand)
+                    break
 
 
 def _fibre_needs(further, all_copies, invariants, coords, d, target, seed) -> list[FibreNeed]:
@@ -1189,6 +1243,25 @@ def _added(invariants, copies, basis) -> tuple[Candidate, ...]:
     )
 
 
+def tower_offers(invariants, d: int, copies, base: int = MAX_TOWER_POINTS) -> tuple[Copy, ...]:
+    """Copies of the invariants the tower certificate may use, beyond ``copies``.
+
+    Each invariant on every ordered tuple of one point after the first ``base`` with points of
+    those (a later point is resolved linearly over the first ones,
+    :mod:`viewinv.symbolic.tower_linear`); fewest points first.
+    """
+    have = set(copies)
+    out = []
+    for k in range(base + 1, d + 1):
+        for cand in sorted(invariants, key=lambda c: c.arity):
+            for points in itertools.permutations([*range(1, base + 1), k], cand.arity):
+                copy = Copy(cand.name, points)
+                if k in points and copy not in have:
+                    have.add(copy)
+                    out.append(copy)
+    return tuple(out)
+
+
 def _on_section(model, d, target, copies, invariants, witnesses, seed, done, basis=None):
     """The cross-section certificate (:mod:`viewinv.symbolic.cross_section`), or why not (str)."""
     by_name = {c.name: c for c in invariants}
@@ -1203,6 +1276,9 @@ def _on_section(model, d, target, copies, invariants, witnesses, seed, done, bas
         seed=seed,
     )
     if section is None:
+        # With copies of the set's invariants on tuples of each later point offered (those the
+        # tower uses join the set).
+        offered = tower_offers(invariants, d, copies)
         tower, why = find_tower(
             model,
             d,
@@ -1211,10 +1287,13 @@ def _on_section(model, d, target, copies, invariants, witnesses, seed, done, bas
             lambda k: copy_expression(by_name[k.candidate], k.points, model.coordinates),
             generator_symbol,
             seed=seed,
+            offered=offered,
         )
         if tower is None:
             return f"{reason}; tower certificate: {why}"
         basis = copies if basis is None else basis
+        members = {g for g, _ in tower.generators}
+        copies = (*copies, *(k for k in offered if generator_symbol(k) in members))
         return done(
             True,
             "tower",

@@ -1088,6 +1088,7 @@ def further_relative_proposals(
     max_unknowns: int,
     deadline: float,
     seed: int = 0,
+    with_base: bool = False,
 ) -> RelativeProposal:
     r"""Invariants of ``k``-point tuples built on relative invariants beyond the search's seeds.
 
@@ -1109,6 +1110,10 @@ def further_relative_proposals(
     model, k, bound, max_unknowns, deadline, seed
         As for :func:`relative_proposals` (``bound`` the certified bound for ``k`` points:
         the search's seeds are those it reached the bound with).
+    with_base : bool
+        Also return the forms :func:`relative_proposals` gives for ``k`` points, first (for a
+        tuple size the search did not run: four conics reach their count with pairs, and the
+        invariants of three conics are then not proven).
 
     Returns
     -------
@@ -1122,6 +1127,7 @@ def further_relative_proposals(
     seeds = list(base.seeds)
     if not seeds:
         return RelativeProposal(k, (), (), base.unknowns, base.note or "no seeds")
+    first = base.forms if with_base else ()
     orbits = _Orbits(model)
     M = orbits.M
     omega = _euler_weights(orbits, k, seed)
@@ -1146,7 +1152,7 @@ def further_relative_proposals(
         note = f"no further relative invariant within {max_unknowns} unknowns per system"
         if skipped:
             note += f" ({len(skipped)} weight(s) of larger ansatz not tried)"
-        return RelativeProposal(k, (), tuple(seeds), biggest, note)
+        return RelativeProposal(k, first, tuple(seeds), biggest, "" if first else note)
     everything = seeds + new
     lattice = _lattice(orbits, k, everything, seed, memo)
     if lattice is None:
@@ -1157,7 +1163,8 @@ def further_relative_proposals(
     )
     chosen = _beyond(span, [v for v in lattice if any(v[n_old:])], everything, p0)
     chosen = [v for v in _improve(chosen, lattice, everything) if any(v[n_old:])]
-    return RelativeProposal(k, _monomials(everything, chosen), tuple(everything), biggest, "")
+    forms = first + _monomials(everything, chosen)
+    return RelativeProposal(k, forms, tuple(everything), biggest, "")
 
 
 def _lattice_cofactors(orbits, k, seeds, seed, p, memo=None):

@@ -29,10 +29,12 @@ caller passes):
    :math:`c_k` and integer exponents (checked): elements of :math:`F`.
 3. *A tower* (:class:`TowerRelation`): the free coordinates in an order
    :math:`w_1, .., w_n`, each with a polynomial :math:`\sum_k c_k w_j^k` of
-   degree :math:`e_j` whose coefficients are polynomials in the set, the
-   auxiliaries and :math:`w_1 .. w_{j-1}`; it vanishes on :math:`P` and its
-   leading coefficient does not (both by exact substitution of the set's
-   catalog forms restricted to :math:`P`).  So :math:`[E : F|_P] \le \prod_j
+   degree :math:`e_j` whose coefficients are rational functions of the set,
+   the auxiliaries and :math:`w_1 .. w_{j-1}` (polynomials, or quotients
+   defined on :math:`P`: a denominator that vanishes there refuses the
+   certificate); it vanishes on :math:`P` and its leading coefficient does
+   not (both by exact substitution of the set's catalog forms restricted to
+   :math:`P`).  So :math:`[E : F|_P] \le \prod_j
    e_j`.
 4. *Equivalences*: at least :math:`\prod_j e_j` chains with distinct images (canonical forms)
    :math:`\sigma` (:class:`~viewinv.symbolic.chains.ChainEquivalence`), each
@@ -53,7 +55,11 @@ coordinates and the auxiliaries: a row that is a polynomial in one open
 coordinate is its relation (degree 1: substituted; higher: kept, and the
 other equations reduced by it); when no row is, the equations are multiplied
 by monomials of the open coordinates (a Macaulay matrix) up to
-:data:`MAX_MULTIPLIER_DEGREE`.
+:data:`MAX_MULTIPLIER_DEGREE`.  A point whose linear factors have their ratios
+in the set's field is resolved by Cramer's rule first
+(:mod:`viewinv.symbolic.tower_linear`; the relations' coefficients are then
+rational functions of the auxiliaries and the earlier coordinates, which the
+argument above allows as well); points after :data:`MAX_TOWER_POINTS` must be.
 """
 
 import functools
@@ -81,6 +87,7 @@ from .flintfield import (
 )
 from .model import OnePointModel, point_symbol
 from .series import exponents_to_degree
+from .tower_linear import linear_point
 
 __all__ = [
     "MAX_MULTIPLIER_DEGREE",
@@ -97,8 +104,8 @@ __all__ = [
 #: The equations of a point are multiplied by monomials of at most this degree in its open
 #: coordinates when no row of their linear algebra is a relation of one coordinate.
 MAX_MULTIPLIER_DEGREE = 4
-#: The tower is tried up to this many points: at four conics its elimination ran for more than
-#: three minutes (measured), beyond the budget of one command.
+#: Points after this many must be resolved linearly (:mod:`viewinv.symbolic.tower_linear`):
+#: the general elimination ran for more than three minutes on the fourth conic (measured).
 MAX_TOWER_POINTS = 3
 #: Columns of a Macaulay matrix beyond which a multiplier degree is not tried.
 _MAX_COLUMNS = 400
@@ -539,8 +546,27 @@ def _relations_on(restricted, gen_symbols, free, seed=0, bound=None):
                 bottom *= lifted[k] ** (-e)
         equations[i].append(top - ctx.gens()[len(free) + aux_symbols.index(g)] * bottom)
     relations = []
+    table = (factors, rows, constants, levels)
     for i in points:
         own = [j for j, z in enumerate(free) if _point_of(z) == i]
+        linear = linear_point(
+            i,
+            own,
+            table,
+            free,
+            gen_symbols,
+            point,
+            member_values,
+            len(auxiliaries) + 1,
+            MAX_TOWER_POINTS,
+        )
+        if linear is not None:
+            more, solved = linear
+            auxiliaries += [Auxiliary(*a) for a in more]
+            relations += [TowerRelation(free[j], coeffs) for j, coeffs in solved]
+            continue
+        if i > MAX_TOWER_POINTS:
+            return f"point {i}'s coordinates are not resolved linearly over the earlier points"
         degree = math.prod(r.degree for r in relations)
         solved = _solve_point(
             equations[i], own, ctx, probe, None if bound is None else bound // degree
@@ -610,32 +636,57 @@ def _equivalences(model, d, fixed, free, seed):
     return chain_equivalences(model, d, dict(fixed), list(free), seed=seed)
 
 
-def find_tower(model: OnePointModel, d: int, target: int, copies, expression, symbol, *, seed=0):
+def find_tower(
+    model: OnePointModel, d: int, target: int, copies, expression, symbol, *, seed=0, offered=()
+):
     """A tower certificate that the copies generate, or ``(None, reason)``.
 
     Parameters are those of
-    :func:`~viewinv.symbolic.cross_section.cross_section_generation` (no
-    copies are added here).  Returns ``(Tower or None, reason)``.
+    :func:`~viewinv.symbolic.cross_section.cross_section_generation`;
+    ``offered`` are further copies of proven invariants the search may use
+    (their auxiliaries' members): those used are added to the tower's
+    generators after ``copies``, the others left out.  Beyond
+    :data:`MAX_TOWER_POINTS` points, the first points are solved alone first (on the copies
+    among them): a failure there costs no more than at ``d = 3``.  Returns ``(Tower or None,
+    reason)``.
     """
-    if d > MAX_TOWER_POINTS:
-        return None, f"the tower is tried up to {MAX_TOWER_POINTS} points only"
-    copies = list(copies)
+    given = len(copies)
+    copies = [*copies, *offered]
     exprs = [expression(k) for k in copies]
     symbols = [symbol(k) for k in copies]
+    base = min(d, MAX_TOWER_POINTS)
     reasons = []
+    # Sections ranked, and the degree bounded, by the chains of the first points (the same
+    # maps on every later point: the full chains are computed only for a section whose first
+    # points are resolved).
     options = [
-        (len(eqs), v, fixed, free, eqs)
+        (len(eqs), v, fixed, free)
         for v, fixed, free in diagonal_sections(model, d, target, seed)
-        for eqs in [_equivalences(model, d, tuple(fixed.items()), tuple(free), seed)]
+        for first in [tuple(z for z in free if _point_of(z) <= base)]
+        for eqs in [_equivalences(model, base, tuple(fixed.items()), first, seed)]
     ]
     if not options:
         return None, "no section on the fixed locus of the view's sign changes"
     most = max(o[0] for o in options)
-    for n_eq, v, fixed, free, equivalences in options:
+    own = [t for t in range(given) if max(copies[t].points) <= base]
+    for n_eq, v, fixed, free in options:
         if n_eq < max(most, 2):
             continue  # the sections with the most equivalences only
         if dominant_view(model, d, fixed, seed) is None:
             reasons.append(f"{n_eq} chain equivalences, but the view is not dominant there")
+            continue
+        if d > base:
+            # The first points alone, on the set's copies among them (a smaller section).
+            first = [z for z in free if _point_of(z) <= base]
+            ctx = flint_context(first)
+            restricted = [to_flint(exprs[t].xreplace(fixed), ctx, first) for t in own]
+            solved = _relations_on(restricted, [symbols[t] for t in own], first, seed, n_eq)
+            if isinstance(solved, str):
+                reasons.append(f"{n_eq} chain equivalences, {solved}")
+                continue
+        equivalences = _equivalences(model, d, tuple(fixed.items()), tuple(free), seed)
+        if len(equivalences) < n_eq:
+            reasons.append(f"{len(equivalences)} chain equivalences on {d} points, not {n_eq}")
             continue
         ctx = flint_context(free)
         restricted = [to_flint(e.xreplace(fixed), ctx, free) for e in exprs]
@@ -644,6 +695,8 @@ def find_tower(model: OnePointModel, d: int, target: int, copies, expression, sy
             reasons.append(f"{n_eq} chain equivalences, {found}")
             continue
         auxiliaries, relations = found
+        named = {s for a in auxiliaries for s, _ in a.exponents}
+        kept = [t for t in range(len(copies)) if t < given or symbols[t] in named]
         tower = Tower(
             tuple(fixed.items()),
             tuple(free),
@@ -651,7 +704,7 @@ def find_tower(model: OnePointModel, d: int, target: int, copies, expression, sy
             auxiliaries,
             relations,
             tuple(equivalences),
-            tuple(zip(symbols, exprs, strict=True)),
+            tuple((symbols[t], exprs[t]) for t in kept),
         )
         if not check_tower(tower, model, d, seed=seed):
             reasons.append(
@@ -711,12 +764,30 @@ def _check_tower(tower: Tower, model: OnePointModel, d: int, seed: int) -> bool:
         if not all(s in gens and isinstance(e, int) for s, e in a.exponents):
             return False
     ctx = flint_context(free)
-    values = {g: to_flint(e.xreplace(fixed), ctx, free) for g, e in tower.generators}
+    used = sorted({s for a in tower.auxiliaries for s, _ in a.exponents}, key=str)
+    given = dict(tower.generators)
+    values = {g: to_flint(given[g].xreplace(fixed), ctx, free) for g in used}
+    # Each auxiliary from the members' irreducible factors (exact; a product of the members'
+    # rational functions themselves would grow before it cancels).
+    factors, rows, constants = _factor_table([values[g] for g in used])
     for a in tower.auxiliaries:
-        value = to_flint(sympy.Rational(a.constant), ctx, free)
+        constant = flint.fmpq(int(a.constant.p), int(a.constant.q))
+        net: dict[int, int] = {}
         for s, e in a.exponents:
-            value = value * values[s] ** e
-        values[a.symbol] = value
+            k = used.index(s)
+            constant *= constants[k] ** e
+            for f, x in rows[k].items():
+                net[f] = net.get(f, 0) + e * x
+        num, den = ctx.constant(constant.p), ctx.constant(constant.q)
+        for f, x in net.items():
+            if x > 0:
+                num *= factors[f] ** x
+            elif x < 0:
+                den *= factors[f] ** (-x)
+        values[a.symbol] = FlintRational.make(num, den)
+    named = {s for r in tower.relations for c in r.coefficients for s in c.free_symbols}
+    for g in sorted(named & gens - set(values), key=str):
+        values[g] = to_flint(given[g].xreplace(fixed), ctx, free)
     for j, rel in enumerate(tower.relations):
         allowed = gens | aux | set(order[:j])
         if rel.degree < 1 or not all(c.free_symbols <= allowed for c in rel.coefficients):

@@ -40,6 +40,20 @@ def crater3_with_i5():
     return model, g, (*found3.invariants, *g.added)
 
 
+def _find(model, invariants, d, target, copies, offered=()):
+    """``find_tower`` on copies of ``invariants`` (their catalog forms as the members)."""
+    by_name = {c.name: c for c in invariants}
+    return find_tower(
+        model,
+        d,
+        target,
+        copies,
+        lambda k: copy_expression(by_name[k.candidate], k.points, model.coordinates),
+        generator_symbol,
+        offered=offered,
+    )
+
+
 def _section_point(tower, rng):
     z = {s: sympy.Rational(rng.randint(2, 10**4), rng.randint(1, 97)) for s in tower.free}
     return {**{s: sympy.Integer(v) for s, v in tower.fixed}, **z}
@@ -110,16 +124,8 @@ def test_tampered_towers_are_refused(crater3_with_i5):
 
 def test_the_set_without_i5_has_no_tower(crater3_with_i5):
     model, g, invariants = crater3_with_i5
-    by_name = {c.name: c for c in invariants}
     copies = [k for k in g.copies if k.candidate != "I5"]
-    tower, why = find_tower(
-        model,
-        3,
-        7,
-        copies,
-        lambda k: copy_expression(by_name[k.candidate], k.points, model.coordinates),
-        generator_symbol,
-    )
+    tower, why = _find(model, invariants, 3, 7, copies)
     assert tower is None and "point 3" in why and "24" in why
 
 
@@ -188,3 +194,60 @@ def test_forged_towers_are_refused(crater3_with_i5):
     halved = dataclasses.replace(a, exponents=((a.exponents[0][0], sympy.Rational(1, 2)),))
     bad = dataclasses.replace(tower, auxiliaries=(halved, *tower.auxiliaries[1:]))
     assert not check_tower(bad, model, 3)
+
+
+@pytest.fixture(scope="module")
+def crater4_tower(crater3_with_i5):
+    """Four conics: the d = 3 set, and copies of its invariants on tuples with point 4 offered."""
+    from viewinv.symbolic.generation import tower_offers
+
+    model, g, invariants = crater3_with_i5
+    offered = tower_offers(invariants, 4, g.copies)
+    assert offered and all(4 in k.points for k in offered)
+    tower, why = _find(model, invariants, 4, 12, g.copies, offered)
+    return model, g, tower, why
+
+
+def test_a_fourth_conic_is_resolved_linearly_over_the_first_three(crater4_tower):
+    _, g, tower, why = crater4_tower
+    assert tower is not None, why
+    assert [r.degree for r in tower.relations] == [6, 1, 1, 1, 2, 2, 1, 1, 1, 1, 1, 1]
+    assert tower.degree_bound == 24 == len(tower.equivalences)
+    # the set's own copies, then only the offered copies the auxiliaries use
+    members = [g_ for g_, _ in tower.generators]
+    assert members[: len(g.copies)] == [generator_symbol(k) for k in g.copies]
+    used = {s for a in tower.auxiliaries for s, _ in a.exponents}
+    assert set(members[len(g.copies) :]) <= used
+    point4 = [r for r in tower.relations if str(r.coordinate).endswith("_4")]
+    assert len(point4) == 5
+    # each coefficient of point 4 uses no coordinate of point 4 (Cramer's rule, not a chain)
+    for r in point4:
+        assert not any(str(s).endswith("_4") for c in r.coefficients for s in c.free_symbols)
+
+
+def test_the_fourth_conic_relations_hold_at_a_rational_point_in_sympy(crater4_tower):
+    _, _, tower, _ = crater4_tower
+    at = _section_point(tower, random.Random(11))
+    values = {s: e.xreplace(at) for s, e in tower.generators}
+    values.update({a.symbol: a.value.xreplace(values) for a in tower.auxiliaries})
+    values.update(at)
+    for rel in tower.relations[7:]:
+        assert rel.polynomial.xreplace(values) == 0
+        assert rel.coefficients[-1].xreplace(values) != 0
+
+
+def test_a_tampered_fourth_conic_relation_is_refused(crater4_tower):
+    model, _, tower, _ = crater4_tower
+    assert check_tower(tower, model, 4)
+    k = len(tower.relations) - 1
+    rel = tower.relations[k]
+    wrong = TowerRelation(rel.coordinate, (rel.coefficients[0] + 1, rel.coefficients[1]))
+    assert not check_tower(
+        dataclasses.replace(tower, relations=(*tower.relations[:k], wrong)), model, 4
+    )
+
+
+def test_without_copies_on_the_fourth_conic_it_is_not_resolved(crater3_with_i5):
+    model, g, invariants = crater3_with_i5
+    tower, why = _find(model, invariants, 4, 12, g.copies)
+    assert tower is None and "point 4" in why
