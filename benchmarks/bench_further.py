@@ -4,7 +4,8 @@ Run:  python benchmarks/bench_further.py [--points 3 4] [--seconds 60]
 
 Each row is a fresh process (``viewinv invariants examples/crater-pairs.toml --points D
 --further-seconds S --json``): its wall and CPU seconds, the generation answer for the set and
-for the basis, the invariants added to the basis, and for each fibre witness its moved point,
+for the basis, the certificate's method, the number of copies in the set, the invariants added to the
+basis, and for each fibre witness its moved point,
 the rank of the set's differential on the pairs against the certified count, and whether it is
 complete; the reason's tail says what the further step did when it added nothing.  The further
 invariant's proof is infinitesimal (symbolic/infinitesimal.py); composing its 180-term
@@ -49,7 +50,8 @@ def row(d: int, seconds: float) -> str:
             tail = tail[:-1] if tail.count(")") > tail.count("(") else tail
             break
     return (
-        f"| {d} | {wall:.1f} | {cpu:.1f} | {gen['answer']} | {gen['basis_generates']} | "
+        f"| {d} | {wall:.1f} | {cpu:.1f} | {gen['answer']} | {gen['method']} | "
+        f"{gen['basis_generates']} | {len(data['copies'])} | "
         f"{', '.join(dict.fromkeys(added)) or '-'} | {'; '.join(fibres) or '-'} | {tail or '-'} |"
     )
 
@@ -62,8 +64,11 @@ def main() -> None:
     print(machine())
     print(f"command: viewinv invariants {TARGET} --points D --further-seconds {args.seconds:g}")
     print()
-    print("| d | wall s | cpu s | generates | basis | added | fibre witnesses | further step |")
-    print("|---|---:|---:|---|---|---|---|---|")
+    print(
+        "| d | wall s | cpu s | generates | method | basis | copies | added | fibre witnesses "
+        "| further step |"
+    )
+    print("|---|---:|---:|---|---|---|---:|---|---|---|")
     for d in args.points:
         print(row(d, args.seconds), flush=True)
 

@@ -35,8 +35,8 @@ def add_arguments(parser) -> None:
         default=0.0,
         help="generation, on models counted on jets (elsewhere not used): time for further "
         "invariants on relative invariants the search did not need (CPU seconds for their "
-        "search, wall seconds for their exact proofs; default 0: not looked for; three conics "
-        "need about 20)",
+        "search, wall seconds for their exact proofs; default 0: not looked for; 60 decides "
+        "three to five conics)",
     )
     parser.add_argument(
         "--express",
