@@ -1115,7 +1115,7 @@ def decide_generation(
             passes,
             d,
             wider,
-            {2: [], 3: []},
+            {power: list(found) for power, found in classes.items()},
             (extended, more),
             roots,
             names | {c.name for c in left},
@@ -1248,7 +1248,7 @@ def tower_offers(invariants, d: int, copies, base: int = MAX_TOWER_POINTS) -> tu
 
     Each invariant on every ordered tuple of one point after the first ``base`` with points of
     those (a later point is resolved linearly over the first ones,
-    :mod:`viewinv.symbolic.tower_linear`); fewest points first.
+    :mod:`viewinv.symbolic.tower_linear`); for each later point, fewest points first.
     """
     have = set(copies)
     out = []

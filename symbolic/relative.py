@@ -1137,7 +1137,7 @@ def further_relative_proposals(
     p0 = RELATIVE_PRIMES[0]
     old = _lattice(orbits, k, seeds, seed, memo)
     if old is None:
-        return RelativeProposal(k, (), tuple(seeds), base.unknowns, "the primes disagree")
+        return RelativeProposal(k, first, tuple(seeds), base.unknowns, "the primes disagree")
     cof = _lattice_cofactors(orbits, k, seeds, seed, p0, memo)
     basis = pivot_columns_mod(cof, p0)
     biggest, new, skipped = base.unknowns, [], []
@@ -1156,7 +1156,7 @@ def further_relative_proposals(
     everything = seeds + new
     lattice = _lattice(orbits, k, everything, seed, memo)
     if lattice is None:
-        return RelativeProposal(k, (), tuple(everything), biggest, "the primes disagree")
+        return RelativeProposal(k, first, tuple(everything), biggest, "the primes disagree")
     n_old = len(seeds)
     span = np.array([[*v, *([0] * len(new))] for v in old], dtype=np.int64).reshape(
         -1, len(everything)

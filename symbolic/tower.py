@@ -676,11 +676,15 @@ def find_tower(
             reasons.append(f"{n_eq} chain equivalences, but the view is not dominant there")
             continue
         if d > base:
-            # The first points alone, on the set's copies among them (a smaller section).
+            # The first points alone, on the set's copies among them (a smaller section): a gate
+            # only (the full search below solves them again, with every member).
             first = [z for z in free if _point_of(z) <= base]
             ctx = flint_context(first)
             restricted = [to_flint(exprs[t].xreplace(fixed), ctx, first) for t in own]
-            solved = _relations_on(restricted, [symbols[t] for t in own], first, seed, n_eq)
+            try:
+                solved = _relations_on(restricted, [symbols[t] for t in own], first, seed, n_eq)
+            except ZeroDivisionError:  # a factor zero at the search's random probe point
+                solved = "the search's probe point met a pole"
             if isinstance(solved, str):
                 reasons.append(f"{n_eq} chain equivalences, {solved}")
                 continue
@@ -690,7 +694,10 @@ def find_tower(
             continue
         ctx = flint_context(free)
         restricted = [to_flint(e.xreplace(fixed), ctx, free) for e in exprs]
-        found = _relations_on(restricted, symbols, free, seed, bound=n_eq)
+        try:
+            found = _relations_on(restricted, symbols, free, seed, bound=n_eq)
+        except ZeroDivisionError:  # a factor zero at the search's random probe point
+            found = "the search's probe point met a pole"
         if isinstance(found, str):
             reasons.append(f"{n_eq} chain equivalences, {found}")
             continue
@@ -771,7 +778,8 @@ def _check_tower(tower: Tower, model: OnePointModel, d: int, seed: int) -> bool:
     # rational functions themselves would grow before it cancels).
     factors, rows, constants = _factor_table([values[g] for g in used])
     for a in tower.auxiliaries:
-        constant = flint.fmpq(int(a.constant.p), int(a.constant.q))
+        given_constant = sympy.Rational(a.constant)
+        constant = flint.fmpq(int(given_constant.p), int(given_constant.q))
         net: dict[int, int] = {}
         for s, e in a.exponents:
             k = used.index(s)

@@ -117,6 +117,11 @@ def test_tampered_towers_are_refused(crater3_with_i5):
     bumped = dataclasses.replace(a, constant=a.constant * 2)
     auxiliaries = (bumped, *tower.auxiliaries[1:])
     assert not check_tower(dataclasses.replace(tower, auxiliaries=auxiliaries), model, 3)
+    # a plain Python integer as the constant: checked (refused here), not raised
+    other = next(x for x in tower.auxiliaries if x.constant != 7)
+    plain = dataclasses.replace(other, constant=7)
+    swapped = tuple(plain if x is other else x for x in tower.auxiliaries)
+    assert check_tower(dataclasses.replace(tower, auxiliaries=swapped), model, 3) is False
     lower = TowerRelation(rel.coordinate, rel.coefficients[:-1])
     relations = (*tower.relations[:2], lower, *tower.relations[3:])
     assert not check_tower(dataclasses.replace(tower, relations=relations), model, 3)
