@@ -291,6 +291,12 @@ def copy_expression(cand: Candidate, points: tuple[int, ...], coordinates) -> sy
     )
 
 
+def copy_expressions(invariants, coordinates):
+    """``copy -> catalog form`` for copies of ``invariants`` (the certificates' ``expression``)."""
+    by_name = {c.name: c for c in invariants}
+    return lambda k: copy_expression(by_name[k.candidate], k.points, coordinates)
+
+
 def _is_zero(expr) -> bool:
     """Whether a rational function is identically zero (reduced exactly by python-flint)."""
     gens = sorted(expr.free_symbols, key=str)
@@ -884,6 +890,12 @@ class _BasisContext:
     exprs: tuple
 
 
+def _basis_context(copies, exprs) -> _BasisContext:
+    """The context of ``copies`` with their catalog forms ``exprs``."""
+    symbols = {k: generator_symbol(k) for k in copies}
+    return _BasisContext(frozenset(copies), symbols, tuple(symbols.values()), tuple(exprs))
+
+
 def _add_root_copies(
     cand, parts, power, transforms, d, basis: _BasisContext, classes, found, earlier, coords, seed
 ) -> bool:
@@ -1052,10 +1064,7 @@ def decide_generation(
     # plain products (a root of 1 + s composes into proofs too large there).
     plain = (_TRANSFORMS[0],)
     passes = ((2, _TRANSFORMS if square_roots else plain), (3, plain))
-    gens_by_copy = {k: generator_symbol(k) for k in copies}
-    context = _BasisContext(
-        frozenset(copies), gens_by_copy, tuple(gens_by_copy.values()), tuple(exprs)
-    )
+    context = _basis_context(copies, exprs)
     added: list[Candidate] = []
     witnesses: list[Witness] = []
     all_copies = list(copies)
@@ -1100,13 +1109,7 @@ def decide_generation(
         left = tuple(c for c in further if c.arity <= d)
         extended = [*all_copies, *(Copy(c.name, tuple(range(1, c.arity + 1))) for c in left)]
         patterns = (*everything, *left)
-        symbols = {k: generator_symbol(k) for k in extended}
-        wider = _BasisContext(
-            frozenset(extended),
-            symbols,
-            tuple(symbols.values()),
-            tuple(_copies_exprs(extended, patterns, coords)),
-        )
+        wider = _basis_context(extended, _copies_exprs(extended, patterns, coords))
         roots: list[Candidate] = []
         more: list[Witness] = []
         _root_passes(
@@ -1264,13 +1267,13 @@ def tower_offers(invariants, d: int, copies, base: int = MAX_TOWER_POINTS) -> tu
 
 def _on_section(model, d, target, copies, invariants, witnesses, seed, done, basis=None):
     """The cross-section certificate (:mod:`viewinv.symbolic.cross_section`), or why not (str)."""
-    by_name = {c.name: c for c in invariants}
+    expression = copy_expressions(invariants, model.coordinates)
     section, all_copies, more, reason = cross_section_generation(
         model,
         d,
         target,
         copies,
-        lambda k: copy_expression(by_name[k.candidate], k.points, model.coordinates),
+        expression,
         generator_symbol,
         invariants,
         seed=seed,
@@ -1284,7 +1287,7 @@ def _on_section(model, d, target, copies, invariants, witnesses, seed, done, bas
             d,
             target,
             copies,
-            lambda k: copy_expression(by_name[k.candidate], k.points, model.coordinates),
+            expression,
             generator_symbol,
             seed=seed,
             offered=offered,

@@ -163,9 +163,7 @@ def _chosen_ratios(i, own, table, point, member_values, members):
             best = ratios
     if len(best) < len(own):
         return None
-    at = {}
-    for k in range(n):
-        at[k] = factors[k](*point)
+    at: dict = {}  # the earlier factors' values at the probe, as they are needed
     # The ratios' values at the probe, and their equations' rank there.
     chosen, probe_rows = [], []
     for a, b, full in best:
@@ -179,6 +177,8 @@ def _chosen_ratios(i, own, table, point, member_values, members):
         g_value = value / constant
         lower_value = flint.fmpq(1)
         for k, e in lower_exps.items():
+            if k not in at:
+                at[k] = factors[k](*point)
             lower_value *= at[k] ** e
         c_value = g_value / lower_value  # pi_a / pi_b = G * prod(lower ** -e)
         # the coefficients of pi_a - c pi_b in the point's coordinates, the earlier ones at the
@@ -212,12 +212,13 @@ def _cramer(own, table, free, gen_symbols, chosen, first_symbol):
     csyms = [sympy.Symbol(f"_c{t}") for t in range(len(chosen))]
     big = flint_context([*free, *csyms])
     bgens = big.gens()
-    lift = [f.compose(*bgens[: len(free)], ctx=big) for f in factors]
+    used = {k for a, b, *_rest in chosen for k in (a, b)}
+    lift = {k: factors[k].compose(*bgens[: len(free)], ctx=big) for k in used}
+    unit_keys = {j: tuple(int(q == s) for q in range(len(own))) for s, j in enumerate(own)}
     rows_m, consts = [], []
     for t, (a, b, *_rest) in enumerate(chosen):
         eq = lift[a] - bgens[len(free) + t] * lift[b]
         parts = coefficients_in(eq, own)
-        unit_keys = {j: tuple(int(q == s) for q in range(len(own))) for s, j in enumerate(own)}
         rows_m.append([parts.get(unit_keys[j], big.constant(0)) for j in own])
         consts.append(parts.get(tuple(0 for _ in own), big.constant(0)))
     det = _bareiss_det(rows_m)

@@ -20,7 +20,7 @@ from test_search import check_exactly_with_fractions, fraction_value
 from viewinv.cli import main
 from viewinv.symbolic.cross_section import Relation, check_relations, cross_section_generation
 from viewinv.symbolic.expr import parse_expression
-from viewinv.symbolic.generation import copy_expression, generator_symbol
+from viewinv.symbolic.generation import copy_expression, copy_expressions, generator_symbol
 from viewinv.symbolic.invariants import find_invariants
 from viewinv.symbolic.lower import Copy
 from viewinv.symbolic.membership import express
@@ -391,13 +391,12 @@ def test_cross_section_accepts_a_measurement_that_is_a_bare_coordinate(tmp_path)
     )
     scenario = load_scenario(path)
     model = build_model(scenario)
-    by_name = {c.name: c for c in scenario.candidates}
     section, _, _, reason = cross_section_generation(
         model,
         1,
         1,
         [Copy("sq", (1,))],
-        lambda k: copy_expression(by_name[k.candidate], k.points, model.coordinates),
+        copy_expressions(scenario.candidates, model.coordinates),
         generator_symbol,
         scenario.candidates,
     )

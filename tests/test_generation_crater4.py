@@ -13,9 +13,9 @@ set's catalog forms, every added invariant's proof, and the witnesses' classes.
 import random
 
 import pytest
-import sympy
+from test_tower import _section_point
 
-from viewinv.symbolic.generation import copy_expression, tower_offers
+from viewinv.symbolic.generation import copy_expressions, generator_symbol, tower_offers
 from viewinv.symbolic.invariants import find_invariants
 from viewinv.symbolic.lower import Copy, prove_invariance
 from viewinv.symbolic.model import unexpanded_model
@@ -41,8 +41,7 @@ def test_four_craters_generate_by_a_tower(crater4):
     assert check_tower(tower, model, 4)
     # the basis (12 pairs) is kept and marked; every member of the tower is a copy of the set
     assert len(g.basis) == 12 and all(k in g.copies for k in g.basis)
-    names = {str(s) for s, _ in tower.generators}
-    assert names == {f"{k.candidate}[{','.join(map(str, k.points))}]" for k in g.copies}
+    assert {s for s, _ in tower.generators} == {generator_symbol(k) for k in g.copies}
 
 
 def test_four_craters_added_invariants_are_proven_and_the_roots_witnessed(crater4):
@@ -58,15 +57,10 @@ def test_four_craters_added_invariants_are_proven_and_the_roots_witnessed(crater
 def test_the_fourth_conic_relations_hold_at_a_rational_point(crater4):
     g = crater4.generation
     tower = g.tower
-    rng = random.Random(3)
-    at = {s: sympy.Integer(v) for s, v in tower.fixed}
-    at.update({s: sympy.Rational(rng.randint(2, 10**4), rng.randint(1, 97)) for s in tower.free})
-    by_name = {c.name: c for c in (*crater4.invariants, *g.added)}
+    at = _section_point(tower, random.Random(3))
     coords = unexpanded_model(load_scenario(CRATERS)).coordinates
-    values = {}
-    for k in g.copies:
-        symbol = sympy.Symbol(f"{k.candidate}[{','.join(map(str, k.points))}]")
-        values[symbol] = copy_expression(by_name[k.candidate], k.points, coords).xreplace(at)
+    expression = copy_expressions((*crater4.invariants, *g.added), coords)
+    values = {generator_symbol(k): expression(k).xreplace(at) for k in g.copies}
     values.update({a.symbol: a.value.xreplace(values) for a in tower.auxiliaries})
     values.update(at)
     fourth = [r for r in tower.relations if str(r.coordinate).endswith("_4")]

@@ -14,7 +14,12 @@ import pytest
 import sympy
 from test_generation_crater import trace_candidate
 
-from viewinv.symbolic.generation import copy_expression, decide_generation, generator_symbol
+from viewinv.symbolic.generation import (
+    copy_expressions,
+    decide_generation,
+    generator_symbol,
+    tower_offers,
+)
 from viewinv.symbolic.invariants import find_invariants
 from viewinv.symbolic.model import unexpanded_model
 from viewinv.symbolic.scenario import load_scenario
@@ -42,16 +47,8 @@ def crater3_with_i5():
 
 def _find(model, invariants, d, target, copies, offered=()):
     """``find_tower`` on copies of ``invariants`` (their catalog forms as the members)."""
-    by_name = {c.name: c for c in invariants}
-    return find_tower(
-        model,
-        d,
-        target,
-        copies,
-        lambda k: copy_expression(by_name[k.candidate], k.points, model.coordinates),
-        generator_symbol,
-        offered=offered,
-    )
+    expression = copy_expressions(invariants, model.coordinates)
+    return find_tower(model, d, target, copies, expression, generator_symbol, offered=offered)
 
 
 def _section_point(tower, rng):
@@ -204,8 +201,6 @@ def test_forged_towers_are_refused(crater3_with_i5):
 @pytest.fixture(scope="module")
 def crater4_tower(crater3_with_i5):
     """Four conics: the d = 3 set, and copies of its invariants on tuples with point 4 offered."""
-    from viewinv.symbolic.generation import tower_offers
-
     model, g, invariants = crater3_with_i5
     offered = tower_offers(invariants, 4, g.copies)
     assert offered and all(4 in k.points for k in offered)
