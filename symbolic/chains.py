@@ -78,6 +78,7 @@ __all__ = [
     "ChainEquivalence",
     "chain_equivalences",
     "check_chain",
+    "extended_equivalences",
 ]
 
 #: The entries of the candidate vectors of the unknowns (one stage, and the second of two).
@@ -280,7 +281,7 @@ def check_chain(
     ViewinvError
         When ``fixed`` and ``free`` do not partition the coordinates of points 1..d.
     """
-    symbols = _section(model, d, fixed, free)
+    _section(model, d, fixed, free)
     free = list(free)
     identity = _identity(model, eq.view)
     if identity is None or not eq.stages:
@@ -299,7 +300,19 @@ def check_chain(
     image = dict(eq.image)
     if set(image) != set(free) or len(eq.image) != len(free):
         return False
-    composite = _composite(model, eq.view, order, stages, d, fixed, free)
+    return _composite_checks(eq, model, d, fixed, free, seed, order, stages, None)
+
+
+def _composite_checks(eq, model, d, fixed, free, seed, order, stages, composite) -> bool:
+    """(b) and (c) of :func:`check_chain` for well-formed stages; ``composite`` computed if None.
+
+    :func:`chain_equivalences` passes the composite it built the image from (the same
+    function of the same stages: computing it again would only repeat it).
+    """
+    symbols = _section(model, d, fixed, free)
+    image = dict(eq.image)
+    if composite is None:
+        composite = _composite(model, eq.view, order, stages, d, fixed, free)
     if composite is None:
         return False
     ctx = flint_context(free)
@@ -478,8 +491,39 @@ def chain_equivalences(
                 if key in seen:
                     break
                 eq = ChainEquivalence(v, tuple(stages), image)
-                if check_chain(eq, model, d, fixed, free, seed=seed):
+                if _composite_checks(eq, model, d, fixed, free, seed, order, stages, composite):
                     seen.add(key)
                     found.append(eq)
                     break
+    return tuple(found)
+
+
+def extended_equivalences(
+    model, d: int, fixed: dict, free: list, base, *, seed: int = 0
+) -> tuple[ChainEquivalence, ...]:
+    """The chains of ``base`` (equivalences of a section of fewer points) on this section.
+
+    A chain of constant unknowns moves every point by the same map, so on a section with more
+    points (the same fixed coordinates, the later points free) the base's chains are
+    equivalences again, distinct when they are distinct on the base (the base's last point is
+    free: equal maps there are equal maps).  Each is imaged and checked here exactly
+    (:func:`check_chain`'s (b) and (c)); those that fail are left out.
+    """
+    _section(model, d, fixed, free)
+    free = list(free)
+    index = {point_symbol(c, i): (i, k) for i in range(d) for k, c in enumerate(model.coordinates)}
+    found = []
+    for eq in base:
+        identity = _identity(model, eq.view)
+        if identity is None:
+            continue
+        _, order = identity
+        stages = [tuple(stage) for stage in eq.stages]
+        composite = _composite(model, eq.view, order, stages, d, fixed, free)
+        if composite is None:
+            continue
+        image = tuple((s, composite[index[s][0]][index[s][1]].to_sympy(free)) for s in free)
+        moved = ChainEquivalence(eq.view, eq.stages, image)
+        if _composite_checks(moved, model, d, fixed, free, seed, order, stages, composite):
+            found.append(moved)
     return tuple(found)

@@ -53,6 +53,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 
 import sympy
+from sympy.printing.str import StrPrinter
 
 from viewinv.errors import ScenarioError, TooLargeError
 
@@ -68,6 +69,7 @@ __all__ = [
     "MAX_TERMS",
     "expansion_bound",
     "parse_expression",
+    "texts",
 ]
 
 #: Longest expression text accepted, in characters (the scenario file limit, 256 KiB).
@@ -603,3 +605,36 @@ class _Builder:
                 f"{MAX_EXPONENT}"
             )
         return sign * inner.value
+
+
+# --------------------------------------------------------------------------- the other way: text
+
+
+class _SharedPrinter(StrPrinter):
+    """sympy's ``str``, each distinct subexpression printed once (a node's text is a function
+    of the node: the same text as ``str``)."""
+
+    def __init__(self):
+        super().__init__()
+        self._texts: dict = {}
+
+    def _print(self, expr, **kwargs):
+        if kwargs:
+            return super()._print(expr, **kwargs)
+        try:
+            return self._texts[expr]
+        except KeyError:
+            text = self._texts[expr] = super()._print(expr)
+            return text
+        except TypeError:  # not hashable
+            return super()._print(expr)
+
+
+def texts(exprs) -> list[str]:
+    """``[str(e) for e in exprs]``, with the subexpressions they share printed once.
+
+    The certificates' large rational functions repeat their factors (a later conic's relations
+    share one Cramer determinant): printed this way, five conics' tower takes a tenth of the time.
+    """
+    printer = _SharedPrinter()
+    return [printer.doprint(e) for e in exprs]

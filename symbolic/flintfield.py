@@ -11,7 +11,6 @@ a rational function is zero exactly when its reduced numerator is the zero
 polynomial.  No evaluation at points and no floating point is involved.
 """
 
-import functools
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
@@ -70,11 +69,18 @@ def primitive_scale(polys: Sequence) -> flint.fmpq:
     coeffs = [c for p in polys for c in p.coeffs()]
     if not coeffs:
         return flint.fmpq(1)
-    lcm_q = functools.reduce(math.lcm, (int(c.q) for c in coeffs), 1)
-    gcd_p = functools.reduce(math.gcd, (int(c.p) * (lcm_q // int(c.q)) for c in coeffs), 0)
-    scale = flint.fmpq(lcm_q, gcd_p)
+    # For coefficients p_i / q_i in lowest terms the content is gcd(p_i) / lcm(q_i).
+    scale = flint.fmpq(math.lcm(*(int(c.q) for c in coeffs)), math.gcd(*(int(c.p) for c in coeffs)))
     lead = next(p for p in polys if not p.is_zero())
     return -scale if lead.leading_coefficient() < 0 else scale
+
+
+def _primitive(poly):
+    """``poly`` scaled to a primitive integer polynomial with a positive leading coefficient."""
+    if poly.is_one():
+        return poly
+    scale = primitive_scale([poly])
+    return poly if scale == 1 else poly * scale
 
 
 @dataclass(frozen=True)
@@ -110,9 +116,25 @@ class FlintRational:
     def __add__(self, other: "FlintRational") -> "FlintRational":
         if self.den.is_one() and other.den.is_one():
             return FlintRational(self.num + other.num, self.den)
-        if self.den == other.den:
-            return FlintRational.make(self.num + other.num, self.den)
-        return FlintRational.make(self.num * other.den + other.num * self.den, self.den * other.den)
+        if self.num.is_zero():
+            return other
+        if other.num.is_zero():
+            return self
+        # Both reduced, with canonical denominators b = g b', d = g d' (g their gcd, primitive):
+        # a/b + c/d = (a d' + c b') / (b' d' g), and the numerator is prime to b' d', so only
+        # its gcd h with g cancels (Henrici); b', d' and g/h are primitive with positive
+        # leading coefficients, so the denominator is canonical.
+        g = _primitive(self.den.gcd(other.den))
+        b, d = (self.den, other.den) if g.is_one() else (self.den / g, other.den / g)
+        num = self.num * d + other.num * b
+        if num.is_zero():
+            return FlintRational(num, num.context().constant(1))
+        if g.is_one():
+            return FlintRational(num, b * d)
+        h = _primitive(num.gcd(g))
+        if not h.is_one():
+            num, g = num / h, g / h
+        return FlintRational(num, b * d * g)
 
     def __neg__(self) -> "FlintRational":
         return FlintRational(-self.num, self.den)
@@ -123,11 +145,15 @@ class FlintRational:
     def __mul__(self, other: "FlintRational") -> "FlintRational":
         if self.den.is_one() and other.den.is_one():
             return FlintRational(self.num * other.num, self.den)
-        # Cross-cancel first: keeps the operands of the products small.
-        g1, g2 = self.num.gcd(other.den), other.num.gcd(self.den)
-        return FlintRational.make(
-            (self.num / g1) * (other.num / g2), (self.den / g2) * (other.den / g1)
-        )
+        if self.num.is_zero() or other.num.is_zero():
+            return FlintRational(self.num.context().constant(0), self.num.context().constant(1))
+        # Both reduced, with canonical denominators.  Cross-cancelled by the gcds' primitive forms,
+        # the product is reduced and its denominator a product of primitive integer polynomials
+        # with positive leading coefficients, so canonical (Gauss's lemma): no gcd of the whole
+        # product and no rescaling of it.
+        g1 = _primitive(self.num.gcd(other.den))
+        g2 = _primitive(other.num.gcd(self.den))
+        return FlintRational((self.num / g1) * (other.num / g2), (self.den / g2) * (other.den / g1))
 
     def inverse(self) -> "FlintRational":
         return FlintRational.make(self.den, self.num)
@@ -144,10 +170,15 @@ class FlintRational:
         symbols = tuple(symbols)
 
         def poly(p):
-            coeffs = {m: sympy.Rational(int(c.p), int(c.q)) for m, c in p.to_dict().items()}
-            if not symbols:  # the placeholder generator "_" of an empty context
-                return sympy.Add(*coeffs.values())
-            return sympy.Poly.from_dict(coeffs, *symbols).as_expr()
+            # Built as one sum of products (canonical in sympy: the expression Poly.as_expr
+            # gives, without the dense intermediate).
+            return sympy.Add(
+                *(
+                    sympy.Rational(int(c.p), int(c.q))
+                    * sympy.Mul(*(s**e for s, e in zip(symbols, m, strict=False) if e))
+                    for m, c in p.to_dict().items()
+                )
+            )
 
         if self.den.is_one():
             return poly(self.num)

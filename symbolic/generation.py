@@ -64,6 +64,9 @@ squares in :math:`\mathbb{Q}(q)`, which it is not (under an ordering with
 :math:`q > 1` it is negative).
 """
 
+import collections
+import dataclasses
+import functools
 import itertools
 import random
 import time
@@ -74,12 +77,14 @@ import flint
 import numpy as np
 import sympy
 
+from viewinv.errors import ViewinvError
+
 from .cross_section import CrossSection, cross_section_generation
 from .fibre import FibreWitness, fibre_witness
 from .flintfield import FlintRational, cleared_substitution, composed, flint_context, to_flint
 from .lower import Copy, copies_largest_point_last, prove_invariance, refuted_at_a_point
 from .model import OnePointModel, point_symbol
-from .rank import PRIME, CompiledRational, EvaluationError
+from .rank import residues_on_grid
 from .scenario import Candidate, measurement_symbol, slot_symbol
 from .tower import MAX_TOWER_POINTS, Tower, find_tower
 
@@ -90,6 +95,7 @@ __all__ = [
     "Witness",
     "copy_expression",
     "decide_generation",
+    "deferred_tower",
     "generator_symbol",
 ]
 
@@ -114,6 +120,8 @@ _MAX_KERNEL_SPAN = 10
 _MAX_CATALOG_DRAWS = 20
 #: Draws of the fixed points tried for a witness pair.
 _PAIR_TRIES = 6
+#: The reason's note for a tower certificate left for :func:`deferred_tower`.
+_TOWER_DEFERRED = "not tried before the further invariants"
 
 
 @dataclass(frozen=True)
@@ -282,7 +290,13 @@ def generator_symbol(copy: Copy) -> sympy.Symbol:
 
 def copy_expression(cand: Candidate, points: tuple[int, ...], coordinates) -> sympy.Expr:
     """The catalog form of ``cand`` on the 1-based ``points``, in ``x_1, y_2, ...``."""
-    return cand.catalog.xreplace(
+    return _copy_expression(cand.catalog, tuple(points), tuple(coordinates))
+
+
+@functools.lru_cache(maxsize=4096)
+def _copy_expression(catalog, points, coordinates) -> sympy.Expr:
+    # Cached: the root passes, the certificates and the witnesses rename the same copies.
+    return catalog.xreplace(
         {
             slot_symbol(c, s): point_symbol(c, i - 1)
             for s, i in enumerate(points)
@@ -545,6 +559,13 @@ def _factors(expr, gens) -> tuple[sympy.Rational, dict]:
     (exact, over the rationals); the key is the factor's sympy text, the same
     whatever the order of ``gens``.
     """
+    const, out = _factored(sympy.sympify(expr), tuple(gens))
+    return const, dict(out)
+
+
+@functools.lru_cache(maxsize=4096)
+def _factored(expr, gens) -> tuple[sympy.Rational, tuple]:
+    """:func:`_factors` (its items), cached: the root passes factor the same copies again."""
     value = to_flint(expr, flint_context(gens), gens)
     out: dict = {}
     const = sympy.Integer(1)
@@ -554,7 +575,7 @@ def _factors(expr, gens) -> tuple[sympy.Rational, dict]:
         for g, e in fs:
             key = str(_to_sympy(g, gens))
             out[key] = (g, out.get(key, (g, 0))[1] + sign * int(e))
-    return const, out
+    return const, tuple(out.items())
 
 
 def _combine(factored, combo) -> tuple[sympy.Rational, dict]:
@@ -617,12 +638,24 @@ def _lowest_lift(factored, combo, power: int) -> tuple[int, ...]:
     where = [i for i, e in enumerate(combo) if e]
     if len(where) > _MAX_LIFT_PARTS:
         return tuple(e - power if 2 * e > power else e for e in combo)
+    # The degrees only (integers): each element's factors as (key, degree, exponent).
+    parts = {
+        i: [(key, g.total_degree(), e) for key, (g, e) in factored[i][1].items()] for i in where
+    }
     best = None
     for shifts in itertools.product((0, 1), repeat=len(where)):
         lifted = list(combo)
         for i, shift in zip(where, shifts, strict=True):
             lifted[i] -= shift * power
-        key = (_root_degree(_combine(factored, lifted), power), sum(map(abs, lifted)))
+        exponents: dict = {}
+        degrees: dict = {}
+        for i in where:
+            for key, degree, e in parts[i]:
+                exponents[key] = exponents.get(key, 0) + lifted[i] * e
+                degrees[key] = degree
+        up = sum(degrees[key] * e for key, e in exponents.items() if e > 0) // power
+        down = sum(-degrees[key] * e for key, e in exponents.items() if e < 0) // power
+        key = (max(up, down), sum(map(abs, lifted)))
         if best is None or key < best[0]:
             best = (key, tuple(lifted))
     return best[1]
@@ -640,13 +673,25 @@ def _square_root(factored, gens, power: int = 2) -> sympy.Expr | None:
 
 
 def _to_sympy(poly, gens) -> sympy.Expr:
-    return sympy.Add(
-        *(
-            sympy.Rational(int(c.p), int(c.q))
-            * sympy.Mul(*(s**e for s, e in zip(gens, m, strict=True)))
-            for m, c in poly.to_dict().items()
+    """A flint polynomial over ``gens`` as a sympy expression (cached: factors recur)."""
+    key = (str(poly), poly.context().names(), tuple(gens))
+    found = _SYMPY_FORMS.get(key)
+    if found is None:
+        if len(_SYMPY_FORMS) >= _MAX_SYMPY_FORMS:
+            _SYMPY_FORMS.clear()
+        found = _SYMPY_FORMS[key] = sympy.Add(
+            *(
+                sympy.Rational(int(c.p), int(c.q))
+                * sympy.Mul(*(s**e for s, e in zip(gens, m, strict=True)))
+                for m, c in poly.to_dict().items()
+            )
         )
-    )
+    return found
+
+
+#: Sympy forms of flint polynomials, by their text, context names and target symbols.
+_SYMPY_FORMS: dict = {}
+_MAX_SYMPY_FORMS = 8192
 
 
 def _kernel_mod(rows: list[list[int]], e: int = 2) -> list[list[int]]:
@@ -757,11 +802,12 @@ def _square_root_candidates(
                 break
             forms.append(form)
         else:
+            catalog = sympy.factor(cat)
             for sign in (1, -1):
                 cand = Candidate(
                     f"{prefix}1",
                     k,
-                    sympy.factor(cat),
+                    catalog,
                     tuple(sympy.factor(sign * f) for f in forms),
                     tuple(range(1, k + 1)),
                     "generation",
@@ -847,22 +893,28 @@ def _pair(cand, points, copies, everything, coords, d, seed) -> tuple | None:
     gens = [point_symbol(c, i) for i in range(d) for c in coords]
     ctx = flint_context(gens)
     exact = [to_flint(e, ctx, gens) for e in [*exprs, new]]
-    compiled = [CompiledRational.compile(e, gens) for e in [*exprs, new]]
     grid = list(itertools.product(range(-_GRID, _GRID + 1), repeat=len(coords)))
     if len(grid) > _PAIR_GRID_POINTS:
         # Many coordinates per point: a seeded sample of the grid (the pair only illustrates).
         grid = random.Random(seed).sample(grid, _PAIR_GRID_POINTS)
+    # Points that share the values of every mover share those of each: the movers, smallest
+    # first, keep only the points whose values so far are shared (the same groups, in the
+    # same grid order).
+    order = sorted(range(len(movers)), key=lambda t: len(exact[t].num) + len(exact[t].den))
     for attempt in range(_PAIR_TRIES):
         base = _rational_point(d, len(coords), seed + attempt)
         groups: dict = {}
-        for q in grid:
+        fixed = [None if i == moved else v for i, row in enumerate(base) for v in row]
+        shared = [(q, ()) for q in grid]
+        for t in [*order, len(movers)]:
+            values = residues_on_grid([exact[t]], fixed, [q for q, _ in shared])
+            shared = [(q, (*key, *v)) for (q, key), v in zip(shared, values, strict=True) if v]
+            if t < len(movers):
+                seen = collections.Counter(key for _, key in shared)
+                shared = [(q, key) for q, key in shared if seen[key] > 1]
+        for q, values in shared:  # the movers' values (in their order here), then cand's
             point = [list(row) for row in base]
             point[moved] = list(q)
-            flat = [v for row in point for v in row]
-            try:
-                values = tuple(f.at(flat, PRIME) for f in compiled)
-            except EvaluationError:
-                continue
             groups.setdefault(values[:-1], []).append((values[-1], point))
         for members in groups.values():
             for (ja, pa), (jb, pb) in itertools.combinations(members, 2):
@@ -962,6 +1014,8 @@ def decide_generation(
     seed: int = 0,
     square_roots: bool = True,
     further: tuple[Candidate, ...] = (),
+    earlier: Generation | None = None,
+    tower: bool = True,
 ) -> Generation:
     """Whether the copies of ``invariants`` generate the field of view invariants of ``d`` points.
 
@@ -988,6 +1042,14 @@ def decide_generation(
         basis or the roots: after the roots, each is added when a complete fibre witness
         (:mod:`viewinv.symbolic.fibre`) shows it outside the set's field; the others are
         offered to the cross-section, which adds a copy of one with a sign witness of its need.
+    earlier : Generation, optional
+        The undecided answer of this call without ``further`` (same model, points, invariants,
+        basis, seed and ``square_roots``): its roots, witnesses and copies are taken instead of
+        searched again (the search is deterministic: it would find the same ones).
+    tower : bool
+        Whether the tower certificate is tried.  A first pass that further invariants may
+        follow leaves it out (the reason says so); :func:`deferred_tower` tries it afterwards
+        on that pass's set.
 
     Examples
     --------
@@ -1018,6 +1080,16 @@ def decide_generation(
             "no invariants: the field is algebraic over Q inside Q(p), so it is Q",
             (),
             (),
+        )
+    if earlier is not None:
+        if (
+            earlier.generates is not None
+            or earlier.basis != tuple(copies)
+            or not all(isinstance(w, Witness) for w in earlier.witnesses)
+        ):
+            raise ViewinvError("earlier must be an undecided answer on the same basis")
+        return _decided_from_roots(
+            model, d, target, invariants, copies, seed, square_roots, further, done, earlier, tower
         )
     exprs = _copies_exprs(copies, invariants, coords)
     rewriting = rational_coordinates(copies, exprs, coords, d, allow_quadratic=True)
@@ -1051,28 +1123,70 @@ def decide_generation(
             copies,
             rewriting=rewriting,
         )
+    return _decided_from_roots(
+        model, d, target, invariants, copies, seed, square_roots, further, done, None, tower
+    )
+
+
+def _root_transforms(square_roots: bool) -> tuple:
+    """The roots' passes: (power, transforms of the copies) for squares, then cubes.
+
+    Squares of s, 1 + s and s/(1 + s); cubes of plain products; on a model counted on jets only
+    plain products (a root of 1 + s composes into proofs too large there).
+    """
+    plain = (_TRANSFORMS[0],)
+    return ((2, _TRANSFORMS if square_roots else plain), (3, plain))
+
+
+def _decided_from_roots(
+    model, d, target, invariants, copies, seed, square_roots, further, done, earlier, tower
+) -> Generation:
+    """:func:`decide_generation` once the basis is not birational: roots, further, certificates.
+
+    The roots are searched, or taken from the ``earlier`` answer (with their classes).
+    """
+    coords = model.coordinates
+    exprs = _copies_exprs(copies, invariants, coords)
 
     def section_or_undecided(why: str) -> Generation:
         """The cross-section's certificate, else undecided: ``why`` and the section's reason."""
-        section = _on_section(model, d, target, copies, (*invariants, *further), (), seed, done)
+        section = _on_section(
+            model, d, target, copies, (*invariants, *further), (), seed, done, tower=tower
+        )
         if not isinstance(section, str):
             return section
         return done(None, "none", f"{why}cross-section certificate: {section}", copies, copies)
 
     # Not birational: roots the basis misses, each proven new by its class modulo powers.
-    # Squares of s, 1 + s and s/(1 + s); cubes of plain products; on a model counted on jets only
-    # plain products (a root of 1 + s composes into proofs too large there).
-    plain = (_TRANSFORMS[0],)
-    passes = ((2, _TRANSFORMS if square_roots else plain), (3, plain))
+    passes = _root_transforms(square_roots)
     context = _basis_context(copies, exprs)
-    added: list[Candidate] = []
-    witnesses: list[Witness] = []
-    all_copies = list(copies)
-    classes: dict[int, list[dict]] = {2: [], 3: []}
     names = {c.name for c in (*invariants, *further)}
-    _root_passes(
-        model, invariants, passes, d, context, classes, (all_copies, witnesses), added, names, seed
-    )
+    classes: dict[int, list[dict]] = {2: [], 3: []}
+    if earlier is None:
+        added: list[Candidate] = []
+        witnesses: list[Witness] = []
+        all_copies = list(copies)
+        _root_passes(
+            model,
+            invariants,
+            passes,
+            d,
+            context,
+            classes,
+            (all_copies, witnesses),
+            added,
+            names,
+            seed,
+        )
+    else:
+        added, witnesses, all_copies = (
+            list(earlier.added),
+            list(earlier.witnesses),
+            list(earlier.copies),
+        )
+        for w in witnesses:
+            classes[w.power].append(_square_class(w.square, context.gens, w.power))
+        names |= {c.name for c in added}
     if not added:
         why = "no rational coordinates over the set were found, no "
         if not square_roots:
@@ -1159,6 +1273,7 @@ def decide_generation(
         seed,
         done,
         copies,
+        tower=tower,
     )
     if not isinstance(section, str):
         return section
@@ -1265,8 +1380,87 @@ def tower_offers(invariants, d: int, copies, base: int = MAX_TOWER_POINTS) -> tu
     return tuple(out)
 
 
-def _on_section(model, d, target, copies, invariants, witnesses, seed, done, basis=None):
-    """The cross-section certificate (:mod:`viewinv.symbolic.cross_section`), or why not (str)."""
+def deferred_tower(
+    model: OnePointModel,
+    d: int,
+    target: int,
+    invariants: tuple[Candidate, ...],
+    earlier: Generation,
+    *,
+    seed: int = 0,
+) -> Generation:
+    """The tower certificate on the set of an answer decided without it (``tower=False``).
+
+    ``invariants`` are those :func:`decide_generation` was given; the answer's roots are
+    among its ``added``.  The tower's answer when it certifies, else ``earlier`` with the
+    tower's reason in place of the note that it was not tried; ``earlier`` itself when it is
+    decided or its tower was tried.
+    """
+    if earlier.generates is not None or _TOWER_DEFERRED not in earlier.reason:
+        return earlier
+    start = time.perf_counter()
+
+    def done(*args, **kwargs):
+        return Generation(*args, **kwargs, seconds=time.perf_counter() - start)
+
+    everything = (*invariants, *(c for c in earlier.added if c not in invariants))
+    tower = _tower_on(
+        model, d, target, earlier.copies, everything, earlier.witnesses, seed, done, earlier.basis
+    )
+    if isinstance(tower, str):
+        return dataclasses.replace(
+            earlier,
+            reason=earlier.reason.replace(_TOWER_DEFERRED, tower),
+            seconds=earlier.seconds + time.perf_counter() - start,
+        )
+    return dataclasses.replace(tower, seconds=earlier.seconds + tower.seconds)
+
+
+def _tower_on(model, d, target, copies, invariants, witnesses, seed, done, basis=None):
+    """The tower certificate (:mod:`viewinv.symbolic.tower`), or why not (str)."""
+    # With copies of the set's invariants on tuples of each later point offered (those the
+    # tower uses join the set).
+    expression = copy_expressions(invariants, model.coordinates)
+    offered = tower_offers(invariants, d, copies)
+    tower, why = find_tower(
+        model,
+        d,
+        target,
+        copies,
+        expression,
+        generator_symbol,
+        seed=seed,
+        offered=offered,
+    )
+    if tower is None:
+        return why
+    basis = copies if basis is None else basis
+    members = {g for g, _ in tower.generators}
+    copies = (*copies, *(k for k in offered if generator_symbol(k) in members))
+    return done(
+        True,
+        "tower",
+        f"on a cross-section ({len(tower.free)} free coordinates) the coordinates satisfy a "
+        f"tower of relations over the set's field of degrees "
+        f"{', '.join(str(r.degree) for r in tower.relations)} (product "
+        f"{tower.degree_bound}), and {len(tower.equivalences)} distinct chains of the view "
+        "with constant unknowns map the section onto itself and fix every invariant: the "
+        "degree over the invariants is at least as large, so the set generates",
+        basis,
+        tuple(copies),
+        added=_added(invariants, copies, basis),
+        witnesses=witnesses,
+        tower=tower,
+    )
+
+
+def _on_section(
+    model, d, target, copies, invariants, witnesses, seed, done, basis=None, *, tower=True
+):
+    """The cross-section certificate (:mod:`viewinv.symbolic.cross_section`), or why not (str).
+
+    Then the tower's (``tower``; else the reason says it was not tried).
+    """
     expression = copy_expressions(invariants, model.coordinates)
     section, all_copies, more, reason = cross_section_generation(
         model,
@@ -1279,39 +1473,10 @@ def _on_section(model, d, target, copies, invariants, witnesses, seed, done, bas
         seed=seed,
     )
     if section is None:
-        # With copies of the set's invariants on tuples of each later point offered (those the
-        # tower uses join the set).
-        offered = tower_offers(invariants, d, copies)
-        tower, why = find_tower(
-            model,
-            d,
-            target,
-            copies,
-            expression,
-            generator_symbol,
-            seed=seed,
-            offered=offered,
-        )
-        if tower is None:
-            return f"{reason}; tower certificate: {why}"
-        basis = copies if basis is None else basis
-        members = {g for g, _ in tower.generators}
-        copies = (*copies, *(k for k in offered if generator_symbol(k) in members))
-        return done(
-            True,
-            "tower",
-            f"on a cross-section ({len(tower.free)} free coordinates) the coordinates satisfy a "
-            f"tower of relations over the set's field of degrees "
-            f"{', '.join(str(r.degree) for r in tower.relations)} (product "
-            f"{tower.degree_bound}), and {len(tower.equivalences)} distinct chains of the view "
-            "with constant unknowns map the section onto itself and fix every invariant: the "
-            "degree over the invariants is at least as large, so the set generates",
-            basis,
-            tuple(copies),
-            added=_added(invariants, copies, basis),
-            witnesses=witnesses,
-            tower=tower,
-        )
+        if not tower:
+            return f"{reason}; tower certificate: {_TOWER_DEFERRED}"
+        found = _tower_on(model, d, target, copies, invariants, witnesses, seed, done, basis)
+        return f"{reason}; tower certificate: {found}" if isinstance(found, str) else found
     basis = copies if basis is None else basis
     return done(
         True,

@@ -20,7 +20,7 @@ from dataclasses import dataclass
 
 from .completion import further_invariants, further_relative_invariants
 from .count import JET_METHOD, InvariantCount, count_invariants
-from .generation import Generation, decide_generation
+from .generation import Generation, decide_generation, deferred_tower
 from .lower import proof_methods
 from .model import build_model, unexpanded_model
 from .scenario import Candidate, Scenario
@@ -32,7 +32,7 @@ from .search import (
     rational_degree,
 )
 
-__all__ = ["FoundInvariants", "find_invariants"]
+__all__ = ["DEFAULT_FURTHER_SECONDS", "FoundInvariants", "find_invariants"]
 
 METHOD = (
     "degree-bounded ansatz in the measurements (wedge tensor, or normalization by a "
@@ -127,6 +127,12 @@ class FoundInvariants:
         }
 
 
+#: Time for further relative invariants when generation is undecided on a model counted on
+#: jets (``--further-seconds``; CPU seconds for their search, wall seconds for their proofs).
+#: The step takes about 2 to 5 s for three to five conics; 0 turns it off.
+DEFAULT_FURTHER_SECONDS = 60.0
+
+
 def find_invariants(
     scenario: Scenario,
     points: int | None = None,
@@ -138,7 +144,7 @@ def find_invariants(
     seed: int = 0,
     progress=None,
     generate: bool = True,
-    further_seconds: float = 0.0,
+    further_seconds: float = DEFAULT_FURTHER_SECONDS,
 ) -> FoundInvariants:
     """Certified count and proven invariants of ``scenario`` for ``points`` points.
 
@@ -171,6 +177,9 @@ def find_invariants(
         # Generation needs the scenario's symbols only: the expanded kernel is built when the
         # count built it (cached), not for a model counted on jets (too large to expand).
         model = unexpanded_model(bare) if count.method == JET_METHOD else build_model(bare)
+        # On jets with the further step on, the tower waits for the further invariants (it
+        # costs most when it fails, and on the first set alone it fails at three conics on).
+        defer = count.method == JET_METHOD and further_seconds > 0
         generation = decide_generation(
             model,
             count.points,
@@ -180,6 +189,7 @@ def find_invariants(
             () if count.lower is None else count.lower.copies,
             seed=seed,
             square_roots=count.method != JET_METHOD,
+            tower=not defer,
         )
         undecided = generation.generates is None and count.certified and count.search is not None
         if undecided and count.method != JET_METHOD:
@@ -192,6 +202,8 @@ def find_invariants(
             generation = _with_further_relative(
                 model, count, found, generation, max_unknowns, seed, further_seconds
             )
+        if defer:
+            generation = _tower_after(model, count, found, generation, seed)
     added = () if generation is None else generation.added
     views = unexpanded_model(bare)  # the proofs' views and coordinates
     methods = tuple((c.name, proof_methods(c, views)) for c in (*found, *added))
@@ -207,7 +219,10 @@ def find_invariants(
 
 
 def _decided_again(model, count, found, generation, seed, further) -> Generation:
-    """Generation decided again on the first answer's basis, ``further`` invariants offered."""
+    """Generation decided again on the first answer's basis, ``further`` invariants offered.
+
+    The first answer's roots are reused (:func:`decide_generation`'s ``earlier``).
+    """
     return decide_generation(
         model,
         count.points,
@@ -218,6 +233,7 @@ def _decided_again(model, count, found, generation, seed, further) -> Generation
         seed=seed,
         square_roots=count.method != JET_METHOD,
         further=further,
+        earlier=generation,
     )
 
 
@@ -226,10 +242,11 @@ def _with_further_relative(
 ) -> Generation:
     """Generation decided again with further relative invariants (models counted on jets).
 
-    Only with ``seconds > 0`` (``--further-seconds``): the step costs more than the rest of the
-    command (three conics: about 7 s more, the proof infinitesimal, on the benchmark machine;
-    where the proof must substitute, it composes a large measured form with the model).
-    The first answer is kept, its reason extended, when they do not decide it.
+    Only with ``seconds > 0`` (``--further-seconds``, on by default): the search of the further
+    relative invariants and their proofs (three to five conics: 2 to 5 s, the proof
+    infinitesimal; where the proof must substitute, it composes a large measured form with the
+    model), then generation decided again with them.  The first answer is kept, its reason
+    extended, when they do not decide it.
     """
     if seconds <= 0:
         return dataclasses.replace(
@@ -254,12 +271,25 @@ def _with_further_relative(
         )
     if not more.proven:
         said.append(more.note or "no further invariant proven")
+        first = _tower_after(model, count, found, generation, seed)
         return dataclasses.replace(
-            generation,
-            reason=f"{generation.reason}; further relative invariants: {'; '.join(said)}",
-            seconds=generation.seconds + more.seconds,
+            first,
+            reason=f"{first.reason}; further relative invariants: {'; '.join(said)}",
+            seconds=first.seconds + more.seconds,
         )
     again = _decided_again(model, count, found, generation, seed, more.proven)
+    spent = generation.seconds + more.seconds + again.seconds
+    if again.generates is None:
+        # The first set with the tower after all (a superset's tower did not certify either).
+        first = _tower_after(model, count, found, generation, seed)
+        spent += first.seconds - generation.seconds
+        if first.generates is not None:
+            names = ", ".join(c.name for c in more.proven)
+            return dataclasses.replace(
+                first,
+                reason=f"{first.reason} (further invariant(s) {names} proven, not needed)",
+                seconds=spent,
+            )
     kept = {c.name for c in again.added}
     left = [c.name for c in more.proven if c.name not in kept]
     if left:
@@ -267,12 +297,20 @@ def _with_further_relative(
             f"further proven invariant(s) {', '.join(left)} not added: no complete fibre witness "
             "shows them outside the set's field (they may lie in it)"
         )
+    shown = {w.invariant for w in again.witnesses}
+    unshown = [c.name for c in more.proven if c.name in kept and c.name not in shown]
+    if again.generates and unshown:
+        said.append(
+            f"{', '.join(unshown)} joined with no witness of need; the tower certificate, "
+            "deferred to after the further step, was not tried on the set without them"
+        )
     extra = f" ({'; '.join(said)})" if said else ""
-    return dataclasses.replace(
-        again,
-        reason=f"{again.reason}{extra}",
-        seconds=generation.seconds + more.seconds + again.seconds,
-    )
+    return dataclasses.replace(again, reason=f"{again.reason}{extra}", seconds=spent)
+
+
+def _tower_after(model, count, found, generation, seed) -> Generation:
+    """``generation`` with its deferred tower certificate tried (:func:`deferred_tower`)."""
+    return deferred_tower(model, count.points, count.upper_bound, found, generation, seed=seed)
 
 
 def _with_further(model, count, found, generation, max_degree, max_unknowns, seed) -> Generation:

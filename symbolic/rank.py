@@ -49,6 +49,7 @@ __all__ = [
     "block_rank",
     "dense_rank",
     "flint_at",
+    "residues_on_grid",
     "symbolic_rank",
 ]
 
@@ -75,6 +76,48 @@ def flint_at(value: FlintRational, values: Sequence[int], p: int = PRIME) -> int
         raise EvaluationError(f"denominator vanishes mod {p} at the chosen point")
     num_mod = int(num.p) * pow(int(num.q), -1, p) % p
     return num_mod * pow(den_mod, -1, p) % p
+
+
+def residues_on_grid(
+    values: Sequence[FlintRational],
+    fixed: Sequence[int | None],
+    points: Sequence[Sequence[int]],
+    p: int = PRIME,
+) -> list[tuple[int, ...] | None]:
+    """Each function's value modulo ``p`` at every point of a grid, exactly.
+
+    ``fixed`` gives one integer per generator, or ``None`` for the generators
+    that run over ``points`` (each point one integer per ``None``, in order).
+    The fixed generators are substituted once (flint's partial evaluation),
+    so a point costs an evaluation in the free ones only; the residues are
+    those of :func:`flint_at` at the full point.  A point where a denominator
+    vanishes modulo ``p`` gives ``None``.
+    """
+    if not values:
+        return [() for _ in points]
+    names = values[0].num.context().names()
+    if len(fixed) != len(names):
+        raise ViewinvError(f"expected {len(names)} generator values, got {len(fixed)}")
+    given = {n: int(v) for n, v in zip(names, fixed, strict=True) if v is not None}
+    free = [i for i, v in enumerate(fixed) if v is None]
+    parts = [(f.num.subs(given), f.den.subs(given)) for f in values]
+    args = [flint.fmpq(0)] * len(names)
+    out: list[tuple[int, ...] | None] = []
+    for point in points:
+        for i, v in zip(free, point, strict=True):
+            args[i] = flint.fmpq(int(v))
+        residues = []
+        for num, den in parts:
+            den_value = den(*args)
+            if den_value == 0:
+                break
+            q = num(*args) / den_value
+            den_mod = int(q.q) % p
+            if den_mod == 0:
+                break
+            residues.append(int(q.p) * pow(den_mod, -1, p) % p)
+        out.append(tuple(residues) if len(residues) == len(parts) else None)
+    return out
 
 
 @dataclass(frozen=True)

@@ -74,9 +74,10 @@ import sympy
 from viewinv.errors import ViewinvError
 
 from .catalog_shape import identity_unknowns
-from .chains import ChainEquivalence, chain_equivalences, check_chain
+from .chains import ChainEquivalence, chain_equivalences, check_chain, extended_equivalences
 from .cross_section import dominant_view
 from .equivalences import sign_equivalences
+from .expr import texts
 from .flintfield import (
     FlintRational,
     coefficients_in,
@@ -147,11 +148,12 @@ class TowerRelation:
     def polynomial(self) -> sympy.Expr:
         return sympy.Add(*(c * self.coordinate**k for k, c in enumerate(self.coefficients)))
 
-    def to_json(self) -> dict:
+    def to_json(self, polynomial: str | None = None) -> dict:
+        """The relation; ``polynomial`` is its polynomial's text when already printed."""
         return {
             "coordinate": str(self.coordinate),
             "degree": self.degree,
-            "polynomial": str(self.polynomial),
+            "polynomial": str(self.polynomial) if polynomial is None else polynomial,
         }
 
 
@@ -173,12 +175,15 @@ class Tower:
         return math.prod(r.degree for r in self.relations)
 
     def to_json(self) -> dict:
+        polynomials = texts(r.polynomial for r in self.relations)
         return {
             "fixed": {str(s): v for s, v in self.fixed},
             "free": [str(s) for s in self.free],
             "view": self.view + 1,
             "auxiliaries": [a.to_json() for a in self.auxiliaries],
-            "relations": [r.to_json() for r in self.relations],
+            "relations": [
+                r.to_json(text) for r, text in zip(self.relations, polynomials, strict=True)
+            ],
             "degree_bound": self.degree_bound,
             "equivalences": [e.to_json() for e in self.equivalences],
         }
@@ -688,7 +693,12 @@ def find_tower(
             if isinstance(solved, str):
                 reasons.append(f"{n_eq} chain equivalences, {solved}")
                 continue
-        equivalences = _equivalences(model, d, tuple(fixed.items()), tuple(free), seed)
+        if d > base:  # the first points' chains, on every point (the same maps)
+            first = tuple(z for z in free if _point_of(z) <= base)
+            chains = _equivalences(model, base, tuple(fixed.items()), first, seed)
+            equivalences = extended_equivalences(model, d, fixed, free, chains, seed=seed)
+        else:
+            equivalences = _equivalences(model, d, tuple(fixed.items()), tuple(free), seed)
         if len(equivalences) < n_eq:
             reasons.append(f"{len(equivalences)} chain equivalences on {d} points, not {n_eq}")
             continue
@@ -796,6 +806,7 @@ def _check_tower(tower: Tower, model: OnePointModel, d: int, seed: int) -> bool:
     named = {s for r in tower.relations for c in r.coefficients for s in c.free_symbols}
     for g in sorted(named & gens - set(values), key=str):
         values[g] = to_flint(given[g].xreplace(fixed), ctx, free)
+    shared = dict(values)  # the coefficients' common parts converted once
     for j, rel in enumerate(tower.relations):
         allowed = gens | aux | set(order[:j])
         if rel.degree < 1 or not all(c.free_symbols <= allowed for c in rel.coefficients):
@@ -803,7 +814,7 @@ def _check_tower(tower: Tower, model: OnePointModel, d: int, seed: int) -> bool:
         w = to_flint(rel.coordinate, ctx, free)
         total = to_flint(sympy.Integer(0), ctx, free)
         for k, c in enumerate(rel.coefficients):
-            term = to_flint(c, ctx, free, values=dict(values))
+            term = to_flint(c, ctx, free, shared)
             if k == rel.degree and term.is_zero():
                 return False
             total = total + term * w**k

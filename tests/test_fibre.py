@@ -40,7 +40,7 @@ def j_over_t_squared(q1, q2, q3):
 
 @pytest.fixture(scope="module")
 def crater3():
-    found = find_invariants(load_scenario(CRATERS), 3)
+    found = find_invariants(load_scenario(CRATERS), 3, further_seconds=0)  # the roots only
     coords = found.count.model.coordinates
     by_name = {c.name: c for c in found.all_invariants}
     exprs = [copy_expression(by_name[k.candidate], k.points, coords) for k in found.copies]

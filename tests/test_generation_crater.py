@@ -89,7 +89,8 @@ def test_sign_search_finds_exactly_the_diagonal_sign_group():
 
 @pytest.fixture(scope="module")
 def crater3():
-    return find_invariants(load_scenario(CRATERS), 3)
+    """Three conics without the further step: the basis, the roots, undecided."""
+    return find_invariants(load_scenario(CRATERS), 3, further_seconds=0)
 
 
 def _image_coordinates(coords_values, h):
@@ -201,6 +202,20 @@ def test_three_craters_set_with_roots_misses_a_trace_invariant_shown_by_two_cata
     )
     # With I5 the set generates: the tower on the diagonal section (tests/test_tower.py).
     assert g.generates is True and g.method == "tower" and g.basis_generates is False
+    # The first answer's roots reused (as the pipeline does): the same answer.
+    again = decide_generation(
+        model,
+        3,
+        crater3.count.upper_bound,
+        True,
+        crater3.invariants,
+        g0.basis,
+        square_roots=False,
+        further=(cand,),
+        earlier=g0,
+    )
+    assert (again.generates, again.method, again.reason) == (g.generates, g.method, g.reason)
+    assert (again.copies, again.added, again.witnesses) == (g.copies, g.added, g.witnesses)
     (need,) = [w for w in g.witnesses if isinstance(w, FibreNeed)]
     assert need.invariant == "I5" and need.fibre.complete and "I5" in {c.name for c in g.added}
     from viewinv.commands.invariants import generation_lines
@@ -331,3 +346,37 @@ def test_the_swap_of_axes_1_and_3_is_two_constant_homographies_in_the_chart():
         sympy.cancel(x - y)
         for x, y in zip(swapped, (1 / a, -e / a, -c / a, -d / a, -b / a), strict=True)
     ] == [0] * 5
+
+
+def test_a_deferred_tower_gives_the_answer_of_the_tower_tried_at_once(crater3):
+    """``tower=False`` then :func:`deferred_tower`: the first pass's answer and reason, exactly."""
+    from viewinv.symbolic.generation import decide_generation, deferred_tower
+    from viewinv.symbolic.model import unexpanded_model
+
+    g0 = crater3.generation
+    model = unexpanded_model(load_scenario(CRATERS))  # the pipeline's model on jets
+    args = (model, 3, crater3.count.upper_bound, True, crater3.invariants, g0.basis)
+    first = decide_generation(*args, square_roots=False, tower=False)
+    assert (
+        first.generates is None
+        and "tower certificate: not tried before the further" in first.reason
+    )
+    later = deferred_tower(model, 3, crater3.count.upper_bound, crater3.invariants, first)
+    assert (later.generates, later.method) == (g0.generates, g0.method)
+    # The pipeline's answer adds that the further step was off (--further-seconds 0).
+    assert g0.reason.startswith(f"{later.reason}; further invariants on relative invariants")
+    assert (later.copies, later.added, later.witnesses) == (g0.copies, g0.added, g0.witnesses)
+    assert deferred_tower(model, 3, crater3.count.upper_bound, crater3.invariants, later) is later
+
+
+def test_three_craters_by_default_generate_with_the_further_invariant():
+    """The default pipeline (the further step on): a tower over the basis, the roots and I5."""
+    from viewinv.symbolic.generation import FibreNeed
+
+    found = find_invariants(load_scenario(CRATERS), 3)
+    g = found.generation
+    assert (g.generates, g.method, g.basis_generates) == (True, "tower", False)
+    names = {c.name for c in g.added}
+    (need,) = [w for w in g.witnesses if isinstance(w, FibreNeed)]
+    assert need.fibre.complete and need.invariant in names and len(names) == 3
+    assert "not tried" not in g.reason

@@ -8,7 +8,7 @@ from hypothesis import strategies as st
 from viewinv.errors import ScenarioError, TooLargeError, ViewinvError
 from viewinv.symbolic import expr as expr_module
 from viewinv.symbolic import parse_expression
-from viewinv.symbolic.expr import MAX_EXPRESSION_CHARS, expansion_bound
+from viewinv.symbolic.expr import MAX_EXPRESSION_CHARS, expansion_bound, texts
 
 x, y, z, r = sympy.symbols("x y z r")
 NAMES = {"x": x, "y": y, "z": z, "r": r}
@@ -205,3 +205,11 @@ def test_count_refuses_a_modulus_that_is_not_a_large_prime():
     for bad in (6, 2**61, 2**64 - 1, 3):
         with pytest.raises(ViewinvError, match="prime must be a prime larger than 2\\*\\*31"):
             count_invariants(get_preset("line"), 2, prime=bad)
+
+
+def test_texts_are_sympys_str_with_shared_parts_printed_once():
+    x, y, z = sympy.symbols("x y z")
+    shared = (x + 2 * y) ** 3 * (z - sympy.Rational(1, 3)) + x * y
+    exprs = [shared / (x - y), -shared * z**2 + 1, sympy.Integer(0), x, shared**2 - shared]
+    assert texts(exprs) == [str(e) for e in exprs]
+    assert texts([]) == []

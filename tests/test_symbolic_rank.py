@@ -21,9 +21,15 @@ from viewinv.symbolic import (
 )
 from viewinv.symbolic.closure import EvaluationPoint, IncrementalRank, _Columns, columns_rank
 from viewinv.symbolic.count import instance_derivations
-from viewinv.symbolic.flintfield import flint_context, to_flint
+from viewinv.symbolic.flintfield import FlintRational, flint_context, to_flint
 from viewinv.symbolic.model import GLOBAL, LOCAL
-from viewinv.symbolic.rank import CompiledRational, block_rank, dense_rank
+from viewinv.symbolic.rank import (
+    CompiledRational,
+    block_rank,
+    dense_rank,
+    flint_at,
+    residues_on_grid,
+)
 
 residues = functools.partial(st.integers, min_value=0, max_value=6)
 P_SMALL = 7  # a tiny prime makes rank drops (and so the reduction step) common
@@ -126,6 +132,60 @@ def test_compiled_rational_evaluates_exactly_mod_p():
     f = CompiledRational.compile(sympy.Rational(1, 3) * x / (y - 2), (x, y))
     value = f.at((5, 7), PRIME)
     assert value * 3 * 5 % PRIME == 5  # 5/(3*5) * 3 * 5 = 5
+
+
+def test_residues_on_a_grid_are_the_values_at_the_full_points():
+    """The fixed generators substituted once: each residue that of :func:`flint_at`, poles None."""
+    x, y, z = sympy.symbols("x y z")
+    gens = (x, y, z)
+    ctx = flint_context(gens)
+    values = [to_flint(e, ctx, gens) for e in (x * y / (z - 1), (x + z) ** 2 / 7, y / (x - z))]
+    grid = [(a, b) for a in range(-2, 3) for b in range(-2, 3)]
+    got = residues_on_grid(values, [None, 3, None], grid)
+    for (a, b), residues in zip(grid, got, strict=True):
+        if b == 1 or a == b:  # z - 1 or x - z vanishes
+            assert residues is None
+        else:
+            assert residues == tuple(flint_at(v, (a, 3, b)) for v in values)
+    assert residues_on_grid([], [None], [(1,)]) == [()]
+    with pytest.raises(ViewinvError, match="expected 3 generator values, got 2"):
+        residues_on_grid(values, [None, 3], grid)
+
+
+polynomials = st.lists(
+    st.tuples(st.integers(-6, 6), st.integers(1, 4), st.integers(0, 2), st.integers(0, 2)),
+    min_size=1,
+    max_size=4,
+)
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.lists(polynomials, min_size=6, max_size=6))
+def test_flint_sums_and_products_are_the_canonical_pairs(parts):
+    """Henrici's sum and the cross-cancelled product: the pair ``make`` reduces from scratch."""
+    x, y = sympy.symbols("x y")
+    gens = (x, y)
+    ctx = flint_context(gens)
+    f, g, h, k, c, e = (sum(sympy.Rational(p, q) * x**i * y**j for p, q, i, j in t) for t in parts)
+    assume(0 not in (g, k, c, e))
+    a = to_flint(f / (g * c**2), ctx, gens)
+    b = to_flint(h / (k * c * e), ctx, gens)
+    for got, num, den in (
+        (a + b, a.num * b.den + b.num * a.den, a.den * b.den),
+        (a - b, a.num * b.den - b.num * a.den, a.den * b.den),
+        (a * b, a.num * b.num, a.den * b.den),
+    ):
+        want = FlintRational.make(num, den)
+        assert (got.num, got.den) == (want.num, want.den)
+
+
+def test_a_sum_cancels_the_common_factor_of_its_denominators():
+    """1/(x y) - 1/(x (x + y)) = 1/(y (x + y)): the numerator x cancels against the shared x."""
+    x, y = sympy.symbols("x y")
+    ctx = flint_context((x, y))
+    got = to_flint(1 / (x * y), ctx, (x, y)) - to_flint(1 / (x * (x + y)), ctx, (x, y))
+    assert sympy.expand(got.to_sympy((x, y)).as_numer_denom()[1]) == sympy.expand(y * (x + y))
+    assert (got.num, got.den) == (ctx.constant(1), to_flint(y * (x + y), ctx, (x, y)).num)
 
 
 def _random_polynomial_scenario(rng: random.Random) -> dict:

@@ -30,7 +30,7 @@ CRATERS = "examples/crater-pairs.toml"
 
 @pytest.fixture(scope="module")
 def crater3_with_i5():
-    found3 = find_invariants(load_scenario(CRATERS), 3)
+    found3 = find_invariants(load_scenario(CRATERS), 3, further_seconds=0)
     model, cand = trace_candidate()
     g = decide_generation(
         model,

@@ -4,7 +4,7 @@ import json
 import sys
 
 from viewinv.symbolic.generation import FibreNeed
-from viewinv.symbolic.invariants import find_invariants
+from viewinv.symbolic.invariants import DEFAULT_FURTHER_SECONDS, find_invariants
 from viewinv.symbolic.membership import express, parse_catalog
 from viewinv.symbolic.primes import prime_text
 
@@ -32,11 +32,11 @@ def add_arguments(parser) -> None:
         "--further-seconds",
         metavar="S",
         type=non_negative_float,
-        default=0.0,
-        help="generation, on models counted on jets (elsewhere not used): time for further "
-        "invariants on relative invariants the search did not need (CPU seconds for their "
-        "search, wall seconds for their exact proofs; default 0: not looked for; 60 decides "
-        "three to five conics)",
+        default=DEFAULT_FURTHER_SECONDS,
+        help="generation, on models counted on jets, when the set found is not decided "
+        "(elsewhere not used): time for further invariants on relative invariants the search "
+        "did not need (CPU seconds for their search, wall seconds for their exact proofs; "
+        f"default {DEFAULT_FURTHER_SECONDS:g}; 0: not looked for)",
     )
     parser.add_argument(
         "--express",
