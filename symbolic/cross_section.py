@@ -121,6 +121,7 @@ from .model import OnePointModel, point_symbol
 from .rank import PRIME, EvaluationError, dense_rank, flint_at
 
 __all__ = [
+    "MAX_ELIMINATION_TERMS",
     "MAX_SECTIONS",
     "MAX_SECTION_POINTS",
     "MAX_SECTION_UNKNOWNS",
@@ -142,6 +143,9 @@ MAX_SECTION_UNKNOWNS = 3
 MAX_EQUIVALENCES = 256
 #: When the greedy section gives no certificate, at most this many symmetric sections are tried.
 MAX_SECTIONS = 2
+#: The elimination gives up on a point when a substitution yields more terms than this (six
+#: conics: one of 47 110 terms took 8 s to reduce, and the point was not resolved).
+MAX_ELIMINATION_TERMS = 20_000
 #: Random integer coordinates of the points used for ranks and witnesses: -_RANGE.._RANGE.
 _RANGE = 9
 #: Draws of a rational point of the cross-section tried for a witness pair.
@@ -721,9 +725,29 @@ def _resolve_point(eqs, own, nf, field, budget) -> tuple | None:
     power, value), the new ``nf`` and the new field, or None.
     """
     nf, field = dict(nf), field.copy()
+    try:
+        return _eliminated(eqs, own, nf, field, budget)
+    except _Overgrown:
+        return None
+
+
+class _Overgrown(Exception):
+    """A substitution of the elimination beyond :data:`MAX_ELIMINATION_TERMS` terms."""
+
+
+def _capped_substitute(field, poly, j, value):
+    """:meth:`_Field.substitute`, refused (:class:`_Overgrown`) beyond the elimination's cap."""
+    cleared = field._substitute(poly, j, value)
+    if len(cleared) > MAX_ELIMINATION_TERMS:
+        raise _Overgrown
+    return field.reduce_poly(cleared).num
+
+
+def _eliminated(eqs, own, nf, field, budget) -> tuple | None:
+    """The body of :func:`_resolve_by_elimination` (on copies of ``nf`` and ``field``)."""
     eqs = [field.reduce_poly(e).num for e in eqs]
     for j, v in nf.items():
-        eqs = [field.substitute(e, j, v) for e in eqs]
+        eqs = [_capped_substitute(field, e, j, v) for e in eqs]
     eqs = [e for e in eqs if not e.is_zero()]
     open_ = list(own)
     relations = []
@@ -811,12 +835,33 @@ def _resolve_by_elimination(eqs, own, nf, field, budget) -> tuple | None:
     coordinates of earlier points.  Nothing rests on the elimination (a
     factor it introduces is harmless): the relations are checked afterwards
     by exact substitution (:func:`check_relations`).  Returns what
-    :func:`_resolve_point` returns, or None.
+    :func:`_resolve_point` returns, or None (also when a substitution would exceed
+    :data:`MAX_ELIMINATION_TERMS` terms).
     """
     nf, field = dict(nf), field.copy()
+    try:
+        return _eliminated(eqs, own, nf, field, budget)
+    except _Overgrown:
+        return None
+
+
+class _Overgrown(Exception):
+    """A substitution of the elimination beyond :data:`MAX_ELIMINATION_TERMS` terms."""
+
+
+def _capped_substitute(field, poly, j, value):
+    """:meth:`_Field.substitute`, refused (:class:`_Overgrown`) beyond the elimination's cap."""
+    cleared = field._substitute(poly, j, value)
+    if len(cleared) > MAX_ELIMINATION_TERMS:
+        raise _Overgrown
+    return field.reduce_poly(cleared).num
+
+
+def _eliminated(eqs, own, nf, field, budget) -> tuple | None:
+    """The body of :func:`_resolve_by_elimination` (on copies of ``nf`` and ``field``)."""
     eqs = [field.reduce_poly(e).num for e in eqs]
     for j, v in nf.items():
-        eqs = [field.substitute(e, j, v) for e in eqs]
+        eqs = [_capped_substitute(field, e, j, v) for e in eqs]
     eqs = [e for e in eqs if not e.is_zero()]
     halved = [
         j
@@ -836,7 +881,7 @@ def _resolve_by_elimination(eqs, own, nf, field, budget) -> tuple | None:
         j, value = step
         steps.append(step)
         open_.remove(j)
-        eqs = [e for e in (field.substitute(e, j, value) for e in eqs) if not e.is_zero()]
+        eqs = [e for e in (_capped_substitute(field, e, j, value) for e in eqs) if not e.is_zero()]
     final: dict = {}
     try:
         for j, value in reversed(steps):

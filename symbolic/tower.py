@@ -524,32 +524,40 @@ def _relations_on(restricted, gen_symbols, free, seed=0, bound=None):
                 constant *= c**y
             found.append((i, factor_exps, ys, 1 / constant))
     aux_symbols = [sympy.Symbol(f"G{k + 1}") for k in range(len(found))]
-    aux_values = []
-    for _, _, ys, constant in found:
-        value = constant
-        for v, y in zip(member_values, ys, strict=True):
-            value *= v**y
-        aux_values.append(value)
-    probe = _Probe(point, aux_values)
     gens = [*free, *aux_symbols]
     ctx = flint_context(gens)
-    lifted = [f.compose(*ctx.gens()[: len(free)], ctx=ctx) for f in factors]
-    auxiliaries, equations = [], {i: [] for i in points}
-    for (i, factor_exps, ys, constant), g in zip(found, aux_symbols, strict=True):
-        auxiliaries.append(
-            Auxiliary(
-                g,
-                sympy.Rational(int(constant.p), int(constant.q)),
-                tuple((s, int(y)) for s, y in zip(gen_symbols, ys, strict=True) if y),
-            )
+    auxiliaries = [
+        Auxiliary(
+            g,
+            sympy.Rational(int(constant.p), int(constant.q)),
+            tuple((s, int(y)) for s, y in zip(gen_symbols, ys, strict=True) if y),
         )
-        top, bottom = ctx.constant(1), ctx.constant(1)
-        for k, e in factor_exps.items():
-            if e > 0:
-                top *= lifted[k] ** e
-            else:
-                bottom *= lifted[k] ** (-e)
-        equations[i].append(top - ctx.gens()[len(free) + aux_symbols.index(g)] * bottom)
+        for (_, _, ys, constant), g in zip(found, aux_symbols, strict=True)
+    ]
+    # The auxiliaries' values at the probe point and their equations, for a point the general
+    # solver needs only (a later point resolved linearly uses neither: at six conics, building
+    # them all took most of the search).
+    aux_values = [flint.fmpq(1)] * len(found)
+    lifted = [f.compose(*ctx.gens()[: len(free)], ctx=ctx) for f in factors]
+
+    def equations_of(i):
+        out = []
+        for t, (point_i, factor_exps, ys, constant) in enumerate(found):
+            if point_i != i:
+                continue
+            value = constant
+            for v, y in zip(member_values, ys, strict=True):
+                value *= v**y
+            aux_values[t] = value
+            top, bottom = ctx.constant(1), ctx.constant(1)
+            for k, e in factor_exps.items():
+                if e > 0:
+                    top *= lifted[k] ** e
+                else:
+                    bottom *= lifted[k] ** (-e)
+            out.append(top - ctx.gens()[len(free) + t] * bottom)
+        return out
+
     relations = []
     table = (factors, rows, constants, levels)
     for i in points:
@@ -573,8 +581,10 @@ def _relations_on(restricted, gen_symbols, free, seed=0, bound=None):
         if i > MAX_TOWER_POINTS:
             return f"point {i}'s coordinates are not resolved linearly over the earlier points"
         degree = math.prod(r.degree for r in relations)
+        equations = equations_of(i)
+        probe = _Probe(point, aux_values)  # the values of this point's auxiliaries filled in
         solved = _solve_point(
-            equations[i], own, ctx, probe, None if bound is None else bound // degree
+            equations, own, ctx, probe, None if bound is None else bound // degree
         )
         if solved is None:
             return f"point {i}'s coordinates are not resolved" + (
