@@ -725,29 +725,9 @@ def _resolve_point(eqs, own, nf, field, budget) -> tuple | None:
     power, value), the new ``nf`` and the new field, or None.
     """
     nf, field = dict(nf), field.copy()
-    try:
-        return _eliminated(eqs, own, nf, field, budget)
-    except _Overgrown:
-        return None
-
-
-class _Overgrown(Exception):
-    """A substitution of the elimination beyond :data:`MAX_ELIMINATION_TERMS` terms."""
-
-
-def _capped_substitute(field, poly, j, value):
-    """:meth:`_Field.substitute`, refused (:class:`_Overgrown`) beyond the elimination's cap."""
-    cleared = field._substitute(poly, j, value)
-    if len(cleared) > MAX_ELIMINATION_TERMS:
-        raise _Overgrown
-    return field.reduce_poly(cleared).num
-
-
-def _eliminated(eqs, own, nf, field, budget) -> tuple | None:
-    """The body of :func:`_resolve_by_elimination` (on copies of ``nf`` and ``field``)."""
     eqs = [field.reduce_poly(e).num for e in eqs]
     for j, v in nf.items():
-        eqs = [_capped_substitute(field, e, j, v) for e in eqs]
+        eqs = [field.substitute(e, j, v) for e in eqs]
     eqs = [e for e in eqs if not e.is_zero()]
     open_ = list(own)
     relations = []

@@ -619,7 +619,9 @@ class _SharedPrinter(StrPrinter):
         self._texts: dict = {}
 
     def _print(self, expr, **kwargs):
-        if kwargs:
+        if kwargs or getattr(expr, "is_Atom", False):
+            # Atoms are cheap, and a Float's text depends on its nesting level (full precision
+            # at the top only): only compound nodes are shared.
             return super()._print(expr, **kwargs)
         try:
             return self._texts[expr]

@@ -170,13 +170,16 @@ class FlintRational:
         symbols = tuple(symbols)
 
         def poly(p):
+            terms = p.to_dict().items()
+            if not symbols:  # the placeholder generator "_" of an empty context
+                return sympy.Add(*(sympy.Rational(int(c.p), int(c.q)) for _, c in terms))
             # Built as one sum of products (canonical in sympy: the expression Poly.as_expr
             # gives, without the dense intermediate).
             return sympy.Add(
                 *(
                     sympy.Rational(int(c.p), int(c.q))
-                    * sympy.Mul(*(s**e for s, e in zip(symbols, m, strict=False) if e))
-                    for m, c in p.to_dict().items()
+                    * sympy.Mul(*(s**e for s, e in zip(symbols, m, strict=True) if e))
+                    for m, c in terms
                 )
             )
 

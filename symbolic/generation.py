@@ -1045,7 +1045,9 @@ def decide_generation(
     earlier : Generation, optional
         The undecided answer of this call without ``further`` (same model, points, invariants,
         basis, seed and ``square_roots``): its roots, witnesses and copies are taken instead of
-        searched again (the search is deterministic: it would find the same ones).
+        searched again (the search is deterministic: it would find the same ones), unless a
+        further invariant has the name of one of them (the roots are then searched again,
+        named around the further invariants).
     tower : bool
         Whether the tower certificate is tried.  A first pass that further invariants may
         follow leaves it out (the reason says so); :func:`deferred_tower` tries it afterwards
@@ -1081,6 +1083,8 @@ def decide_generation(
             (),
             (),
         )
+    if earlier is not None and {c.name for c in earlier.added} & {c.name for c in further}:
+        earlier = None  # a further invariant named as one of its roots: the roots searched again
     if earlier is not None:
         if (
             earlier.generates is not None

@@ -89,9 +89,11 @@ def residues_on_grid(
     ``fixed`` gives one integer per generator, or ``None`` for the generators
     that run over ``points`` (each point one integer per ``None``, in order).
     The fixed generators are substituted once (flint's partial evaluation),
-    so a point costs an evaluation in the free ones only; the residues are
-    those of :func:`flint_at` at the full point.  A point where a denominator
-    vanishes modulo ``p`` gives ``None``.
+    so a point costs an evaluation in the free ones only; each residue is the
+    exact value at the full point reduced modulo ``p`` (that of :func:`flint_at`
+    but where ``p`` divides both values, which :func:`flint_at` refuses).  A
+    point where a denominator vanishes, or the value's reduced denominator
+    modulo ``p``, gives ``None``.
     """
     if not values:
         return [() for _ in points]

@@ -401,3 +401,39 @@ def test_cross_section_accepts_a_measurement_that_is_a_bare_coordinate(tmp_path)
         scenario.candidates,
     )
     assert section is None and "not resolved" in reason
+
+
+def test_a_point_solved_by_linear_algebra_and_one_square():
+    """``x^2 + x y = a``, ``x y = b``: ``x^2 = a - b`` (one square root), ``y = b x / (a - b)``.
+
+    The monomial linear algebra of the cross-section solves it; the elimination (tried after)
+    must not be what answers first.
+    """
+    from viewinv.symbolic import cross_section as cs
+
+    x, y, a, b = sympy.symbols("x y a b")
+    field = cs._Field([x, y, a, b])
+    gx, gy, ga, gb = field.ctx.gens()
+    solved = cs._resolve_point([gx**2 + gx * gy - ga, gx * gy - gb], [0, 1], {}, field, 1)
+    assert solved is not None
+    relations = {(j, power): value.to_sympy(field.gens) for j, power, value in solved[0]}
+    assert set(relations) == {(0, 2), (1, 1)}
+    assert sympy.simplify(relations[0, 2] - (a - b)) == 0
+    assert sympy.simplify(relations[1, 1] - b * x / (a - b)) == 0
+    assert cs._resolve_point([gx**2 + gx * gy - ga, gx * gy - gb], [0, 1], {}, field, 0) is None
+
+
+def test_the_elimination_gives_up_beyond_its_term_cap(monkeypatch):
+    """A substitution with more terms than MAX_ELIMINATION_TERMS: the point is not resolved."""
+    from viewinv.symbolic import cross_section as cs
+    from viewinv.symbolic.flintfield import FlintRational
+
+    x, y, a = sympy.symbols("x y a")
+    field = cs._Field([x, y, a])
+    gx, gy, ga = field.ctx.gens()
+    earlier = {1: FlintRational(ga + 1, field.one)}  # y, solved before: a + 1
+    # x = y^6 becomes x = (a + 1)^6: eight terms.
+    solved = cs._resolve_by_elimination([gx - gy**6], [0], earlier, field, 0)
+    assert solved is not None and solved[0][0][2].to_sympy(field.gens) == sympy.expand((a + 1) ** 6)
+    monkeypatch.setattr(cs, "MAX_ELIMINATION_TERMS", 7)
+    assert cs._resolve_by_elimination([gx - gy**6], [0], earlier, field, 0) is None

@@ -213,3 +213,6 @@ def test_texts_are_sympys_str_with_shared_parts_printed_once():
     exprs = [shared / (x - y), -shared * z**2 + 1, sympy.Integer(0), x, shared**2 - shared]
     assert texts(exprs) == [str(e) for e in exprs]
     assert texts([]) == []
+    # A Float prints in full at the top only: its text is not shared across levels.
+    floats = [x + sympy.Float(1.5), sympy.Float(1.5), x * sympy.Float(1.5) + 1]
+    assert texts(floats) == [str(e) for e in floats]

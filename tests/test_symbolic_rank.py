@@ -3,6 +3,7 @@
 import functools
 import random
 
+import flint
 import pytest
 import sympy
 from hypothesis import assume, example, given, settings
@@ -21,7 +22,7 @@ from viewinv.symbolic import (
 )
 from viewinv.symbolic.closure import EvaluationPoint, IncrementalRank, _Columns, columns_rank
 from viewinv.symbolic.count import instance_derivations
-from viewinv.symbolic.flintfield import FlintRational, flint_context, to_flint
+from viewinv.symbolic.flintfield import FlintRational, flint_context, primitive_scale, to_flint
 from viewinv.symbolic.model import GLOBAL, LOCAL
 from viewinv.symbolic.rank import (
     CompiledRational,
@@ -177,6 +178,15 @@ def test_flint_sums_and_products_are_the_canonical_pairs(parts):
     ):
         want = FlintRational.make(num, den)
         assert (got.num, got.den) == (want.num, want.den)
+
+
+def test_the_primitive_scale_makes_coprime_integers_with_a_positive_lead():
+    x, y = sympy.symbols("x y")
+    ctx = flint_context((x, y))
+    poly = to_flint(-sympy.Rational(3, 2) * x + sympy.Rational(9, 4) * y, ctx, (x, y)).num
+    assert primitive_scale([poly]) == flint.fmpq(-4, 3)  # -2 x ... becomes 2 x - 3 y
+    assert primitive_scale([poly * 6]) == flint.fmpq(-2, 9)  # -9 x + 27/2 y
+    assert primitive_scale([ctx.constant(0)]) == 1
 
 
 def test_a_sum_cancels_the_common_factor_of_its_denominators():
