@@ -190,30 +190,12 @@ def test_three_craters_set_with_roots_misses_a_trace_invariant_shown_by_two_cata
 
     model, cand = trace_candidate()
     g0 = crater3.generation
-    g = decide_generation(
-        model,
-        3,
-        crater3.count.upper_bound,
-        True,
-        crater3.invariants,
-        g0.basis,
-        square_roots=False,
-        further=(cand,),
-    )
+    args = (model, 3, crater3.count.upper_bound, True, crater3.invariants, g0.basis)
+    g = decide_generation(*args, square_roots=False, further=(cand,))
     # With I5 the set generates: the tower on the diagonal section (tests/test_tower.py).
     assert g.generates is True and g.method == "tower" and g.basis_generates is False
     # The first answer's roots reused (as the pipeline does): the same answer.
-    again = decide_generation(
-        model,
-        3,
-        crater3.count.upper_bound,
-        True,
-        crater3.invariants,
-        g0.basis,
-        square_roots=False,
-        further=(cand,),
-        earlier=g0,
-    )
+    again = decide_generation(*args, square_roots=False, further=(cand,), earlier=g0)
     assert (again.generates, again.method, again.reason) == (g.generates, g.method, g.reason)
     assert (again.copies, again.added, again.witnesses) == (g.copies, g.added, g.witnesses)
     (need,) = [w for w in g.witnesses if isinstance(w, FibreNeed)]
