@@ -481,12 +481,7 @@ def chain_equivalences(
                 composite = _composite(model, v, order, stages, d, fixed, free)
                 if composite is None:
                     continue
-                index = {
-                    point_symbol(c, i): (i, k)
-                    for i in range(d)
-                    for k, c in enumerate(model.coordinates)
-                }
-                image = tuple((s, composite[index[s][0]][index[s][1]].to_sympy(free)) for s in free)
+                image = _image(model, composite, d, free)
                 key = tuple(str(e) for _, e in image)
                 if key in seen:
                     break
@@ -496,6 +491,12 @@ def chain_equivalences(
                     found.append(eq)
                     break
     return tuple(found)
+
+
+def _image(model, composite, d: int, free) -> tuple:
+    """``((free coordinate, its image), ...)``: the composite's values, in sympy."""
+    index = {point_symbol(c, i): (i, k) for i in range(d) for k, c in enumerate(model.coordinates)}
+    return tuple((s, composite[index[s][0]][index[s][1]].to_sympy(free)) for s in free)
 
 
 def extended_equivalences(
@@ -511,7 +512,6 @@ def extended_equivalences(
     """
     _section(model, d, fixed, free)
     free = list(free)
-    index = {point_symbol(c, i): (i, k) for i in range(d) for k, c in enumerate(model.coordinates)}
     found = []
     for eq in base:
         identity = _identity(model, eq.view)
@@ -522,8 +522,7 @@ def extended_equivalences(
         composite = _composite(model, eq.view, order, stages, d, fixed, free)
         if composite is None:
             continue
-        image = tuple((s, composite[index[s][0]][index[s][1]].to_sympy(free)) for s in free)
-        moved = ChainEquivalence(eq.view, eq.stages, image)
+        moved = ChainEquivalence(eq.view, eq.stages, _image(model, composite, d, free))
         if _composite_checks(moved, model, d, fixed, free, seed, order, stages, composite):
             found.append(moved)
     return tuple(found)

@@ -624,6 +624,10 @@ def _with_local_flips(out, seen, model, fixed, free, view, d) -> list[Equivalenc
 # --------------------------------------------------------------------------- relations
 
 
+class _Overgrown(Exception):
+    """A substitution of the elimination beyond :data:`MAX_ELIMINATION_TERMS` terms."""
+
+
 class _Field:
     """Arithmetic over the set's symbols and the section's coordinates, in python-flint.
 
@@ -685,9 +689,15 @@ class _Field:
             value = num * den.inverse()
         return value
 
-    def substitute(self, poly, j, value: FlintRational):
-        """The numerator of ``poly`` with generator ``j`` replaced by ``value``, reduced."""
-        return self.reduce_poly(self._substitute(poly, j, value)).num
+    def substitute(self, poly, j, value: FlintRational, cap: int | None = None):
+        """The numerator of ``poly`` with generator ``j`` replaced by ``value``, reduced.
+
+        With ``cap``, :class:`_Overgrown` when the substitution has more terms than that.
+        """
+        cleared = self._substitute(poly, j, value)
+        if cap is not None and len(cleared) > cap:
+            raise _Overgrown
+        return self.reduce_poly(cleared).num
 
     def _substitute(self, poly, j, value: FlintRational):
         """``poly`` with generator ``j`` replaced by ``value``, times ``value.den**degree``."""
@@ -825,23 +835,11 @@ def _resolve_by_elimination(eqs, own, nf, field, budget) -> tuple | None:
         return None
 
 
-class _Overgrown(Exception):
-    """A substitution of the elimination beyond :data:`MAX_ELIMINATION_TERMS` terms."""
-
-
-def _capped_substitute(field, poly, j, value):
-    """:meth:`_Field.substitute`, refused (:class:`_Overgrown`) beyond the elimination's cap."""
-    cleared = field._substitute(poly, j, value)
-    if len(cleared) > MAX_ELIMINATION_TERMS:
-        raise _Overgrown
-    return field.reduce_poly(cleared).num
-
-
 def _eliminated(eqs, own, nf, field, budget) -> tuple | None:
     """The body of :func:`_resolve_by_elimination` (on copies of ``nf`` and ``field``)."""
     eqs = [field.reduce_poly(e).num for e in eqs]
     for j, v in nf.items():
-        eqs = [_capped_substitute(field, e, j, v) for e in eqs]
+        eqs = [field.substitute(e, j, v, MAX_ELIMINATION_TERMS) for e in eqs]
     eqs = [e for e in eqs if not e.is_zero()]
     halved = [
         j
@@ -861,7 +859,8 @@ def _eliminated(eqs, own, nf, field, budget) -> tuple | None:
         j, value = step
         steps.append(step)
         open_.remove(j)
-        eqs = [e for e in (_capped_substitute(field, e, j, value) for e in eqs) if not e.is_zero()]
+        cut = (field.substitute(e, j, value, MAX_ELIMINATION_TERMS) for e in eqs)
+        eqs = [e for e in cut if not e.is_zero()]
     final: dict = {}
     try:
         for j, value in reversed(steps):

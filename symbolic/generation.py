@@ -679,13 +679,8 @@ def _to_sympy(poly, gens) -> sympy.Expr:
     if found is None:
         if len(_SYMPY_FORMS) >= _MAX_SYMPY_FORMS:
             _SYMPY_FORMS.clear()
-        found = _SYMPY_FORMS[key] = sympy.Add(
-            *(
-                sympy.Rational(int(c.p), int(c.q))
-                * sympy.Mul(*(s**e for s, e in zip(gens, m, strict=True)))
-                for m, c in poly.to_dict().items()
-            )
-        )
+        one = poly.context().constant(1)
+        found = _SYMPY_FORMS[key] = FlintRational(poly, one).to_sympy(gens)
     return found
 
 

@@ -675,16 +675,16 @@ def find_tower(
     # maps on every later point: the full chains are computed only for a section whose first
     # points are resolved).
     options = [
-        (len(eqs), v, fixed, free)
+        (len(eqs), v, fixed, free, first, eqs)
         for v, fixed, free in diagonal_sections(model, d, target, seed)
-        for first in [tuple(z for z in free if _point_of(z) <= base)]
-        for eqs in [_equivalences(model, base, tuple(fixed.items()), first, seed)]
+        for first in [[z for z in free if _point_of(z) <= base]]
+        for eqs in [_equivalences(model, base, tuple(fixed.items()), tuple(first), seed)]
     ]
     if not options:
         return None, "no section on the fixed locus of the view's sign changes"
     most = max(o[0] for o in options)
     own = [t for t in range(given) if max(copies[t].points) <= base]
-    for n_eq, v, fixed, free in options:
+    for n_eq, v, fixed, free, first, first_chains in options:
         if n_eq < max(most, 2):
             continue  # the sections with the most equivalences only
         if dominant_view(model, d, fixed, seed) is None:
@@ -693,7 +693,6 @@ def find_tower(
         if d > base:
             # The first points alone, on the set's copies among them (a smaller section): a gate
             # only (the full search below solves them again, with every member).
-            first = [z for z in free if _point_of(z) <= base]
             ctx = flint_context(first)
             restricted = [to_flint(exprs[t].xreplace(fixed), ctx, first) for t in own]
             try:
@@ -704,11 +703,9 @@ def find_tower(
                 reasons.append(f"{n_eq} chain equivalences, {solved}")
                 continue
         if d > base:  # the first points' chains, on every point (the same maps)
-            first = tuple(z for z in free if _point_of(z) <= base)
-            chains = _equivalences(model, base, tuple(fixed.items()), first, seed)
-            equivalences = extended_equivalences(model, d, fixed, free, chains, seed=seed)
+            equivalences = extended_equivalences(model, d, fixed, free, first_chains, seed=seed)
         else:
-            equivalences = _equivalences(model, d, tuple(fixed.items()), tuple(free), seed)
+            equivalences = first_chains  # the first points are all the points
         if len(equivalences) < n_eq:
             reasons.append(f"{len(equivalences)} chain equivalences on {d} points, not {n_eq}")
             continue
