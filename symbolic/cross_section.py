@@ -469,29 +469,44 @@ def dominant_view(model: OnePointModel, d, fixed, seed) -> tuple[int, int, int] 
     group of the file's views sharing unknowns is one view here (the
     scenario merges them: measurements concatenated, the union of their
     unknowns), whose measurements are dependent.  Returns ``(view, rank,
-    number of measurements)``.
+    number of measurements)``.  Cached per section: the cross-section's and
+    the tower's searches and the tower's check ask about the same sections.
     """
-    coords = model.coordinates
-    symbols = _all_symbols(coords, d)
+    section = tuple(sorted(fixed.items(), key=lambda kv: kv[0].name))
+    return _dominant_view(model.scenario, model.coordinates, d, section, seed)
+
+
+@functools.lru_cache(maxsize=64)
+def _dominant_view(scenario, coords, d, section, seed) -> tuple[int, int, int] | None:
+    fixed = dict(section)
     rng = np.random.default_rng((seed + 1) % 2**63)
-    for v, view in enumerate(model.scenario.views):
-        gens = [*symbols, *view.unknowns]
-        ctx = flint_context(gens)
-        funcs = []
-        for i in range(d):
-            sub = {c: point_symbol(c, i) for c in coords}
-            funcs += [to_flint(m.xreplace(sub), ctx, gens) for m in view.measurements]
+    for v, view in enumerate(scenario.views):
+        gens, ctx, derivs = _view_jacobian(view, coords, d)
         columns = [j for j, s in enumerate(gens) if s not in fixed]
-        derivs = [[f.derivative(j) for j in range(len(gens))] for f in funcs]
         point = _values_at(gens, fixed, rng)
         rank = _jacobian_rank(derivs, columns, point)
         if rank is None:
             continue
-        if rank == len(funcs) or rank == _image_rank_bound(
+        if rank == len(derivs) or rank == _image_rank_bound(
             view, coords, d, gens, ctx, derivs, seed
         ):
-            return v, rank, len(funcs)
+            return v, rank, len(derivs)
     return None
+
+
+@functools.lru_cache(maxsize=16)
+def _view_jacobian(view, coords, d) -> tuple[list, object, list[list[FlintRational]]]:
+    """The generators (points, then the view's unknowns), their context and the view's Jacobian.
+
+    One row of partial derivatives per measurement of each of the ``d`` points.
+    """
+    gens = [*_all_symbols(coords, d), *view.unknowns]
+    ctx = flint_context(gens)
+    funcs = []
+    for i in range(d):
+        sub = {c: point_symbol(c, i) for c in coords}
+        funcs += [to_flint(m.xreplace(sub), ctx, gens) for m in view.measurements]
+    return gens, ctx, [[f.derivative(j) for j in range(len(gens))] for f in funcs]
 
 
 # --------------------------------------------------------------------------- equivalences

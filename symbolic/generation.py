@@ -76,9 +76,11 @@ from fractions import Fraction
 import flint
 import numpy as np
 import sympy
+from sympy.core.mul import _keep_coeff
 
 from viewinv.errors import ViewinvError
 
+from .copy_forms import copy_expression, copy_expressions
 from .cross_section import CrossSection, cross_section_generation
 from .fibre import FibreWitness, fibre_witness
 from .flintfield import FlintRational, cleared_substitution, composed, flint_context, to_flint
@@ -286,29 +288,6 @@ class Generation:
 def generator_symbol(copy: Copy) -> sympy.Symbol:
     """The symbol naming one copy in rewritings: ``I1[1,2]`` for I1 on points 1 and 2."""
     return sympy.Symbol(f"{copy.candidate}[{','.join(map(str, copy.points))}]")
-
-
-def copy_expression(cand: Candidate, points: tuple[int, ...], coordinates) -> sympy.Expr:
-    """The catalog form of ``cand`` on the 1-based ``points``, in ``x_1, y_2, ...``."""
-    return _copy_expression(cand.catalog, tuple(points), tuple(coordinates))
-
-
-@functools.lru_cache(maxsize=4096)
-def _copy_expression(catalog, points, coordinates) -> sympy.Expr:
-    # Cached: the root passes, the certificates and the witnesses rename the same copies.
-    return catalog.xreplace(
-        {
-            slot_symbol(c, s): point_symbol(c, i - 1)
-            for s, i in enumerate(points)
-            for c in coordinates
-        }
-    )
-
-
-def copy_expressions(invariants, coordinates):
-    """``copy -> catalog form`` for copies of ``invariants`` (the certificates' ``expression``)."""
-    by_name = {c.name: c for c in invariants}
-    return lambda k: copy_expression(by_name[k.candidate], k.points, coordinates)
 
 
 def _is_zero(expr) -> bool:
@@ -661,15 +640,40 @@ def _lowest_lift(factored, combo, power: int) -> tuple[int, ...]:
     return best[1]
 
 
-def _square_root(factored, gens, power: int = 2) -> sympy.Expr | None:
-    """The ``power``-th root of a factored product, if it is a perfect power in Q(gens)."""
+def _square_root(factored, gens, power: int = 2, sign: int = 1) -> sympy.Expr | None:
+    """``sign`` times the ``power``-th root of a factored product, if it is a perfect power in Q(gens).
+
+    Written as :func:`sympy.factor` writes it (:func:`_factor_form`).
+    """
     const, fs = factored
     if (power % 2 == 0 and const <= 0) or any(e % power for _, e in fs.values()):
         return None
     root_c = sympy.sign(const) * sympy.root(abs(const), power)
     if not root_c.is_Rational:
         return None
-    return root_c * sympy.Mul(*(_to_sympy(g, gens) ** (e // power) for g, e in fs.values() if e))
+    return _factor_form(
+        sign * root_c, [(_to_sympy(g, gens), e // power) for g, e in fs.values() if e]
+    )
+
+
+def _factor_form(const, powers) -> sympy.Expr:
+    """``const`` times the product of ``g ** e`` over ``powers``, as :func:`sympy.factor` writes it.
+
+    Each ``g`` is irreducible over Q and no two are associate (a factorization's), so factoring
+    again only normalizes each: an integer primitive polynomial with a positive leading
+    coefficient in sympy's order of its symbols, the rest joining the constant.  That is done
+    here without the factorization (a test compares the two).
+    """
+    coeff = sympy.Rational(const)
+    parts = []
+    for g, e in powers:
+        den, poly = sympy.Poly(g).clear_denoms(convert=True)
+        content, prim = poly.primitive()
+        if prim.LC() < 0:
+            content, prim = -content, -prim
+        coeff *= (sympy.Rational(content) / den) ** e
+        parts.append(prim.as_expr() ** e)
+    return _keep_coeff(coeff, sympy.Mul(*parts))
 
 
 def _to_sympy(poly, gens) -> sympy.Expr:
@@ -792,18 +796,18 @@ def _square_root_candidates(
         forms = []
         for v in range(len(views)):
             msyms = [measurement_symbol(j + 1, s) for s in range(k) for j in range(n_meas[v])]
-            form = _square_root(_combine(measured_factored[v], combo), msyms, power)
+            product_v = _combine(measured_factored[v], combo)
+            form = _square_root(product_v, msyms, power)
             if form is None:
                 break
-            forms.append(form)
+            forms.append((product_v, msyms))
         else:
-            catalog = sympy.factor(cat)
             for sign in (1, -1):
                 cand = Candidate(
                     f"{prefix}1",
                     k,
-                    catalog,
-                    tuple(sympy.factor(sign * f) for f in forms),
+                    cat,
+                    tuple(_square_root(p, m, power, sign) for p, m in forms),
                     tuple(range(1, k + 1)),
                     "generation",
                 )

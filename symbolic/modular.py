@@ -43,9 +43,15 @@ __all__ = [
 
 
 def nmod_matrix(rows: np.ndarray, p: int):
-    """``rows`` as a flint ``nmod_mat`` modulo ``p``."""
+    """``rows`` as a flint ``nmod_mat`` modulo ``p``.
+
+    Built through an ``fmpz_mat`` of nested lists, which python-flint converts faster than
+    the ``nmod_mat`` constructor does a flat list (a third less time at 600 x 600).
+    """
     nrows, ncols = rows.shape
-    return flint.nmod_mat(nrows, ncols, (rows.ravel() % p).tolist(), p)
+    if nrows == 0 or ncols == 0:
+        return flint.nmod_mat(nrows, ncols, p)
+    return flint.nmod_mat(flint.fmpz_mat((rows % p).tolist()), p)
 
 
 def pivots_of(reduced, rank: int, ncols: int) -> list[int]:
@@ -154,17 +160,39 @@ def power_table(values: np.ndarray, top: int, p: int) -> list[np.ndarray]:
 
 
 def evaluate_terms(terms, table, p) -> np.ndarray:
-    """A polynomial given by ``(exponents, numerator, denominator)`` terms, at each row of ``table``."""
-    total = np.zeros(table[0].shape[0], dtype=np.int64)
-    for exps, cp, cq in terms:
+    """A polynomial given by ``(exponents, numerator, denominator)`` terms, at each row of ``table``.
+
+    Vectorized over the terms: one product per generator of every term's power at every row
+    (in blocks of at most :data:`_TERM_BLOCK` entries), then one sum per row; the residues are
+    those of summing term by term.
+    """
+    n_rows = table[0].shape[0]
+    total = np.zeros(n_rows, dtype=np.int64)
+    if not terms:
+        return total
+    coefficients = []
+    for _, cp, cq in terms:
         if cq % p == 0:
             raise EvaluationError(f"a coefficient's denominator {cq} vanishes mod {p}")
-        acc = np.full(total.shape, cp * pow(cq, -1, p) % p, dtype=np.int64)
-        for g, e in enumerate(exps):
-            if e:
-                acc = acc * table[e][:, g] % p
-        total = (total + acc) % p
+        coefficients.append(cp * pow(cq, -1, p) % p)
+    exps = np.array([e for e, _, _ in terms], dtype=np.intp).reshape(len(terms), -1)
+    # generators x (degree + 1) x rows: each term's power of a generator is a contiguous row.
+    powers = np.ascontiguousarray(np.stack(table).transpose(2, 0, 1))
+    step = max(1, _TERM_BLOCK // max(1, n_rows))
+    for start in range(0, len(terms), step):
+        block = exps[start : start + step]
+        acc = np.repeat(
+            np.array(coefficients[start : start + step], dtype=np.int64)[:, None], n_rows, axis=1
+        )
+        for g in np.flatnonzero(block.any(axis=0)):
+            acc = acc * powers[g][block[:, g]] % p
+        # Each entry is below p < 2**31: a block's sum fits in 64 bits.
+        total = (total + acc.sum(axis=0)) % p
     return total
+
+
+#: Entries (terms x rows) of one block of :func:`evaluate_terms`.
+_TERM_BLOCK = 1 << 20
 
 
 #: Below this many entries :func:`inverse_mod` inverts one by one (Fermat's 62 array

@@ -63,7 +63,9 @@ import flint
 import numpy as np
 import sympy
 
-from .flintfield import FlintRational, flint_context, to_flint
+from viewinv.errors import ViewinvError
+
+from .flintfield import FlintRational, flint_context, ordered_generators, to_flint
 from .lower import LowerBound, copies_rank, lower_bound, prove_invariance
 from .model import OnePointModel
 from .modular import (
@@ -549,12 +551,20 @@ def measured_in_view(
 
 
 def rational_degree(expr: sympy.Expr) -> int:
-    """Total degree of a rational function: the larger of its numerator's and denominator's."""
-    num, den = sympy.fraction(sympy.cancel(sympy.together(expr)))
-    gens = sorted(expr.free_symbols, key=str)
+    """Total degree of a rational function: the larger of its reduced numerator's and denominator's.
+
+    Reduced in flint (:func:`~viewinv.symbolic.flintfield.to_flint`); sympy's
+    cancel only for an expression flint does not take.
+    """
+    gens = ordered_generators(expr.free_symbols)
     if not gens:
         return 0
-    return max(sympy.Poly(num, *gens).total_degree(), sympy.Poly(den, *gens).total_degree())
+    try:
+        value = to_flint(expr, flint_context(gens), gens)
+    except ViewinvError:
+        num, den = sympy.fraction(sympy.cancel(sympy.together(expr)))
+        return max(sympy.Poly(num, *gens).total_degree(), sympy.Poly(den, *gens).total_degree())
+    return max(int(value.num.total_degree()), int(value.den.total_degree()), 0)
 
 
 #: Proposals per (scenario, points, degree, max degree, seed): they do not depend on d.

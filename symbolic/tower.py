@@ -75,6 +75,7 @@ from viewinv.errors import ViewinvError
 
 from .catalog_shape import identity_unknowns
 from .chains import ChainEquivalence, chain_equivalences, check_chain, extended_equivalences
+from .copy_forms import section_form
 from .cross_section import dominant_view
 from .equivalences import sign_equivalences
 from .expr import texts
@@ -667,7 +668,6 @@ def find_tower(
     """
     given = len(copies)
     copies = [*copies, *offered]
-    exprs = [expression(k) for k in copies]
     symbols = [symbol(k) for k in copies]
     base = min(d, MAX_TOWER_POINTS)
     reasons = []
@@ -693,8 +693,7 @@ def find_tower(
         if d > base:
             # The first points alone, on the set's copies among them (a smaller section): a gate
             # only (the full search below solves them again, with every member).
-            ctx = flint_context(first)
-            restricted = [to_flint(exprs[t].xreplace(fixed), ctx, first) for t in own]
+            restricted = [section_form(expression, copies[t], fixed, first) for t in own]
             try:
                 solved = _relations_on(restricted, [symbols[t] for t in own], first, seed, n_eq)
             except ZeroDivisionError:  # a factor zero at the search's random probe point
@@ -709,8 +708,7 @@ def find_tower(
         if len(equivalences) < n_eq:
             reasons.append(f"{len(equivalences)} chain equivalences on {d} points, not {n_eq}")
             continue
-        ctx = flint_context(free)
-        restricted = [to_flint(e.xreplace(fixed), ctx, free) for e in exprs]
+        restricted = [section_form(expression, k, fixed, free) for k in copies]
         try:
             found = _relations_on(restricted, symbols, free, seed, bound=n_eq)
         except ZeroDivisionError:  # a factor zero at the search's random probe point
@@ -728,7 +726,7 @@ def find_tower(
             auxiliaries,
             relations,
             tuple(equivalences),
-            tuple((symbols[t], exprs[t]) for t in kept),
+            tuple((symbols[t], expression(copies[t])) for t in kept),
         )
         if not check_tower(tower, model, d, seed=seed):
             reasons.append(
