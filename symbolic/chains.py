@@ -346,13 +346,18 @@ def _vectors(m: int) -> np.ndarray:
 
 
 def _moved(function, points: np.ndarray, g: np.ndarray) -> np.ndarray:
-    """Every point (d x n) through every vector ``g`` (N x m): an (N, d, n) float array."""
+    """Every point (d x n) through every vector ``g`` (N x m): an (N, d, n) float array.
+
+    One call on broadcast arrays (points down, vectors across): elementwise, the same
+    values as one call per point.
+    """
     out = np.empty((g.shape[0], *points.shape))
     with np.errstate(all="ignore"):
-        for i, q in enumerate(points):
-            values = function(*q, *g.T)
-            for c, v in enumerate(values):
-                out[:, i, c] = np.broadcast_to(np.asarray(v, np.float64), g.shape[0])
+        values = function(*points.T[:, :, None], *g.T[:, None, :])
+        for c, v in enumerate(values):
+            out[:, :, c] = np.broadcast_to(
+                np.asarray(v, np.float64), points.shape[:1] + g.shape[:1]
+            ).T
     return out
 
 

@@ -11,6 +11,7 @@ a rational function is zero exactly when its reduced numerator is the zero
 polynomial.  No evaluation at points and no floating point is involved.
 """
 
+import functools
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
@@ -189,8 +190,17 @@ class FlintRational:
 
     def terms(self, which: str):
         """``((exponents, numerator, denominator), ...)`` of the numerator or denominator."""
-        p = self.num if which == "num" else self.den
-        return tuple((tuple(int(e) for e in m), int(c.p), int(c.q)) for m, c in p.to_dict().items())
+        return self._terms[which]
+
+    @functools.cached_property
+    def _terms(self) -> dict:
+        # Cached: the searches evaluate the same compiled functions at many points.
+        return {
+            which: tuple(
+                (tuple(int(e) for e in m), int(c.p), int(c.q)) for m, c in p.to_dict().items()
+            )
+            for which, p in (("num", self.num), ("den", self.den))
+        }
 
 
 def coefficients_in(poly, indices) -> dict:

@@ -24,6 +24,7 @@ from .rank import CompiledRational, EvaluationError
 from .series import exponents_to_degree
 
 __all__ = [
+    "PowerTable",
     "evaluate_rational",
     "evaluate_terms",
     "inverse_mod",
@@ -151,9 +152,21 @@ def lift_rationals(
     return out
 
 
-def power_table(values: np.ndarray, top: int, p: int) -> list[np.ndarray]:
+class PowerTable(list):
+    """``[values**0, values**1, ..., values**top]`` mod ``p``, and the same stacked by generator.
+
+    :attr:`by_generator` (generators x (top + 1) x rows) is built once, on first use: each
+    term's power of a generator is then a contiguous row (:func:`evaluate_terms`).
+    """
+
+    @functools.cached_property
+    def by_generator(self) -> np.ndarray:
+        return np.ascontiguousarray(np.stack(self).transpose(2, 0, 1))
+
+
+def power_table(values: np.ndarray, top: int, p: int) -> PowerTable:
     """``[values**0, values**1, ..., values**top]`` mod ``p`` (elementwise)."""
-    table = [np.ones_like(values)]
+    table = PowerTable([np.ones_like(values)])
     for _ in range(top):
         table.append(table[-1] * values % p)
     return table
@@ -164,31 +177,40 @@ def evaluate_terms(terms, table, p) -> np.ndarray:
 
     Vectorized over the terms: one product per generator of every term's power at every row
     (in blocks of at most :data:`_TERM_BLOCK` entries), then one sum per row; the residues are
-    those of summing term by term.
+    those of summing term by term.  The exponents and the coefficients' residues are prepared
+    once per term tuple and prime (the searches evaluate the same polynomials many times).
     """
     n_rows = table[0].shape[0]
     total = np.zeros(n_rows, dtype=np.int64)
     if not terms:
         return total
+    exps, coefficients = _prepared(terms, p) if isinstance(terms, tuple) else _prepare(terms, p)
+    if not isinstance(table, PowerTable):
+        table = PowerTable(table)
+    powers = table.by_generator
+    step = max(1, _TERM_BLOCK // max(1, n_rows))
+    for start in range(0, len(coefficients), step):
+        block = exps[start : start + step]
+        acc = np.repeat(coefficients[start : start + step, None], n_rows, axis=1)
+        for g in np.flatnonzero(block.any(axis=0)):
+            acc = acc * powers[g][block[:, g]] % p
+        # Each entry is below p < 2**31: a block's sum fits in 64 bits.
+        total = (total + acc.sum(axis=0)) % p
+    return total
+
+
+def _prepare(terms, p) -> tuple[np.ndarray, np.ndarray]:
+    """The terms' exponents (terms x generators) and coefficients modulo ``p``."""
     coefficients = []
     for _, cp, cq in terms:
         if cq % p == 0:
             raise EvaluationError(f"a coefficient's denominator {cq} vanishes mod {p}")
         coefficients.append(cp * pow(cq, -1, p) % p)
     exps = np.array([e for e, _, _ in terms], dtype=np.intp).reshape(len(terms), -1)
-    # generators x (degree + 1) x rows: each term's power of a generator is a contiguous row.
-    powers = np.ascontiguousarray(np.stack(table).transpose(2, 0, 1))
-    step = max(1, _TERM_BLOCK // max(1, n_rows))
-    for start in range(0, len(terms), step):
-        block = exps[start : start + step]
-        acc = np.repeat(
-            np.array(coefficients[start : start + step], dtype=np.int64)[:, None], n_rows, axis=1
-        )
-        for g in np.flatnonzero(block.any(axis=0)):
-            acc = acc * powers[g][block[:, g]] % p
-        # Each entry is below p < 2**31: a block's sum fits in 64 bits.
-        total = (total + acc.sum(axis=0)) % p
-    return total
+    return exps, np.array(coefficients, dtype=np.int64)
+
+
+_prepared = functools.lru_cache(maxsize=4096)(_prepare)
 
 
 #: Entries (terms x rows) of one block of :func:`evaluate_terms`.

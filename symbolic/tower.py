@@ -506,10 +506,13 @@ def _cleared(coeffs, ctx):
     return [c.num * (common / c.den) for c in coeffs]
 
 
-def _relations_on(restricted, gen_symbols, free, seed=0, bound=None):
+def _relations_on(restricted, gen_symbols, free, seed=0, bound=None, first=None):
     """Auxiliaries and tower relations of the set restricted to a section, or why not (str).
 
-    ``bound``: the search stops once the relations' degrees multiply beyond it.
+    ``bound``: the search stops once the relations' degrees multiply beyond it.  ``first``:
+    the auxiliaries and relations of the first :data:`MAX_TOWER_POINTS` points, found on the
+    section of those points alone (by the members among them, which are members here too):
+    taken as they are, and only the later points are solved, linearly over them.
     """
     factors, rows, constants = _factor_table(restricted)
     rng = np.random.default_rng((seed + 11) % 2**63)
@@ -518,7 +521,7 @@ def _relations_on(restricted, gen_symbols, free, seed=0, bound=None):
     levels = _levels(factors, free)
     points = sorted({_point_of(z) for z in free})
     found = []
-    for i in points:
+    for i in points if first is None else ():  # the general solver's equations
         for factor_exps, ys in _point_monomials(rows, levels, i):
             constant = flint.fmpq(1)
             for c, y in zip(constants, ys, strict=True):
@@ -560,8 +563,12 @@ def _relations_on(restricted, gen_symbols, free, seed=0, bound=None):
         return out
 
     relations = []
+    if first is not None:
+        auxiliaries, relations = list(first[0]), list(first[1])
     table = (factors, rows, constants, levels)
     for i in points:
+        if first is not None and i <= MAX_TOWER_POINTS:
+            continue
         own = [j for j, z in enumerate(free) if _point_of(z) == i]
         linear = linear_point(
             i,
@@ -571,7 +578,7 @@ def _relations_on(restricted, gen_symbols, free, seed=0, bound=None):
             gen_symbols,
             point,
             member_values,
-            len(auxiliaries) + 1,
+            1 + max((int(a.symbol.name[1:]) for a in auxiliaries), default=0),
             MAX_TOWER_POINTS,
         )
         if linear is not None:
@@ -690,9 +697,10 @@ def find_tower(
         if dominant_view(model, d, fixed, seed) is None:
             reasons.append(f"{n_eq} chain equivalences, but the view is not dominant there")
             continue
+        solved = None
         if d > base:
-            # The first points alone, on the set's copies among them (a smaller section): a gate
-            # only (the full search below solves them again, with every member).
+            # The first points alone, on the set's copies among them (a smaller section): their
+            # relations, which the full search below takes, solving the later points over them.
             restricted = [section_form(expression, copies[t], fixed, first) for t in own]
             try:
                 solved = _relations_on(restricted, [symbols[t] for t in own], first, seed, n_eq)
@@ -710,7 +718,7 @@ def find_tower(
             continue
         restricted = [section_form(expression, k, fixed, free) for k in copies]
         try:
-            found = _relations_on(restricted, symbols, free, seed, bound=n_eq)
+            found = _relations_on(restricted, symbols, free, seed, bound=n_eq, first=solved)
         except ZeroDivisionError:  # a factor zero at the search's random probe point
             found = "the search's probe point met a pole"
         if isinstance(found, str):
