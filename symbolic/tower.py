@@ -231,6 +231,147 @@ def _factor_table(values):
     return factors, rows, constants
 
 
+class _Factored:
+    """Exact rational functions of a section as ``constant * prod(factor ** exponent)``.
+
+    The check's coefficients are sums of products of auxiliaries, members and powers of
+    factors of earlier coordinates, whose factors cancel before anything is multiplied out:
+    exponents add in a product, and a sum is taken over the least common multiple of its
+    terms' denominators, its numerator then divided by each factor of that while the division
+    is exact.  A value is ``(constant, {factor index: exponent})`` (constant 0: zero).  The
+    factors are monic polynomials (distinct); none need be irreducible for the values to be
+    exact (a factor left over only leaves a value less reduced), so a sum is zero exactly when
+    its numerator is the zero polynomial.
+    """
+
+    ZERO = (flint.fmpq(0), {})
+
+    def __init__(self, ctx, factors=()):
+        self.ctx = ctx
+        self.factors: list = []
+        self._buckets: dict = {}
+        self._powers: dict = {}
+        for f in factors:
+            self._index(f)
+
+    def _index(self, monic) -> int:
+        key = (int(monic.total_degree()), len(monic))
+        for k in self._buckets.get(key, ()):
+            if self.factors[k] == monic:
+                return k
+        self.factors.append(monic)
+        self._buckets.setdefault(key, []).append(len(self.factors) - 1)
+        return len(self.factors) - 1
+
+    def of_poly(self, poly) -> tuple:
+        """A polynomial: its leading coefficient times its monic form (one factor)."""
+        if poly.is_zero():
+            return self.ZERO
+        if poly.is_constant():
+            return poly.leading_coefficient(), {}
+        lead = poly.leading_coefficient()
+        return lead, {self._index(_monic(poly)): 1}
+
+    def of_rational(self, value: FlintRational) -> tuple:
+        """A rational function, by flint's factorizations of its numerator and denominator."""
+        if value.is_zero():
+            return self.ZERO
+        constant, exps = flint.fmpq(1), {}
+        for poly, sign in ((value.num, 1), (value.den, -1)):
+            content, parts = poly.factor()
+            constant *= content**sign
+            for p, e in parts:
+                c, ks = self.of_poly(p)
+                constant *= c ** (sign * int(e))
+                for k in ks:
+                    exps[k] = exps.get(k, 0) + sign * int(e)
+        return constant, exps
+
+    @staticmethod
+    def product(a, b) -> tuple:
+        if a[0] == 0 or b[0] == 0:
+            return _Factored.ZERO
+        exps = dict(a[1])
+        for k, e in b[1].items():
+            exps[k] = exps.get(k, 0) + e
+        return a[0] * b[0], {k: e for k, e in exps.items() if e}
+
+    @staticmethod
+    def power(a, n: int) -> tuple:
+        if a[0] == 0:
+            if n < 0:
+                raise ZeroDivisionError("a negative power of zero")
+            return a if n else (flint.fmpq(1), {})
+        return a[0] ** n, {k: e * n for k, e in a[1].items() if e * n}
+
+    def _power_of(self, k: int, e: int):
+        if (k, e) not in self._powers:
+            self._powers[k, e] = self.factors[k] ** e
+        return self._powers[k, e]
+
+    def total(self, terms) -> tuple:
+        """The sum of ``terms``, over the least common multiple of their denominators."""
+        terms = [t for t in terms if t[0] != 0]
+        if not terms:
+            return self.ZERO
+        common: dict = {}
+        for _, exps in terms:
+            for k, e in exps.items():
+                if e < 0:
+                    common[k] = max(common.get(k, 0), -e)
+        num = self.ctx.constant(0)
+        for constant, exps in terms:
+            term = self.ctx.constant(constant)
+            for k in {*exps, *common}:
+                e = exps.get(k, 0) + common.get(k, 0)
+                if e:
+                    term *= self._power_of(k, e)
+            num += term
+        if num.is_zero():
+            return self.ZERO
+        for k in common:
+            while common[k]:
+                quotient, remainder = divmod(num, self.factors[k])
+                if not remainder.is_zero():
+                    break
+                num, common[k] = quotient, common[k] - 1
+        return self.product(self.of_poly(num), (flint.fmpq(1), {k: -e for k, e in common.items()}))
+
+    def rational(self, value) -> FlintRational:
+        """A factored value multiplied out (reduced)."""
+        constant, exps = value
+        num, den = self.ctx.constant(constant), self.ctx.constant(1)
+        for k, e in exps.items():
+            if e > 0:
+                num *= self._power_of(k, e)
+            else:
+                den *= self._power_of(k, -e)
+        return FlintRational.make(num, den)
+
+    def walk(self, expr, values: dict, cache: dict) -> tuple:
+        """A rational sympy expression in the symbols of ``values`` (their factored values)."""
+        if expr in cache:
+            return cache[expr]
+        if expr.is_Symbol:
+            if expr not in values:
+                raise ViewinvError(f"symbol {expr} has no value")
+            out = values[expr]
+        elif expr.is_Rational:
+            out = (flint.fmpq(int(expr.p), int(expr.q)), {}) if expr != 0 else self.ZERO
+        elif expr.is_Add:
+            out = self.total([self.walk(a, values, cache) for a in expr.args])
+        elif expr.is_Mul:
+            out = (flint.fmpq(1), {})
+            for a in expr.args:
+                out = self.product(out, self.walk(a, values, cache))
+        elif expr.is_Pow and expr.exp.is_Integer:
+            out = self.power(self.walk(expr.base, values, cache), int(expr.exp))
+        else:
+            raise ViewinvError(f"not a rational function: {expr}")
+        cache[expr] = out
+        return out
+
+
 def _levels(factors, free) -> list[int]:
     """The last point each factor involves."""
     out = []
@@ -800,38 +941,35 @@ def _check_tower(tower: Tower, model: OnePointModel, d: int, seed: int) -> bool:
     # Each auxiliary from the members' irreducible factors (exact; a product of the members'
     # rational functions themselves would grow before it cancels).
     factors, rows, constants = _factor_table([values[g] for g in used])
+    # Every value factored over the members' factors (exact; a product of the members'
+    # rational functions themselves would grow before it cancels).
+    field = _Factored(ctx, factors)
+    known = {g: (constants[k], dict(rows[k])) for k, g in enumerate(used)}
     for a in tower.auxiliaries:
         given_constant = sympy.Rational(a.constant)
-        constant = flint.fmpq(int(given_constant.p), int(given_constant.q))
-        net: dict[int, int] = {}
+        value = (flint.fmpq(int(given_constant.p), int(given_constant.q)), {})
         for s, e in a.exponents:
-            k = used.index(s)
-            constant *= constants[k] ** e
-            for f, x in rows[k].items():
-                net[f] = net.get(f, 0) + e * x
-        num, den = ctx.constant(constant.p), ctx.constant(constant.q)
-        for f, x in net.items():
-            if x > 0:
-                num *= factors[f] ** x
-            elif x < 0:
-                den *= factors[f] ** (-x)
-        values[a.symbol] = FlintRational.make(num, den)
-    named = {s for r in tower.relations for c in r.coefficients for s in c.free_symbols}
-    for g in sorted(named & gens - set(values), key=str):
-        values[g] = to_flint(given[g].xreplace(fixed), ctx, free)
-    shared = dict(values)  # the coefficients' common parts converted once
+            value = field.product(value, field.power(known[s], e))
+        known[a.symbol] = value
+    symbols = [[c.free_symbols for c in r.coefficients] for r in tower.relations]  # walked once
+    named = set().union(*(s for row in symbols for s in row))
+    for g in sorted(named & gens - set(known), key=str):
+        known[g] = field.of_rational(to_flint(given[g].xreplace(fixed), ctx, free))
+    for z, x in zip(free, ctx.gens(), strict=True):
+        known[z] = field.of_poly(x)
+    cache: dict = {}  # the coefficients' common parts converted once
     for j, rel in enumerate(tower.relations):
         allowed = gens | aux | set(order[:j])
-        if rel.degree < 1 or not all(c.free_symbols <= allowed for c in rel.coefficients):
+        if rel.degree < 1 or not all(s <= allowed for s in symbols[j]):
             return False
-        w = to_flint(rel.coordinate, ctx, free)
-        total = to_flint(sympy.Integer(0), ctx, free)
+        w = known[rel.coordinate]
+        terms = []
         for k, c in enumerate(rel.coefficients):
-            term = to_flint(c, ctx, free, shared)
-            if k == rel.degree and term.is_zero():
+            term = field.walk(c, known, cache)
+            if k == rel.degree and term[0] == 0:
                 return False
-            total = total + term * w**k
-        if not total.is_zero():
+            terms.append(field.product(term, field.power(w, k)))
+        if field.total(terms)[0] != 0:
             return False
     if len(tower.equivalences) < tower.degree_bound:
         return False

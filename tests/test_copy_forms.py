@@ -25,6 +25,7 @@ from viewinv.symbolic.modular import evaluate_terms, power_table
 from viewinv.symbolic.rank import EvaluationError
 from viewinv.symbolic.scenario import Candidate, load_scenario, slot_symbol
 from viewinv.symbolic.search import rational_degree
+from viewinv.symbolic.tower import _Factored
 
 CRATERS = "examples/crater-pairs.toml"
 
@@ -186,6 +187,45 @@ def test_a_coefficient_denominator_divisible_by_the_prime_is_refused():
     table = power_table(np.array([[2]], dtype=np.int64), 1, 7)
     with pytest.raises(EvaluationError, match="vanishes mod 7"):
         evaluate_terms([((1,), 1, 14)], table, 7)
+
+
+# ----------------------------------------------------------------------------- factored values
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    st.lists(
+        st.tuples(_polynomials().filter(lambda p: p != 0), st.integers(-2, 2)),
+        min_size=1,
+        max_size=4,
+    ),
+    st.data(),
+)
+def test_factored_values_are_the_rational_functions(parts, data):
+    # A sum of products of powers, with factors shared between terms, walked both ways.
+    ctx = flint_context(_gens)
+    terms = []
+    for poly, e in parts:
+        other = data.draw(st.sampled_from([p for p, _ in parts]))
+        terms.append(
+            data.draw(st.integers(-3, 3)) * poly**e * other ** data.draw(st.integers(0, 2))
+        )
+    expr = sympy.Add(*terms)
+    field = _Factored(ctx)
+    values = {g: field.of_poly(x) for g, x in zip(_gens, ctx.gens(), strict=True)}
+    try:
+        expected = to_flint(expr, ctx, _gens)
+    except ZeroDivisionError:
+        with pytest.raises(ZeroDivisionError):
+            field.walk(expr, values, {})
+        return
+    value = field.walk(expr, values, {})
+    assert (value[0] == 0) == expected.is_zero()
+    got = field.rational(value)
+    assert (got.num, got.den) == (expected.num, expected.den)
+    # Factored by flint, the same function.
+    again = field.rational(field.of_rational(expected))
+    assert (again.num, again.den) == (expected.num, expected.den)
 
 
 # ----------------------------------------------------------------------------- degrees
