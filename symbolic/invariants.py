@@ -300,12 +300,33 @@ def _with_further_relative(
     shown = {w.invariant for w in again.witnesses}
     unshown = [c.name for c in more.proven if c.name in kept and c.name not in shown]
     if again.generates and unshown:
+        # No witness shows them needed: the set without them is tried too (its tower, deferred
+        # until now); when it certifies, that smaller set is the answer.
+        first = _tower_after(model, count, found, generation, seed)
+        spent += first.seconds - generation.seconds
+        if first.generates:
+            names = ", ".join(c.name for c in more.proven)
+            return dataclasses.replace(
+                first,
+                reason=f"{first.reason} (further invariant(s) {names} proven, not needed)",
+                seconds=spent,
+            )
         said.append(
-            f"{', '.join(unshown)} joined with no witness of need; the tower certificate, "
-            "deferred to after the further step, was not tried on the set without them"
+            f"{', '.join(unshown)} joined with no witness of need; on the set without them "
+            f"the tower certificate does not certify ({_tower_reason(first)}): that they are "
+            "needed is not shown"
         )
     extra = f" ({'; '.join(said)})" if said else ""
     return dataclasses.replace(again, reason=f"{again.reason}{extra}", seconds=spent)
+
+
+def _tower_reason(answer: Generation) -> str:
+    """Why the tower certificate did not certify, from an undecided answer's reason.
+
+    The reason ends with the cross-section's and then the tower's (``...; tower certificate:
+    <why>``, :func:`~viewinv.symbolic.generation.decide_generation`).
+    """
+    return answer.reason.rpartition("tower certificate: ")[2]
 
 
 def _tower_after(model, count, found, generation, seed) -> Generation:

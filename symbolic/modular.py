@@ -55,6 +55,14 @@ def nmod_matrix(rows: np.ndarray, p: int):
     return flint.nmod_mat(flint.fmpz_mat((rows % p).tolist()), p)
 
 
+def _to_numpy(matrix, nrows: int, ncols: int) -> np.ndarray:
+    """The first ``nrows`` rows of a flint ``nmod_mat`` as an ``int64`` array."""
+    if nrows == 0 or ncols == 0:
+        return np.zeros((nrows, ncols), dtype=np.int64)
+    entries = np.fromiter(map(int, matrix.entries()), dtype=np.int64, count=matrix.nrows() * ncols)
+    return entries.reshape(matrix.nrows(), ncols)[:nrows]
+
+
 def pivots_of(reduced, rank: int, ncols: int) -> list[int]:
     """Pivot columns of a reduced echelon form, reading O(rank + ncols) entries."""
     pivots, c = [], 0
@@ -72,10 +80,7 @@ def rref_mod(rows: np.ndarray, p: int) -> tuple[np.ndarray, list[int]]:
     if nrows == 0 or ncols == 0:
         return np.zeros((0, ncols), dtype=np.int64), []
     reduced, rank = nmod_matrix(rows, p).rref()
-    out = np.array(
-        [[int(reduced[r, c]) for c in range(ncols)] for r in range(rank)], dtype=np.int64
-    ).reshape(rank, ncols)
-    return out, pivots_of(reduced, rank, ncols)
+    return _to_numpy(reduced, rank, ncols), pivots_of(reduced, rank, ncols)
 
 
 def pivot_columns_mod(rows: np.ndarray, p: int) -> list[int]:
@@ -94,10 +99,8 @@ def nullspace_mod(rows: np.ndarray, p: int) -> np.ndarray:
     basis, nullity = nmod_matrix(rows, p).nullspace()
     if nullity == 0:
         return np.zeros((0, ncols), dtype=np.int64)
-    vectors = np.array(
-        [[int(basis[r, c]) for r in range(ncols)] for c in range(nullity)], dtype=np.int64
-    )
-    return rref_mod(vectors, p)[0]
+    vectors = _to_numpy(basis, ncols, basis.ncols())[:, :nullity].T
+    return rref_mod(np.ascontiguousarray(vectors), p)[0]
 
 
 def matmul_mod(a: np.ndarray, b: np.ndarray, p: int) -> np.ndarray:

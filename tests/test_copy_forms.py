@@ -7,6 +7,7 @@ evaluation of polynomials modulo a prime, and the degree of a rational function 
 
 import itertools
 
+import flint
 import numpy as np
 import pytest
 import sympy
@@ -21,7 +22,7 @@ from viewinv.symbolic.generation import _factor_form
 from viewinv.symbolic.invariants import find_invariants
 from viewinv.symbolic.lower import Copy
 from viewinv.symbolic.model import point_symbol
-from viewinv.symbolic.modular import evaluate_terms, power_table
+from viewinv.symbolic.modular import evaluate_terms, nullspace_mod, power_table, rref_mod
 from viewinv.symbolic.rank import EvaluationError
 from viewinv.symbolic.scenario import Candidate, load_scenario, slot_symbol
 from viewinv.symbolic.search import rational_degree
@@ -181,6 +182,30 @@ def test_vectorized_evaluation_is_term_by_term(data, block, monkeypatch_module):
 def monkeypatch_module():
     with pytest.MonkeyPatch.context() as mp:
         yield mp
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.integers(1, 7), st.integers(1, 7), st.integers(0, 3), st.data())
+def test_null_spaces_and_echelon_forms_read_from_flint_in_bulk(nrows, ncols, repeats, data):
+    p = 101
+    rows = [data.draw(st.lists(st.integers(0, p - 1), min_size=ncols, max_size=ncols))]
+    for _ in range(nrows - 1):
+        rows.append(
+            rows[0]
+            if data.draw(st.integers(0, 3)) < repeats
+            else data.draw(st.lists(st.integers(0, p - 1), min_size=ncols, max_size=ncols))
+        )
+    a = np.array(rows, dtype=np.int64)
+    matrix = flint.nmod_mat(rows, p)
+    reduced, rank = matrix.rref()
+    expected = [[int(reduced[r, c]) for c in range(ncols)] for r in range(rank)]
+    got, pivots = rref_mod(a, p)
+    assert got.tolist() == expected
+    assert pivots == [next(c for c in range(ncols) if row[c]) for row in expected]
+    null = nullspace_mod(a, p)
+    assert null.shape == (ncols - rank, ncols)
+    assert not (a @ null.T % p).any()
+    assert null.shape[0] == 0 or rref_mod(null, p)[0].tolist() == null.tolist()
 
 
 def test_a_coefficient_denominator_divisible_by_the_prime_is_refused():

@@ -1,6 +1,6 @@
 """Four crater conics: generation certified by a tower, the fourth conic resolved linearly.
 
-The whole pipeline with ``--further-seconds 60`` (about a minute): the basis
+The whole pipeline with ``--further-seconds 60`` (about 20 s): the basis
 holds pairs only, its cube roots on triples are added, the further step's
 triple invariants are proven, the square root of a product with them that the
 set misses is added with its class, and the tower closes on the diagonal
@@ -78,3 +78,15 @@ def test_tower_offers_are_the_first_points_and_each_later_point_with_them(crater
     assert all(len(set(k.points) - {1, 2, 3}) == 1 for k in offers)
     assert len(offers) == len(set(offers))
     assert tower_offers(invariants, 5, offers) == ()
+
+
+def test_the_set_without_the_further_invariants_is_tried_too(crater4):
+    """No witness shows I3 and I4 needed: the tower is tried on the set without them as well."""
+    g = crater4.generation
+    assert {c.name for c in g.added} >= {"I3", "I4"}
+    assert not any(getattr(w, "invariant", None) in ("I3", "I4") for w in g.witnesses)
+    reason = g.reason
+    assert "I3, I4 joined with no witness of need" in reason
+    assert "on the set without them the tower certificate does not certify" in reason
+    assert "point 3's coordinates are not resolved within a degree of 24" in reason
+    assert reason.endswith("that they are needed is not shown)")
