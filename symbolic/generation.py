@@ -665,6 +665,8 @@ def _factor_form(const, powers) -> sympy.Expr:
     here without the factorization (a test compares the two).
     """
     coeff = sympy.Rational(const)
+    if coeff == 0:
+        return sympy.Integer(0)
     parts = []
     for g, e in powers:
         den, poly = sympy.Poly(g).clear_denoms(convert=True)

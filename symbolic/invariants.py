@@ -299,7 +299,13 @@ def _with_further_relative(
         )
     shown = {w.invariant for w in again.witnesses}
     unshown = [c.name for c in more.proven if c.name in kept and c.name not in shown]
-    if again.generates and unshown:
+    witnessed = sorted(shown & {c.name for c in more.proven})
+    if again.generates and unshown and witnessed:
+        said.append(
+            f"{', '.join(unshown)} joined with no witness of need; the set with "
+            f"{', '.join(witnessed)} (shown needed) but without them was not tried"
+        )
+    elif again.generates and unshown:
         # No witness shows them needed: the set without them is tried too (its tower, deferred
         # until now); when it certifies, that smaller set is the answer.
         first = _tower_after(model, count, found, generation, seed)

@@ -197,7 +197,8 @@ def evaluate_terms(terms, table, p) -> np.ndarray:
         acc = np.repeat(coefficients[start : start + step, None], n_rows, axis=1)
         for g in np.flatnonzero(block.any(axis=0)):
             acc = acc * powers[g][block[:, g]] % p
-        # Each entry is below p < 2**31: a block's sum fits in 64 bits.
+        # Each entry is below p, and p**2 < 2**63 (the jet primes too): a product fits in 64
+        # bits, and so does a block's sum of at most 2**20 entries.
         total = (total + acc.sum(axis=0)) % p
     return total
 

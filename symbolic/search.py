@@ -561,7 +561,7 @@ def rational_degree(expr: sympy.Expr) -> int:
         return 0
     try:
         value = to_flint(expr, flint_context(gens), gens)
-    except ViewinvError:
+    except (ViewinvError, ZeroDivisionError):
         num, den = sympy.fraction(sympy.cancel(sympy.together(expr)))
         return max(sympy.Poly(num, *gens).total_degree(), sympy.Poly(den, *gens).total_degree())
     return max(int(value.num.total_degree()), int(value.den.total_degree()), 0)

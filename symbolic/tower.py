@@ -962,7 +962,9 @@ def _check_tower(tower: Tower, model: OnePointModel, d: int, seed: int) -> bool:
         allowed = gens | aux | set(order[:j])
         if rel.degree < 1 or not all(s <= allowed for s in symbols[j]):
             return False
-        w = known[rel.coordinate]
+        w = known.get(rel.coordinate)
+        if w is None:  # a coordinate of the section's name but not its symbol
+            return False
         terms = []
         for k, c in enumerate(rel.coefficients):
             term = field.walk(c, known, cache)

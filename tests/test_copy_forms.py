@@ -132,6 +132,12 @@ def test_the_factored_form_is_what_sympy_factor_writes(parts, constant):
     assert _factor_form(const, listed) == expected
 
 
+def test_the_factored_form_of_zero_is_zero():
+    x = sympy.Symbol("x")
+    assert _factor_form(0, [(x, 1)]) == 0 == sympy.factor(0 * x)
+    assert _factor_form(sympy.Rational(-3, 2), []) == sympy.Rational(-3, 2)
+
+
 # ----------------------------------------------------------------------------- modular evaluation
 
 

@@ -122,6 +122,11 @@ def test_tampered_towers_are_refused(crater3_with_i5):
     lower = TowerRelation(rel.coordinate, rel.coefficients[:-1])
     relations = (*tower.relations[:2], lower, *tower.relations[3:])
     assert not check_tower(dataclasses.replace(tower, relations=relations), model, 3)
+    # a coordinate with the section's name but another symbol (assumptions): refused, not raised
+    first = tower.relations[0]
+    renamed = TowerRelation(sympy.Symbol(first.coordinate.name, positive=True), first.coefficients)
+    relations = (renamed, *tower.relations[1:])
+    assert check_tower(dataclasses.replace(tower, relations=relations), model, 3) is False
 
 
 def test_the_set_without_i5_has_no_tower(crater3_with_i5):
