@@ -29,6 +29,7 @@ __all__ = [
     "composed",
     "flint_context",
     "ordered_generators",
+    "primitive",
     "primitive_scale",
     "rational_rref",
     "to_flint",
@@ -76,7 +77,7 @@ def primitive_scale(polys: Sequence) -> flint.fmpq:
     return -scale if lead.leading_coefficient() < 0 else scale
 
 
-def _primitive(poly):
+def primitive(poly):
     """``poly`` scaled to a primitive integer polynomial with a positive leading coefficient."""
     if poly.is_one():
         return poly
@@ -125,14 +126,14 @@ class FlintRational:
         # a/b + c/d = (a d' + c b') / (b' d' g), and the numerator is prime to b' d', so only
         # its gcd h with g cancels (Henrici); b', d' and g/h are primitive with positive
         # leading coefficients, so the denominator is canonical.
-        g = _primitive(self.den.gcd(other.den))
+        g = primitive(self.den.gcd(other.den))
         b, d = (self.den, other.den) if g.is_one() else (self.den / g, other.den / g)
         num = self.num * d + other.num * b
         if num.is_zero():
             return FlintRational(num, num.context().constant(1))
         if g.is_one():
             return FlintRational(num, b * d)
-        h = _primitive(num.gcd(g))
+        h = primitive(num.gcd(g))
         if not h.is_one():
             num, g = num / h, g / h
         return FlintRational(num, b * d * g)
@@ -152,8 +153,8 @@ class FlintRational:
         # the product is reduced and its denominator a product of primitive integer polynomials
         # with positive leading coefficients, so canonical (Gauss's lemma): no gcd of the whole
         # product and no rescaling of it.
-        g1 = _primitive(self.num.gcd(other.den))
-        g2 = _primitive(other.num.gcd(self.den))
+        g1 = primitive(self.num.gcd(other.den))
+        g2 = primitive(other.num.gcd(self.den))
         return FlintRational((self.num / g1) * (other.num / g2), (self.den / g2) * (other.den / g1))
 
     def inverse(self) -> "FlintRational":

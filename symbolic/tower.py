@@ -84,6 +84,7 @@ from .flintfield import (
     coefficients_in,
     composed,
     flint_context,
+    primitive,
     rational_rref,
     to_flint,
 )
@@ -589,12 +590,24 @@ def _substituted(eqs, x, polys, open_, ctx, probe):
 
 
 def _content_free(poly, open_, ctx, probe):
-    """``poly`` divided by its factors free of the open coordinates that are non-zero at the probe."""
-    _, parts = poly.factor()
-    out = ctx.constant(1)
-    for f, e in parts:
-        if any(int(f.degrees()[j]) for j in open_) or probe.at(f) == 0:
-            out *= f ** int(e)
+    """``poly`` divided by its factors free of the open coordinates that are non-zero at the probe.
+
+    Primitive with a positive leading coefficient (the product of the irreducible factors kept,
+    each so normalized by flint's factorization).  The factors free of the open
+    coordinates are those of its content, the gcd of its coefficients as a polynomial in them
+    (Gauss's lemma): only the content is factored, not the whole polynomial.
+    """
+    content = None
+    for part in coefficients_in(poly, open_).values():
+        content = part if content is None else content.gcd(part)
+        if content.is_constant():
+            break
+    out = poly if content.is_constant() else poly / content
+    out = primitive(out)
+    if not content.is_constant():
+        for f, e in content.factor()[1]:
+            if probe.at(f) == 0:
+                out *= f ** int(e)
     return out
 
 

@@ -26,7 +26,7 @@ from viewinv.symbolic.modular import evaluate_terms, nullspace_mod, power_table,
 from viewinv.symbolic.rank import EvaluationError
 from viewinv.symbolic.scenario import Candidate, load_scenario, slot_symbol
 from viewinv.symbolic.search import rational_degree
-from viewinv.symbolic.tower import _Factored
+from viewinv.symbolic.tower import _content_free, _Factored
 
 CRATERS = "examples/crater-pairs.toml"
 
@@ -257,6 +257,36 @@ def test_factored_values_are_the_rational_functions(parts, data):
     # Factored by flint, the same function.
     again = field.rational(field.of_rational(expected))
     assert (again.num, again.den) == (expected.num, expected.den)
+
+
+class _Probe:
+    """A probe point of the tower's solver: zero on polynomials divisible by ``a - 1``."""
+
+    def at(self, f):
+        return f(flint.fmpq(1), flint.fmpq(2), flint.fmpq(3))
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.lists(st.tuples(_polynomials(), st.integers(1, 2)), min_size=1, max_size=4), st.data())
+def test_content_free_factors_only_the_content(parts, data):
+    # The definition: keep the irreducible factors that involve an open coordinate or vanish at
+    # the probe, from a factorization of the whole polynomial.
+    ctx = flint_context(_gens)
+    poly = ctx.constant(data.draw(st.integers(1, 5)))
+    for p, e in parts:
+        value = to_flint(p, ctx, _gens).num
+        if not value.is_zero():
+            poly *= value**e
+    poly *= (ctx.gens()[0] - 1) ** data.draw(st.integers(0, 1))  # a content factor at the probe
+    open_ = data.draw(st.sampled_from([[1], [2], [1, 2]]))
+    assume_open = any(int(poly.degrees()[j]) for j in open_)
+    if not assume_open:
+        return
+    expected = ctx.constant(1)
+    for f, e in poly.factor()[1]:
+        if any(int(f.degrees()[j]) for j in open_) or _Probe().at(f) == 0:
+            expected *= f ** int(e)
+    assert _content_free(poly, open_, ctx, _Probe()) == expected
 
 
 # ----------------------------------------------------------------------------- degrees
