@@ -56,11 +56,20 @@ def nmod_matrix(rows: np.ndarray, p: int):
 
 
 def _to_numpy(matrix, nrows: int, ncols: int) -> np.ndarray:
-    """The first ``nrows`` rows of a flint ``nmod_mat`` as an ``int64`` array."""
+    """The top-left ``nrows`` x ``ncols`` block of a flint ``nmod_mat`` as an ``int64`` array.
+
+    All entries in one call when the block is most of the matrix, else entry by entry (reading
+    an entry costs about as much as one of ``entries()``).
+    """
     if nrows == 0 or ncols == 0:
         return np.zeros((nrows, ncols), dtype=np.int64)
-    entries = np.fromiter(map(int, matrix.entries()), dtype=np.int64, count=matrix.nrows() * ncols)
-    return entries.reshape(matrix.nrows(), ncols)[:nrows]
+    rows, cols = matrix.nrows(), matrix.ncols()
+    if 2 * nrows * ncols < rows * cols:
+        return np.array(
+            [[int(matrix[r, c]) for c in range(ncols)] for r in range(nrows)], dtype=np.int64
+        ).reshape(nrows, ncols)
+    entries = np.fromiter(map(int, matrix.entries()), dtype=np.int64, count=rows * cols)
+    return entries.reshape(rows, cols)[:nrows, :ncols]
 
 
 def pivots_of(reduced, rank: int, ncols: int) -> list[int]:
@@ -99,7 +108,7 @@ def nullspace_mod(rows: np.ndarray, p: int) -> np.ndarray:
     basis, nullity = nmod_matrix(rows, p).nullspace()
     if nullity == 0:
         return np.zeros((0, ncols), dtype=np.int64)
-    vectors = _to_numpy(basis, ncols, basis.ncols())[:, :nullity].T
+    vectors = _to_numpy(basis, ncols, nullity).T
     return rref_mod(np.ascontiguousarray(vectors), p)[0]
 
 
