@@ -68,6 +68,7 @@ __all__ = [
     "MAX_SECONDS",
     "MAX_TERMS",
     "expansion_bound",
+    "fold_rational",
     "parse_expression",
     "texts",
 ]
@@ -630,6 +631,36 @@ class _SharedPrinter(StrPrinter):
             return text
         except TypeError:  # not hashable
             return super()._print(expr)
+
+
+def fold_rational(expr, *, symbol, rational, add, mul, power, cache: dict, otherwise):
+    """The value of a rational sympy expression, folded bottom up, each distinct node once.
+
+    ``symbol(s)`` and ``rational(q)`` give the leaves' values; ``add(values)`` and
+    ``mul(values)`` a sum's and a product's from its arguments' values; ``power(value, n)``
+    an integer power's.  Any other node raises ``otherwise(node)`` (an exception).  ``cache``
+    maps nodes to values and is filled (pass one across calls to share subexpressions).
+    """
+
+    def walk(e):
+        if e in cache:
+            return cache[e]
+        if e.is_Symbol:
+            out = symbol(e)
+        elif e.is_Rational:
+            out = rational(e)
+        elif e.is_Add:
+            out = add([walk(a) for a in e.args])
+        elif e.is_Mul:
+            out = mul([walk(a) for a in e.args])
+        elif e.is_Pow and e.exp.is_Integer:
+            out = power(walk(e.base), int(e.exp))
+        else:
+            raise otherwise(e)
+        cache[e] = out
+        return out
+
+    return walk(expr)
 
 
 def texts(exprs) -> list[str]:

@@ -46,6 +46,7 @@ point (rank of :math:`J_p` equal to their number); views with redundant
 measurements are left to the symbolic engine (:class:`JetsNotApplicable`).
 """
 
+import functools
 import random
 from dataclasses import dataclass, field
 
@@ -64,6 +65,7 @@ from .closure import (
     bracket_rounds,
     columns_rank,
 )
+from .expr import fold_rational
 from .jacobian import JacobianBound
 from .model import GLOBAL, LOCAL, view_label
 from .rank import EvaluationError
@@ -109,29 +111,29 @@ class JetClosure(Closure):
 
 def _series_of(expr, ring: SeriesRing, index: dict, base, cache: dict):
     """The series of a rational sympy expression at the base points (walking its tree once)."""
-    if expr in cache:
-        return cache[expr]
-    if expr.is_Symbol:
-        if expr not in index:
-            raise ViewinvError(f"symbol {expr} is not among the model's symbols")
-        j = index[expr]
-        out = ring.variable(j, [b[j] for b in base])
-    elif expr.is_Rational:
+
+    def symbol(s):
+        if s not in index:
+            raise ViewinvError(f"symbol {s} is not among the model's symbols")
+        j = index[s]
+        return ring.variable(j, [b[j] for b in base])
+
+    def rational(q):
         p = ring.prime
-        if int(expr.q) % p == 0:
-            raise EvaluationError(f"the coefficient {expr} has a denominator divisible by {p}")
-        out = ring.constant([int(expr.p) * pow(int(expr.q), -1, p)] * len(base))
-    elif expr.is_Add or expr.is_Mul:
-        combine = ring.add if expr.is_Add else ring.mul
-        out = _series_of(expr.args[0], ring, index, base, cache)
-        for a in expr.args[1:]:
-            out = combine(out, _series_of(a, ring, index, base, cache))
-    elif expr.is_Pow and expr.exp.is_Integer:
-        out = ring.power(_series_of(expr.base, ring, index, base, cache), int(expr.exp))
-    else:
-        raise JetsNotApplicable(f"not a rational function: {expr}")
-    cache[expr] = out
-    return out
+        if int(q.q) % p == 0:
+            raise EvaluationError(f"the coefficient {q} has a denominator divisible by {p}")
+        return ring.constant([int(q.p) * pow(int(q.q), -1, p)] * len(base))
+
+    return fold_rational(
+        expr,
+        symbol=symbol,
+        rational=rational,
+        add=lambda parts: functools.reduce(ring.add, parts),
+        mul=lambda parts: functools.reduce(ring.mul, parts),
+        power=ring.power,
+        cache=cache,
+        otherwise=lambda e: JetsNotApplicable(f"not a rational function: {e}"),
+    )
 
 
 def _pivots(matrix: list[list[int]], p: int) -> list[int]:

@@ -78,7 +78,7 @@ from .chains import ChainEquivalence, chain_equivalences, check_chain, extended_
 from .copy_forms import section_form
 from .cross_section import dominant_view
 from .equivalences import sign_equivalences
-from .expr import texts
+from .expr import fold_rational, texts
 from .flintfield import (
     FlintRational,
     coefficients_in,
@@ -351,26 +351,22 @@ class _Factored:
 
     def walk(self, expr, values: dict, cache: dict) -> tuple:
         """A rational sympy expression in the symbols of ``values`` (their factored values)."""
-        if expr in cache:
-            return cache[expr]
-        if expr.is_Symbol:
-            if expr not in values:
-                raise ViewinvError(f"symbol {expr} has no value")
-            out = values[expr]
-        elif expr.is_Rational:
-            out = (flint.fmpq(int(expr.p), int(expr.q)), {}) if expr != 0 else self.ZERO
-        elif expr.is_Add:
-            out = self.total([self.walk(a, values, cache) for a in expr.args])
-        elif expr.is_Mul:
-            out = (flint.fmpq(1), {})
-            for a in expr.args:
-                out = self.product(out, self.walk(a, values, cache))
-        elif expr.is_Pow and expr.exp.is_Integer:
-            out = self.power(self.walk(expr.base, values, cache), int(expr.exp))
-        else:
-            raise ViewinvError(f"not a rational function: {expr}")
-        cache[expr] = out
-        return out
+
+        def symbol(s):
+            if s not in values:
+                raise ViewinvError(f"symbol {s} has no value")
+            return values[s]
+
+        return fold_rational(
+            expr,
+            symbol=symbol,
+            rational=lambda q: (flint.fmpq(int(q.p), int(q.q)), {}) if q != 0 else self.ZERO,
+            add=self.total,
+            mul=lambda parts: functools.reduce(self.product, parts, (flint.fmpq(1), {})),
+            power=self.power,
+            cache=cache,
+            otherwise=lambda e: ViewinvError(f"not a rational function: {e}"),
+        )
 
 
 def _levels(factors, free) -> list[int]:
