@@ -320,10 +320,27 @@ def _det(rows: list[list]):
     return rows[0][0] * 0 if total is None else total
 
 
-def _solve_point(eqs, unknowns: list[str]) -> dict | None:
+@dataclass(frozen=True)
+class _Determinant:
+    """A Cramer determinant kept as its matrix of flint polynomials.
+
+    Called at a point, the entries are evaluated and then the small determinant taken: the value
+    of the expanded determinant there (evaluation is a ring map), without evaluating the
+    expansion, which has hundreds of thousands of terms for the uncalibrated camera at six
+    points.
+    """
+
+    rows: tuple
+
+    def __call__(self, *point):
+        return _det([[entry(*point) for entry in row] for row in self.rows])
+
+
+def _solve_point(eqs, unknowns: list[str]) -> tuple[dict, _Determinant] | None:
     """The unique solution of ``eqs`` (flint polynomials = 0), when linear in ``unknowns``.
 
-    Cramer's rule in python-flint's multivariate polynomials: ``{name: (num, den)}``.
+    Cramer's rule in python-flint's multivariate polynomials: ``{name: (num, den)}`` and the
+    determinant as its matrix.
     """
     rows, rhs = [], []
     names = list(eqs[0].context().names())
@@ -337,10 +354,11 @@ def _solve_point(eqs, unknowns: list[str]) -> dict | None:
     det = _det(rows)
     if det.is_zero():
         return None
-    return {
+    solution = {
         u: (_det([[*r[:j], b, *r[j + 1 :]] for r, b in zip(rows, rhs, strict=True)]), det)
         for j, u in enumerate(unknowns)
     }
+    return solution, _Determinant(tuple(map(tuple, rows)))
 
 
 def _solve_in_blocks(eqs, unknowns: list[str]) -> tuple[dict, list] | None:
@@ -353,23 +371,25 @@ def _solve_in_blocks(eqs, unknowns: list[str]) -> tuple[dict, list] | None:
     rest solved the same way, and the block's solution back-substituted: a
     triangular system such as ``z_2 = I1[2]`` then ``x_1 z_2 (z_2 - 1) = I3 y_2
     (z_1 - 1)``.  Returns ``{name: FlintRational}`` (free of the solved
-    unknowns) and every block's Cramer determinant; where they are all non-zero
+    unknowns) and every block's Cramer determinant (as its matrix,
+    :class:`_Determinant`); where they are all non-zero
     each block's solution is the unique one, so the true coordinates are given
     back (:func:`rational_coordinates`).
     """
     for chosen in itertools.combinations(unknowns, len(eqs)):
-        sol = _solve_point(eqs, list(chosen))
-        if sol is not None:
-            det = sol[chosen[0]][1]
+        found = _solve_point(eqs, list(chosen))
+        if found is not None:
+            sol, det = found
             return {u: FlintRational.make(*nd) for u, nd in sol.items()}, [det]
     names = list(eqs[0].context().names())
     for size in range(1, len(eqs)):
         for rows in itertools.combinations(range(len(eqs)), size):
             block = [eqs[r] for r in rows]
             for chosen in itertools.combinations(unknowns, size):
-                sol = _solve_point(block, list(chosen))
-                if sol is None:
+                found = _solve_point(block, list(chosen))
+                if found is None:
                     continue
+                sol, det = found
                 values = {u: FlintRational.make(*nd) for u, nd in sol.items()}
                 rest = [e for r, e in enumerate(eqs) if r not in rows]
                 for u, v in values.items():
@@ -386,7 +406,7 @@ def _solve_in_blocks(eqs, unknowns: list[str]) -> tuple[dict, list] | None:
                             values[u] = composed(values[u], names.index(w), v)
                 except ZeroDivisionError:  # the block's determinant vanishes on the later solution
                     continue
-                return {**values, **later}, [sol[chosen[0]][1], *dets]
+                return {**values, **later}, [det, *dets]
     return None
 
 

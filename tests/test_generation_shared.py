@@ -20,6 +20,7 @@ from test_search import check_exactly_with_fractions
 
 from viewinv.symbolic.cross_section import check_relations, cross_section_generation, dominant_view
 from viewinv.symbolic.generation import (
+    _det,
     _solve_in_blocks,
     _solve_point,
     copy_expression,
@@ -126,6 +127,10 @@ def test_block_solve_needs_a_triangular_system():
     assert _solve_point([z - a, x * z**2 - b * y], ["x", "z"]) is None  # not jointly linear
     solved, dets = _solve_in_blocks([z - a, x * z**2 - b * y], ["x", "y", "z"])
     assert sorted(solved) == ["x", "z"] and len(dets) == 2
+    # Each determinant, kept as its matrix, has the expanded determinant's value at a point.
+    point = [flint.fmpq(v) for v in (2, -3, 5, 7, -1)]
+    for det in dets:
+        assert det(*point) == _det([list(row) for row in det.rows])(*point) != 0
     sx, sz = solved["x"], solved["z"]
     # By substitution: x = b y / a**2 and z = a.
     assert sx.num * a**2 == b * y * sx.den and sz.num == a * sz.den
