@@ -27,7 +27,7 @@ from .lower import Copy
 from .model import point_symbol
 from .scenario import Candidate, slot_symbol
 
-__all__ = ["CopyForms", "copy_expression", "copy_expressions", "section_form"]
+__all__ = ["CopyForms", "copy_expression", "copy_expressions", "restricted_form", "section_form"]
 
 
 def copy_expression(cand: Candidate, points: tuple[int, ...], coordinates) -> sympy.Expr:
@@ -79,7 +79,7 @@ class CopyForms:
         cand = self._candidate(copy)
         form = _slot_form(cand.catalog, cand.arity, self.coordinates)
         if form is None:  # not a rational function of its slots: the sympy route says why
-            return to_flint(self(copy).xreplace(dict(fixed)), flint_context(free), free)
+            return restricted_form(self(copy), fixed, free)
         ctx = flint_context(free)
         gens = ctx.gens()
         index = {z: j for j, z in enumerate(free)}
@@ -122,4 +122,9 @@ def section_form(expression, copy: Copy, fixed, free) -> FlintRational:
     """
     if isinstance(expression, CopyForms):
         return expression.on_section(copy, fixed, free)
-    return to_flint(expression(copy).xreplace(dict(fixed)), flint_context(free), free)
+    return restricted_form(expression(copy), fixed, free)
+
+
+def restricted_form(expr: sympy.Expr, fixed, free) -> FlintRational:
+    """``expr`` with ``fixed`` substituted, converted to a flint rational function of ``free``."""
+    return to_flint(expr.xreplace(dict(fixed)), flint_context(free), free)

@@ -105,6 +105,7 @@ import flint
 import numpy as np
 import sympy
 
+from .copy_forms import section_form
 from .equivalences import local_sign_changes, sign_equivalences, sign_unknowns_map
 from .flintfield import (
     FlintRational,
@@ -909,13 +910,6 @@ def _resolve(eqs, own, nf, field, budget) -> tuple | None:
     return solved
 
 
-def _section_value(expr, fixed, free):
-    """``expr`` restricted to the section: a flint rational function of the free coordinates."""
-    ctx = flint_context(free)
-    value = to_flint(expr.xreplace(fixed), ctx, free)
-    return value
-
-
 def _equation(expr, symbol, fixed, field):
     """``num - symbol * den`` of the copy's catalog form ``expr`` restricted to the section."""
     value = field.of(expr.xreplace(fixed))
@@ -1208,8 +1202,8 @@ class _Probe:
     def restricted(self, symbol) -> FlintRational:
         """The catalog form of the copy named ``symbol``, restricted to the section (cached)."""
         if symbol not in self.forms:
-            form = self.expression(self.copy_of[symbol])
-            self.forms[symbol] = _section_value(form, self.fixed, self.free)
+            copy = self.copy_of[symbol]
+            self.forms[symbol] = section_form(self.expression, copy, self.fixed, self.free)
         return self.forms[symbol]
 
     def _value(self, symbol) -> Fraction | None:

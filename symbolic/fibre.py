@@ -40,6 +40,7 @@ factor of degree above 3 in it, an unlucky random search): the answer is then
 import collections
 import functools
 import math
+import operator
 import random
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -50,6 +51,7 @@ import sympy
 
 from viewinv.errors import ViewinvError
 
+from .expr import fold_rational
 from .flintfield import FlintRational, flint_context, to_flint
 
 __all__ = ["DEFAULT_MAX_TRIES", "FibreSearch", "FibreWitness", "fibre_search", "fibre_witness"]
@@ -579,31 +581,23 @@ def _evaluate(expr: sympy.Expr, at: dict):
     Every denominator met on the way must be non-zero, so a defined value is
     the value of the rational function the expression writes.
     """
-    cache: dict = {}
 
-    def walk(e):
-        if e in cache:
-            return cache[e]
-        if e.is_Symbol:
-            out = at[e]
-        elif e.is_Rational:
-            out = flint.fmpq(int(e.p), int(e.q))
-        elif e.is_Add:
-            out = sum((walk(a) for a in e.args), flint.fmpq(0))
-        elif e.is_Mul:
-            out = flint.fmpq(1)
-            for a in e.args:
-                out *= walk(a)
-        else:  # an integer power (checked by _check_rational)
-            base, n = walk(e.base), int(e.exp)
-            if n < 0 and base == 0:
-                raise _Undefined
-            out = base**n if n >= 0 else (1 / base) ** (-n)
-        cache[e] = out
-        return out
+    def power(base, n):
+        if n < 0 and base == 0:
+            raise _Undefined
+        return base**n if n >= 0 else (1 / base) ** (-n)
 
     try:
-        return walk(expr)
+        return fold_rational(
+            expr,
+            symbol=at.__getitem__,
+            rational=lambda q: flint.fmpq(int(q.p), int(q.q)),
+            add=lambda parts: sum(parts, flint.fmpq(0)),
+            mul=lambda parts: functools.reduce(operator.mul, parts, flint.fmpq(1)),
+            power=power,
+            cache={},
+            otherwise=lambda e: ViewinvError(f"not a rational function: {e}"),
+        )
     except _Undefined:
         return None
 

@@ -99,6 +99,7 @@ __all__ = [
     "decide_generation",
     "deferred_tower",
     "generator_symbol",
+    "tower_reason",
 ]
 
 #: Square-root invariants are looked for on tuples of at most this many points.
@@ -124,6 +125,8 @@ _MAX_CATALOG_DRAWS = 20
 _PAIR_TRIES = 6
 #: The reason's note for a tower certificate left for :func:`deferred_tower`.
 _TOWER_DEFERRED = "not tried before the further invariants"
+#: What introduces the tower's reason in an undecided answer's (after the cross-section's).
+_TOWER_NOTE = "; tower certificate: "
 
 
 @dataclass(frozen=True)
@@ -822,14 +825,17 @@ def _square_root_candidates(
             form = _square_root(product_v, msyms, power)
             if form is None:
                 break
-            forms.append((product_v, msyms))
+            forms.append((form, product_v, msyms))
         else:
             for sign in (1, -1):
                 cand = Candidate(
                     f"{prefix}1",
                     k,
                     cat,
-                    tuple(_square_root(p, m, power, sign) for p, m in forms),
+                    tuple(
+                        form if sign == 1 else _square_root(p, m, power, sign)
+                        for form, p, m in forms
+                    ),
                     tuple(range(1, k + 1)),
                     "generation",
                 )
@@ -1499,9 +1505,9 @@ def _on_section(
     )
     if section is None:
         if not tower:
-            return f"{reason}; tower certificate: {_TOWER_DEFERRED}"
+            return f"{reason}{_TOWER_NOTE}{_TOWER_DEFERRED}"
         found = _tower_on(model, d, target, copies, invariants, witnesses, seed, done, basis)
-        return f"{reason}; tower certificate: {found}" if isinstance(found, str) else found
+        return f"{reason}{_TOWER_NOTE}{found}" if isinstance(found, str) else found
     basis = copies if basis is None else basis
     return done(
         True,
@@ -1517,3 +1523,11 @@ def _on_section(
         witnesses=(*witnesses, *more),
         section=section,
     )
+
+
+def tower_reason(answer: Generation) -> str:
+    """Why the tower certificate did not certify, from an undecided answer's reason.
+
+    The reason ends with the cross-section's and then the tower's (:func:`_on_section`).
+    """
+    return answer.reason.rpartition(_TOWER_NOTE)[2]

@@ -20,7 +20,7 @@ from dataclasses import dataclass
 
 from .completion import further_invariants, further_relative_invariants
 from .count import JET_METHOD, InvariantCount, count_invariants
-from .generation import Generation, decide_generation, deferred_tower
+from .generation import Generation, decide_generation, deferred_tower, tower_reason
 from .lower import proof_methods
 from .model import build_model, unexpanded_model
 from .scenario import Candidate, Scenario
@@ -281,15 +281,9 @@ def _with_further_relative(
     spent = generation.seconds + more.seconds + again.seconds
     if again.generates is None:
         # The first set with the tower after all (a superset's tower did not certify either).
-        first = _tower_after(model, count, found, generation, seed)
-        spent += first.seconds - generation.seconds
+        first, spent = _first_set(model, count, found, generation, seed, spent)
         if first.generates is not None:
-            names = ", ".join(c.name for c in more.proven)
-            return dataclasses.replace(
-                first,
-                reason=f"{first.reason} (further invariant(s) {names} proven, not needed)",
-                seconds=spent,
-            )
+            return _not_needed(first, more.proven, spent)
     kept = {c.name for c in again.added}
     left = [c.name for c in more.proven if c.name not in kept]
     if left:
@@ -308,31 +302,32 @@ def _with_further_relative(
     elif again.generates and unshown:
         # No witness shows them needed: the set without them is tried too (its tower, deferred
         # until now); when it certifies, that smaller set is the answer.
-        first = _tower_after(model, count, found, generation, seed)
-        spent += first.seconds - generation.seconds
-        if first.generates:
-            names = ", ".join(c.name for c in more.proven)
-            return dataclasses.replace(
-                first,
-                reason=f"{first.reason} (further invariant(s) {names} proven, not needed)",
-                seconds=spent,
-            )
+        first, spent = _first_set(model, count, found, generation, seed, spent)
+        if first.generates is not None:
+            return _not_needed(first, more.proven, spent)
         said.append(
             f"{', '.join(unshown)} joined with no witness of need; on the set without them "
-            f"the tower certificate does not certify ({_tower_reason(first)}): that they are "
+            f"the tower certificate does not certify ({tower_reason(first)}): that they are "
             "needed is not shown"
         )
     extra = f" ({'; '.join(said)})" if said else ""
     return dataclasses.replace(again, reason=f"{again.reason}{extra}", seconds=spent)
 
 
-def _tower_reason(answer: Generation) -> str:
-    """Why the tower certificate did not certify, from an undecided answer's reason.
+def _first_set(model, count, found, generation, seed, spent) -> tuple[Generation, float]:
+    """The first answer with its deferred tower tried, and the seconds spent with it."""
+    first = _tower_after(model, count, found, generation, seed)
+    return first, spent + first.seconds - generation.seconds
 
-    The reason ends with the cross-section's and then the tower's (``...; tower certificate:
-    <why>``, :func:`~viewinv.symbolic.generation.decide_generation`).
-    """
-    return answer.reason.rpartition("tower certificate: ")[2]
+
+def _not_needed(first: Generation, proven, spent: float) -> Generation:
+    """The first set's answer, the further invariants ``proven`` noted as not needed."""
+    names = ", ".join(c.name for c in proven)
+    return dataclasses.replace(
+        first,
+        reason=f"{first.reason} (further invariant(s) {names} proven, not needed)",
+        seconds=spent,
+    )
 
 
 def _tower_after(model, count, found, generation, seed) -> Generation:

@@ -692,9 +692,11 @@ def _relations_on(restricted, gen_symbols, free, seed=0, bound=None, first=None)
     # solver needs only (a later point resolved linearly uses neither: at six conics, building
     # them all took most of the search).
     aux_values = [flint.fmpq(1)] * len(found)
-    lifted = [f.compose(*ctx.gens()[: len(free)], ctx=ctx) for f in factors]
+    lifted = []  # the factors in the context with the auxiliaries, when first needed
 
     def equations_of(i):
+        if not lifted:
+            lifted.extend(f.compose(*ctx.gens()[: len(free)], ctx=ctx) for f in factors)
         out = []
         for t, (point_i, factor_exps, ys, constant) in enumerate(found):
             if point_i != i:
